@@ -1,0 +1,31 @@
+"""jumpbot: dynamics, landing impacts and trajectory-tracking control of planar jumping robots.
+
+Units are SI and radians throughout; angles are absolute, counter-clockwise from +x, and
+gravity acts along -y. See the README for the robot file format and the conventions.
+"""
+
+from __future__ import annotations
+
+from . import coordinates as coordinates
+from . import dynamics as dynamics
+from . import kinematics as kinematics
+from .dynamics import ForwardDynamics as ForwardDynamics
+from .dynamics import InverseDynamics as InverseDynamics
+from .dynamics import forward_dynamics as forward_dynamics
+from .dynamics import inverse_dynamics as inverse_dynamics
+from .errors import InputError as InputError
+from .errors import JumpbotError as JumpbotError
+from .errors import RobotFileError as RobotFileError
+from .errors import SimulationError as SimulationError
+from .model import Actuator as Actuator
+from .model import Joint as Joint
+from .model import Link as Link
+from .model import Robot as Robot
+from .model import builtin_robots as builtin_robots
+from .model import load_robot as load_robot
+from .model import robot_from_dict as robot_from_dict
+from .quantities import angular_momentum_com as angular_momentum_com
+from .quantities import kinetic_energy as kinetic_energy
+from .quantities import potential_energy as potential_energy
+
+__version__ = "0.1.0"

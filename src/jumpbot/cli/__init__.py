@@ -1,0 +1,75 @@
+"""The ``jumpbot`` command: thin sub-commands that parse, call the library and print.
+
+Each sub-command lives in a module ``jumpbot/cli/cmd_<name>.py`` that defines
+``register(subparsers)``; they are found here by name, so adding a command touches no
+other file. Usage errors exit with status 2 and a one-line message; so does any
+:class:`jumpbot.JumpbotError` raised by the library (bad robot file, bad state).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from ..errors import JumpbotError
+
+__all__ = ["main", "build_parser"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2 (argparse's own convention)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="jumpbot",
+        description="Dynamics, landing impacts and tracking control of planar jumping robots. "
+        "SI units and radians; angles absolute, counter-clockwise from +x; gravity along -y.",
+    )
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"jumpbot {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    names = sorted(m.name for m in pkgutil.iter_modules(__path__) if m.name.startswith("cmd_"))
+    for name in names:
+        importlib.import_module(f"{__name__}.{name}").register(sub)
+    return parser
+
+
+def _fix_negative_numbers(argv: list[str]) -> list[str]:
+    """Let ``--theta -0.5,0.2`` work: glue a value that starts with '-' and a digit to its flag."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if (a.startswith("--") and "=" not in a and i + 1 < len(argv)
+                and len(argv[i + 1]) > 1 and argv[i + 1][0] == "-"
+                and (argv[i + 1][1].isdigit() or argv[i + 1][1] == ".")):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = _fix_negative_numbers(list(sys.argv[1:] if argv is None else argv))
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except JumpbotError as exc:
+        print(f"jumpbot {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"jumpbot {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

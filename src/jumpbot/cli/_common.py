@@ -1,0 +1,88 @@
+"""Helpers shared by the sub-commands: number lists, robot loading, JSON and table output."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["float_list", "add_robot_argument", "to_jsonable", "print_json", "print_table"]
+
+
+def float_list(text: str) -> list[float]:
+    """argparse type: 'a,b,c' -> [a, b, c]; finite numbers only."""
+    try:
+        values = [float(t) for t in text.split(",") if t.strip() != ""]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers")
+    if not values:
+        raise argparse.ArgumentTypeError("empty list: give comma-separated numbers")
+    if not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: every number must be finite")
+    return values
+
+
+def finite_float(text: str) -> float:
+    """argparse type: one finite number."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number")
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be finite")
+    return v
+
+
+def add_robot_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot", default="paper", metavar="NAME_OR_FILE",
+                        help="built-in robot name (see 'jumpbot robots') or a TOML file "
+                             "(default: paper)")
+
+
+def check_length(name: str, values: list[float] | None, size: int) -> None:
+    if values is not None and len(values) != size:
+        raise InputError(f"--{name.replace('_', '-')} has {len(values)} numbers: this robot "
+                         f"needs {size}")
+
+
+def to_jsonable(value):
+    """numpy arrays and scalars -> lists and floats (nan -> None)."""
+    if value is None:
+        return None
+    if isinstance(value, dict):
+        return {k: to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    a = np.asarray(value)
+    if a.dtype == bool:
+        return a.tolist()
+    if a.ndim == 0:
+        f = float(a)
+        return f if math.isfinite(f) else None
+    return [to_jsonable(v) for v in a]
+
+
+def print_json(data: dict) -> None:
+    print(json.dumps(to_jsonable(data), indent=2))
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    a = np.asarray(v)
+    if a.dtype == bool:
+        return str(a.tolist())
+    if a.ndim == 0:
+        return f"{float(a):.6g}"
+    return "[" + ", ".join(_fmt(x) for x in a) + "]"
+
+
+def print_table(rows: list[tuple[str, object, str]]) -> None:
+    """Rows of (quantity, value, unit) as an aligned text table."""
+    w = max(len(r[0]) for r in rows)
+    for name, value, unit in rows:
+        print(f"{name:<{w}}  {_fmt(value)}  {unit}".rstrip())

@@ -1,0 +1,76 @@
+"""``jumpbot dynamics``: the equations of motion of one state as a calculator."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..dynamics import PHASES, forward_dynamics
+from ..errors import InputError
+from ..kinematics import com_velocity
+from ..model import load_robot
+from ..quantities import angular_momentum_com, kinetic_energy
+from ._common import add_robot_argument, check_length, float_list, print_json, print_table
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "dynamics", help="forward dynamics of one state",
+        description="Forward dynamics of one state: absolute angular accelerations, COM "
+        "acceleration, ground force and centre of pressure, kinetic energy and angular "
+        "momentum about the COM. Angles absolute (rad, counter-clockwise from +x); the foot "
+        "tip at the origin in the stance phases.")
+    add_robot_argument(p)
+    p.add_argument("--phase", required=True, choices=PHASES,
+                   help="flight (free), stance (foot tip pinned) or flat (foot held flat)")
+    p.add_argument("--theta", required=True, type=float_list, metavar="A,B,...",
+                   help="absolute link angles, rad (n numbers)")
+    p.add_argument("--omega", type=float_list, metavar="A,B,...",
+                   help="absolute angular velocities, rad/s (n numbers; default 0)")
+    p.add_argument("--tau", type=float_list, metavar="T1,...",
+                   help="joint torques, N m (n-1 numbers; default 0)")
+    p.add_argument("--com-vel", type=float_list, metavar="VX,VY",
+                   help="COM velocity in flight, m/s (default 0; stance phases derive it)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    robot = load_robot(args.robot)
+    n = robot.n
+    ntau = n if (args.phase == "stance" and robot.stance_pivot == "actuated") else n - 1
+    omega = args.omega if args.omega is not None else [0.0] * n
+    tau = args.tau if args.tau is not None else [0.0] * ntau
+    check_length("theta", args.theta, n)
+    check_length("omega", omega, n)
+    check_length("tau", tau, ntau)
+    if args.com_vel is not None:
+        check_length("com_vel", args.com_vel, 2)
+        if args.phase != "flight":
+            raise InputError("--com-vel is for the flight phase; in stance the COM velocity "
+                             "follows from --omega")
+    theta = np.array(args.theta)
+    omega = np.array(omega)
+    res = forward_dynamics(robot, args.phase, theta, omega, np.array(tau), com_vel=args.com_vel)
+    v = np.array(args.com_vel) if args.com_vel is not None else (
+        np.zeros(2) if args.phase == "flight" else com_velocity(robot, theta, omega))
+    out = {
+        "alpha": res.alpha,
+        "com_acc": res.com_acc,
+        "ground_force": res.ground_force,
+        "center_of_pressure": res.center_of_pressure,
+        "kinetic_energy": kinetic_energy(robot, theta, omega, v),
+        "angular_momentum_com": angular_momentum_com(robot, theta, omega),
+    }
+    if args.json:
+        print_json(out)
+        return 0
+    print(f"robot {robot.name} ({robot.source}), phase {args.phase}")
+    print_table([
+        ("alpha", out["alpha"], "rad/s^2 (absolute, per link)"),
+        ("com_acc", out["com_acc"], "m/s^2"),
+        ("ground_force", out["ground_force"], "N (on the robot)"),
+        ("center_of_pressure", out["center_of_pressure"], "m (x from the foot tip)"),
+        ("kinetic_energy", out["kinetic_energy"], "J"),
+        ("angular_momentum_com", out["angular_momentum_com"], "kg m^2/s"),
+    ])
+    return 0

@@ -1,0 +1,141 @@
+"""Compiled kernels (numba) of the planar chain's equations of motion in absolute link angles.
+
+Why by hand: Pinocchio and MuJoCo compute these for any tree, but from Python every call
+pays their binding overhead and they have no batch entry point; a serial planar chain
+collapses into a few constant matrices per robot (model.Robot's cached properties), so a
+compiled loop over a batch is both simpler and faster. Every result here is checked
+against Pinocchio, MuJoCo and a SymPy derivation in tests/.
+
+Formulation (../shared/guide/style.md section 5; paper eq. 2, 5, 9, 10): with absolute
+angles theta, rates omega and u(t) = (cos t, sin t),
+
+    M_jk(theta) = I_j delta_jk + K_jk cos(theta_j - theta_k)            (eq. 2 / eq. 9)
+    h_j         = sum_k K_jk sin(theta_j - theta_k) omega_k^2            (H_f qd_f, H_s qd_s)
+    G_j         = gb_j cos(theta_j)      gb = m g b in stance, 0 in flight (G_s)
+    M alpha + h + G = S^T tau (+ e_1 tau_ground)                          (eq. 5 / eq. 10)
+
+K is the flight coefficient matrix (about the COM) or the stance one (about the foot tip).
+``lo`` = 1 locks link 1 (flat foot): its row is dropped and its residual is the torque the
+ground must supply to hold the foot.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+_JIT = dict(cache=True, fastmath=False, error_model="numpy")
+
+
+@nb.njit(**_JIT)
+def chain_terms(theta, omega, tau, tau_ground, K, I, gb, lo, M, r):
+    """Fill M (n x n) and r = S^T tau + e_1 tau_ground - h - G (n,) for one state."""
+    n = theta.shape[0]
+    for j in range(n):
+        s = 0.0
+        for k in range(n):
+            d = theta[j] - theta[k]
+            M[j, k] = K[j, k] * np.cos(d)
+            s += K[j, k] * np.sin(d) * omega[k] * omega[k]
+        M[j, j] += I[j]
+        r[j] = -s - gb[j] * np.cos(theta[j])
+    for i in range(n - 1):
+        r[i] -= tau[i]
+        r[i + 1] += tau[i]
+    r[0] += tau_ground
+
+
+@nb.njit(**_JIT)
+def cholesky_solve(M, r, lo):
+    """Solve M[lo:, lo:] x = r[lo:] in place (x left in r[lo:]); M symmetric positive definite."""
+    n = r.shape[0]
+    for j in range(lo, n):
+        for k in range(lo, j):
+            M[j, j] -= M[j, k] * M[j, k]
+        M[j, j] = np.sqrt(M[j, j])
+        for i in range(j + 1, n):
+            for k in range(lo, j):
+                M[i, j] -= M[i, k] * M[j, k]
+            M[i, j] /= M[j, j]
+    for i in range(lo, n):
+        for k in range(lo, i):
+            r[i] -= M[i, k] * r[k]
+        r[i] /= M[i, i]
+    for i in range(n - 1, lo - 1, -1):
+        for k in range(i + 1, n):
+            r[i] -= M[k, i] * r[k]
+        r[i] /= M[i, i]
+
+
+@nb.njit(**_JIT)
+def flight_alpha(theta, omega, tau, K, I):
+    """Absolute angular accelerations in flight for one state, shape (n,) (eq. 5)."""
+    n = theta.shape[0]
+    M = np.empty((n, n))
+    r = np.empty(n)
+    chain_terms(theta, omega, tau, 0.0, K, I, np.zeros(n), 0, M, r)
+    cholesky_solve(M, r, 0)
+    return r
+
+
+@nb.njit(**_JIT)
+def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out):
+    # out: alpha (n), com_acc (2), ground torque on link 1 (1)
+    n = theta.shape[0]
+    M = np.empty((n, n))
+    r = np.empty(n)
+    chain_terms(theta, omega, tau, tau_ground, K, I, gb, lo, M, r)
+    r0 = r[0]
+    M0 = np.empty(n)
+    for k in range(n):
+        M0[k] = M[0, k]
+    cholesky_solve(M, r, lo)
+    for k in range(lo):
+        r[k] = 0.0
+    ax = 0.0
+    ay = 0.0
+    for j in range(n):
+        c = np.cos(theta[j])
+        s = np.sin(theta[j])
+        w2 = omega[j] * omega[j]
+        ax += b[j] * (-s * r[j] - c * w2)
+        ay += b[j] * (c * r[j] - s * w2)
+        out[j] = r[j]
+    out[n] = ax
+    out[n + 1] = ay
+    # residual of the locked rows: the torque the ground must exert on link 1
+    res = 0.0
+    if lo == 1:
+        res = -r0
+        for k in range(1, n):
+            res += M0[k] * r[k]
+    out[n + 2] = res
+
+
+@nb.njit(**_JIT)
+def stance_out(theta, omega, tau, tau_ground, K, I, gb, b, lo):
+    """One pinned (lo=0) or flat-foot (lo=1) stance state: (alpha, com_acc, ground torque)."""
+    n = theta.shape[0]
+    out = np.empty(n + 3)
+    _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out)
+    return out
+
+
+@nb.njit(parallel=True, **_JIT)
+def flight_alpha_batch(theta, omega, tau, K, I):
+    """flight_alpha over a batch: theta, omega (B, n), tau (B, n-1) -> (B, n)."""
+    B, n = theta.shape
+    out = np.empty((B, n))
+    for b in nb.prange(B):
+        out[b] = flight_alpha(theta[b], omega[b], tau[b], K, I)
+    return out
+
+
+@nb.njit(parallel=True, **_JIT)
+def stance_out_batch(theta, omega, tau, tau_ground, K, I, gb, b, lo):
+    """stance_out over a batch: -> (B, n + 3)."""
+    B, n = theta.shape
+    out = np.empty((B, n + 3))
+    for i in nb.prange(B):
+        _stance_one(theta[i], omega[i], tau[i], tau_ground[i], K, I, gb, b, lo, out[i])
+    return out

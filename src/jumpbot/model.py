@@ -1,0 +1,427 @@
+"""The immutable robot description: links, joints, actuators, gravity; TOML loading and validation.
+
+A robot is a serial planar chain of ``n >= 1`` rigid links numbered from the ground up.
+Link 1's proximal end is the foot tip (the contact point); joint ``i`` joins link ``i``'s
+distal end to link ``i + 1``'s proximal end. Angles are absolute, counter-clockwise from
++x; gravity acts along -y. Every quantity is SI (m, kg, kg m^2, N m, rad, rad/s).
+
+The description never changes after it is built (``frozen=True``); the constant matrices
+that the dynamics kernels need (the "barycentric" offsets of ../shared/spec/paper.md
+eq. 2 and 7) are computed once per robot and cached on it.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from functools import cached_property
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import RobotFileError
+
+__all__ = ["Actuator", "Link", "Joint", "Robot", "load_robot", "builtin_robots", "robot_from_dict"]
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """A DC-motor-with-gearbox servo: the box |tau| <= stall_torque and the torque-speed line.
+
+    Attributes
+    ----------
+    stall_torque : float
+        Torque at zero speed, N m (> 0).
+    no_load_speed : float
+        Speed at zero torque, rad/s (> 0).
+    """
+
+    stall_torque: float
+    no_load_speed: float
+
+    def torque_limit(self, speed: float | np.ndarray) -> np.ndarray:
+        """Largest |tau| the servo gives while driving at joint speed ``speed`` (rad/s).
+
+        ``stall_torque * (1 - |speed| / no_load_speed)``, clipped at 0.
+        """
+        s = np.abs(np.asarray(speed, dtype=float))
+        return self.stall_torque * np.clip(1.0 - s / self.no_load_speed, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Link:
+    """One rigid link.
+
+    Attributes
+    ----------
+    name : str
+    length : float
+        Distance from the proximal to the distal joint, m (> 0).
+    com_ratio : float
+        alpha: the COM lies at ``com_ratio * length`` from the proximal end, in [0, 1].
+    mass : float
+        kg (> 0).
+    inertia : float
+        Moment of inertia about the link's own COM, kg m^2 (> 0).
+    """
+
+    name: str
+    length: float
+    com_ratio: float
+    mass: float
+    inertia: float
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A revolute joint between link ``i`` (below) and link ``i + 1`` (above).
+
+    The joint angle is ``q_i = theta_{i+1} - theta_i`` (rad); a positive torque ``tau_i``
+    turns link ``i + 1`` counter-clockwise and, in reaction, link ``i`` clockwise.
+
+    Attributes
+    ----------
+    name : str
+    lower, upper : float or None
+        Joint-angle limits, rad (None: unlimited).
+    actuator : Actuator or None
+        The servo that drives the joint (None: no torque limit known).
+    """
+
+    name: str
+    lower: float | None = None
+    upper: float | None = None
+    actuator: Actuator | None = None
+
+
+@dataclass(frozen=True)
+class Robot:
+    """An immutable planar jumping robot.
+
+    Attributes
+    ----------
+    name : str
+    links : tuple of Link
+        ``n >= 1`` links from the ground up (link 1 is the foot).
+    joints : tuple of Joint
+        ``n - 1`` joints; joint ``i`` joins link ``i`` and link ``i + 1``.
+    gravity : float
+        Magnitude of the gravitational acceleration along -y, m/s^2 (>= 0).
+    stance_pivot : str
+        ``"passive"`` (default): in pinned stance the ground exerts no torque on link 1;
+        ``"actuated"``: pinned-stance calls take ``n`` torques, the first acting from the
+        ground on link 1.
+    source : str
+        Where the description came from (a path or ``"built-in:NAME"``).
+    """
+
+    name: str
+    links: tuple[Link, ...]
+    joints: tuple[Joint, ...] = ()
+    gravity: float = 9.81
+    stance_pivot: str = "passive"
+    source: str = field(default="<memory>", compare=False)
+
+    def __post_init__(self) -> None:
+        _validate_robot(self, self.source)
+
+    # -- sizes and plain arrays --------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of links."""
+        return len(self.links)
+
+    @cached_property
+    def masses(self) -> np.ndarray:
+        """m_i, kg, shape (n,)."""
+        return _readonly(np.array([lk.mass for lk in self.links]))
+
+    @cached_property
+    def lengths(self) -> np.ndarray:
+        """l_i, m, shape (n,)."""
+        return _readonly(np.array([lk.length for lk in self.links]))
+
+    @cached_property
+    def com_ratios(self) -> np.ndarray:
+        """alpha_i, shape (n,)."""
+        return _readonly(np.array([lk.com_ratio for lk in self.links]))
+
+    @cached_property
+    def inertias(self) -> np.ndarray:
+        """I_i about each link's own COM, kg m^2, shape (n,)."""
+        return _readonly(np.array([lk.inertia for lk in self.links]))
+
+    @cached_property
+    def total_mass(self) -> float:
+        """m = sum of m_i, kg."""
+        return float(self.masses.sum())
+
+    # -- constant matrices of the dynamics (see dynamics/_kernels.py) ------------------
+    @cached_property
+    def com_offsets(self) -> np.ndarray:
+        """c_ij: link i's COM is ``P_1 + sum_j c_ij u(theta_j)``, shape (n, n).
+
+        c_ij = l_j for j < i, alpha_i l_i for j = i, 0 for j > i; u(t) = (cos t, sin t).
+        """
+        n = self.n
+        c = np.zeros((n, n))
+        for i in range(n):
+            c[i, :i] = self.lengths[:i]
+            c[i, i] = self.com_ratios[i] * self.lengths[i]
+        return _readonly(c)
+
+    @cached_property
+    def barycentric_offsets(self) -> np.ndarray:
+        """b_j = sum_i xi_i c_ij (xi_i = m_i / m): the whole COM is ``P_1 + sum_j b_j u(theta_j)``.
+
+        Shape (n,); the paper's f_cm of eq. 7 in this form.
+        """
+        xi = self.masses / self.total_mass
+        return _readonly(xi @ self.com_offsets)
+
+    @cached_property
+    def flight_inertia_coeffs(self) -> np.ndarray:
+        """K_jk = sum_i m_i d_ij d_ik with d_ij = c_ij - b_j (offsets about the COM), shape (n, n).
+
+        The flight rotational mass matrix is ``M_jk = I_j delta_jk + K_jk cos(theta_j - theta_k)``
+        (the M(q_b) block of eq. 2 in absolute angles).
+        """
+        d = self.com_offsets - self.barycentric_offsets[None, :]
+        return _readonly(np.einsum("i,ij,ik->jk", self.masses, d, d))
+
+    @cached_property
+    def stance_inertia_coeffs(self) -> np.ndarray:
+        """K^s_jk = sum_i m_i c_ij c_ik: the same about the pinned foot tip (eq. 9), shape (n, n)."""
+        c = self.com_offsets
+        return _readonly(np.einsum("i,ij,ik->jk", self.masses, c, c))
+
+    @cached_property
+    def joint_selector(self) -> np.ndarray:
+        """S, shape (n-1, n): ``S @ theta`` are the joint angles, ``S.T @ tau`` the torques on links."""
+        n = self.n
+        S = np.zeros((max(n - 1, 0), n))
+        for i in range(n - 1):
+            S[i, i] = -1.0
+            S[i, i + 1] = 1.0
+        return _readonly(S)
+
+    @cached_property
+    def joint_lower(self) -> np.ndarray:
+        """Lower joint limits, rad, shape (n-1,); -inf where none is given."""
+        return _readonly(np.array([-np.inf if j.lower is None else j.lower for j in self.joints]))
+
+    @cached_property
+    def joint_upper(self) -> np.ndarray:
+        """Upper joint limits, rad, shape (n-1,); +inf where none is given."""
+        return _readonly(np.array([np.inf if j.upper is None else j.upper for j in self.joints]))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The description as plain data, in the TOML file's layout."""
+        joints = []
+        for j in self.joints:
+            d: dict[str, Any] = {"name": j.name}
+            if j.lower is not None:
+                d["lower"] = j.lower
+            if j.upper is not None:
+                d["upper"] = j.upper
+            if j.actuator is not None:
+                d["actuator"] = {
+                    "stall_torque": j.actuator.stall_torque,
+                    "no_load_speed": j.actuator.no_load_speed,
+                }
+            joints.append(d)
+        return {
+            "name": self.name,
+            "gravity": self.gravity,
+            "stance_pivot": self.stance_pivot,
+            "links": [
+                {"name": lk.name, "length": lk.length, "com_ratio": lk.com_ratio,
+                 "mass": lk.mass, "inertia": lk.inertia}
+                for lk in self.links
+            ],
+            "joints": joints,
+        }
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+# --------------------------------------------------------------------------------------
+# Validation and parsing
+# --------------------------------------------------------------------------------------
+
+_LINK_KEYS = {"name", "length", "com_ratio", "mass", "inertia"}
+_JOINT_KEYS = {"name", "lower", "upper", "actuator"}
+_ACTUATOR_KEYS = {"stall_torque", "no_load_speed"}
+_TOP_KEYS = {"name", "gravity", "links", "joints", "stance_pivot"}
+
+
+def _fail(where: str, fieldname: str, value: object, allowed: str) -> RobotFileError:
+    return RobotFileError(f"{where}: {fieldname} = {value!r}: {allowed}")
+
+
+def _number(where: str, fieldname: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _fail(where, fieldname, value, "must be a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise _fail(where, fieldname, value, "must be a finite number")
+    return v
+
+
+def _validate_robot(robot: Robot, where: str) -> None:
+    if not isinstance(robot.name, str) or not robot.name:
+        raise _fail(where, "name", robot.name, "must be a non-empty string")
+    if len(robot.links) < 1:
+        raise _fail(where, "links", [], "a robot needs at least one link")
+    g = _number(where, "gravity", robot.gravity)
+    if g < 0:
+        raise _fail(where, "gravity", robot.gravity, "must be >= 0 (m/s^2, acting along -y)")
+    if robot.stance_pivot not in ("passive", "actuated"):
+        raise _fail(where, "stance_pivot", robot.stance_pivot, "must be 'passive' or 'actuated'")
+    for i, lk in enumerate(robot.links, start=1):
+        w = f"links[{i}] ({lk.name})"
+        for key in ("length", "mass", "inertia"):
+            v = _number(f"{where}: {w}", key, getattr(lk, key))
+            if v <= 0:
+                raise _fail(f"{where}: {w}", key, v, "must be > 0")
+        a = _number(f"{where}: {w}", "com_ratio", lk.com_ratio)
+        if not 0.0 <= a <= 1.0:
+            raise _fail(f"{where}: {w}", "com_ratio", a, "must be in [0, 1]")
+    if len(robot.joints) != len(robot.links) - 1:
+        raise _fail(where, "joints", f"{len(robot.joints)} joints",
+                    f"a chain of {len(robot.links)} links needs exactly {len(robot.links) - 1}")
+    for i, j in enumerate(robot.joints, start=1):
+        w = f"{where}: joints[{i}] ({j.name})"
+        lo = None if j.lower is None else _number(w, "lower", j.lower)
+        hi = None if j.upper is None else _number(w, "upper", j.upper)
+        if lo is not None and hi is not None and lo >= hi:
+            raise _fail(w, "lower", lo, f"must be below upper = {hi}")
+        if j.actuator is not None:
+            for key in ("stall_torque", "no_load_speed"):
+                v = _number(w, f"actuator.{key}", getattr(j.actuator, key))
+                if v <= 0:
+                    raise _fail(w, f"actuator.{key}", v, "must be > 0")
+
+
+def _check_keys(where: str, table: object, allowed: set[str], required: set[str]) -> dict:
+    if not isinstance(table, dict):
+        raise RobotFileError(f"{where}: must be a table, got {type(table).__name__}")
+    unknown = set(table) - allowed
+    if unknown:
+        raise RobotFileError(
+            f"{where}: unknown key {sorted(unknown)[0]!r}; allowed keys: {', '.join(sorted(allowed))}"
+        )
+    missing = required - set(table)
+    if missing:
+        raise RobotFileError(f"{where}: missing key {sorted(missing)[0]!r} (required: "
+                             f"{', '.join(sorted(required))})")
+    return table
+
+
+def robot_from_dict(data: dict[str, Any], source: str = "<memory>") -> Robot:
+    """Build a :class:`Robot` from plain data laid out as the TOML file (see README).
+
+    Raises
+    ------
+    RobotFileError
+        On a missing or unknown key, a wrong type or a value out of range; the one-line
+        message names ``source``, the field and what is allowed.
+    """
+    _check_keys(source, data, _TOP_KEYS, {"name", "links"})
+    links_raw = data["links"]
+    if not isinstance(links_raw, list) or not links_raw:
+        raise _fail(source, "links", links_raw, "must be a non-empty array of [[links]] tables")
+    links = []
+    for i, raw in enumerate(links_raw, start=1):
+        w = f"{source}: links[{i}]"
+        _check_keys(w, raw, _LINK_KEYS, _LINK_KEYS)
+        if not isinstance(raw["name"], str):
+            raise _fail(w, "name", raw["name"], "must be a string")
+        links.append(Link(
+            name=raw["name"],
+            length=_number(w, "length", raw["length"]),
+            com_ratio=_number(w, "com_ratio", raw["com_ratio"]),
+            mass=_number(w, "mass", raw["mass"]),
+            inertia=_number(w, "inertia", raw["inertia"]),
+        ))
+    joints_raw = data.get("joints", [])
+    if not isinstance(joints_raw, list):
+        raise _fail(source, "joints", joints_raw, "must be an array of [[joints]] tables")
+    joints = []
+    for i, raw in enumerate(joints_raw, start=1):
+        w = f"{source}: joints[{i}]"
+        _check_keys(w, raw, _JOINT_KEYS, {"name"})
+        if not isinstance(raw["name"], str):
+            raise _fail(w, "name", raw["name"], "must be a string")
+        act = None
+        if "actuator" in raw:
+            a = _check_keys(f"{w}.actuator", raw["actuator"], _ACTUATOR_KEYS, _ACTUATOR_KEYS)
+            act = Actuator(
+                stall_torque=_number(w, "actuator.stall_torque", a["stall_torque"]),
+                no_load_speed=_number(w, "actuator.no_load_speed", a["no_load_speed"]),
+            )
+        joints.append(Joint(
+            name=raw["name"],
+            lower=None if "lower" not in raw else _number(w, "lower", raw["lower"]),
+            upper=None if "upper" not in raw else _number(w, "upper", raw["upper"]),
+            actuator=act,
+        ))
+    gravity = _number(source, "gravity", data.get("gravity", 9.81))
+    name = data["name"]
+    if not isinstance(name, str):
+        raise _fail(source, "name", name, "must be a string")
+    return Robot(name=name, links=tuple(links), joints=tuple(joints), gravity=gravity,
+                 stance_pivot=data.get("stance_pivot", "passive"), source=source)
+
+
+def builtin_robots() -> dict[str, str]:
+    """Names of the built-in robots, each with the first line of its file's description."""
+    out = {}
+    for entry in sorted(resources.files("jumpbot.robots").iterdir(), key=lambda p: p.name):
+        if entry.name.endswith(".toml"):
+            first = entry.read_text().splitlines()[0].lstrip("# ").strip()
+            out[entry.name[:-5]] = first
+    return out
+
+
+def load_robot(name_or_path: str | Path | Robot) -> Robot:
+    """Load a robot: a built-in name (see :func:`builtin_robots`) or a path to a TOML file.
+
+    A :class:`Robot` passed in is returned unchanged.
+
+    Raises
+    ------
+    RobotFileError
+        If the name is neither a built-in nor a readable file, or the file is invalid.
+    """
+    if isinstance(name_or_path, Robot):
+        return name_or_path
+    text = str(name_or_path)
+    builtins = builtin_robots()
+    if text in builtins:
+        source = f"built-in:{text}"
+        content = resources.files("jumpbot.robots").joinpath(f"{text}.toml").read_text()
+    else:
+        path = Path(text)
+        if not path.is_file():
+            raise RobotFileError(
+                f"robot {text!r}: no such file and not a built-in robot "
+                f"(built-ins: {', '.join(builtins)})"
+            )
+        source = str(path)
+        try:
+            content = path.read_text()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise RobotFileError(f"{source}: cannot read: {exc}") from None
+    try:
+        data = tomllib.loads(content)
+    except tomllib.TOMLDecodeError as exc:
+        raise RobotFileError(f"{source}: not a valid TOML robot file: {exc}") from None
+    return robot_from_dict(data, source=source)
