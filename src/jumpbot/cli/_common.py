@@ -51,8 +51,8 @@ def check_length(name: str, values: list[float] | None, size: int) -> None:
 
 def to_jsonable(value):
     """numpy arrays and scalars -> lists and floats (nan -> None)."""
-    if value is None:
-        return None
+    if value is None or isinstance(value, (str, bool)):
+        return value
     if isinstance(value, dict):
         return {k: to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

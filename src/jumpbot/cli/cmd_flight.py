@@ -1,0 +1,83 @@
+"""``jumpbot flight``: simulate a flight from one state; print energy and momentum; save a plot."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..flight_sim import simulate_flight
+from ..model import load_robot
+from ._common import add_robot_argument, check_length, finite_float, float_list, print_table, to_jsonable
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "flight", help="simulate a zero-torque (or constant-torque) flight",
+        description="Integrate the flight phase (eq. 5) from one state with SciPy DOP853, "
+        "print the energy and angular-momentum drift, and save a plot and the samples. "
+        "Defaults: the robot thrown up at 1.5 m/s with its links turning at 2 rad/s.")
+    add_robot_argument(p)
+    p.add_argument("--theta", type=float_list, metavar="A,B,...",
+                   help="absolute link angles, rad (default: a crouched posture)")
+    p.add_argument("--omega", type=float_list, metavar="A,B,...",
+                   help="absolute angular velocities, rad/s (default: 2 for the foot, "
+                        "spread over the links)")
+    p.add_argument("--com-pos", type=float_list, metavar="X,Y", default=None,
+                   help="COM position, m (default: 0, 0.5)")
+    p.add_argument("--com-vel", type=float_list, metavar="VX,VY", default=[0.3, 1.5],
+                   help="COM velocity, m/s (default 0.3,1.5)")
+    p.add_argument("--tau", type=float_list, metavar="T1,...",
+                   help="constant joint torques, N m (default 0)")
+    p.add_argument("--duration", type=finite_float, default=0.3, help="s (default 0.3)")
+    p.add_argument("--out", default="out/flight", help="output folder (default out/flight)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    robot = load_robot(args.robot)
+    n = robot.n
+    theta = args.theta if args.theta is not None else list(
+        np.pi / 2 + 0.6 * (-1.0) ** np.arange(n) * (np.arange(n) > 0))
+    omega = args.omega if args.omega is not None else list(np.linspace(2.0, -1.0, n))
+    com_pos = args.com_pos if args.com_pos is not None else [0.0, 0.5]
+    tau = args.tau if args.tau is not None else [0.0] * (n - 1)
+    for name, val, size in (("theta", theta, n), ("omega", omega, n), ("com_pos", com_pos, 2),
+                            ("com_vel", args.com_vel, 2), ("tau", tau, n - 1)):
+        check_length(name, val, size)
+    if args.duration <= 0:
+        raise InputError(f"--duration = {args.duration}: must be > 0 (s)")
+    tau_arr = np.array(tau)
+    traj = simulate_flight(robot, theta, omega, com_pos, args.com_vel, args.duration,
+                           torque=None if not np.any(tau_arr) else (lambda t, th, om: tau_arr))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    from ..viz.flight_plot import plot_flight
+
+    png = plot_flight(robot, traj, out / "flight.png")
+    e, L = traj.energy, traj.angular_momentum_com
+    summary = {
+        "robot": robot.name,
+        "duration": float(traj.t[-1]),
+        "energy_initial": e[0],
+        "energy_max_drift": np.max(np.abs(e - e[0])),
+        "angular_momentum_com_initial": L[0],
+        "angular_momentum_com_max_drift": np.max(np.abs(L - L[0])),
+        "touchdown_time": traj.touchdown_time,
+    }
+    (out / "flight.json").write_text(json.dumps(to_jsonable(summary), indent=2))
+    np.savez(out / "flight.npz", t=traj.t, theta=traj.theta, omega=traj.omega,
+             com_pos=traj.com_pos, com_vel=traj.com_vel, foot_pos=traj.foot_pos)
+    print(f"flight of {robot.name} for {traj.t[-1]:.3g} s (torques {tau}), SciPy DOP853 rtol 1e-10")
+    print_table([
+        ("energy at t=0", e[0], "J"),
+        ("max |energy drift|", summary["energy_max_drift"], "J" + ("  (zero torque: conserved)"
+                                                                    if not np.any(tau_arr) else "")),
+        ("angular momentum about COM", L[0], "kg m^2/s"),
+        ("max |momentum drift|", summary["angular_momentum_com_max_drift"], "kg m^2/s"),
+        ("foot touches down at", traj.touchdown_time, "s"),
+    ])
+    print(f"wrote {png}, {out / 'flight.json'}, {out / 'flight.npz'}")
+    return 0

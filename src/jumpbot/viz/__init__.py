@@ -1,0 +1,1 @@
+"""Plots: each reads a result object (plain arrays) and never calls the dynamics."""
