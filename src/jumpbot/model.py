@@ -199,6 +199,16 @@ class Robot:
         return _readonly(np.einsum("i,ij,ik->jk", self.masses, c, c))
 
     @cached_property
+    def flight_kernel_consts(self) -> np.ndarray:
+        """[K | I], shape (n, n+1): the flight kernel's constants packed in one array."""
+        return _readonly(np.column_stack([self.flight_inertia_coeffs, self.inertias]))
+
+    @cached_property
+    def free_fall_acceleration(self) -> np.ndarray:
+        """(0, -g), m/s^2, read-only."""
+        return _readonly(np.array([0.0, -self.gravity]))
+
+    @cached_property
     def joint_selector(self) -> np.ndarray:
         """S, shape (n-1, n): ``S @ theta`` are the joint angles, ``S.T @ tau`` the torques on links."""
         n = self.n

@@ -8,7 +8,7 @@ its coordinates are in :mod:`.generalized`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -32,9 +32,10 @@ __all__ = [
 PHASES = ("flight", "stance", "flat")
 
 
-@dataclass(frozen=True)
-class ForwardDynamics:
-    """Result of :func:`forward_dynamics`; arrays keep the batch shape of the input.
+class ForwardDynamics(NamedTuple):
+    """Result of :func:`forward_dynamics` (an immutable named tuple of plain arrays).
+
+    Arrays keep the batch shape of the input.
 
     Attributes
     ----------
@@ -59,9 +60,8 @@ class ForwardDynamics:
     ground_torque: np.ndarray | None = None
 
 
-@dataclass(frozen=True)
-class InverseDynamics:
-    """Result of :func:`inverse_dynamics`.
+class InverseDynamics(NamedTuple):
+    """Result of :func:`inverse_dynamics` (an immutable named tuple of plain arrays).
 
     Attributes
     ----------
@@ -108,12 +108,12 @@ def forward_dynamics(robot: Robot, phase: str, theta, omega, tau, com_vel=None) 
         Unknown phase, wrong lengths, non-finite values, a flat-phase state with the foot
         off the ground, a one-link robot in the flat phase.
     """
-    _phase(phase)
     if com_vel is not None:
         as_vector("com_vel", com_vel, 2)
     if phase == "flight":
         alpha, com_acc = flight.accelerations(robot, theta, omega, tau)
-        return ForwardDynamics(alpha=alpha, com_acc=com_acc)
+        return ForwardDynamics(alpha, com_acc)
+    _phase(phase)
     if phase == "stance":
         alpha, com_acc, force, _ = stance._solve(robot, theta, omega, tau, lo=0)
         torque = np.broadcast_to(stance.split_torques(robot, tau)[1], alpha.shape[:-1]).copy()

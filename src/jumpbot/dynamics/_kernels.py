@@ -78,6 +78,34 @@ def flight_alpha(theta, omega, tau, K, I):
     return r
 
 
+_f8_1d = nb.types.Array(nb.float64, 1, "A")
+_f8_2d_ro = nb.types.Array(nb.float64, 2, "C", readonly=True)
+
+
+@nb.njit(_f8_1d(_f8_1d, _f8_1d, _f8_1d, _f8_2d_ro), **_JIT)
+def flight_alpha_checked(theta, omega, tau, KI):
+    """flight_alpha for one float64 state, with K and I packed as KI = [K | I] (n, n+1).
+
+    The single-state fast path: sizes and finiteness are checked here (a ValueError with
+    a fixed message; the Python caller re-checks to name the field), so the Python side
+    does no per-call work beyond the dispatch.
+    """
+    n = KI.shape[0]
+    if theta.shape[0] != n or omega.shape[0] != n or tau.shape[0] != n - 1:
+        raise ValueError("wrong state size")
+    for i in range(n):
+        if not (np.isfinite(theta[i]) and np.isfinite(omega[i])):
+            raise ValueError("non-finite state")
+    for i in range(n - 1):
+        if not np.isfinite(tau[i]):
+            raise ValueError("non-finite torque")
+    M = np.empty((n, n))
+    r = np.empty(n)
+    chain_terms(theta, omega, tau, 0.0, KI[:, :n], KI[:, n], np.zeros(n), 0, M, r)
+    cholesky_solve(M, r, 0)
+    return r
+
+
 @nb.njit(**_JIT)
 def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out):
     # out: alpha (n), com_acc (2), ground torque on link 1 (1)
@@ -121,21 +149,52 @@ def stance_out(theta, omega, tau, tau_ground, K, I, gb, b, lo):
     return out
 
 
-@nb.njit(parallel=True, **_JIT)
-def flight_alpha_batch(theta, omega, tau, K, I):
+_CHUNK = 256  # states per work item: scratch arrays are allocated once per chunk
+
+
+def _flight_alpha_batch(theta, omega, tau, K, I):
     """flight_alpha over a batch: theta, omega (B, n), tau (B, n-1) -> (B, n)."""
     B, n = theta.shape
     out = np.empty((B, n))
-    for b in nb.prange(B):
-        out[b] = flight_alpha(theta[b], omega[b], tau[b], K, I)
+    nchunk = (B + _CHUNK - 1) // _CHUNK
+    for c in nb.prange(nchunk):
+        M = np.empty((n, n))
+        r = np.empty(n)
+        z = np.zeros(n)
+        for b in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
+            chain_terms(theta[b], omega[b], tau[b], 0.0, K, I, z, 0, M, r)
+            cholesky_solve(M, r, 0)
+            for j in range(n):
+                out[b, j] = r[j]
     return out
 
 
-@nb.njit(parallel=True, **_JIT)
-def stance_out_batch(theta, omega, tau, tau_ground, K, I, gb, b, lo):
+def _stance_out_batch(theta, omega, tau, tau_ground, K, I, gb, b, lo):
     """stance_out over a batch: -> (B, n + 3)."""
     B, n = theta.shape
     out = np.empty((B, n + 3))
-    for i in nb.prange(B):
-        _stance_one(theta[i], omega[i], tau[i], tau_ground[i], K, I, gb, b, lo, out[i])
+    nchunk = (B + _CHUNK - 1) // _CHUNK
+    for c in nb.prange(nchunk):
+        for i in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
+            _stance_one(theta[i], omega[i], tau[i], tau_ground[i], K, I, gb, b, lo, out[i])
     return out
+
+
+# Threads pay off only for large batches: below PARALLEL_MIN_BATCH the serial build runs.
+PARALLEL_MIN_BATCH = 2000
+_flight_serial = nb.njit(**_JIT)(_flight_alpha_batch)
+_flight_parallel = nb.njit(parallel=True, **_JIT)(_flight_alpha_batch)
+_stance_serial = nb.njit(**_JIT)(_stance_out_batch)
+_stance_parallel = nb.njit(parallel=True, **_JIT)(_stance_out_batch)
+
+
+def flight_alpha_batch(theta, omega, tau, K, I):
+    """Batch flight accelerations (B, n); threaded for large B."""
+    f = _flight_parallel if theta.shape[0] >= PARALLEL_MIN_BATCH else _flight_serial
+    return f(theta, omega, tau, K, I)
+
+
+def stance_out_batch(theta, omega, tau, tau_ground, K, I, gb, b, lo):
+    """Batch stance outputs (B, n + 3); threaded for large B."""
+    f = _stance_parallel if theta.shape[0] >= PARALLEL_MIN_BATCH else _stance_serial
+    return f(theta, omega, tau, tau_ground, K, I, gb, b, lo)

@@ -59,16 +59,14 @@ def accelerations(robot: Robot, theta, omega, tau) -> tuple[np.ndarray, np.ndarr
     alpha : (..., n) rad/s^2
     com_acc : (..., 2) m/s^2, always (0, -g)
     """
+    try:
+        # single float64 state: one compiled call that also checks sizes and finiteness
+        if theta.ndim == 1 and omega.ndim == 1 and tau.ndim == 1:
+            return (_kernels.flight_alpha_checked(theta, omega, tau, robot.flight_kernel_consts),
+                    robot.free_fall_acceleration)
+    except (AttributeError, TypeError, ValueError):
+        pass  # lists, other dtypes, bad values: the general path below checks and names them
     n = robot.n
-    theta = np.asarray(theta, dtype=float)
-    omega = np.asarray(omega, dtype=float)
-    tau = np.asarray(tau, dtype=float)
-    if theta.shape == (n,) and omega.shape == (n,) and tau.shape == (n - 1,):
-        # single state: the cheap path (one compiled call)
-        alpha = _kernels.flight_alpha(theta, omega, tau, robot.flight_inertia_coeffs, robot.inertias)
-        if not np.isfinite(alpha).all():
-            as_vector("theta", theta, n), as_vector("omega", omega, n), as_vector("tau", tau, n - 1)
-        return alpha, np.array([0.0, -robot.gravity])
     theta = as_vector("theta", theta, n)
     omega = as_vector("omega", omega, n)
     tau = as_vector("tau", tau, n - 1)
