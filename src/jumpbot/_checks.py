@@ -20,9 +20,9 @@ def as_vector(name: str, value: object, size: int, *, finite: bool = True) -> np
         raise InputError(f"{name} has shape {shape}: expected (..., {size}) "
                          f"({size} entr{'y' if size == 1 else 'ies'} per state)")
     if finite and not np.isfinite(a).all():
-        bad = np.argwhere(~np.isfinite(a))[0]
-        raise InputError(f"{name}{list(bad) if a.ndim > 1 else ''} = "
-                         f"{a[tuple(bad)]}: must be finite")
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(a))[0])
+        index = ", ".join(str(i) for i in bad)
+        raise InputError(f"{name}[{index}] = {a[bad]}: must be a finite number")
     return a
 
 
