@@ -37,8 +37,10 @@ def broadcast_batch(**arrays: np.ndarray) -> tuple[tuple[int, ...], list[np.ndar
     except ValueError:
         raise InputError("batch shapes do not match: "
                          + ", ".join(f"{k} {s}" for k, s in shapes.items())) from None
+    size = int(np.prod(batch, dtype=int))
     out = []
     for v in arrays.values():
         b = np.broadcast_to(v, batch + v.shape[-1:])
-        out.append(np.ascontiguousarray(b.reshape((-1, v.shape[-1]))))
+        # explicit size: a (..., 0) array (the torques of a one-link robot) cannot use -1
+        out.append(np.ascontiguousarray(b.reshape((size, v.shape[-1]))))
     return batch, out

@@ -70,9 +70,14 @@ def to_flight_coordinates(robot: Robot, theta, omega, com_pos, com_vel):
     q_s, qd_s = to_stance_coordinates(robot, theta, omega)
     r = as_vector("com_pos", com_pos, 2)
     v = as_vector("com_vel", com_vel, 2)
-    q_s, r = np.broadcast_arrays(q_s, np.broadcast_to(r, q_s.shape[:-1] + (2,)))
-    qd_s, v = np.broadcast_arrays(qd_s, np.broadcast_to(v, qd_s.shape[:-1] + (2,)))
-    return np.concatenate([q_s, r], axis=-1), np.concatenate([qd_s, v], axis=-1)
+    batch = np.broadcast_shapes(q_s.shape[:-1], qd_s.shape[:-1], r.shape[:-1], v.shape[:-1])
+
+    def lead(a):  # broadcast the leading (batch) axes only
+        return np.broadcast_to(a, batch + a.shape[-1:])
+
+    q_f = np.concatenate([lead(q_s), lead(r)], axis=-1)
+    qd_f = np.concatenate([lead(qd_s), lead(v)], axis=-1)
+    return q_f, qd_f
 
 
 def from_flight_coordinates(robot: Robot, q_f, qd_f):

@@ -1,4 +1,4 @@
-"""Random valid robots and states for the reference tests: seeded generators and hypothesis strategies.
+"""Random valid robots and states for the reference tests: seeded generators, hypothesis strategies.
 
 Robots are built through :func:`jumpbot.robot_from_dict` (the public path a robot file takes):
 n = 1..6 links, lengths 0.05..1 m, com_ratio 0..1, masses 0.01..50 kg (log-uniform), and
@@ -66,7 +66,7 @@ def seeded_robots(ns=range(1, 7), per_n: int = 2, seed: int = 20261213):
 
 
 def random_state(rng: np.random.Generator, robot: jumpbot.Robot):
-    """(theta, omega, tau) for ``robot``: any angles, rates up to 10 rad/s, torques scaled to the robot.
+    """(theta, omega, tau) for ``robot``: any angles, rates up to 10 rad/s, torques to scale.
 
     Torques are of the size of the gravity torques (m g l), so no term dominates.
     """

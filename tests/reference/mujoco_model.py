@@ -41,7 +41,8 @@ def _body(link, idx: int, pos, joints: str, inner: str, quat_angle: float = 0.0)
     quat = f"{_f(c)} 0 {_f(-s)} 0"
     return (
         f'<body name="link{idx}" pos="{_f(pos[0])} 0 {_f(pos[1])}" quat="{quat}">'
-        f'<inertial pos="{_f(a)} 0 0" mass="{_f(link.mass)}" diaginertia="{_f(I)} {_f(I)} {_f(I)}"/>'
+        f'<inertial pos="{_f(a)} 0 0" mass="{_f(link.mass)}" '
+        f'diaginertia="{_f(I)} {_f(I)} {_f(I)}"/>'
         f"{joints}{inner}</body>"
     )
 
@@ -113,9 +114,9 @@ def set_state(model, data, qpos, qvel, qfrc=None) -> None:
 
 
 def full_mass_matrix(model, data) -> np.ndarray:
-    """The dense (nv, nv) mass matrix from ``data.qM`` (after mj_forward)."""
+    """The dense (nv, nv) mass matrix (mj_fullM, after mj_forward)."""
     M = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, M, data.qM)
+    mujoco.mj_fullM(model, data, M)
     return M
 
 

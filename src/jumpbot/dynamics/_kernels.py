@@ -28,21 +28,34 @@ _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 
 @nb.njit(**_JIT)
-def chain_terms(theta, omega, tau, tau_ground, K, I, gb, lo, M, r):
-    """Fill M (n x n) and r = S^T tau + e_1 tau_ground - h - G (n,) for one state."""
+def chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, c, s):
+    """chain_terms with caller-owned scratch c, s (n,) for the link cosines and sines."""
     n = theta.shape[0]
+    # one cos/sin per link; the differences follow from the angle-difference identities
     for j in range(n):
-        s = 0.0
+        c[j] = np.cos(theta[j])
+        s[j] = np.sin(theta[j])
+    for j in range(n):
+        acc = 0.0
         for k in range(n):
-            d = theta[j] - theta[k]
-            M[j, k] = K[j, k] * np.cos(d)
-            s += K[j, k] * np.sin(d) * omega[k] * omega[k]
+            M[j, k] = K[j, k] * (c[j] * c[k] + s[j] * s[k])
+            acc += K[j, k] * (s[j] * c[k] - c[j] * s[k]) * omega[k] * omega[k]
         M[j, j] += I[j]
-        r[j] = -s - gb[j] * np.cos(theta[j])
+        r[j] = -acc - gb[j] * c[j]
     for i in range(n - 1):
         r[i] -= tau[i]
         r[i + 1] += tau[i]
     r[0] += tau_ground
+
+
+@nb.njit(**_JIT)
+def chain_terms(theta, omega, tau, tau_ground, K, I, gb, lo, M, r):
+    """Fill M (n x n) and r = S^T tau + e_1 tau_ground - h - G (n,) for one state.
+
+    ``lo`` is accepted for symmetry with :func:`cholesky_solve`; all n rows are filled.
+    """
+    n = theta.shape[0]
+    chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, np.empty(n), np.empty(n))
 
 
 @nb.njit(**_JIT)
@@ -161,8 +174,10 @@ def _flight_alpha_batch(theta, omega, tau, K, I):
         M = np.empty((n, n))
         r = np.empty(n)
         z = np.zeros(n)
+        cs = np.empty(n)
+        sn = np.empty(n)
         for b in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
-            chain_terms(theta[b], omega[b], tau[b], 0.0, K, I, z, 0, M, r)
+            chain_terms_into(theta[b], omega[b], tau[b], 0.0, K, I, z, M, r, cs, sn)
             cholesky_solve(M, r, 0)
             for j in range(n):
                 out[b, j] = r[j]
