@@ -1,0 +1,42 @@
+"""``jumpbot paper``: reproduce paper.md Section 4 (figures, metrics.json, report.html)."""
+
+from __future__ import annotations
+
+from ..errors import InputError
+from ..model import load_robot
+from ._common import add_robot_argument, finite_float
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "paper", help="reproduce the paper's Section 4 (tracking control) with a report",
+        description="Run the paper's four tracking cases (computed torque on the exact and on "
+        "an uncertain model, the hybrid adaptive fuzzy controller, its torques against the "
+        "servo limit) and write PNG/SVG figures, metrics.json and a self-contained report.html.")
+    add_robot_argument(p)
+    p.add_argument("--out", default="out/paper", metavar="DIR",
+                   help="output folder (default out/paper)")
+    p.add_argument("--duration", type=finite_float, default=20.0, metavar="S",
+                   help="simulated time per run, s (default 20)")
+    p.add_argument("--uncertainty", default="default", metavar="SPEC",
+                   help="'default', 'none' or key=value,... with keys mass, inertia, length, "
+                        "com (scale factors; per link as a:b:c), payload (kg), payload_at, "
+                        "viscous (N m s/rad), coulomb (N m), coulomb_velocity (rad/s); "
+                        "e.g. 'default,payload=0.01'")
+    p.add_argument("--no-sweep", action="store_true",
+                   help="skip the sweep over the size of the uncertainty")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..paper_case import run_paper_case
+
+    if args.duration <= 0:
+        raise InputError(f"--duration {args.duration:g}: must be > 0 s")
+    robot = load_robot(args.robot)
+    res = run_paper_case(robot, out=args.out, duration=args.duration,
+                         uncertainty=args.uncertainty, progress=not args.quiet,
+                         sweep=not args.no_sweep)
+    print(f"report: {res.report.resolve()}")
+    return 0

@@ -1,0 +1,80 @@
+"""``jumpbot track``: one tracking-control run, summarised (optionally saved as .npz/JSON)."""
+
+from __future__ import annotations
+
+
+import numpy as np
+
+from ..errors import InputError
+from ..model import load_robot
+from ..tracking import CONTROLLERS, REFERENCES
+from ._common import add_robot_argument, finite_float, float_list, print_json, print_table
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "track", help="simulate one tracking-control run",
+        description="Simulate joint-space tracking control (PD + gravity, computed torque or "
+        "the hybrid adaptive fuzzy controller) of a plant (flat foot, pinned stance, flight) "
+        "and print the RMS/final errors and peak torques. Angles are joint angles (rad).")
+    add_robot_argument(p)
+    p.add_argument("--controller", default="computed_torque", choices=CONTROLLERS)
+    p.add_argument("--reference", default="paper", choices=REFERENCES,
+                   help="paper: (sin(t/10), cos(t/10)); step: +0.5 rad from q0; squat: fast squat")
+    p.add_argument("--plant", default="flat", choices=("flat", "stance", "flight"))
+    p.add_argument("--duration", type=finite_float, default=20.0, metavar="S")
+    p.add_argument("--q0", type=float_list, metavar="Q1,...", help="initial joint angles, rad")
+    p.add_argument("--qd0", type=float_list, metavar="W1,...", help="initial joint rates, rad/s")
+    p.add_argument("--kp", type=float_list, default=[2.0], metavar="K[,...]",
+                   help="Kp (one number or one per joint; default 2)")
+    p.add_argument("--kv", type=float_list, default=[1.0], metavar="K[,...]",
+                   help="Kv (default 1)")
+    p.add_argument("--q", dest="Q", type=float_list, default=[10.0], metavar="Q[,...]",
+                   help="hybrid: diagonal of Q (one number or 2(n-1); default 10)")
+    p.add_argument("--gamma", type=float_list, default=[8.0], metavar="G[,...]",
+                   help="hybrid: diagonal of Gamma (default 8)")
+    p.add_argument("--riccati", default="care", choices=("care", "hinf", "printed"))
+    p.add_argument("--attenuation", type=finite_float, help="hybrid, riccati=hinf: rho")
+    p.add_argument("--uncertainty", default="none", metavar="SPEC",
+                   help="'none' (default), 'default' or key=value,... (see jumpbot paper -h)")
+    p.add_argument("--servo", action="store_true", help="apply the servo limits in the plant")
+    p.add_argument("--save", metavar="FILE.npz", help="save the trajectory arrays")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def _gain(name, v):
+    return v[0] if len(v) == 1 else np.array(v)
+
+
+def run(args) -> int:
+    from ..tracking import track
+
+    if args.duration <= 0:
+        raise InputError(f"--duration {args.duration:g}: must be > 0 s")
+    robot = load_robot(args.robot)
+    Q = _gain("Q", args.Q)
+    if np.any(np.asarray(Q) <= 0):
+        raise InputError(f"--q {args.Q}: Q must be positive definite (every entry > 0)")
+    tr = track(robot, args.controller, args.reference, args.duration, args.plant,
+               q0=args.q0, qd0=args.qd0, Kp=_gain("kp", args.kp), Kv=_gain("kv", args.kv),
+               Q=Q, Gamma=_gain("gamma", args.gamma), riccati=args.riccati,
+               attenuation=args.attenuation, uncertainty=args.uncertainty, servo=args.servo)
+    m = tr.metrics()
+    if args.save:
+        np.savez(args.save, **{k: getattr(tr, k) for k in (
+            "t", "q", "qd", "q_d", "error", "tau", "tau_command", "saturated", "W", "V", "V_x")})
+    if args.json:
+        print_json({**m, "info": tr.info})
+        return 0
+    print(f"robot {robot.name}, {tr.controller} on the {tr.plant} plant, "
+          f"{args.duration:g} s ({tr.info['method']}, {tr.info.get('nfev', '?')} evaluations)")
+    print_table([
+        ("rms_error", m["rms_error"], "rad"),
+        ("final_error", m["final_error"], "rad"),
+        ("max_abs_torque", m["max_abs_torque"], "N m"),
+        ("time_saturated", m["time_saturated"], "s"),
+    ])
+    if args.save:
+        print(f"saved: {args.save}")
+    return 0

@@ -1,0 +1,49 @@
+"""Joint PD control with gravity compensation: the baseline a user tries first.
+
+    tau = G_q(q) - K_p e - K_v e',   e = q - q_d
+
+G_q is the gravity term of the controller's own :class:`~jumpbot.control.base.JointSpaceModel`
+(b_q at zero rates). Here K_p (N m/rad) and K_v (N m s/rad) are torque gains, unlike the
+acceleration gains of computed torque. With an exact model and a constant reference the
+closed loop is asymptotically stable (the classic Takegaki-Arimoto result); with a moving
+reference it lags.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .base import Controller, JointSpaceModel
+from .riccati import as_gain_matrix
+
+__all__ = ["PDGravity"]
+
+
+@dataclass(frozen=True, eq=False)
+class PDGravity(Controller):
+    """PD + gravity compensation.
+
+    Attributes
+    ----------
+    model : JointSpaceModel
+        The controller's model (its gravity term is compensated).
+    Kp : (m, m) N m/rad;  Kv : (m, m) N m s/rad  (numbers or vectors mean diagonals)
+    """
+
+    model: JointSpaceModel
+    Kp: np.ndarray
+    Kv: np.ndarray
+    name = "pd"
+
+    def __post_init__(self) -> None:
+        m = self.model.n_joints
+        object.__setattr__(self, "Kp", as_gain_matrix("Kp", self.Kp, m))
+        object.__setattr__(self, "Kv", as_gain_matrix("Kv", self.Kv, m))
+
+    def output(self, t, q, qd, reference, state, base=None):
+        q_d, qd_d, _ = reference
+        e, ed = q - q_d, qd - qd_d
+        tau = self.model.gravity(q, base) - self.Kp @ e - self.Kv @ ed
+        return tau, np.zeros(0)

@@ -1,0 +1,77 @@
+"""Actuator limits of hobby servos (a DC motor behind a gearbox), applied in the plant.
+
+Two limits, from each joint's ``actuator`` in the robot file
+(../shared/spec/reading-notes.md, "Units of Table 1 and of the servo"):
+
+- the box |tau| <= stall_torque (MG995: 11 kg cm = 1.0787 N m);
+- the torque-speed line while driving, i.e. when the motor's power tau * omega is
+  positive (torque in the direction of motion): |tau| <= stall (1 - |omega| / no_load_speed),
+  clipped at 0 (MG995: 0.13 s/60 deg = 8.055 rad/s). Braking (tau * omega < 0) is limited
+  by the box only.
+
+omega is the joint rate q_i' (the servo turns the joint). The limit is continuous in
+omega and the clipping continuous in the commanded torque, so an adaptive integrator
+handles it. A joint without an actuator is unlimited.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+from .model import Robot
+
+__all__ = ["ServoLimits", "servo_limits"]
+
+
+@dataclass(frozen=True, eq=False)
+class ServoLimits:
+    """Per-joint servo limits.
+
+    Attributes
+    ----------
+    stall_torque : (m,) N m (inf: unlimited)
+    no_load_speed : (m,) rad/s (inf: no speed limit)
+    """
+
+    stall_torque: np.ndarray
+    no_load_speed: np.ndarray
+
+    def __post_init__(self) -> None:
+        s = np.asarray(self.stall_torque, dtype=float)
+        w = np.asarray(self.no_load_speed, dtype=float)
+        if s.shape != w.shape or s.ndim != 1 or np.any(s <= 0) or np.any(w <= 0):
+            raise InputError("servo limits: stall_torque and no_load_speed must be equal-length "
+                             "vectors of positive numbers")
+        object.__setattr__(self, "stall_torque", s)
+        object.__setattr__(self, "no_load_speed", w)
+
+    def bounds(self, qd) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) torque bounds (..., m) N m at joint rates qd (..., m) rad/s."""
+        qd = np.asarray(qd, dtype=float)
+        s, w0 = self.stall_torque, self.no_load_speed
+        with np.errstate(invalid="ignore"):
+            line = s * np.clip(1.0 - np.abs(qd) / w0, 0.0, 1.0)
+        line = np.where(np.isinf(s), np.inf, line)
+        upper = np.where(qd > 0, line, s)
+        lower = np.where(qd < 0, -line, -s)
+        return lower, upper
+
+    def apply(self, tau, qd) -> np.ndarray:
+        """The torque the servo delivers for a command ``tau`` (..., m) at rates ``qd``."""
+        lower, upper = self.bounds(qd)
+        return np.clip(np.asarray(tau, dtype=float), lower, upper)
+
+    def saturated(self, tau, qd, tol: float = 1e-12) -> np.ndarray:
+        """True where the command ``tau`` is outside what the servo can deliver, (..., m)."""
+        tau = np.asarray(tau, dtype=float)
+        return np.abs(self.apply(tau, qd) - tau) > tol * np.maximum(1.0, np.abs(tau))
+
+
+def servo_limits(robot: Robot) -> ServoLimits:
+    """The limits of ``robot``'s joint actuators (inf for a joint without one)."""
+    s = [np.inf if j.actuator is None else j.actuator.stall_torque for j in robot.joints]
+    w = [np.inf if j.actuator is None else j.actuator.no_load_speed for j in robot.joints]
+    return ServoLimits(np.array(s, dtype=float), np.array(w, dtype=float))
