@@ -21,6 +21,7 @@ $(VENV)/.installed-test: $(BIN)/python pyproject.toml
 
 demo: $(VENV)/.installed
 	$(BIN)/jumpbot flight --robot paper --out $(OUT)/flight
+	$(BIN)/jumpbot paper --out $(OUT)/paper
 
 test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -n 2 -q

@@ -11,7 +11,7 @@ from jumpbot.cli import main
 from jumpbot.paper_case import PRINTED_P, run_paper_case
 
 REQUIRED = ("ct_exact", "ct_uncertain", "hybrid_uncertain")
-FIELDS = ("rms_error", "final_error", "max_abs_torque", "time_saturated")
+FIELDS = ("rms_error", "final_error", "max_abs_torque")  # per joint; time_saturated: s
 FIGS = ("fig2_ct_exact", "fig3_ct_uncertain", "fig4_hybrid_uncertain", "fig5_torques",
         "fig_errors")
 
@@ -33,6 +33,8 @@ def test_metrics_json_has_exactly_the_promised_structure(paper_run):
         c = m["cases"][name]
         for f in FIELDS:
             assert len(c[f]) == 2 and all(np.isfinite(c[f])), (name, f)
+        assert isinstance(c["time_saturated"], float) and c["time_saturated"] >= 0.0
+        assert len(c["time_saturated_per_joint"]) == 2
     assert m["ct_exact_max_deviation_from_analytic"] < 1e-6
 
 

@@ -217,7 +217,9 @@ def test_trajectory_fields_and_metrics():
     assert_allclose(tr.q_d[:, 0], np.sin(tr.t / 10), atol=1e-15)
     assert_allclose(tr.q_d[:, 1], np.cos(tr.t / 10), atol=1e-15)
     m = tr.metrics()
-    assert set(m) == {"rms_error", "final_error", "max_abs_torque", "time_saturated"}
+    assert set(m) == {"rms_error", "final_error", "max_abs_torque", "time_saturated",
+                      "time_saturated_per_joint"}
+    assert m["time_saturated"] == tr.time_any_saturated() >= 0.0
     assert_allclose(m["rms_error"], np.sqrt(np.sum((tr.error[1:]**2 + tr.error[:-1]**2) / 2 * np.diff(tr.t)[:, None], axis=0) / 2))
     # exact model: W* = 0 and V is known
     assert np.all(np.isfinite(tr.V))

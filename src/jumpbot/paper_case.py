@@ -16,7 +16,7 @@ Outputs in ``out``: ``fig2_ct_exact``, ``fig3_ct_uncertain``, ``fig4_hybrid_unce
 
 ``metrics.json`` = {"P": 4x4, "torque_limit": N m, "cases": {"ct_exact": C, "ct_uncertain": C,
 "hybrid_uncertain": C, ...}} with C = {"rms_error": [per joint, rad], "final_error": [rad],
-"max_abs_torque": [N m], "time_saturated": [s], ...}; further keys are extras.
+"max_abs_torque": [N m], "time_saturated": s, "time_saturated_per_joint": [s], ...}; further keys are extras.
 """
 
 from __future__ import annotations
@@ -293,7 +293,7 @@ def _claims(trs, metrics, duration) -> list[tuple[str, str, bool, str]]:
     dev = metrics["ct_exact_max_deviation_from_analytic"]
     dP = metrics["max_abs_P_minus_printed"]
     torque = max(c["hybrid_uncertain"]["max_abs_torque_command"])
-    tsat = max(c["hybrid_uncertain"]["time_saturated"])
+    tsat = c["hybrid_uncertain"]["time_saturated"]
     limit = metrics["torque_limit"]
     fe = max(c["ct_exact"]["final_error"])
     tr_u = trs["ct_uncertain"]
@@ -347,7 +347,7 @@ def _report(metrics, claims, figs, out, unc, printed_msg, robot, duration) -> st
         rows.append(f"<tr><td>{esc(name)}</td><td>{f(c['rms_error'])}</td>"
                     f"<td>{f(c['rms_error_second_half'])}</td><td>{f(c['final_error'])}</td>"
                     f"<td>{f(c['max_abs_torque'])}</td><td>{f(c['max_abs_torque_command'])}</td>"
-                    f"<td>{f(c['time_saturated'])}</td>"
+                    f"<td>{c['time_saturated']:.4g}</td>"
                     f"<td>{'yes' if c['servo_limits_applied'] else 'no'}</td></tr>")
     claim_rows = "".join(
         f"<tr class='{'met' if ok else 'notmet'}'><td>{esc(a)}</td><td>{esc(b)}</td>"

@@ -245,12 +245,25 @@ class Trajectory:
         """max |tau| (delivered), (m,) N m."""
         return np.abs(self.tau).max(axis=0)
 
+    def time_any_saturated(self) -> float:
+        """Time (s) during which at least one joint was saturated (on the output grid)."""
+        if len(self.t) < 2:
+            return 0.0
+        any_sat = self.saturated.any(axis=1).astype(float)
+        dt = np.diff(self.t)
+        return float(np.sum(0.5 * (any_sat[:-1] + any_sat[1:]) * dt))
+
     def metrics(self) -> dict:
-        """rms_error, final_error, max_abs_torque (per joint) and time_saturated (s, per joint)."""
+        """rms_error, final_error, max_abs_torque (per joint, lists); time_saturated (s).
+
+        ``time_saturated`` is the time at least one joint was saturated (a number);
+        ``time_saturated_per_joint`` gives it joint by joint.
+        """
         return {"rms_error": self.rms_error().tolist(),
                 "final_error": self.final_error().tolist(),
                 "max_abs_torque": self.max_abs_torque().tolist(),
-                "time_saturated": self.time_saturated.tolist()}
+                "time_saturated": self.time_any_saturated(),
+                "time_saturated_per_joint": self.time_saturated.tolist()}
 
 
 # --------------------------------------------------------------------------------------
