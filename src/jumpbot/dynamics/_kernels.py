@@ -165,42 +165,64 @@ def stance_out(theta, omega, tau, tau_ground, K, I, gb, b, lo):
 _CHUNK = 256  # states per work item: scratch arrays are allocated once per chunk
 
 
-def _flight_alpha_batch(theta, omega, tau, K, I):
-    """flight_alpha over a batch: theta, omega (B, n), tau (B, n-1) -> (B, n)."""
+@nb.njit(**_JIT)
+def _flight_chunk(theta, omega, tau, K, I, out, c):
     B, n = theta.shape
-    out = np.empty((B, n))
-    nchunk = (B + _CHUNK - 1) // _CHUNK
-    for c in nb.prange(nchunk):
-        M = np.empty((n, n))
-        r = np.empty(n)
-        z = np.zeros(n)
-        cs = np.empty(n)
-        sn = np.empty(n)
-        for b in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
-            chain_terms_into(theta[b], omega[b], tau[b], 0.0, K, I, z, M, r, cs, sn)
-            cholesky_solve(M, r, 0)
-            for j in range(n):
-                out[b, j] = r[j]
+    M = np.empty((n, n))
+    r = np.empty(n)
+    z = np.zeros(n)
+    cs = np.empty(n)
+    sn = np.empty(n)
+    for b in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
+        chain_terms_into(theta[b], omega[b], tau[b], 0.0, K, I, z, M, r, cs, sn)
+        cholesky_solve(M, r, 0)
+        for j in range(n):
+            out[b, j] = r[j]
+
+
+@nb.njit(**_JIT)
+def _stance_chunk(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, c):
+    B = theta.shape[0]
+    for i in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
+        _stance_one(theta[i], omega[i], tau[i], tau_ground[i], K, I, gb, b, lo, out[i])
+
+
+# Two builds of each batch loop, serial and threaded, as separate functions: numba's disk
+# cache is keyed by the function, so one function compiled twice would share one entry.
+@nb.njit(**_JIT)
+def _flight_serial(theta, omega, tau, K, I):
+    out = np.empty(theta.shape)
+    for c in range((theta.shape[0] + _CHUNK - 1) // _CHUNK):
+        _flight_chunk(theta, omega, tau, K, I, out, c)
     return out
 
 
-def _stance_out_batch(theta, omega, tau, tau_ground, K, I, gb, b, lo):
-    """stance_out over a batch: -> (B, n + 3)."""
-    B, n = theta.shape
-    out = np.empty((B, n + 3))
-    nchunk = (B + _CHUNK - 1) // _CHUNK
-    for c in nb.prange(nchunk):
-        for i in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
-            _stance_one(theta[i], omega[i], tau[i], tau_ground[i], K, I, gb, b, lo, out[i])
+@nb.njit(parallel=True, **_JIT)
+def _flight_parallel(theta, omega, tau, K, I):
+    out = np.empty(theta.shape)
+    for c in nb.prange((theta.shape[0] + _CHUNK - 1) // _CHUNK):
+        _flight_chunk(theta, omega, tau, K, I, out, c)
+    return out
+
+
+@nb.njit(**_JIT)
+def _stance_serial(theta, omega, tau, tau_ground, K, I, gb, b, lo):
+    out = np.empty((theta.shape[0], theta.shape[1] + 3))
+    for c in range((theta.shape[0] + _CHUNK - 1) // _CHUNK):
+        _stance_chunk(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, c)
+    return out
+
+
+@nb.njit(parallel=True, **_JIT)
+def _stance_parallel(theta, omega, tau, tau_ground, K, I, gb, b, lo):
+    out = np.empty((theta.shape[0], theta.shape[1] + 3))
+    for c in nb.prange((theta.shape[0] + _CHUNK - 1) // _CHUNK):
+        _stance_chunk(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, c)
     return out
 
 
 # Threads pay off only for large batches: below PARALLEL_MIN_BATCH the serial build runs.
 PARALLEL_MIN_BATCH = 2000
-_flight_serial = nb.njit(**_JIT)(_flight_alpha_batch)
-_flight_parallel = nb.njit(parallel=True, **_JIT)(_flight_alpha_batch)
-_stance_serial = nb.njit(**_JIT)(_stance_out_batch)
-_stance_parallel = nb.njit(parallel=True, **_JIT)(_stance_out_batch)
 
 
 def flight_alpha_batch(theta, omega, tau, K, I):
