@@ -17,6 +17,10 @@ from .errors import InputError as InputError
 from .errors import JumpbotError as JumpbotError
 from .errors import RobotFileError as RobotFileError
 from .errors import SimulationError as SimulationError
+from .impact_map import Impact as Impact
+from .impact_map import impact as impact
+from .landing import LandingPosture as LandingPosture
+from .landing import best_landing_posture as best_landing_posture
 from .model import Actuator as Actuator
 from .model import Joint as Joint
 from .model import Link as Link

@@ -1,0 +1,236 @@
+"""The soft-landing posture (paper.md Section 2.4): the touchdown posture that minimises the impact.
+
+For a given touchdown motion (COM velocity and angular momentum about the COM) the robot
+arrives with its joints still, so every link turns at the same rate w, set by the angular
+momentum: ``L = w * 1^T M(theta) 1`` (eq. 6; M the flight rotational mass matrix). The
+free variables are the joint angles q (within their limits) and, unless it is given, the
+foot's angle theta_1. Constraints: the foot tip is the chain's lowest point (it touches
+first: every joint point P_2..P_{n+1} is at or above it), the foot tip moves into the
+ground, and, for the sticking model, the ground pushes (F_n >= 0).
+
+The search is global: SciPy's ``differential_evolution`` over the box of limits, on the
+batch impact kernel (a whole population per call), then a local SLSQP polish with the
+constraints written out; the polished point is kept only when it is feasible and better.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import differential_evolution, minimize
+
+from ._checks import as_vector
+from .dynamics import flight
+from .errors import InputError
+from .impact_map import Impact, _evaluate, _model, _restitution, impact
+from .model import Robot
+
+__all__ = ["OBJECTIVES", "LandingPosture", "best_landing_posture", "landing_state",
+           "posture_bounds"]
+
+OBJECTIVES = ("impulse", "joint_impulse")
+_PENALTY = 1e6  # added to the objective (N s) of an infeasible posture
+
+
+@dataclass(frozen=True)
+class LandingPosture:
+    """Result of :func:`best_landing_posture`.
+
+    Attributes
+    ----------
+    theta : (n,) rad
+        Absolute link angles of the best posture (theta[0] is the foot angle).
+    omega : (n,) rad/s
+        Absolute angular velocities at touchdown: all equal to ``angular_rate``.
+    joint_angles : (n-1,) rad
+        q_i = theta_{i+1} - theta_i.
+    angular_rate : float, rad/s
+        w, with ``angular_momentum = w * sum(M(theta))``.
+    impulse : (2,) N s
+        The ground's impulse at touchdown (as :func:`jumpbot.impact` gives it).
+    objective : str
+        ``"impulse"`` (|impulse|) or ``"joint_impulse"`` (the largest |joint impulse|).
+    objective_value : float, N s
+    impact : Impact
+        The full impact result at this posture.
+    nfev : int
+        Number of postures evaluated.
+    success : bool
+        True when a feasible posture was found (always, or an InputError is raised).
+    """
+
+    theta: np.ndarray
+    omega: np.ndarray
+    joint_angles: np.ndarray
+    angular_rate: float
+    impulse: np.ndarray
+    objective: str
+    objective_value: float
+    impact: Impact
+    nfev: int
+    success: bool = True
+
+
+def posture_bounds(robot: Robot, foot_angle: float | None = None) -> np.ndarray:
+    """Box of the posture variables (theta_1, q_1..q_{n-1}), (k, 2) rad.
+
+    theta_1 in [0, pi] (link 1 above the foot tip) unless ``foot_angle`` fixes it (then it
+    is left out); each joint within its limits, [-pi, pi] where a limit is missing.
+    """
+    lo = np.where(np.isfinite(robot.joint_lower), robot.joint_lower, -np.pi)
+    hi = np.where(np.isfinite(robot.joint_upper), robot.joint_upper, np.pi)
+    b = np.stack([lo, hi], axis=-1).reshape(-1, 2)
+    if foot_angle is None:
+        b = np.concatenate([[[0.0, np.pi]], b])
+    return b
+
+
+def landing_state(robot: Robot, joint_angles, foot_angle, angular_momentum):
+    """Absolute angles and the rigid-body rates of a still-jointed touchdown.
+
+    Parameters
+    ----------
+    joint_angles : (..., n-1) rad
+    foot_angle : (...) rad, theta_1
+    angular_momentum : (...) kg m^2/s, about the COM
+
+    Returns
+    -------
+    theta, omega : (..., n) rad, rad/s (omega = w for every link)
+    """
+    q = np.asarray(joint_angles, dtype=float)
+    f = np.asarray(foot_angle, dtype=float)
+    batch = np.broadcast_shapes(q.shape[:-1], f.shape, np.shape(angular_momentum))
+    q = np.broadcast_to(q, batch + q.shape[-1:])
+    f = np.broadcast_to(f, batch)
+    theta = np.concatenate([f[..., None], f[..., None] + np.cumsum(q, axis=-1)], axis=-1)
+    total = flight.mass_matrix(robot, theta).sum(axis=(-1, -2))
+    w = np.asarray(angular_momentum, dtype=float) / total
+    return theta, np.broadcast_to(w[..., None], theta.shape).copy()
+
+
+def _lowest_margin(robot: Robot, theta: np.ndarray) -> np.ndarray:
+    """min_k y(P_k) - y(P_1) over the joint points P_2..P_{n+1}, (...) m (>= 0: tip lowest)."""
+    y = np.cumsum(robot.lengths * np.sin(theta), axis=-1)
+    return y.min(axis=-1)
+
+
+def _objective_values(res: Impact, objective: str) -> np.ndarray:
+    if objective == "impulse":
+        return np.hypot(res.impulse[..., 0], res.impulse[..., 1])
+    return np.asarray(res.peak_joint_impulse)
+
+
+def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.0,
+                         model="frictionless", objective="impulse", foot_angle=None, *,
+                         seed=0, popsize=30, maxiter=200, tol=1e-8) -> LandingPosture:
+    """The touchdown posture, within joint limits, that minimises the landing impact.
+
+    Parameters
+    ----------
+    robot : Robot
+    com_vel : (2,) m/s
+        COM velocity at touchdown.
+    angular_momentum : float, kg m^2/s
+        About the COM (constant in flight, eq. 6); the links all turn at
+        ``w = angular_momentum / sum(M(theta))``.
+    restitution : float in [0, 1]
+    model : {"frictionless", "sticking"}
+    objective : {"impulse", "joint_impulse"}
+        Minimise |ground impulse| or the largest |impulse through a joint| (n >= 2).
+    foot_angle : float or None, rad
+        theta_1 at touchdown, in [0, pi]; None: free.
+    seed, popsize, maxiter, tol
+        Passed to :func:`scipy.optimize.differential_evolution`.
+
+    Returns
+    -------
+    LandingPosture
+        ``impact(robot, r.theta, r.omega, com_vel, restitution, model).impulse`` equals
+        ``r.impulse``.
+
+    Raises
+    ------
+    InputError
+        Bad input, or no posture in the limits lets the foot tip touch first while moving
+        into the ground.
+    """
+    code = _model(model)
+    e = _restitution(restitution)
+    if code == 1 and e != 0:
+        raise InputError(f"restitution = {e!r} with model='sticking': the sticking model is "
+                         "plastic (restitution 0)")
+    if objective not in OBJECTIVES:
+        raise InputError(f"objective = {objective!r}: must be one of {', '.join(OBJECTIVES)}")
+    if objective == "joint_impulse" and robot.n < 2:
+        raise InputError("objective = 'joint_impulse' needs a robot with joints (n >= 2)")
+    v = as_vector("com_vel", com_vel, 2)
+    if v.ndim != 1:
+        raise InputError(f"com_vel has shape {v.shape}: one touchdown state (2,) expected")
+    L = float(as_vector("angular_momentum", np.reshape(angular_momentum, (-1,)), 1)[0]) \
+        if np.size(angular_momentum) == 1 else None
+    if L is None:
+        raise InputError(f"angular_momentum = {angular_momentum!r}: must be one number")
+    if foot_angle is not None:
+        fa = float(as_vector("foot_angle", np.reshape(foot_angle, (-1,)), 1)[0])
+        if not 0.0 <= fa <= np.pi:
+            raise InputError(f"foot_angle = {foot_angle!r}: must be in [0, pi] (link 1 above "
+                             "the foot tip, which touches first)")
+    bounds = posture_bounds(robot, foot_angle)
+    nfev = 0
+
+    def split(Z):  # (S, k) -> (joint angles (S, n-1), foot angle (S,))
+        if foot_angle is None:
+            return Z[:, 1:], Z[:, 0]
+        return Z, np.full(Z.shape[0], fa)
+
+    def evaluate(Z):
+        nonlocal nfev
+        Z = np.atleast_2d(Z)
+        nfev += Z.shape[0]
+        q, f = split(Z)
+        theta, omega = landing_state(robot, q, f, L)
+        res, status = _evaluate(robot, theta, omega, v, np.full(Z.shape[0], e), model)
+        val = _objective_values(res, objective)
+        margin = _lowest_margin(robot, theta)
+        vfn = res.foot_vel_minus[:, 1]
+        viol = np.maximum(0.0, -margin) + np.maximum(0.0, vfn)
+        if code == 1:
+            viol = viol + np.maximum(0.0, -res.impulse[:, 1])
+        bad = (status != 0) | (viol > 0)
+        return np.where(bad, _PENALTY * (1.0 + viol), val), res, theta, omega, margin, vfn
+
+    if bounds.shape[0] == 0:  # nothing to choose (n = 1 with the foot angle given)
+        best = np.zeros(0)
+    else:
+        de = differential_evolution(lambda X: evaluate(X.T)[0], bounds, vectorized=True,
+                                    updating="deferred", polish=False, seed=seed,
+                                    popsize=popsize, maxiter=maxiter, tol=tol)
+        best = de.x
+        fbest = float(evaluate(best)[0][0])
+        if fbest < _PENALTY:
+            cons = [{"type": "ineq", "fun": lambda z: evaluate(z)[4]},
+                    {"type": "ineq", "fun": lambda z: -evaluate(z)[5] - 1e-12}]
+            if code == 1:
+                cons.append({"type": "ineq", "fun": lambda z: evaluate(z)[1].impulse[:, 1]})
+            loc = minimize(lambda z: float(evaluate(z)[0][0]), best, method="SLSQP",
+                           bounds=bounds, constraints=cons, options={"ftol": 1e-12,
+                                                                      "maxiter": 200})
+            z = np.clip(loc.x, bounds[:, 0], bounds[:, 1])
+            fz = float(evaluate(z)[0][0])
+            if fz < fbest:
+                best = z
+    val, res, theta, omega, margin, vfn = evaluate(best)
+    if not val[0] < _PENALTY:
+        raise InputError(
+            f"no touchdown posture within the joint limits lets the foot tip touch first while "
+            f"moving into the ground for com_vel = {v.tolist()}, angular_momentum = {L}"
+            + (f", foot_angle = {fa}" if foot_angle is not None else ""))
+    theta, omega = theta[0], omega[0]
+    final = impact(robot, theta, omega, v, e, model)
+    value = float(_objective_values(final, objective))
+    return LandingPosture(theta=theta, omega=omega, joint_angles=np.diff(theta),
+                          angular_rate=float(omega[0]), impulse=final.impulse.copy(),
+                          objective=objective, objective_value=value, impact=final,
+                          nfev=nfev)
