@@ -124,7 +124,8 @@ def _objective_values(res: Impact, objective: str) -> np.ndarray:
 
 def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.0,
                          model="frictionless", objective="impulse", foot_angle=None, *,
-                         seed=0, popsize=30, maxiter=200, tol=1e-8) -> LandingPosture:
+                         clearance=0.0, seed=0, popsize=30, maxiter=200,
+                         tol=1e-8) -> LandingPosture:
     """The touchdown posture, within joint limits, that minimises the landing impact.
 
     Parameters
@@ -141,6 +142,11 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         Minimise |ground impulse| or the largest |impulse through a joint| (n >= 2).
     foot_angle : float or None, rad
         theta_1 at touchdown, in [0, pi]; None: free.
+    clearance : float, m (>= 0)
+        How far above the foot tip every joint point P_2..P_{n+1} must be at touchdown.
+        With 0 the rigid model's optimum may be a chain that meets the ground along its
+        whole length at the same instant (on ``paper`` with the foot free: lying flat,
+        theta = (pi, pi, pi)); a positive clearance asks for a true foot-tip landing.
     seed, popsize, maxiter, tol
         Passed to :func:`scipy.optimize.differential_evolution`.
 
@@ -177,6 +183,12 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         if not 0.0 <= fa <= np.pi:
             raise InputError(f"foot_angle = {foot_angle!r}: must be in [0, pi] (link 1 above "
                              "the foot tip, which touches first)")
+    try:
+        clearance = float(clearance)
+    except (TypeError, ValueError):
+        raise InputError(f"clearance = {clearance!r}: must be a number >= 0 (m)") from None
+    if not (np.isfinite(clearance) and clearance >= 0.0):
+        raise InputError(f"clearance = {clearance!r}: must be a finite number >= 0 (m)")
     bounds = posture_bounds(robot, foot_angle)
     nfev = 0
 
@@ -193,7 +205,7 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         theta, omega = landing_state(robot, q, f, L)
         res, status = _evaluate(robot, theta, omega, v, np.full(Z.shape[0], e), model)
         val = _objective_values(res, objective)
-        margin = _lowest_margin(robot, theta)
+        margin = _lowest_margin(robot, theta) - clearance
         vfn = res.foot_vel_minus[:, 1]
         viol = np.maximum(0.0, -margin) + np.maximum(0.0, vfn)
         if code == 1:
@@ -224,8 +236,9 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
     val, res, theta, omega, margin, vfn = evaluate(best)
     if not val[0] < _PENALTY:
         raise InputError(
-            f"no touchdown posture within the joint limits lets the foot tip touch first while "
-            f"moving into the ground for com_vel = {v.tolist()}, angular_momentum = {L}"
+            f"no touchdown posture within the joint limits lets the foot tip touch first "
+            f"(clearance {clearance} m) while moving into the ground for com_vel = "
+            f"{v.tolist()}, angular_momentum = {L}"
             + (f", foot_angle = {fa}" if foot_angle is not None else ""))
     theta, omega = theta[0], omega[0]
     final = impact(robot, theta, omega, v, e, model)
