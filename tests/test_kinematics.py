@@ -187,24 +187,6 @@ def test_stance_coordinate_round_trips(args):
     assert_allclose(q_back, q, rtol=0, atol=1e-14)
 
 
-def _to_flight_coordinates_works() -> bool:
-    try:
-        coordinates.to_flight_coordinates(BUILTINS[0], np.zeros(3), np.zeros(3), np.zeros(2),
-                                          np.zeros(2))
-    except ValueError:
-        return False
-    return True
-
-
-# jumpbot bug (reported): to_flight_coordinates broadcasts q_s (..., n) against com_pos
-# (..., 2) whole, so it raises ValueError for every robot with n != 2, single or batch.
-flight_coordinates_bug = pytest.mark.xfail(
-    not _to_flight_coordinates_works(), strict=True,
-    reason="jumpbot bug: coordinates.to_flight_coordinates broadcasts q_s (..., n) against "
-    "com_pos (..., 2) and raises ValueError whenever n != 2")
-
-
-@flight_coordinates_bug
 @settings(max_examples=20, deadline=None)
 @given(states())
 def test_flight_coordinate_round_trip_single(args):
@@ -219,7 +201,6 @@ def test_flight_coordinate_round_trip_single(args):
         assert_allclose(got, want, rtol=0, atol=1e-14)
 
 
-@flight_coordinates_bug
 @pytest.mark.parametrize("shape", [(5,), (2, 3)])
 def test_flight_coordinate_round_trip_batch(shape):
     robot = BUILTINS[1]

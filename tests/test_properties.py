@@ -28,7 +28,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
@@ -49,29 +49,6 @@ _ONE_LINK = jumpbot.robot_from_dict({
                               "inertia": 1.0 / 12.0}]})
 
 
-def _one_link_dynamics_works() -> bool:
-    try:
-        for phase in ("flight", "stance"):
-            jumpbot.forward_dynamics(_ONE_LINK, phase, [0.3], [1.0], [])
-            jumpbot.forward_dynamics(_ONE_LINK, phase, np.zeros((2, 1)), np.ones((2, 1)),
-                                     np.zeros((2, 0)))
-    except ValueError:
-        return False
-    return True
-
-
-# jumpbot bug (reported): forward dynamics of a one-link robot raises a bare ValueError from
-# _checks.broadcast_batch (reshape of a (..., 0) torque array). Until it is fixed the property
-# tests skip n = 1 examples that need forward dynamics; test_one_link_forward_dynamics shows it.
-ONE_LINK_OK = _one_link_dynamics_works()
-
-
-def _needs_forward(robot) -> None:
-    assume(robot.n > 1 or ONE_LINK_OK)
-
-
-@pytest.mark.xfail(not ONE_LINK_OK, reason="jumpbot bug: one-link forward dynamics raises "
-                   "ValueError in _checks.broadcast_batch (zero-width tau)", strict=True)
 @pytest.mark.parametrize("phase", ["flight", "stance"])
 def test_one_link_forward_dynamics(phase):
     """A rod pinned at one end (stance) swings with I_pivot alpha = -m g a cos(theta); in
@@ -317,7 +294,6 @@ def _flight_energy(robot, y):
 @given(robot_states(speed=4.0), st.tuples(_pos(-2, 2), _pos(-2, 2), _pos(0, 1), _pos(-2, 2)))
 def test_zero_torque_flight_conserves_energy_momentum_and_parabola(args, com):
     robot, theta0, omega0, _ = args
-    _needs_forward(robot)
     n = robot.n
     pos0, vel0 = np.array(com[:2]), np.array(com[2:])
     y0 = np.concatenate([theta0, omega0, pos0, vel0])
@@ -368,7 +344,6 @@ def _stance_energy(robot, y):
 @given(robot_states(speed=4.0))
 def test_passive_pinned_stance_conserves_energy(args):
     robot, theta0, omega0, _ = args
-    _needs_forward(robot)
     n = robot.n
     y0 = np.concatenate([theta0, omega0])
     t_end = 0.4
@@ -443,7 +418,6 @@ def _compare(batched, single_fn, shape, rtol=1e-12):
 def test_batch_forward_dynamics_equals_single(shape, phase, robot, seed):
     if phase == "flat" and robot.n < 2:
         return
-    _needs_forward(robot)
     rng = np.random.default_rng(seed)
     theta, omega, tau = _batch(rng, robot, shape, flat_foot=phase == "flat")
     out = jumpbot.forward_dynamics(robot, phase, theta, omega, tau)
@@ -517,7 +491,6 @@ def _tol(robot, alpha):
 @given(robot_states(n_min=1))
 def test_inverse_inverts_forward_in_flight(args):
     robot, theta, omega, tau = args
-    _needs_forward(robot)
     fd = jumpbot.forward_dynamics(robot, "flight", theta, omega, tau)
     inv = jumpbot.inverse_dynamics(robot, "flight", theta, omega, fd.alpha)
     atol = _tol(robot, fd.alpha)
@@ -532,7 +505,6 @@ def test_inverse_inverts_forward_in_flight(args):
 @given(robot_states(n_min=1), st.integers(0, 2**32 - 1))
 def test_inverse_inverts_forward_in_stance(args, seed):
     robot, theta, omega, tau = args
-    _needs_forward(robot)
     fd = jumpbot.forward_dynamics(robot, "stance", theta, omega, tau)
     inv = jumpbot.inverse_dynamics(robot, "stance", theta, omega, fd.alpha)
     atol = _tol(robot, fd.alpha)
@@ -580,7 +552,6 @@ def test_inverse_inverts_forward_flat(args, back, seed):
 @given(robot_states(n_min=1), st.tuples(_pos(-2, 2), _pos(0, 2), _pos(-2, 2), _pos(-2, 2)))
 def test_generalized_flight_agrees_with_absolute(args, com):
     robot, theta, omega, tau = args
-    _needs_forward(robot)
     n = robot.n
     pos, vel = np.array(com[:2]), np.array(com[2:])
     # q_f = (q_b, q_n, x_cm, y_cm) built by hand (to_flight_coordinates is tested, and its
@@ -636,7 +607,6 @@ def _lagrangian_bias_q(D_of, q, qd):
 @given(robot_states(n_min=1), _pos(-0.5, 0.5))
 def test_generalized_stance_agrees_with_absolute(args, tau_ground):
     robot, theta, omega, tau = args
-    _needs_forward(robot)
     n = robot.n
     q_s, qd_s = coordinates.to_stance_coordinates(robot, theta, omega)
     D_s = generalized.stance_mass_matrix(robot, q_s)

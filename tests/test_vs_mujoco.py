@@ -32,6 +32,7 @@ import jumpbot
 from jumpbot.dynamics import flat, flight, stance
 from tests.reference import mujoco_model as mm
 from tests.reference.chains import random_flat_state, random_state, seeded_robots
+from tests.reference.tolerance import close
 
 RTOL = 1e-9
 STATES = 4
@@ -42,30 +43,6 @@ IDS = [name for name, _ in ROBOTS]
 ROBOT_LIST = [r for _, r in ROBOTS]
 MULTI = [r for r in ROBOT_LIST if r.n >= 2]
 MULTI_IDS = [name for name, r in ROBOTS if r.n >= 2]
-
-N1_BUG = ("jumpbot bug: a one-link robot with tau = [] (shape (0,)) raises a bare ValueError "
-          "in _checks.broadcast_batch (reshape of a size-0 array to (-1, 0))")
-
-
-def close(actual, desired, rtol=RTOL, floor=1e-300):
-    """assert_allclose with rtol and atol = rtol * max(max|desired|, floor).
-
-    ``floor`` is the physical scale of a quantity that may vanish (the angular
-    acceleration of a free rod without torque is exactly 0; MuJoCo rounds it to ~1e-15).
-    """
-    desired = np.asarray(desired, dtype=float)
-    scale = float(np.max(np.abs(desired))) if desired.size else 0.0
-    assert_allclose(actual, desired, rtol=rtol, atol=rtol * max(scale, floor))
-
-
-def call(robot, fn, *args, **kw):
-    try:
-        return fn(*args, **kw)
-    except ValueError as exc:
-        if robot.n == 1 and "reshape" in str(exc):
-            pytest.xfail(N1_BUG)
-        raise
-
 
 def rng_for(robot, salt: int):
     return np.random.default_rng([salt, 77, robot.n, int(robot.total_mass * 1e6) % (2**31)])
@@ -121,7 +98,7 @@ def test_flight_accelerations(robot):
     rng = rng_for(robot, 2)
     states = [random_state(rng, robot) for _ in range(STATES)]
     th, om, ta = (np.array(x) for x in zip(*states))
-    batch = call(robot, jumpbot.forward_dynamics, robot, "flight", th, om, ta)
+    batch = jumpbot.forward_dynamics(robot, "flight", th, om, ta)
     for k, (theta, omega, tau) in enumerate(states):
         qpos = qpos_free(theta, rng.uniform(-1, 1, 2))
         qvel = np.concatenate([rng.uniform(-3, 3, 2), rates_map(robot.n) @ omega])
@@ -132,12 +109,12 @@ def test_flight_accelerations(robot):
         f = mm.inverse(model, data, qpos, qvel, qacc)
         scale = robot.total_mass * robot.gravity * float(np.sum(robot.lengths))
         assert_allclose(f, np.r_[0.0, 0.0, 0.0, tau], rtol=RTOL, atol=RTOL * scale)
-        res = call(robot, jumpbot.forward_dynamics, robot, "flight", theta, omega, tau)
+        res = jumpbot.forward_dynamics(robot, "flight", theta, omega, tau)
         # 1 rad/s^2 floor: the torque-free rod (n = 1) has alpha = 0 exactly
         close(res.alpha, alpha_ref, floor=1.0)
         close(batch.alpha[k], alpha_ref, floor=1.0)
         close(res.com_acc, [0.0, -robot.gravity])  # f[:2] = m (a_cm + g y) = 0 above
-        alpha, _ = call(robot, flight.accelerations, robot, theta, omega, tau)
+        alpha, _ = flight.accelerations(robot, theta, omega, tau)
         close(alpha, alpha_ref, floor=1.0)
 
 
@@ -149,7 +126,7 @@ def test_pinned_stance(robot):
     L = rates_map(robot.n)
     states = [random_state(rng, robot) for _ in range(STATES)]
     th, om, ta = (np.array(x) for x in zip(*states))
-    batch = call(robot, jumpbot.forward_dynamics, robot, "stance", th, om, ta)
+    batch = jumpbot.forward_dynamics(robot, "stance", th, om, ta)
     for k, (theta, omega, tau) in enumerate(states):
         qpos = qpos_free(theta)[2:]
         qvel = L @ omega
@@ -163,7 +140,7 @@ def test_pinned_stance(robot):
         h = stance.velocity_terms(robot, theta, omega) + stance.gravity_torques(robot, theta)
         close(h, L.T @ bias)  # generalized forces: Q_theta = L^T Q_q
         alpha_ref = np.cumsum(qacc)
-        res = call(robot, jumpbot.forward_dynamics, robot, "stance", theta, omega, tau)
+        res = jumpbot.forward_dynamics(robot, "stance", theta, omega, tau)
         close(res.alpha, alpha_ref)
         close(batch.alpha[k], alpha_ref)
         f = mm.inverse(free, fdata, qpos_free(theta), np.r_[0.0, 0.0, qvel], np.r_[0.0, 0.0, qacc])

@@ -46,6 +46,7 @@ import jumpbot
 from jumpbot.dynamics import flat, flight, stance
 from tests.reference import pinocchio_model as pm
 from tests.reference.chains import random_flat_state, random_state, robots, seeded_robots
+from tests.reference.tolerance import close
 
 RTOL = 1e-9
 STATES = 4  # random states per robot and test
@@ -56,30 +57,6 @@ IDS = [name for name, _ in ROBOTS]
 ROBOT_LIST = [r for _, r in ROBOTS]
 MULTI = [r for r in ROBOT_LIST if r.n >= 2]
 MULTI_IDS = [name for name, r in ROBOTS if r.n >= 2]
-
-N1_BUG = ("jumpbot bug: a one-link robot with tau = [] (shape (0,)) raises a bare ValueError "
-          "in _checks.broadcast_batch (reshape of a size-0 array to (-1, 0))")
-
-
-def close(actual, desired, rtol=RTOL, floor=1e-300):
-    """assert_allclose with rtol and atol = rtol * max(max|desired|, floor) (module docstring).
-
-    ``floor`` is the physical scale of a quantity that may vanish (a ground force with g = 0).
-    """
-    desired = np.asarray(desired, dtype=float)
-    scale = float(np.max(np.abs(desired))) if desired.size else 0.0
-    assert_allclose(actual, desired, rtol=rtol, atol=rtol * max(scale, floor))
-
-
-def call(robot, fn, *args, **kw):
-    """Call jumpbot; a one-link robot hitting the known size-0 bug becomes an xfail."""
-    try:
-        return fn(*args, **kw)
-    except ValueError as exc:
-        if robot.n == 1 and "reshape" in str(exc):
-            pytest.xfail(N1_BUG)
-        raise
-
 
 def rng_for(robot, salt: int):
     return np.random.default_rng([salt, robot.n, int(robot.total_mass * 1e6) % (2**31)])
@@ -165,7 +142,7 @@ def test_flight_forward_dynamics(robot):
     rng = rng_for(robot, 3)
     states = [random_state(rng, robot) for _ in range(STATES)]
     th, om, ta = (np.array(x) for x in zip(*states))
-    batch = call(robot, jumpbot.forward_dynamics, robot, "flight", th, om, ta)
+    batch = jumpbot.forward_dynamics(robot, "flight", th, om, ta)
     for k, (theta, omega, tau) in enumerate(states):
         foot_vel = rng.uniform(-2, 2, 2)
         q, v = pm.to_pinocchio(theta, omega, rng.uniform(-1, 1, 2), foot_vel)
@@ -173,11 +150,11 @@ def test_flight_forward_dynamics(robot):
         alpha_ref = pm.absolute_rates(a)
         pin.centerOfMass(model, data, q, v, a)
         acc_ref = data.acom[0][:2].copy()
-        single = call(robot, jumpbot.forward_dynamics, robot, "flight", theta, omega, tau)
+        single = jumpbot.forward_dynamics(robot, "flight", theta, omega, tau)
         close(single.alpha, alpha_ref, floor=1.0)  # torque-free rod: alpha = 0 exactly
         close(single.com_acc, acc_ref)
         assert single.ground_force is None and single.center_of_pressure is None
-        alpha, com_acc = call(robot, flight.accelerations, robot, theta, omega, tau)
+        alpha, com_acc = flight.accelerations(robot, theta, omega, tau)
         close(alpha, alpha_ref, floor=1.0)  # torque-free rod: alpha = 0 exactly
         close(com_acc, acc_ref)
         close(batch.alpha[k], alpha_ref, floor=1.0)  # torque-free rod: alpha = 0 exactly
@@ -225,16 +202,16 @@ def test_pinned_stance_forward_dynamics(robot):
     rng = rng_for(robot, 4)
     states = [random_state(rng, robot) for _ in range(STATES)]
     th, om, ta = (np.array(x) for x in zip(*states))
-    batch = call(robot, jumpbot.forward_dynamics, robot, "stance", th, om, ta)
+    batch = jumpbot.forward_dynamics(robot, "stance", th, om, ta)
     for k, (theta, omega, tau) in enumerate(states):
         alpha_ref, acc_ref, force_ref, _ = pinned_reference(robot, model, data, theta, omega, tau)
-        res = call(robot, jumpbot.forward_dynamics, robot, "stance", theta, omega, tau)
+        res = jumpbot.forward_dynamics(robot, "stance", theta, omega, tau)
         close(res.alpha, alpha_ref)
         close(res.com_acc, acc_ref)
         close(res.ground_force, force_ref)
         assert res.center_of_pressure is None
         close(res.ground_torque, 0.0)
-        alpha, com_acc, force = call(robot, stance.accelerations, robot, theta, omega, tau)
+        alpha, com_acc, force = stance.accelerations(robot, theta, omega, tau)
         close(alpha, alpha_ref)
         close(force, force_ref)
         close(batch.alpha[k], alpha_ref)
@@ -252,7 +229,7 @@ def test_pinned_stance_actuated_pivot(robot):
         tau_g = rng.uniform(-1, 1) * robot.total_mass * robot.gravity * float(robot.lengths[0])
         alpha_ref, acc_ref, force_ref, _ = pinned_reference(robot, model, data, theta, omega,
                                                             tau, tau_g)
-        res = call(robot, jumpbot.forward_dynamics, robot, "stance", theta, omega,
+        res = jumpbot.forward_dynamics(robot, "stance", theta, omega,
                    np.r_[tau_g, tau])
         close(res.alpha, alpha_ref)
         close(res.com_acc, acc_ref)
