@@ -199,6 +199,11 @@ class Robot:
         return _readonly(np.einsum("i,ij,ik->jk", self.masses, c, c))
 
     @cached_property
+    def gravity_torque_coeffs(self) -> np.ndarray:
+        """m g b_j, N m, shape (n,): the stance gravity torques are ``m g b_j cos(theta_j)``."""
+        return _readonly(self.total_mass * self.gravity * self.barycentric_offsets)
+
+    @cached_property
     def flight_kernel_consts(self) -> np.ndarray:
         """[K | I], shape (n, n+1): the flight kernel's constants packed in one array."""
         return _readonly(np.column_stack([self.flight_inertia_coeffs, self.inertias]))

@@ -30,7 +30,7 @@ __all__ = [
 
 
 def _gb(robot: Robot) -> np.ndarray:
-    return robot.total_mass * robot.gravity * robot.barycentric_offsets
+    return robot.gravity_torque_coeffs
 
 
 def mass_matrix(robot: Robot, theta) -> np.ndarray:
