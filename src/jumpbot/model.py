@@ -209,6 +209,12 @@ class Robot:
         return _readonly(np.column_stack([self.flight_inertia_coeffs, self.inertias]))
 
     @cached_property
+    def stance_kernel_consts(self) -> np.ndarray:
+        """[K^s | I | m g b | b], shape (n, n+3): the stance kernel's constants in one array."""
+        return _readonly(np.column_stack([self.stance_inertia_coeffs, self.inertias,
+                                          self.gravity_torque_coeffs, self.barycentric_offsets]))
+
+    @cached_property
     def free_fall_acceleration(self) -> np.ndarray:
         """(0, -g), m/s^2, read-only."""
         return _readonly(np.array([0.0, -self.gravity]))

@@ -115,8 +115,7 @@ def forward_dynamics(robot: Robot, phase: str, theta, omega, tau, com_vel=None) 
         return ForwardDynamics(alpha, com_acc)
     _phase(phase)
     if phase == "stance":
-        alpha, com_acc, force, _ = stance._solve(robot, theta, omega, tau, lo=0)
-        torque = np.broadcast_to(stance.split_torques(robot, tau)[1], alpha.shape[:-1]).copy()
+        alpha, com_acc, force, torque = stance._solve(robot, theta, omega, tau, lo=0)
         return ForwardDynamics(alpha=alpha, com_acc=com_acc, ground_force=force,
                                ground_torque=torque)
     alpha, com_acc, force, cop, torque = flat.accelerations(robot, theta, omega, tau)

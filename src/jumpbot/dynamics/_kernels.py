@@ -144,13 +144,40 @@ def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out):
         out[j] = r[j]
     out[n] = ax
     out[n + 1] = ay
-    # residual of the locked rows: the torque the ground must exert on link 1
-    res = 0.0
+    # the torque of the ground on link 1: the input one for a pinned foot (zero for a
+    # passive pivot), the residual of the locked row for a flat foot
+    res = tau_ground
     if lo == 1:
         res = -r0
         for k in range(1, n):
             res += M0[k] * r[k]
     out[n + 2] = res
+
+
+@nb.njit(_f8_1d(_f8_1d, _f8_1d, _f8_1d, nb.float64, _f8_2d_ro, nb.float64, nb.float64,
+                nb.int64), **_JIT)
+def stance_out_checked(theta, omega, tau, tau_ground, C, m, g, lo):
+    """One stance state, checked like :func:`flight_alpha_checked`; C = [K^s | I | gb | b].
+
+    Returns (n + 5,): alpha (n), com_acc (2), ground torque on link 1, ground force (2).
+    """
+    n = C.shape[0]
+    if theta.shape[0] != n or omega.shape[0] != n or tau.shape[0] != n - 1:
+        raise ValueError("wrong state size")
+    for i in range(n):
+        if not (np.isfinite(theta[i]) and np.isfinite(omega[i])):
+            raise ValueError("non-finite state")
+    for i in range(n - 1):
+        if not np.isfinite(tau[i]):
+            raise ValueError("non-finite torque")
+    if not np.isfinite(tau_ground):
+        raise ValueError("non-finite torque")
+    out = np.empty(n + 5)
+    _stance_one(theta, omega, tau, tau_ground, C[:, :n], C[:, n], C[:, n + 1], C[:, n + 2],
+                lo, out)
+    out[n + 3] = m * out[n]
+    out[n + 4] = m * (out[n + 1] + g)
+    return out
 
 
 @nb.njit(**_JIT)

@@ -79,6 +79,17 @@ def accelerations(robot: Robot, theta, omega, tau):
         pi); ``nan`` where the normal force is not positive (the foot would lift).
     ground_torque : (...,) N m, the torque of the ground on the foot about the foot tip
     """
+    try:
+        # single state with the foot visibly flat: skip the array checks (the kernel
+        # checks sizes and finiteness; anything else takes the checked path below)
+        if (robot.n >= 2 and theta.ndim == 1 and abs(omega[0]) <= _FOOT_TOL
+                and abs((theta[0] + _FOOT_TOL) % np.pi - _FOOT_TOL) <= _FOOT_TOL):
+            alpha, com_acc, force, ground_torque = _solve(robot, theta, omega, tau, lo=1)
+            fn = force[1]
+            cop = np.float64(ground_torque / fn) if fn > 0 else np.float64(np.nan)
+            return alpha, com_acc, force, cop, ground_torque
+    except (AttributeError, TypeError, IndexError):
+        pass
     theta, omega = check_state(robot, theta, omega)
     alpha, com_acc, force, ground_torque = _solve(robot, theta, omega, tau, lo=1)
     fn = force[..., 1]

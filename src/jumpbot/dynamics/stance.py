@@ -88,6 +88,21 @@ def accelerations(robot: Robot, theta, omega, tau, *, _lo: int = 0):
 
 
 def _solve(robot: Robot, theta, omega, tau, lo: int):
+    """(alpha, com_acc, ground_force, ground torque on link 1); ``lo`` = 1 locks link 1."""
+    try:
+        # single float64 state: one compiled call that checks sizes and finiteness itself
+        if theta.ndim == 1 and omega.ndim == 1 and tau.ndim == 1:
+            if lo == 0 and robot.stance_pivot == "actuated":
+                tau_j, tau_g = tau[1:], float(tau[0])
+            else:
+                tau_j, tau_g = tau, 0.0
+            out = _kernels.stance_out_checked(theta, omega, tau_j, tau_g,
+                                              robot.stance_kernel_consts, robot.total_mass,
+                                              robot.gravity, lo)
+            n = robot.n
+            return out[:n], out[n:n + 2], out[n + 3:], out[n + 2]
+    except (AttributeError, TypeError, ValueError, IndexError):
+        pass  # lists, other dtypes, bad values: the general path below checks and names them
     n = robot.n
     theta = as_vector("theta", theta, n)
     omega = as_vector("omega", omega, n)
