@@ -37,7 +37,8 @@ def run(capsys, *argv: str) -> tuple[int, str, str]:
 def run_json(capsys, *argv: str) -> dict:
     code, out, err = run(capsys, *argv, "--json")
     assert code == 0, err
-    assert err == ""
+    # stderr holds at most notes (a flat foot that would tip or lift), never errors
+    assert all(line.startswith("jumpbot dynamics: note: ") for line in err.splitlines()), err
     data = json.loads(out)  # exactly one JSON object, nothing else on stdout
     assert isinstance(data, dict) and set(data) == KEYS
     return data
@@ -272,3 +273,21 @@ def test_subprocess_library_error(tmp_path):
     assert proc.stdout == ""
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert "Traceback" not in proc.stderr and "theta" in proc.stderr
+
+
+def test_flat_notes_say_when_the_foot_would_tip_or_lift(capsys):
+    # COP 0.12 m from the tip, beyond the 0.06 m foot
+    code, out, err = run(capsys, "dynamics", "--phase", "flat", "--theta", "0,1,2",
+                         "--omega", "0,.5,-1", "--tau", ".1,.05")
+    assert code == 0 and "outside the foot" in err and err.count("\n") == 1
+    # the ground would have to pull: no centre of pressure (null in JSON)
+    code, out, err = run(capsys, "dynamics", "--phase", "flat", "--theta", "0,1.9058,2.2918",
+                         "--omega", "0,-14.07,-25.31", "--tau=-0.6233,0.0413", "--json")
+    assert code == 0 and "would lift off" in err
+    assert json.loads(out)["center_of_pressure"] is None
+
+
+def test_overflowing_state_is_an_error_not_nulls(capsys):
+    code, out, err = run(capsys, "dynamics", "--phase", "flight", "--theta", "1,2,3",
+                         "--omega", "1e308,1e308,1e308", "--json")
+    assert code == 2 and out == "" and "overflow" in err and err.count("\n") == 1

@@ -113,6 +113,12 @@ def simulate_flight(
         raise InputError(f"duration = {duration!r}: must be a finite number > 0 (s)")
     if samples < 2:
         raise InputError(f"samples = {samples!r}: must be >= 2")
+    if stop_at_touchdown:
+        y_foot = float(foot_from_com(robot, theta, com_pos)[1])
+        if y_foot < 0.0:
+            raise InputError(f"the foot tip starts at y = {y_foot:.6g} m, below the ground: "
+                             "raise the COM, or ignore the ground (stop_at_touchdown=False; "
+                             "on the command line --ignore-ground)")
     zero_tau = np.zeros(n - 1)
 
     def tau_of(t, th, om):

@@ -26,8 +26,33 @@ from .errors import InputError
 from .impact_map import Impact, _evaluate, _model, _restitution, impact
 from .model import Robot
 
-__all__ = ["OBJECTIVES", "LandingPosture", "best_landing_posture", "landing_state",
-           "posture_bounds"]
+__all__ = ["OBJECTIVES", "CLEARANCE_RATIO", "LandingPosture", "best_landing_posture",
+           "default_clearance", "landing_state", "posture_bounds"]
+
+# The foot tip lands first when every other chain point is above it. A rigid model whose
+# optimum has a second point exactly on the ground (the chain lying flat, or the top end
+# grazing) describes two simultaneous contacts, not the single-point impact computed here;
+# so by default every joint point must clear the ground by this fraction of the chain's
+# length (1.65 cm for `paper`, 8 cm for `humanoid4`).
+CLEARANCE_RATIO = 0.05
+
+
+def default_clearance(robot: Robot) -> float:
+    """``CLEARANCE_RATIO * sum(l_i)``, m: how far every joint point must be above the foot tip."""
+    return CLEARANCE_RATIO * float(robot.lengths.sum())
+
+
+def resolve_clearance(robot: Robot, clearance) -> float:
+    """``clearance`` checked (m, finite, >= 0), or the default when it is None."""
+    if clearance is None:
+        return default_clearance(robot)
+    try:
+        value = float(clearance)
+    except (TypeError, ValueError):
+        raise InputError(f"clearance = {clearance!r}: must be a number >= 0 (m)") from None
+    if not (np.isfinite(value) and value >= 0.0):
+        raise InputError(f"clearance = {clearance!r}: must be a finite number >= 0 (m)")
+    return value
 
 OBJECTIVES = ("impulse", "joint_impulse")
 _PENALTY = 1e6  # added to the objective (N s) of an infeasible posture
@@ -56,6 +81,9 @@ class LandingPosture:
         The full impact result at this posture.
     nfev : int
         Number of postures evaluated.
+    clearance : float, m
+        The clearance the posture was held to (every joint at least this far above the
+        foot tip).
     success : bool
         True when a feasible posture was found (always, or an InputError is raised).
     """
@@ -69,6 +97,7 @@ class LandingPosture:
     objective_value: float
     impact: Impact
     nfev: int
+    clearance: float = 0.0
     success: bool = True
 
 
@@ -124,7 +153,7 @@ def _objective_values(res: Impact, objective: str) -> np.ndarray:
 
 def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.0,
                          model="frictionless", objective="impulse", foot_angle=None, *,
-                         clearance=0.0, seed=0, popsize=30, maxiter=200,
+                         clearance=None, seed=0, popsize=30, maxiter=200,
                          tol=1e-8) -> LandingPosture:
     """The touchdown posture, within joint limits, that minimises the landing impact.
 
@@ -142,11 +171,12 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         Minimise |ground impulse| or the largest |impulse through a joint| (n >= 2).
     foot_angle : float or None, rad
         theta_1 at touchdown, in [0, pi]; None: free.
-    clearance : float, m (>= 0)
-        How far above the foot tip every joint point P_2..P_{n+1} must be at touchdown.
-        With 0 the rigid model's optimum may be a chain that meets the ground along its
-        whole length at the same instant (on ``paper`` with the foot free: lying flat,
-        theta = (pi, pi, pi)); a positive clearance asks for a true foot-tip landing.
+    clearance : float or None, m (>= 0)
+        How far above the foot tip every joint point P_2..P_{n+1} must be at touchdown;
+        None: :func:`default_clearance` (5 % of the chain's length). With 0 the rigid
+        model's optimum may be a chain that meets the ground at a second point at the same
+        instant (on ``paper`` with the foot free: lying flat, theta = (pi, pi, pi)), which
+        is not the single foot-tip impact this computes.
     seed, popsize, maxiter, tol
         Passed to :func:`scipy.optimize.differential_evolution`.
 
@@ -183,12 +213,7 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         if not 0.0 <= fa <= np.pi:
             raise InputError(f"foot_angle = {foot_angle!r}: must be in [0, pi] (link 1 above "
                              "the foot tip, which touches first)")
-    try:
-        clearance = float(clearance)
-    except (TypeError, ValueError):
-        raise InputError(f"clearance = {clearance!r}: must be a number >= 0 (m)") from None
-    if not (np.isfinite(clearance) and clearance >= 0.0):
-        raise InputError(f"clearance = {clearance!r}: must be a finite number >= 0 (m)")
+    clearance = resolve_clearance(robot, clearance)
     bounds = posture_bounds(robot, foot_angle)
     nfev = 0
 
@@ -246,4 +271,4 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
     return LandingPosture(theta=theta, omega=omega, joint_angles=np.diff(theta),
                           angular_rate=float(omega[0]), impulse=final.impulse.copy(),
                           objective=objective, objective_value=value, impact=final,
-                          nfev=nfev)
+                          nfev=nfev, clearance=clearance)

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
+from ._json import to_jsonable
 from .control.riccati import solve_riccati
 from .errors import InputError, SimulationError
 from .model import Robot, load_robot
@@ -177,7 +178,9 @@ def run_paper_case(robot: Robot | str = "paper", out: str | Path = "out/paper",
         c["servo_limits_applied"] = bool(tr.info.get("servo_limits"))
         c["wall_time_s"] = tr.info.get("wall_time_s")
         metrics["cases"][name] = c
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    # strict JSON: an unlimited servo's torque_limit (inf) is written as null
+    (out / "metrics.json").write_text(json.dumps(to_jsonable(metrics), indent=2,
+                                                 allow_nan=False))
     _log("metrics.json written", progress)
 
     figs = _figures(trs, sweep_rows, robot, out, limit)

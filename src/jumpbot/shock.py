@@ -36,7 +36,8 @@ import pandas as pd
 from .errors import InputError
 from .impact_map import impact
 from .kinematics import foot_velocity
-from .landing import _lowest_margin, best_landing_posture, landing_state, posture_bounds
+from .landing import (_lowest_margin, best_landing_posture, landing_state, posture_bounds,
+                      resolve_clearance)
 from .model import Robot
 
 __all__ = ["StudyResult", "run_study", "posture_grid", "case_table"]
@@ -82,12 +83,15 @@ def posture_grid(robot: Robot, n_foot: int, n_joint: int, max_postures: int = 30
 
 
 def case_table(robot: Robot, sweep: str, model: str, foot_angle, joint_angles,
-               angular_momentum, com_vel, restitution, mu=None) -> tuple[pd.DataFrame, int]:
+               angular_momentum, com_vel, restitution, mu=None,
+               clearance=None) -> tuple[pd.DataFrame, int]:
     """Impacts of a batch of touchdowns as a tidy table (one row per case) in one batch call.
 
-    Touchdowns whose foot tip is not the lowest point or does not move into the ground are
-    dropped; returns the table and how many were dropped.
+    Touchdowns whose foot tip does not land first (a joint point less than ``clearance``
+    above it; None: :func:`jumpbot.landing.default_clearance`) or does not move into the
+    ground are dropped; returns the table and how many were dropped.
     """
+    clearance = resolve_clearance(robot, clearance)
     n = robot.n
     q = np.asarray(joint_angles, float)
     q = q.reshape((1, n - 1)) if q.ndim < 2 else q
@@ -101,7 +105,7 @@ def case_table(robot: Robot, sweep: str, model: str, foot_angle, joint_angles,
     theta, omega = landing_state(robot, q, f, L)
     margin = _lowest_margin(robot, theta)
     vfn = foot_velocity(robot, theta, omega, v)[:, 1]
-    keep = (margin >= -1e-12) & (vfn < 0)
+    keep = (margin >= clearance - 1e-12) & (vfn < 0)
     theta, omega, q, f, L, v, e = (a[keep] for a in (theta, omega, q, f, L, v, e))
     margin = margin[keep]
     r = impact(robot, theta, omega, v, restitution=e, model=model, mu=mu)

@@ -270,6 +270,9 @@ class Trajectory:
 # simulation
 # --------------------------------------------------------------------------------------
 
+_MAX_DEFAULT_SAMPLES = 10_000_000  # 100 samples/s for up to about 28 hours
+
+
 def _check_positive(name, value):
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
             or not np.isfinite(value) or value <= 0:
@@ -440,7 +443,13 @@ def track(robot: Robot | str, controller: str | Controller = "computed_torque",
         b0 = np.array([foot_angle, 0.0])
 
     if t_eval is None:
-        t_eval = np.linspace(0.0, duration, int(round(duration * 100)) + 1)
+        samples = int(round(duration * 100)) + 1
+        if samples > _MAX_DEFAULT_SAMPLES:
+            raise InputError(f"duration = {duration!r} s: the default output grid (100 samples "
+                             f"per second) would hold {samples:.3g} samples, more than "
+                             f"{_MAX_DEFAULT_SAMPLES:,}; pass a coarser t_eval or a shorter "
+                             "duration")
+        t_eval = np.linspace(0.0, duration, samples)
     t_eval = np.asarray(t_eval, dtype=float)
     if (t_eval.ndim != 1 or t_eval.size < 2 or not np.all(np.isfinite(t_eval))
             or np.any(np.diff(t_eval) <= 0) or t_eval[0] < 0

@@ -66,6 +66,11 @@ def main(argv: list[str] | None = None) -> int:
     except JumpbotError as exc:
         print(f"jumpbot {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # an output path that cannot be written (a file, no permission)
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        print(f"jumpbot {args.command}: error: cannot write{where}: {exc.strerror or exc}",
+              file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"jumpbot {args.command}: interrupted", file=sys.stderr)
         return 130

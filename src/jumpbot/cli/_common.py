@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from .._json import to_jsonable
 from ..errors import InputError
 
 __all__ = ["float_list", "add_robot_argument", "to_jsonable", "print_json", "print_table"]
@@ -47,23 +48,6 @@ def check_length(name: str, values: list[float] | None, size: int) -> None:
     if values is not None and len(values) != size:
         raise InputError(f"--{name.replace('_', '-')} has {len(values)} numbers: this robot "
                          f"needs {size}")
-
-
-def to_jsonable(value):
-    """numpy arrays and scalars -> lists and floats (nan -> None)."""
-    if value is None or isinstance(value, (str, bool)):
-        return value
-    if isinstance(value, dict):
-        return {k: to_jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [to_jsonable(v) for v in value]
-    a = np.asarray(value)
-    if a.dtype == bool:
-        return a.tolist()
-    if a.ndim == 0:
-        f = float(a)
-        return f if math.isfinite(f) else None
-    return [to_jsonable(v) for v in a]
 
 
 def print_json(data: dict) -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from ..dynamics import PHASES, forward_dynamics
@@ -17,7 +19,8 @@ def register(sub) -> None:
         "dynamics", help="forward dynamics of one state",
         description="Forward dynamics of one state: absolute angular accelerations, COM "
         "acceleration, ground force and centre of pressure, kinetic energy and angular "
-        "momentum about the COM. Angles absolute (rad, counter-clockwise from +x); the foot "
+        "momentum about the COM. In the flat phase a note on stderr says when the foot would lift "
+        "(no centre of pressure: null) or tip (the centre of pressure off the foot). Angles absolute (rad, counter-clockwise from +x); the foot "
         "tip at the origin in the stance phases.")
     add_robot_argument(p)
     p.add_argument("--phase", required=True, choices=PHASES,
@@ -61,6 +64,23 @@ def run(args) -> int:
         "kinetic_energy": kinetic_energy(robot, theta, omega, v),
         "angular_momentum_com": angular_momentum_com(robot, theta, omega),
     }
+    notes = []
+    if args.phase == "flat":
+        # the centre of pressure tells whether the foot stays flat: say it in words
+        fn = float(res.ground_force[1])
+        cop = float(res.center_of_pressure)
+        lo, hi = sorted((0.0, robot.lengths[0] * np.cos(theta[0])))
+        if fn <= 0.0:
+            notes.append(f"normal force {fn:.6g} N <= 0: the foot would lift off, so there "
+                         "is no centre of pressure")
+        elif not lo <= cop <= hi:
+            notes.append(f"the centre of pressure is outside the foot [{lo:g}, {hi:g}] m: "
+                         "the foot would tip about its edge")
+    if not all(np.all(np.isfinite(v)) for k, v in out.items()
+               if k != "center_of_pressure" and v is not None):
+        raise InputError("the result overflowed (non-finite): the state's numbers are too large")
+    for note in notes:  # on stderr, so that --json's stdout stays one JSON object
+        print(f"jumpbot dynamics: note: {note}", file=sys.stderr)
     if args.json:
         print_json(out)
         return 0

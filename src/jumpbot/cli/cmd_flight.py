@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..flight_sim import simulate_flight
+from ..kinematics import com_position, joint_positions
 from ..model import load_robot
 from ._common import add_robot_argument, check_length, finite_float, float_list, print_table, to_jsonable
 
@@ -26,13 +27,17 @@ def register(sub) -> None:
                    help="absolute angular velocities, rad/s (default: 2 for the foot, "
                         "spread over the links)")
     p.add_argument("--com-pos", type=float_list, metavar="X,Y", default=None,
-                   help="COM position, m (default: 0, 0.5)")
+                   help="COM position, m (default: x = 0 and the chain's lowest point half a "
+                        "chain length above the ground)")
     p.add_argument("--com-vel", type=float_list, metavar="VX,VY", default=[0.3, 1.5],
                    help="COM velocity, m/s (default 0.3,1.5)")
     p.add_argument("--tau", type=float_list, metavar="T1,...",
                    help="constant joint torques, N m (default 0)")
     p.add_argument("--duration", type=finite_float, default=0.3, help="s (default 0.3)")
     p.add_argument("--out", default="out/flight", help="output folder (default out/flight)")
+    p.add_argument("--ignore-ground", action="store_true",
+                   help="integrate the whole duration through the ground (default: stop when "
+                        "the foot tip touches down)")
     p.set_defaults(func=run)
 
 
@@ -42,7 +47,13 @@ def run(args) -> int:
     theta = args.theta if args.theta is not None else list(
         np.pi / 2 + 0.6 * (-1.0) ** np.arange(n) * (np.arange(n) > 0))
     omega = args.omega if args.omega is not None else list(np.linspace(2.0, -1.0, n))
-    com_pos = args.com_pos if args.com_pos is not None else [0.0, 0.5]
+    if args.com_pos is not None:
+        com_pos = args.com_pos
+    else:  # the lowest chain point half a chain length above the ground
+        check_length("theta", theta, n)
+        rel = joint_positions(robot, np.array(theta))
+        com_rel = com_position(robot, np.array(theta))
+        com_pos = [0.0, float(com_rel[1] - rel[:, 1].min() + 0.5 * robot.lengths.sum())]
     tau = args.tau if args.tau is not None else [0.0] * (n - 1)
     for name, val, size in (("theta", theta, n), ("omega", omega, n), ("com_pos", com_pos, 2),
                             ("com_vel", args.com_vel, 2), ("tau", tau, n - 1)):
@@ -51,7 +62,8 @@ def run(args) -> int:
         raise InputError(f"--duration = {args.duration}: must be > 0 (s)")
     tau_arr = np.array(tau)
     traj = simulate_flight(robot, theta, omega, com_pos, args.com_vel, args.duration,
-                           torque=None if not np.any(tau_arr) else (lambda t, th, om: tau_arr))
+                           torque=None if not np.any(tau_arr) else (lambda t, th, om: tau_arr),
+                           stop_at_touchdown=not args.ignore_ground)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     from ..viz.flight_plot import plot_flight
@@ -77,7 +89,8 @@ def run(args) -> int:
                                                                     if not np.any(tau_arr) else "")),
         ("angular momentum about COM", L[0], "kg m^2/s"),
         ("max |momentum drift|", summary["angular_momentum_com_max_drift"], "kg m^2/s"),
-        ("foot touches down at", traj.touchdown_time, "s"),
+        ("foot touches down at", traj.touchdown_time, "s (the run stops there)"
+         if traj.touchdown_time is not None and not args.ignore_ground else "s"),
     ])
     print(f"wrote {png}, {out / 'flight.json'}, {out / 'flight.npz'}")
     return 0

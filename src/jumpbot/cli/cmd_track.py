@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 
+from pathlib import Path
+
 import numpy as np
 
 from ..errors import InputError
@@ -53,6 +55,16 @@ def run(args) -> int:
     if args.duration <= 0:
         raise InputError(f"--duration {args.duration:g}: must be > 0 s")
     robot = load_robot(args.robot)
+    save = None
+    if args.save:
+        save = Path(args.save)
+        if save.suffix != ".npz":  # numpy would append it silently
+            save = save.with_name(save.name + ".npz")
+        if save.is_dir() or Path(args.save).is_dir():
+            raise InputError(f"--save {args.save}: is a folder; give a file name such as "
+                             f"{Path(args.save) / 'track.npz'}")
+        if not save.parent.is_dir():
+            raise InputError(f"--save {args.save}: folder {str(save.parent)!r} does not exist")
     Q = _gain("Q", args.Q)
     if np.any(np.asarray(Q) <= 0):
         raise InputError(f"--q {args.Q}: Q must be positive definite (every entry > 0)")
@@ -61,8 +73,8 @@ def run(args) -> int:
                Q=Q, Gamma=_gain("gamma", args.gamma), riccati=args.riccati,
                attenuation=args.attenuation, uncertainty=args.uncertainty, servo=args.servo)
     m = tr.metrics()
-    if args.save:
-        np.savez(args.save, **{k: getattr(tr, k) for k in (
+    if save is not None:
+        np.savez(save, **{k: getattr(tr, k) for k in (
             "t", "q", "qd", "q_d", "error", "tau", "tau_command", "saturated", "W", "V", "V_x")})
     if args.json:
         print_json({**m, "info": tr.info})
@@ -75,6 +87,6 @@ def run(args) -> int:
         ("max_abs_torque", m["max_abs_torque"], "N m"),
         ("time_saturated", m["time_saturated"], "s"),
     ])
-    if args.save:
-        print(f"saved: {args.save}")
+    if save is not None:
+        print(f"saved: {save}")
     return 0

@@ -149,7 +149,16 @@ def solve_riccati(Kp, Kv, Q, form: str = "care", attenuation: float | None = Non
         robust = 1.0 / r
     else:
         return _printed(A, B, Q, m)
-    P = scipy.linalg.solve_continuous_are(A, B, Q, np.eye(m) / c)
+    try:
+        P = scipy.linalg.solve_continuous_are(A, B, Q, np.eye(m) / c)
+    except (ValueError, np.linalg.LinAlgError) as exc:  # e.g. gains of 1e300
+        raise InputError(f"the Riccati equation ({form}) has no solution for Kp = "
+                         f"{np.diag(-A[m:, :m]).tolist()}, Kv = {np.diag(-A[m:, m:]).tolist()}, "
+                         f"Q diagonal {np.diag(Q).tolist()}: {str(exc).splitlines()[0]} (scale "
+                         "the gains to ordinary magnitudes)") from None
+    if not np.all(np.isfinite(P)):
+        raise InputError(f"the Riccati equation ({form}) gave a non-finite P: scale the gains "
+                         "to ordinary magnitudes")
     P = 0.5 * (P + P.T)
     res = A.T @ P + P @ A + Q - c * P @ B @ B.T @ P
     return RiccatiSolution(P=P, form=form, robust_gain=robust, weight=c,

@@ -116,6 +116,9 @@ def flight_alpha_checked(theta, omega, tau, KI):
     r = np.empty(n)
     chain_terms(theta, omega, tau, 0.0, KI[:, :n], KI[:, n], np.zeros(n), 0, M, r)
     cholesky_solve(M, r, 0)
+    for j in range(n):
+        if not np.isfinite(r[j]):
+            raise ValueError("non-finite result")
     return r
 
 
@@ -177,6 +180,9 @@ def stance_out_checked(theta, omega, tau, tau_ground, C, m, g, lo):
                 lo, out)
     out[n + 3] = m * out[n]
     out[n + 4] = m * (out[n + 1] + g)
+    for j in range(n + 5):
+        if not np.isfinite(out[j]):
+            raise ValueError("non-finite result")
     return out
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._checks import as_vector, broadcast_batch
+from ..errors import InputError
 from ..model import Robot
 from . import _chain, _kernels
 
@@ -72,6 +73,9 @@ def accelerations(robot: Robot, theta, omega, tau) -> tuple[np.ndarray, np.ndarr
     tau = as_vector("tau", tau, n - 1)
     batch, (th, om, ta) = broadcast_batch(theta=theta, omega=omega, tau=tau)
     alpha = _kernels.flight_alpha_batch(th, om, ta, robot.flight_inertia_coeffs, robot.inertias)
+    if not np.isfinite(alpha).all():
+        raise InputError("flight dynamics overflowed (a non-finite result): the state's numbers "
+                         "are too large")
     com_acc = np.broadcast_to(np.array([0.0, -robot.gravity]), batch + (2,)).copy()
     return alpha.reshape(batch + (n,)), com_acc
 

@@ -119,7 +119,8 @@ def _solve(robot: Robot, theta, omega, tau, lo: int):
     else:
         out = _kernels.stance_out_batch(th, om, ta, np.ascontiguousarray(tg[:, 0]), *args)
     if not np.isfinite(out).all():
-        raise InputError("stance dynamics gave a non-finite result: check the state")
+        raise InputError("stance dynamics overflowed (a non-finite result): the state's "
+                         "numbers are too large")
     out = out.reshape(batch + (n + 3,))
     alpha = out[..., :n]
     com_acc = out[..., n:n + 2]
