@@ -202,7 +202,8 @@ def run_study(robot: Robot, out_dir, quick: bool = False, optimize: bool = False
             for m in ("frictionless", "sticking")}
     pf = post["frictionless"]
     if pf.empty:
-        raise InputError(f"robot {robot.name}: no grid posture has the foot tip lowest")
+        raise InputError(f"robot {robot.name}: no grid posture lands foot first (every joint "
+                         "the clearance above the foot tip)")
     nominal = _nearest_valid(pf, robot, fa)
     soft = pf.loc[pf["impulse_norm"].idxmin()]
     hard = pf.loc[pf["impulse_norm"].idxmax()]
@@ -297,6 +298,7 @@ def _summarise(robot, table, picks, speed, fa, dropped) -> dict:
     pred = (1 + post["restitution"]) * post["effective_mass"] * (-post["foot_vy_minus"])
     s["posture"] = {
         "postures": len(post),
+        "clearance": resolve_clearance(robot, None),
         "impulse_min": float(imp.min()), "impulse_max": float(imp.max()),
         "impulse_ratio": float(imp.max() / imp.min()),
         "peak_joint_impulse_min": float(pj.min()), "peak_joint_impulse_max": float(pj.max()),
@@ -421,7 +423,7 @@ def _figures(robot, table, axes, fa, nominal, out) -> dict:
             ax.set_ylabel(f"{ya} (rad)")
             ax.set_title(lab.split(" (")[0] + (f", foot angle {fa:.2f} rad" if n >= 3 else ""))
         fig.suptitle(f"{robot.name}: touchdown at {-post['com_vy'].iloc[0]:.2f} m/s, joints "
-                     "still, e = 0, frictionless (grey: a joint below the foot tip)")
+                     "still, e = 0, frictionless (grey: not foot first, a joint within the clearance)")
     files["fig_posture"] = out / "shock_posture.png"
     fig.savefig(files["fig_posture"], dpi=110)
     plt.close(fig)
@@ -484,7 +486,8 @@ def _markdown(robot, s) -> str:
          f"unless varied; {s['cases']} cases (shock_cases.csv). Total mass "
          f"{s['total_mass']:.4g} kg. Impulses in N s.", "",
          "## Posture matters, through D_f and J", "",
-         f"- Over {p['postures']} grid postures with the foot tip lowest (frictionless, e = 0) "
+         f"- Over {p['postures']} grid postures that land foot first (every joint at least "
+         f"{p.get('clearance', 0):.4g} m above the foot tip; frictionless, e = 0) "
          f"the ground impulse ranges from {p['impulse_min']:.4g} to {p['impulse_max']:.4g} "
          f"(x{p['impulse_ratio']:.3g}); the peak joint impulse from "
          f"{p['peak_joint_impulse_min']:.4g} to {p['peak_joint_impulse_max']:.4g}.",
@@ -531,7 +534,8 @@ def _markdown(robot, s) -> str:
                      f"{d['grid_minimum']:.5g}) at theta = "
                      f"{', '.join(f'{t:.3f}' for t in d['theta'])} rad.")
     if any(s["dropped"].values()):
-        L += ["", "Dropped (a joint below the foot tip, or the foot not moving into the "
+        L += ["", "Dropped (not foot first: a joint within the clearance of the ground; or the foot "
+              "not moving into the "
               "ground): " + ", ".join(f"{k} {v}" for k, v in s["dropped"].items() if v) + "."]
     return "\n".join(L) + "\n"
 

@@ -24,7 +24,8 @@ def register(sub) -> None:
     p.add_argument("--speed", type=finite_float, default=1.0, metavar="V",
                    help="nominal vertical touchdown speed, m/s (default 1)")
     p.add_argument("--foot-angle", type=finite_float, default=math.pi / 4, metavar="A",
-                   help="nominal foot angle theta_1, rad in (0, pi) (default pi/4)")
+                   help="nominal foot angle theta_1, rad in (0, pi) (default pi/4; the study "
+                        "uses the grid's foot angle nearest to it, reported in summary.md)")
     p.set_defaults(func=run)
 
 
