@@ -463,3 +463,16 @@ def test_bad_com_vel_phase_and_flat_state():
     with pytest.raises(InputError, match="single link|n >= 2") as info:
         jumpbot.forward_dynamics(stick, "flat", [0.0], [0.0], [])
     assert "\n" not in str(info.value)
+
+
+def test_duplicate_link_or_joint_names_are_refused():
+    base = jumpbot.load_robot("paper").to_dict()
+    dup = dict(base, links=[dict(lk) for lk in base["links"]])
+    dup["links"][2]["name"] = dup["links"][0]["name"]
+    with pytest.raises(jumpbot.RobotFileError, match=r"links\[3\]\.name.*unique") as info:
+        jumpbot.robot_from_dict(dup, source="dup.toml")
+    assert "\n" not in str(info.value) and "dup.toml" in str(info.value)
+    dupj = dict(base, joints=[dict(j) for j in base["joints"]])
+    dupj["joints"][1]["name"] = dupj["joints"][0]["name"]
+    with pytest.raises(jumpbot.RobotFileError, match=r"joints\[2\]\.name.*unique"):
+        jumpbot.robot_from_dict(dupj)

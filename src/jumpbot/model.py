@@ -315,6 +315,13 @@ def _validate_robot(robot: Robot, where: str) -> None:
         a = _number(f"{where}: {w}", "com_ratio", lk.com_ratio)
         if not 0.0 <= a <= 1.0:
             raise _fail(f"{where}: {w}", "com_ratio", a, "must be in [0, 1]")
+    for kind, items in (("links", robot.links), ("joints", robot.joints)):
+        seen: set[str] = set()
+        for i, item in enumerate(items, start=1):
+            if item.name in seen:
+                raise _fail(where, f"{kind}[{i}].name", item.name,
+                            f"names must be unique among the {kind}")
+            seen.add(item.name)
     if len(robot.joints) != len(robot.links) - 1:
         raise _fail(where, "joints", f"{len(robot.joints)} joints",
                     f"a chain of {len(robot.links)} links needs exactly {len(robot.links) - 1}")
