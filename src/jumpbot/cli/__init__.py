@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
@@ -66,6 +67,10 @@ def main(argv: list[str] | None = None) -> int:
     except JumpbotError as exc:
         print(f"jumpbot {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # stdout closed early (``jumpbot ... | head``): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
     except OSError as exc:  # an output path that cannot be written (a file, no permission)
         where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
         print(f"jumpbot {args.command}: error: cannot write{where}: {exc.strerror or exc}",
