@@ -80,24 +80,13 @@ def cholesky_solve(M, r, lo):
         r[i] /= M[i, i]
 
 
-@nb.njit(**_JIT)
-def flight_alpha(theta, omega, tau, K, I):
-    """Absolute angular accelerations in flight for one state, shape (n,) (eq. 5)."""
-    n = theta.shape[0]
-    M = np.empty((n, n))
-    r = np.empty(n)
-    chain_terms(theta, omega, tau, 0.0, K, I, np.zeros(n), 0, M, r)
-    cholesky_solve(M, r, 0)
-    return r
-
-
 _f8_1d = nb.types.Array(nb.float64, 1, "A")
 _f8_2d_ro = nb.types.Array(nb.float64, 2, "C", readonly=True)
 
 
 @nb.njit(_f8_1d(_f8_1d, _f8_1d, _f8_1d, _f8_2d_ro), **_JIT)
 def flight_alpha_checked(theta, omega, tau, KI):
-    """flight_alpha for one float64 state, with K and I packed as KI = [K | I] (n, n+1).
+    """Flight accelerations of one float64 state (eq. 5); K and I packed as KI = [K | I] (n, n+1).
 
     The single-state fast path: sizes and finiteness are checked here (a ValueError with
     a fixed message; the Python caller re-checks to name the field), so the Python side
