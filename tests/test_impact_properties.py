@@ -14,8 +14,12 @@ from numpy.testing import assert_allclose
 
 import jumpbot
 from jumpbot.impact_map import impact
-from jumpbot.kinematics import (foot_velocity, joint_positions, link_com_positions,
-                                link_com_velocities)
+from jumpbot.kinematics import (
+    foot_velocity,
+    joint_positions,
+    link_com_positions,
+    link_com_velocities,
+)
 from jumpbot.quantities import kinetic_energy
 
 SETTINGS = settings(max_examples=40, deadline=None)

@@ -17,6 +17,8 @@ from .errors import InputError as InputError
 from .errors import JumpbotError as JumpbotError
 from .errors import RobotFileError as RobotFileError
 from .errors import SimulationError as SimulationError
+from .flight_sim import FlightTrajectory as FlightTrajectory
+from .flight_sim import simulate_flight as simulate_flight
 from .impact_map import Impact as Impact
 from .impact_map import impact as impact
 from .landing import LandingPosture as LandingPosture
@@ -28,12 +30,9 @@ from .model import Robot as Robot
 from .model import builtin_robots as builtin_robots
 from .model import load_robot as load_robot
 from .model import robot_from_dict as robot_from_dict
-from .flight_sim import FlightTrajectory as FlightTrajectory
-from .flight_sim import simulate_flight as simulate_flight
 from .quantities import angular_momentum_com as angular_momentum_com
 from .quantities import kinetic_energy as kinetic_energy
 from .quantities import potential_energy as potential_energy
-
 from .tracking import Trajectory as Trajectory
 from .tracking import track as track
 

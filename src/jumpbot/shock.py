@@ -36,8 +36,13 @@ import pandas as pd
 from .errors import InputError
 from .impact_map import impact
 from .kinematics import foot_velocity
-from .landing import (_lowest_margin, best_landing_posture, landing_state, posture_bounds,
-                      resolve_clearance)
+from .landing import (
+    _lowest_margin,
+    best_landing_posture,
+    landing_state,
+    posture_bounds,
+    resolve_clearance,
+)
 from .model import Robot
 
 __all__ = ["StudyResult", "run_study", "posture_grid", "case_table"]

@@ -21,7 +21,7 @@ derivation is lambdified once (with common-subexpression elimination) and cached
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache, lru_cache
 
 import numpy as np
 import sympy as sp
@@ -150,13 +150,13 @@ def _derive(n: int, phase: str, method: str = "kane") -> Derivation:
     return Derivation(k, fM, fF)
 
 
-@lru_cache(maxsize=None)
+@cache
 def flight(n: int, method: str = "kane") -> Derivation:
     """The flight derivation in q_f (n + 2 coordinates), cached."""
     return _derive(n, "flight", method)
 
 
-@lru_cache(maxsize=None)
+@cache
 def stance(n: int, method: str = "kane") -> Derivation:
     """The pinned-stance derivation in q_s (n coordinates, ground torque last in tau), cached."""
     return _derive(n, "stance", method)

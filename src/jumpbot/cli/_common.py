@@ -19,7 +19,8 @@ def float_list(text: str) -> list[float]:
     try:
         values = [float(t) for t in text.split(",") if t.strip() != ""]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers")
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a comma-separated list of numbers") from None
     if not values:
         raise argparse.ArgumentTypeError("empty list: give comma-separated numbers")
     if not all(math.isfinite(v) for v in values):
@@ -32,7 +33,7 @@ def finite_float(text: str) -> float:
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number")
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"{text!r}: must be finite")
     return v

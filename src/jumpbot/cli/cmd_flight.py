@@ -11,7 +11,14 @@ from ..errors import InputError
 from ..flight_sim import simulate_flight
 from ..kinematics import com_position, joint_positions
 from ..model import load_robot
-from ._common import add_robot_argument, check_length, finite_float, float_list, print_table, to_jsonable
+from ._common import (
+    add_robot_argument,
+    check_length,
+    finite_float,
+    float_list,
+    print_table,
+    to_jsonable,
+)
 
 
 def register(sub) -> None:

@@ -4,8 +4,14 @@ from __future__ import annotations
 
 from ..impact_map import MODELS, impact
 from ..model import load_robot
-from ._common import (add_robot_argument, check_length, finite_float, float_list, print_json,
-                      print_table)
+from ._common import (
+    add_robot_argument,
+    check_length,
+    finite_float,
+    float_list,
+    print_json,
+    print_table,
+)
 
 
 def register(sub) -> None:

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import as_vector
 from ..coordinates import angle_map, from_flight_coordinates, from_stance_coordinates
 from ..model import Robot
 from . import flight, stance
-from .._checks import as_vector
 
 __all__ = [
     "flight_mass_matrix",
