@@ -21,7 +21,7 @@ derivation is lambdified once (with common-subexpression elimination) and cached
 
 from __future__ import annotations
 
-from functools import cache, lru_cache
+from functools import cache
 
 import numpy as np
 import sympy as sp
