@@ -43,8 +43,10 @@ def test_lists_ints_and_arrays_agree():
     b = impact(PAPER, THETA.tolist(), OMEGA.tolist(), V.tolist(), restitution=0.3)
     c = impact(PAPER, THETA, [0, 0, 0], [0, -1], restitution=1)
     d = impact(PAPER, THETA, np.zeros(3), np.array([0.0, -1.0]), restitution=1.0)
-    assert_allclose(a.data, b.data, rtol=0, atol=0)
-    assert_allclose(c.data, d.data, rtol=0, atol=0)
+    # lists take the checked batch path, arrays the single-state kernel: both compile the
+    # same core, in different contexts (FMA contraction may differ), so they agree to rounding
+    assert_allclose(a.data, b.data, rtol=1e-14, atol=1e-15)
+    assert_allclose(c.data, d.data, rtol=1e-14, atol=1e-15)
 
 
 def test_batch_equals_single_states_and_broadcasts():

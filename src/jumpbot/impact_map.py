@@ -249,15 +249,32 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
 
 
 _SIG1 = nb.int64(nb.float64[::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
-                 nb.float64, nb.float64, nb.int64, nb.float64[::1])
+                 nb.float64, nb.float64[::1])
 
 
 @nb.njit(_SIG1, **_JIT)
-def _impact_one(theta, omega, v, pack, e, mu, code, out):
+def _impact_one_frictionless(theta, omega, v, pack, e, out):
+    """One frictionless impact (the single-state fast path). Status 0 ok, 1 non-finite,
+    2 foot not moving into the ground, 3 wrong sizes, 4 restitution outside [0, 1]; every
+    status but 0 and 2 sends the caller to the checked path, which names the problem."""
     n = int(pack[0])
-    if theta.shape[0] != n or omega.shape[0] != n or v.shape[0] != 2:
+    if theta.shape[0] != n or omega.shape[0] != n or v.shape[0] != 2 \
+            or out.shape[0] != 3 * n + 12:
         return 3
-    return _impact_core(theta, omega, v, 0, pack, e, mu, code, out)
+    if not (0.0 <= e <= 1.0):
+        return 4
+    return _impact_core(theta, omega, v, 0, pack, e, -1.0, 0, out)
+
+
+@nb.njit(_SIG1, **_JIT)
+def _impact_one_sticking(theta, omega, v, pack, mu, out):
+    """One sticking impact (``mu`` < 0: no friction limit; the caller passes -1 for None
+    and sends a user's negative mu to the checked path); status codes as above."""
+    n = int(pack[0])
+    if theta.shape[0] != n or omega.shape[0] != n or v.shape[0] != 2 \
+            or out.shape[0] != 3 * n + 12:
+        return 3
+    return _impact_core(theta, omega, v, 0, pack, 0.0, mu, 1, out)
 
 
 _W = 8  # states per block in the batch kernel (one AVX-512 register of float64)
@@ -483,23 +500,24 @@ def _run_batch(theta, omega, v, pack, e, mu, code, out, status):
 
 
 # -- per-robot constants -------------------------------------------------------------------
-_PACKS: dict[int, tuple[Robot, np.ndarray, int]] = {}
+def _build_pack(robot: Robot) -> tuple[np.ndarray, int]:
+    """The robot's constants for the kernels and the size of one result row.
 
-
-def _pack(robot: Robot) -> np.ndarray:
-    """The robot's constants for the kernels, cached by identity (robots are immutable):
-    (n, m, I (n), b (n), K (n*n), d = c - b (n*n), m_i (n)), then n*n + 4n of scratch."""
-    hit = _PACKS.get(id(robot))
-    if hit is not None and hit[0] is robot:
-        return hit[1]
+    The pack is (n, m, I (n), b (n), K (n*n), d = c - b (n*n), m_i (n)), then n*n + 4n of
+    scratch that the single-state kernel writes (under the GIL: it is compiled without
+    ``nogil``; the batch kernel copies the pack per chunk). Built once per robot and
+    cached on it (``Robot.impact_kernel_pack``).
+    """
     d = robot.com_offsets - robot.barycentric_offsets[None, :]
     p = np.concatenate([[robot.n, robot.total_mass], robot.inertias, robot.barycentric_offsets,
                         robot.flight_inertia_coeffs.ravel(), d.ravel(), robot.masses,
                         np.zeros(robot.n * robot.n + 4 * robot.n)])  # + scratch
-    if len(_PACKS) > 256:
-        _PACKS.clear()
-    _PACKS[id(robot)] = (robot, p, _size(robot.n))
-    return p
+    return p, _size(robot.n)
+
+
+def _pack(robot: Robot) -> np.ndarray:
+    """The kernels' constants of ``robot`` (see :func:`_build_pack`)."""
+    return robot.impact_kernel_pack[0]
 
 
 # -- the result ------------------------------------------------------------------------------
@@ -787,11 +805,13 @@ def _evaluate(robot: Robot, theta: np.ndarray, omega: np.ndarray, com_vel: np.nd
 def _lean_impact():
     # The public impact(), built in a closure so that the names of its single-state path
     # are local (cell) look-ups: that path is a few hundred nanoseconds of Python around one
-    # compiled call, and global look-ups are a noticeable part of it.
-    nd, codes, packs, empty, one, new, setter = (
-        np.ndarray, _CODES, _PACKS, np.empty, _impact_one, object.__new__,
-        Impact.data.__set__)
-    general, pack_of, separating = _impact_general, _pack, _separating_error
+    # compiled call. Anything it does not take (lists, batches, other dtypes, bad values,
+    # a friction limit with the frictionless model) goes to the checked general path,
+    # which names the problem.
+    empty, new, setter = np.empty, object.__new__, Impact.data.__set__
+    one_f, one_s = _impact_one_frictionless, _impact_one_sticking
+    general, separating = _impact_general, _separating_error
+    FR, ST = "frictionless", "sticking"
 
     def impact(robot: Robot, theta, omega, com_vel, restitution=0.0, model="frictionless",
                mu=None) -> Impact:
@@ -829,26 +849,22 @@ def _lean_impact():
             ground (its normal velocity ``v_cm,y - (J_cm omega)_y >= 0``): there is no impact
             then, and no result is returned for it.
         """
-        if type(theta) is nd and type(restitution) is float and 0.0 <= restitution <= 1.0 \
-                and (mu is None or (type(mu) is float and mu >= 0.0)) and type(model) is str:
-            code = codes.get(model)
-            if code is not None and (code == 0 or restitution == 0.0):
-                hit = packs.get(id(robot))
-                if hit is None or hit[0] is not robot:
-                    pack_of(robot)
-                    hit = packs[id(robot)]
-                out = empty(hit[2])
-                try:
-                    status = one(theta, omega, com_vel, hit[1], restitution,
-                                 -1.0 if mu is None else mu, code, out)
-                except TypeError:  # not three 1-D float64 arrays: the general path
-                    status = -1
-                if status == 0:
-                    r = new(Impact)
-                    setter(r, out)
-                    return r
-                if status == 2:
-                    raise separating(float(out[robot.n + 5]))
+        status = -1
+        try:
+            pack, size = robot.impact_kernel_pack
+            out = empty(size)
+            if (model is FR or model == FR) and mu is None:
+                status = one_f(theta, omega, com_vel, pack, restitution, out)
+            elif model == ST and restitution == 0.0 and (mu is None or mu >= 0.0):
+                status = one_s(theta, omega, com_vel, pack, -1.0 if mu is None else mu, out)
+        except (AttributeError, TypeError, ValueError):
+            status = -1  # not three 1-D float64 arrays and floats: the general path
+        if status == 0:
+            r = new(Impact)
+            setter(r, out)
+            return r
+        if status == 2:
+            raise separating(float(out[robot.n + 5]))
         return general(robot, theta, omega, com_vel, restitution, model, mu)
 
     return impact

@@ -215,6 +215,16 @@ class Robot:
                                           self.gravity_torque_coeffs, self.barycentric_offsets]))
 
     @cached_property
+    def impact_kernel_pack(self) -> tuple[np.ndarray, int]:
+        """The impact kernel's constants (with its scratch space) and result size.
+
+        Built on first use by :func:`jumpbot.impact_map._build_pack`, which owns the layout.
+        """
+        from .impact_map import _build_pack
+
+        return _build_pack(self)
+
+    @cached_property
     def free_fall_acceleration(self) -> np.ndarray:
         """(0, -g), m/s^2, read-only."""
         return _readonly(np.array([0.0, -self.gravity]))
