@@ -15,7 +15,7 @@ import numpy as np
 from .._checks import as_vector
 from ..errors import InputError
 from ..model import Robot
-from . import flat, flight, generalized, stance
+from . import _kernels, flat, flight, generalized, stance
 
 __all__ = [
     "PHASES",
@@ -30,6 +30,7 @@ __all__ = [
 ]
 
 PHASES = ("flight", "stance", "flat")
+_new_result = tuple.__new__  # a named tuple without its keyword-default machinery
 
 
 class ForwardDynamics(NamedTuple):
@@ -108,6 +109,15 @@ def forward_dynamics(robot: Robot, phase: str, theta, omega, tau, com_vel=None) 
         Unknown phase, wrong lengths, non-finite values, a flat-phase state with the foot
         off the ground, a one-link robot in the flat phase.
     """
+    if phase == "flight" and com_vel is None:
+        try:
+            # single float64 state: the compiled call and the result, nothing else
+            if theta.ndim == 1 and omega.ndim == 1 and tau.ndim == 1:
+                return _new_result(ForwardDynamics, (
+                    _kernels.flight_alpha_checked(theta, omega, tau, robot.flight_kernel_consts),
+                    robot.free_fall_acceleration, None, None, None))
+        except (AttributeError, TypeError, ValueError):
+            pass  # the checked path below names whatever is wrong
     if com_vel is not None:
         as_vector("com_vel", com_vel, 2)
     if phase == "flight":
