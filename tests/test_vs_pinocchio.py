@@ -45,14 +45,18 @@ from numpy.testing import assert_allclose
 import jumpbot
 from jumpbot.dynamics import flat, flight, stance
 from tests.reference import pinocchio_model as pm
-from tests.reference.chains import random_flat_state, random_state, robots, seeded_robots
+from tests.reference.chains import (
+    random_flat_state,
+    random_state,
+    reference_robots,
+    robots,
+)
 from tests.reference.tolerance import close
 
 RTOL = 1e-9
 STATES = 4  # random states per robot and test
 
-ROBOTS = [("paper", jumpbot.load_robot("paper")), ("humanoid4", jumpbot.load_robot("humanoid4"))]
-ROBOTS += seeded_robots(range(1, 7), per_n=2)
+ROBOTS = reference_robots()
 IDS = [name for name, _ in ROBOTS]
 ROBOT_LIST = [r for _, r in ROBOTS]
 MULTI = [r for r in ROBOT_LIST if r.n >= 2]

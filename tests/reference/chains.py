@@ -106,3 +106,12 @@ def states(draw, robot: jumpbot.Robot):
     """Strategy: (theta, omega, tau) for ``robot``."""
     seed = draw(st.integers(0, 2**32 - 1))
     return random_state(np.random.default_rng(seed), robot)
+
+
+def reference_robots():
+    """(name, robot) pairs every reference suite runs on: the built-ins and two seeded
+    random chains for each n = 1..6."""
+    import jumpbot
+
+    robots = [(name, jumpbot.load_robot(name)) for name in ("paper", "humanoid4")]
+    return robots + seeded_robots(range(1, 7), per_n=2)

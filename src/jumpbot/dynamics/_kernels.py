@@ -80,6 +80,23 @@ def cholesky_solve(M, r, lo):
         r[i] /= M[i, i]
 
 
+@nb.njit(**_JIT)
+def _check_single(theta, omega, tau, n):
+    """Sizes and finiteness of one state for the checked single-state kernels.
+
+    Raises a ValueError with a fixed message; the Python caller then takes its checked
+    path, which names the field.
+    """
+    if theta.shape[0] != n or omega.shape[0] != n or tau.shape[0] != n - 1:
+        raise ValueError("wrong state size")
+    for i in range(n):
+        if not (np.isfinite(theta[i]) and np.isfinite(omega[i])):
+            raise ValueError("non-finite state")
+    for i in range(n - 1):
+        if not np.isfinite(tau[i]):
+            raise ValueError("non-finite torque")
+
+
 _f8_1d = nb.types.Array(nb.float64, 1, "A")
 _f8_2d_ro = nb.types.Array(nb.float64, 2, "C", readonly=True)
 
@@ -93,14 +110,7 @@ def flight_alpha_checked(theta, omega, tau, KI):
     does no per-call work beyond the dispatch.
     """
     n = KI.shape[0]
-    if theta.shape[0] != n or omega.shape[0] != n or tau.shape[0] != n - 1:
-        raise ValueError("wrong state size")
-    for i in range(n):
-        if not (np.isfinite(theta[i]) and np.isfinite(omega[i])):
-            raise ValueError("non-finite state")
-    for i in range(n - 1):
-        if not np.isfinite(tau[i]):
-            raise ValueError("non-finite torque")
+    _check_single(theta, omega, tau, n)
     M = np.empty((n, n))
     r = np.empty(n)
     chain_terms(theta, omega, tau, 0.0, KI[:, :n], KI[:, n], np.zeros(n), 0, M, r)
@@ -154,14 +164,7 @@ def stance_out_checked(theta, omega, tau, tau_ground, C, m, g, lo):
     Returns (n + 5,): alpha (n), com_acc (2), ground torque on link 1, ground force (2).
     """
     n = C.shape[0]
-    if theta.shape[0] != n or omega.shape[0] != n or tau.shape[0] != n - 1:
-        raise ValueError("wrong state size")
-    for i in range(n):
-        if not (np.isfinite(theta[i]) and np.isfinite(omega[i])):
-            raise ValueError("non-finite state")
-    for i in range(n - 1):
-        if not np.isfinite(tau[i]):
-            raise ValueError("non-finite torque")
+    _check_single(theta, omega, tau, n)
     if not np.isfinite(tau_ground):
         raise ValueError("non-finite torque")
     out = np.empty(n + 5)
