@@ -4,7 +4,7 @@ import numpy as np
 from numpy.testing import assert_allclose
 
 import jumpbot
-from jumpbot.dynamics import _kernels
+from jumpbot.kernels import chain as _kernels
 
 
 def _states(robot, B, seed=0, flat=False):

@@ -199,7 +199,7 @@ def test_kernel_sincos_matches_numpy():
     """The kernels' own sin/cos (fdlibm's reduction and polynomials) to 1 ulp of NumPy's."""
     import numba as nb
 
-    from jumpbot.impact_map import _sincos
+    from jumpbot.kernels.impact import sincos as _sincos
 
     @nb.njit
     def both(x, s, c):

@@ -32,492 +32,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 
 from ._checks import as_vector, broadcast_batch
 from .errors import InputError
+from .kernels import impact as _k
+from .kernels.packs import packs
 from .model import Robot
 
 __all__ = ["MODELS", "Impact", "impact", "impact_flight_coordinates"]
 
 MODELS = ("frictionless", "sticking")
 _CODES = {"frictionless": 0, "sticking": 1}
-_JIT = dict(cache=True, fastmath=False, error_model="numpy")
-
-# status codes of the kernel
-_OK, _NONFINITE, _SEPARATING, _SHAPE = 0, 1, 2, 3
-
-
-# -- layout of one result row (size 3n + 12) ----------------------------------------------
-# [0, n) omega_plus | n, n+1 com_vel_plus | n+2, n+3 impulse | n+4, n+5 foot_vel_minus |
-# n+6, n+7 foot_vel_plus | n+8 kinetic_energy_before | n+9 kinetic_energy_after |
-# n+10 effective_mass | n+11 required_friction | n+12 feasible (1/0) | n+13 model code |
-# [n+14, 3n+12) joint_impulses (n-1 rows of x, y)
-def _size(n: int) -> int:
-    return 3 * n + 12
-
-
-# -- compiled kernels ----------------------------------------------------------------------
-# sin and cos for the kernels: numba's np.sin/np.cos call the scalar C library (about
-# 10 ns each) and keep a loop over states from vectorising. This is fdlibm's method:
-# reduction by pi/2 in three parts (exact for |x| < 2^20 pi/2) and its minimax kernels on
-# [-pi/4, pi/4]; within 1 ulp of np.sin/np.cos for |x| <= 1e5 (tests/test_impact.py),
-# and the kernels hand larger angles to np.sin/np.cos.
-_INVPIO2 = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e+00
-_PIO2_2 = 6.07710050630396597660e-11
-_PIO2_3 = 2.02226624871116645580e-21
-_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
-_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
-_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
-_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
-_FAST = {"contract", "arcp", "nsz"}  # FMA contraction and reciprocals; never assumes no-NaN
-
-
-@nb.njit(inline="always", cache=True, fastmath=_FAST)
-def _sincos(x):
-    """(sin x, cos x) for |x| <= 1e5, branch-free (vectorises in a loop)."""
-    k = np.floor(x * _INVPIO2 + 0.5)
-    r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
-    z = r * r
-    s = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-    c = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-    q = k - 4.0 * np.floor(0.25 * k)
-    sn = s if q == 0.0 else (c if q == 1.0 else (-s if q == 2.0 else -c))
-    cs = c if q == 0.0 else (-s if q == 1.0 else (-c if q == 2.0 else s))
-    return sn, cs
-
-
-@nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
-    """One impact. ``P`` holds the robot's constants and, at its end, scratch space (see
-    :func:`_pack`); everything is indexed by offset (no array views: no reference counting
-    in the inner loop). TH, OM (B*n), VV (B*2) and OUT (B*(3n+12)) are flat arrays of a
-    batch of B states; this one is state ``r``: no array view per state, so no reference
-    counting (atomic, and contended between threads) in the loop. Sizes are checked by the
-    callers. Returns a status code."""
-    n = int(P[0])
-    tr = r * n
-    vr = r * 2
-    orow = r * (3 * n + 12)
-    m = P[1]
-    oI = 2  # I_j (n)
-    ob = oI + n  # b_j (n)
-    oK = ob + n  # K_jk (n * n)
-    od = oK + n * n  # d_ik = c_ik - b_k (n * n)
-    om = od + n * n  # m_i (n)
-    oM = om + n  # scratch: M, then its Cholesky factor L (n * n)
-    oX = oM + n * n  # scratch: X = M^-1 J_cm^T (n * 2)
-    oc = oX + 2 * n  # scratch: cos theta_j (n)
-    os = oc + n  # scratch: sin theta_j (n)
-    fin = VV[vr + 0] + VV[vr + 1]
-    for j in range(n):
-        t = TH[tr + j]
-        fin += t + OM[tr + j]
-        if abs(t) <= 1e5:
-            sn, cs = _sincos(t)
-        else:
-            sn, cs = np.sin(t), np.cos(t)
-        P[oc + j] = cs
-        P[os + j] = sn
-    if not np.isfinite(fin):
-        return 1
-    # foot-tip velocity before: v_cm - J_cm omega, J_cm columns b_j u'(theta_j) (eq. 12)
-    vfx = VV[vr + 0]
-    vfy = VV[vr + 1]
-    for j in range(n):
-        vfx += P[ob + j] * P[os + j] * OM[tr + j]
-        vfy -= P[ob + j] * P[oc + j] * OM[tr + j]
-    OUT[orow + n + 4] = vfx
-    OUT[orow + n + 5] = vfy
-    if not vfy < 0.0:
-        return 2
-    # M(theta) (eq. 2) and the kinetic energy before
-    # (the lower triangle only: M is symmetric, and the Cholesky factor reads no more)
-    ke = 0.5 * m * (VV[vr + 0] * VV[vr + 0] + VV[vr + 1] * VV[vr + 1])
-    for j in range(n):
-        wj = OM[tr + j]
-        s = 0.0
-        for k in range(j):
-            Mjk = P[oK + j * n + k] * (P[oc + j] * P[oc + k] + P[os + j] * P[os + k])
-            P[oM + j * n + k] = Mjk
-            s += Mjk * OM[tr + k]
-        Mjj = P[oK + j * n + j] + P[oI + j]
-        P[oM + j * n + j] = Mjj
-        ke += wj * s + 0.5 * Mjj * wj * wj
-    # Cholesky M = L L^T in place (lower triangle)
-    for j in range(n):
-        djj = P[oM + j * n + j]
-        for k in range(j):
-            djj -= P[oM + j * n + k] * P[oM + j * n + k]
-        djj = 1.0 / np.sqrt(djj)
-        P[oM + j * n + j] = djj  # the diagonal holds 1 / L_jj
-        for i in range(j + 1, n):
-            x = P[oM + i * n + j]
-            for k in range(j):
-                x -= P[oM + i * n + k] * P[oM + j * n + k]
-            P[oM + i * n + j] = x * djj
-    # X = M^-1 J_cm^T; the frictionless impulse is normal, so only X's normal column
-    for c in range(1 if code == 0 else 0, 2):
-        for i in range(n):
-            x = P[ob + i] * (P[oc + i] if c == 1 else -P[os + i])
-            for k in range(i):
-                x -= P[oM + i * n + k] * P[oX + 2 * k + c]
-            P[oX + 2 * i + c] = x * P[oM + i * n + i]
-        for i in range(n - 1, -1, -1):
-            x = P[oX + 2 * i + c]
-            for k in range(i + 1, n):
-                x -= P[oM + k * n + i] * P[oX + 2 * k + c]
-            P[oX + 2 * i + c] = x * P[oM + i * n + i]
-    # A = J D^-1 J^T = I_2 / m + J_cm X (eq. 21's n^T J D^-1 J^T n in its 2 x 2 form)
-    a00 = 1.0 / m
-    a01 = 0.0
-    a11 = 1.0 / m
-    for j in range(n):
-        jx = -P[ob + j] * P[os + j]
-        jy = P[ob + j] * P[oc + j]
-        a01 += jx * P[oX + 2 * j + 1]
-        a11 += jy * P[oX + 2 * j + 1]
-        if code != 0:
-            a00 += jx * P[oX + 2 * j]
-    if code == 0:  # frictionless, eq. 21: lambda = -(1+e) n^T J x- / (n^T A n)
-        Fx = 0.0
-        Fy = -(1.0 + e) * vfy / a11
-    else:  # sticking: A F = -J x-
-        det = a00 * a11 - a01 * a01
-        Fx = -(a11 * vfx - a01 * vfy) / det
-        Fy = -(-a01 * vfx + a00 * vfy) / det
-    # x+ = x- + D^-1 J^T F (eq. 22): v_cm+ = v_cm- + F/m, omega+ = omega- - X F
-    OUT[orow + n] = VV[vr + 0] + Fx / m
-    OUT[orow + n + 1] = VV[vr + 1] + Fy / m
-    for j in range(n):
-        dw = P[oX + 2 * j + 1] * Fy
-        if code != 0:
-            dw += P[oX + 2 * j] * Fx
-        OUT[orow + j] = OM[tr + j] - dw
-    OUT[orow + n + 2] = Fx
-    OUT[orow + n + 3] = Fy
-    vpx = vfx + a00 * Fx + a01 * Fy
-    vpy = vfy + a01 * Fx + a11 * Fy
-    OUT[orow + n + 6] = vpx
-    OUT[orow + n + 7] = vpy
-    OUT[orow + n + 8] = ke
-    # the work of the impulse: K+ - K- = F . (v_foot- + v_foot+) / 2
-    OUT[orow + n + 9] = ke + 0.5 * (Fx * (vfx + vpx) + Fy * (vfy + vpy))
-    OUT[orow + n + 10] = 1.0 / a11
-    if code == 0:
-        OUT[orow + n + 11] = 0.0
-        OUT[orow + n + 12] = 1.0
-    else:
-        ft = abs(Fx)
-        OUT[orow + n + 11] = ft / Fy if Fy > 0.0 else np.inf
-        ok = Fy > 0.0
-        if mu >= 0.0 and ft > mu * Fy:
-            ok = False
-        OUT[orow + n + 12] = 1.0 if ok else 0.0
-    OUT[orow + n + 13] = code
-    # joint impulses: R_j = sum_{i > j} m_i dv_i, dv_i = dv_cm + sum_k d_ik u'(theta_k) domega_k
-    # with d_ik = l_k - b_k (k < i), a_i - b_i (k = i), -b_k (k > i): prefix sums, O(n).
-    # X's scratch now holds u'(theta_k) domega_k.
-    gx = 0.0
-    gy = 0.0
-    for k in range(n):
-        dw = OUT[orow + k] - OM[tr + k]
-        P[oX + 2 * k] = -P[os + k] * dw
-        P[oX + 2 * k + 1] = P[oc + k] * dw
-        gx += P[ob + k] * P[oX + 2 * k]
-        gy += P[ob + k] * P[oX + 2 * k + 1]
-    px = 0.0  # sum_{k < i} l_k u'(theta_k) domega_k
-    py = 0.0
-    for i in range(n):  # dv_i, kept in the cs scratch (no longer needed)
-        ai = P[od + i * n + i] + P[ob + i]
-        P[oc + i] = Fx / m + px + ai * P[oX + 2 * i] - gx
-        P[os + i] = Fy / m + py + ai * P[oX + 2 * i + 1] - gy
-        if i + 1 < n:
-            li = P[od + (i + 1) * n + i] + P[ob + i]
-            px += li * P[oX + 2 * i]
-            py += li * P[oX + 2 * i + 1]
-    rx = 0.0
-    ry = 0.0
-    for i in range(n - 1, 0, -1):
-        rx += P[om + i] * P[oc + i]
-        ry += P[om + i] * P[os + i]
-        OUT[orow + n + 12 + 2 * i] = rx
-        OUT[orow + n + 13 + 2 * i] = ry
-    return 0
-
-
-_SIG1 = nb.int64(nb.float64[::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
-                 nb.float64, nb.float64[::1])
-
-
-@nb.njit(_SIG1, **_JIT)
-def _impact_one_frictionless(theta, omega, v, pack, e, out):
-    """One frictionless impact (the single-state fast path). Status 0 ok, 1 non-finite,
-    2 foot not moving into the ground, 3 wrong sizes, 4 restitution outside [0, 1]; every
-    status but 0 and 2 sends the caller to the checked path, which names the problem."""
-    n = int(pack[0])
-    if theta.shape[0] != n or omega.shape[0] != n or v.shape[0] != 2 \
-            or out.shape[0] != 3 * n + 12:
-        return 3
-    if not (0.0 <= e <= 1.0):
-        return 4
-    return _impact_core(theta, omega, v, 0, pack, e, -1.0, 0, out)
-
-
-@nb.njit(_SIG1, **_JIT)
-def _impact_one_sticking(theta, omega, v, pack, mu, out):
-    """One sticking impact (``mu`` < 0: no friction limit; the caller passes -1 for None
-    and sends a user's negative mu to the checked path); status codes as above."""
-    n = int(pack[0])
-    if theta.shape[0] != n or omega.shape[0] != n or v.shape[0] != 2 \
-            or out.shape[0] != 3 * n + 12:
-        return 3
-    return _impact_core(theta, omega, v, 0, pack, 0.0, mu, 1, out)
-
-
-_W = 8  # states per block in the batch kernel (one AVX-512 register of float64)
-
-
-@nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _impact_block(TH, OM, VV, r0, P, S, E, MU, code, OUT):
-    """_impact_core for the _W states r0..r0+_W-1 at once, lane by lane (structure of
-    arrays in the scratch S, shape (rows, _W)): the independent states fill the pipeline
-    and the lanes vectorise, where one state alone is a long chain of dependent operations.
-    Returns False, having written nothing final, when a state of the block is not a plain
-    approaching touchdown (non-finite, or the foot not moving into the ground): the caller
-    then runs the block state by state, which reports each state's status."""
-    n = int(P[0])
-    m = P[1]
-    size = 3 * n + 12
-    oI = 2
-    ob = oI + n
-    oK = ob + n
-    od = oK + n * n
-    om = od + n * n
-    rc = 0  # rows of S: cos theta_j, sin theta_j, M (lower), X, then per-state scalars
-    rs = n
-    rM = 2 * n
-    rX = rM + n * n
-    q = rX + 2 * n
-    # q + 0 vfx, 1 vfy, 2 ke, 3 a00, 4 a01, 5 a11, 6 Fx, 7 Fy, 8 check
-    for w in range(_W):
-        S[q + 8, w] = VV[(r0 + w) * 2] + VV[(r0 + w) * 2 + 1]
-        S[q + 0, w] = VV[(r0 + w) * 2]
-        S[q + 1, w] = VV[(r0 + w) * 2 + 1]
-        S[q + 2, w] = 0.5 * m * (VV[(r0 + w) * 2] ** 2 + VV[(r0 + w) * 2 + 1] ** 2)
-    for j in range(n):
-        bj = P[ob + j]
-        for w in range(_W):
-            t = TH[(r0 + w) * n + j]
-            wj = OM[(r0 + w) * n + j]
-            s, c = _sincos(t)
-            S[rc + j, w] = c
-            S[rs + j, w] = s
-            S[q + 0, w] += bj * s * wj
-            S[q + 1, w] -= bj * c * wj
-            S[q + 8, w] += t + wj + (0.0 if abs(t) <= 1e5 else np.nan)
-    ok = True
-    for w in range(_W):
-        if not (np.isfinite(S[q + 8, w]) and S[q + 1, w] < 0.0):
-            ok = False
-    if not ok:
-        return False
-    # M (lower triangle) and the kinetic energy
-    for j in range(n):
-        for k in range(j + 1):
-            Kjk = P[oK + j * n + k]
-            extra = P[oI + j] if k == j else 0.0
-            for w in range(_W):
-                Mjk = Kjk * (S[rc + j, w] * S[rc + k, w] + S[rs + j, w] * S[rs + k, w]) + extra
-                S[rM + j * n + k, w] = Mjk
-                wj = OM[(r0 + w) * n + j]
-                wk = OM[(r0 + w) * n + k]
-                S[q + 2, w] += (0.5 if k == j else 1.0) * Mjk * wj * wk
-    # Cholesky, the diagonal holding 1 / L_jj
-    for j in range(n):
-        for k in range(j):
-            for w in range(_W):
-                S[rM + j * n + j, w] -= S[rM + j * n + k, w] ** 2
-        for w in range(_W):
-            S[rM + j * n + j, w] = 1.0 / np.sqrt(S[rM + j * n + j, w])
-        for i in range(j + 1, n):
-            for k in range(j):
-                for w in range(_W):
-                    S[rM + i * n + j, w] -= S[rM + i * n + k, w] * S[rM + j * n + k, w]
-            for w in range(_W):
-                S[rM + i * n + j, w] *= S[rM + j * n + j, w]
-    # X = M^-1 J_cm^T (the normal column only for the frictionless model)
-    for col in range(1 if code == 0 else 0, 2):
-        for i in range(n):
-            bi = P[ob + i]
-            for w in range(_W):
-                S[rX + 2 * i + col, w] = bi * (S[rc + i, w] if col == 1 else -S[rs + i, w])
-            for k in range(i):
-                for w in range(_W):
-                    S[rX + 2 * i + col, w] -= S[rM + i * n + k, w] * S[rX + 2 * k + col, w]
-            for w in range(_W):
-                S[rX + 2 * i + col, w] *= S[rM + i * n + i, w]
-        for i in range(n - 1, -1, -1):
-            for k in range(i + 1, n):
-                for w in range(_W):
-                    S[rX + 2 * i + col, w] -= S[rM + k * n + i, w] * S[rX + 2 * k + col, w]
-            for w in range(_W):
-                S[rX + 2 * i + col, w] *= S[rM + i * n + i, w]
-    # A = I/m + J_cm X, the impulse
-    for w in range(_W):
-        S[q + 3, w] = 1.0 / m
-        S[q + 4, w] = 0.0
-        S[q + 5, w] = 1.0 / m
-    for j in range(n):
-        bj = P[ob + j]
-        for w in range(_W):
-            jx = -bj * S[rs + j, w]
-            jy = bj * S[rc + j, w]
-            S[q + 4, w] += jx * S[rX + 2 * j + 1, w]
-            S[q + 5, w] += jy * S[rX + 2 * j + 1, w]
-            if code != 0:
-                S[q + 3, w] += jx * S[rX + 2 * j, w]
-    for w in range(_W):
-        vfx = S[q + 0, w]
-        vfy = S[q + 1, w]
-        a00 = S[q + 3, w]
-        a01 = S[q + 4, w]
-        a11 = S[q + 5, w]
-        if code == 0:
-            Fx = 0.0
-            Fy = -(1.0 + E[r0 + w]) * vfy / a11
-        else:
-            det = a00 * a11 - a01 * a01
-            Fx = -(a11 * vfx - a01 * vfy) / det
-            Fy = -(-a01 * vfx + a00 * vfy) / det
-        S[q + 6, w] = Fx
-        S[q + 7, w] = Fy
-        o = (r0 + w) * size
-        OUT[o + n] = VV[(r0 + w) * 2] + Fx / m
-        OUT[o + n + 1] = VV[(r0 + w) * 2 + 1] + Fy / m
-        OUT[o + n + 2] = Fx
-        OUT[o + n + 3] = Fy
-        OUT[o + n + 4] = vfx
-        OUT[o + n + 5] = vfy
-        vpx = vfx + a00 * Fx + a01 * Fy
-        vpy = vfy + a01 * Fx + a11 * Fy
-        OUT[o + n + 6] = vpx
-        OUT[o + n + 7] = vpy
-        OUT[o + n + 8] = S[q + 2, w]
-        OUT[o + n + 9] = S[q + 2, w] + 0.5 * (Fx * (vfx + vpx) + Fy * (vfy + vpy))
-        OUT[o + n + 10] = 1.0 / a11
-        if code == 0:
-            OUT[o + n + 11] = 0.0
-            OUT[o + n + 12] = 1.0
-        else:
-            ft = abs(Fx)
-            OUT[o + n + 11] = ft / Fy if Fy > 0.0 else np.inf
-            okf = Fy > 0.0
-            if MU[r0 + w] >= 0.0 and ft > MU[r0 + w] * Fy:
-                okf = False
-            OUT[o + n + 12] = 1.0 if okf else 0.0
-        OUT[o + n + 13] = code
-    # omega+, and u'(theta_k) domega_k into X's rows (as in _impact_core)
-    for j in range(n):
-        for w in range(_W):
-            dw = S[rX + 2 * j + 1, w] * S[q + 7, w]
-            if code != 0:
-                dw += S[rX + 2 * j, w] * S[q + 6, w]
-            OUT[(r0 + w) * size + j] = OM[(r0 + w) * n + j] - dw
-            S[rX + 2 * j, w] = S[rs + j, w] * dw  # = -sin * domega (domega = -dw)
-            S[rX + 2 * j + 1, w] = -S[rc + j, w] * dw
-    # joint impulses by prefix sums; g = sum_k b_k u' domega, p = sum_{k<i} l_k u' domega
-    for w in range(_W):
-        S[q + 0, w] = 0.0
-        S[q + 1, w] = 0.0
-        S[q + 3, w] = 0.0
-        S[q + 4, w] = 0.0
-    for k in range(n):
-        bk = P[ob + k]
-        for w in range(_W):
-            S[q + 0, w] += bk * S[rX + 2 * k, w]
-            S[q + 1, w] += bk * S[rX + 2 * k + 1, w]
-    for i in range(n):  # dv_i into the cos/sin rows
-        ai = P[od + i * n + i] + P[ob + i]
-        li = P[od + (i + 1) * n + i] + P[ob + i] if i + 1 < n else 0.0
-        for w in range(_W):
-            dvx = S[q + 6, w] / m + S[q + 3, w] + ai * S[rX + 2 * i, w] - S[q + 0, w]
-            dvy = S[q + 7, w] / m + S[q + 4, w] + ai * S[rX + 2 * i + 1, w] - S[q + 1, w]
-            S[q + 3, w] += li * S[rX + 2 * i, w]
-            S[q + 4, w] += li * S[rX + 2 * i + 1, w]
-            S[rc + i, w] = dvx
-            S[rs + i, w] = dvy
-    for w in range(_W):
-        S[q + 6, w] = 0.0
-        S[q + 7, w] = 0.0
-    for i in range(n - 1, 0, -1):
-        mi = P[om + i]
-        for w in range(_W):
-            S[q + 6, w] += mi * S[rc + i, w]
-            S[q + 7, w] += mi * S[rs + i, w]
-            o = (r0 + w) * size
-            OUT[o + n + 12 + 2 * i] = S[q + 6, w]
-            OUT[o + n + 13 + 2 * i] = S[q + 7, w]
-    return True
-
-
-@nb.njit(parallel=True, **_JIT)
-def _impact_batch(theta, omega, v, pack, e, mu, code, out, status, nchunk):
-    B, n = theta.shape
-    if n != int(pack[0]) or omega.shape[1] != n or v.shape[1] != 2:
-        status[:] = 3
-        return
-    TH = theta.reshape(B * n)
-    OM = omega.reshape(B * n)
-    VV = v.reshape(B * 2)
-    OUT = out.reshape(B * out.shape[1])
-    for c in nb.prange(nchunk):
-        P = pack.copy()  # private scratch space per chunk
-        S = np.empty((4 * n + n * n + 9, _W))
-        lo = c * B // nchunk
-        hi = (c + 1) * B // nchunk
-        i = lo
-        while i + _W <= hi:
-            if _impact_block(TH, OM, VV, i, P, S, e, mu, code, OUT):
-                for k in range(i, i + _W):
-                    status[k] = 0
-            else:
-                for k in range(i, i + _W):
-                    status[k] = _impact_core(TH, OM, VV, k, P, e[k], mu[k], code, OUT)
-            i += _W
-        for k in range(i, hi):
-            status[k] = _impact_core(TH, OM, VV, k, P, e[k], mu[k], code, OUT)
-
-
-def _run_batch(theta, omega, v, pack, e, mu, code, out, status):
-    """Call the batch kernel with one fixed argument type (C-contiguous, writable float64),
-    so that numba compiles it once (and caches it) whatever views the caller has."""
-    args = [np.require(a, np.float64, ["C", "W"]) for a in (theta, omega, v, e, mu)]
-    nchunk = max(1, min(theta.shape[0] // 64, 4 * nb.get_num_threads()))
-    _impact_batch(args[0], args[1], args[2], pack, args[3], args[4], code, out, status, nchunk)
-
-
-# -- per-robot constants -------------------------------------------------------------------
-def _build_pack(robot: Robot) -> tuple[np.ndarray, int]:
-    """The robot's constants for the kernels and the size of one result row.
-
-    The pack is (n, m, I (n), b (n), K (n*n), d = c - b (n*n), m_i (n)), then n*n + 4n of
-    scratch that the single-state kernel writes (under the GIL: it is compiled without
-    ``nogil``; the batch kernel copies the pack per chunk). Built once per robot and
-    cached on it (``Robot.impact_kernel_pack``).
-    """
-    d = robot.com_offsets - robot.barycentric_offsets[None, :]
-    p = np.concatenate([[robot.n, robot.total_mass], robot.inertias, robot.barycentric_offsets,
-                        robot.flight_inertia_coeffs.ravel(), d.ravel(), robot.masses,
-                        np.zeros(robot.n * robot.n + 4 * robot.n)])  # + scratch
-    return p, _size(robot.n)
-
-
-def _pack(robot: Robot) -> np.ndarray:
-    """The kernels' constants of ``robot`` (see :func:`_build_pack`)."""
-    return robot.impact_kernel_pack[0]
 
 
 # -- the result ------------------------------------------------------------------------------
@@ -719,18 +245,18 @@ def _impact_general(robot, theta, omega, com_vel, restitution, model, mu) -> Imp
     batch, (th, om, v, ee, mm) = broadcast_batch(
         theta=theta, omega=omega, com_vel=com_vel, restitution=e[..., None], mu=muv[..., None])
     B = th.shape[0]
-    out = np.empty((B, _size(n)))
+    out = np.empty((B, _k.result_size(n)))
     status = np.zeros(B, dtype=np.int64)
     if B:
-        _run_batch(th, om, v, _pack(robot), ee[:, 0], mm[:, 0], code, out, status)
+        _k.run_batch(th, om, v, packs(robot).impact, ee[:, 0], mm[:, 0], code, out, status)
     bad = np.flatnonzero(status)
     if bad.size:
         i = int(bad[0])
         idx = [int(k) for k in np.unravel_index(i, batch)] if batch else ""
-        if status[i] == _SEPARATING:
+        if status[i] == _k.SEPARATING:
             raise _separating_error(float(out[i, n + 5]), f" {idx}" if batch else "")
         raise InputError(f"state {idx}: the impact could not be computed (status {status[i]})")
-    return _make(out.reshape(batch + (_size(n),)))
+    return _make(out.reshape(batch + (_k.result_size(n),)))
 
 
 def impact_flight_coordinates(robot: Robot, q_f, qd_f, restitution=0.0, model="frictionless"):
@@ -795,10 +321,10 @@ def _evaluate(robot: Robot, theta: np.ndarray, omega: np.ndarray, com_vel: np.nd
     v = np.ascontiguousarray(np.broadcast_to(com_vel, (B, 2)), dtype=float)
     e = np.ascontiguousarray(np.broadcast_to(restitution, (B,)), dtype=float)
     muv = np.full(B, _mu(mu))
-    out = np.zeros((B, _size(robot.n)))
+    out = np.zeros((B, _k.result_size(robot.n)))
     status = np.zeros(B, dtype=np.int64)
     if B:
-        _run_batch(th, om, v, _pack(robot), e, muv, code, out, status)
+        _k.run_batch(th, om, v, packs(robot).impact, e, muv, code, out, status)
     return _make(out), status
 
 
@@ -809,7 +335,8 @@ def _lean_impact():
     # a friction limit with the frictionless model) goes to the checked general path,
     # which names the problem.
     empty, new, setter = np.empty, object.__new__, Impact.data.__set__
-    one_f, one_s = _impact_one_frictionless, _impact_one_sticking
+    one_f, one_s = _k.impact_one_frictionless, _k.impact_one_sticking
+    packs_of = packs
     general, separating = _impact_general, _separating_error
     FR, ST = "frictionless", "sticking"
 
@@ -851,7 +378,8 @@ def _lean_impact():
         """
         status = -1
         try:
-            pack, size = robot.impact_kernel_pack
+            p = packs_of(robot)
+            pack, size = p.impact, p.impact_size
             out = empty(size)
             if (model is FR or model == FR) and mu is None:
                 status = one_f(theta, omega, com_vel, pack, restitution, out)

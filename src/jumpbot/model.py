@@ -5,9 +5,10 @@ Link 1's proximal end is the foot tip (the contact point); joint ``i`` joins lin
 distal end to link ``i + 1``'s proximal end. Angles are absolute, counter-clockwise from
 +x; gravity acts along -y. Every quantity is SI (m, kg, kg m^2, N m, rad, rad/s).
 
-The description never changes after it is built (``frozen=True``); the constant matrices
-that the dynamics kernels need (the "barycentric" offsets of ../shared/spec/paper.md
-eq. 2 and 7) are computed once per robot and cached on it.
+The description never changes after it is built (``frozen=True``). Its derived physical
+constants (the "barycentric" offsets and inertia coefficients of ../shared/spec/paper.md
+eq. 2 and 7, O(n^2) to build) are computed on first use; the kernels' packed layouts live
+in :mod:`jumpbot.kernels.packs`, not here.
 """
 
 from __future__ import annotations
@@ -159,7 +160,7 @@ class Robot:
         """m = sum of m_i, kg."""
         return float(self.masses.sum())
 
-    # -- constant matrices of the dynamics (see dynamics/_kernels.py) ------------------
+    # -- constant matrices of the dynamics (see kernels/chain.py) ----------------------
     @cached_property
     def com_offsets(self) -> np.ndarray:
         """c_ij: link i's COM is ``P_1 + sum_j c_ij u(theta_j)``, shape (n, n).
@@ -183,46 +184,37 @@ class Robot:
         return _readonly(xi @ self.com_offsets)
 
     @cached_property
+    def stance_inertia_coeffs(self) -> np.ndarray:
+        """K^s_jk = sum_i m_i c_ij c_ik: the inertia coefficients about the foot tip (eq. 9), (n, n).
+
+        Built in O(n^2) from the structure of c: for j < k only links i >= k see both
+        offsets, so K^s_jk = l_j (m_k a_k + l_k M_k) with a_k = alpha_k l_k and
+        M_k = sum_{i>k} m_i; K^s_kk = m_k a_k^2 + l_k^2 M_k.
+        """
+        m, l = self.masses, self.lengths
+        a = self.com_ratios * l
+        above = np.concatenate([np.cumsum(m[::-1])[::-1][1:], [0.0]])  # M_k
+        row = m * a + l * above                          # m_k a_k + l_k M_k
+        Ks = np.triu(np.outer(l, row), 1)                # j < k: l_j row_k
+        Ks = Ks + Ks.T
+        Ks[np.diag_indices_from(Ks)] = m * a * a + l * l * above
+        return _readonly(Ks)
+
+    @cached_property
     def flight_inertia_coeffs(self) -> np.ndarray:
         """K_jk = sum_i m_i d_ij d_ik with d_ij = c_ij - b_j (offsets about the COM), shape (n, n).
 
         The flight rotational mass matrix is ``M_jk = I_j delta_jk + K_jk cos(theta_j - theta_k)``
-        (the M(q_b) block of eq. 2 in absolute angles).
+        (the M(q_b) block of eq. 2 in absolute angles). Since sum_i m_i c_ij = m b_j,
+        K = K^s - m b b^T (O(n^2)).
         """
-        d = self.com_offsets - self.barycentric_offsets[None, :]
-        return _readonly(np.einsum("i,ij,ik->jk", self.masses, d, d))
-
-    @cached_property
-    def stance_inertia_coeffs(self) -> np.ndarray:
-        """K^s_jk = sum_i m_i c_ij c_ik: the same about the pinned foot tip (eq. 9), shape (n, n)."""
-        c = self.com_offsets
-        return _readonly(np.einsum("i,ij,ik->jk", self.masses, c, c))
+        b = self.barycentric_offsets
+        return _readonly(self.stance_inertia_coeffs - self.total_mass * np.outer(b, b))
 
     @cached_property
     def gravity_torque_coeffs(self) -> np.ndarray:
         """m g b_j, N m, shape (n,): the stance gravity torques are ``m g b_j cos(theta_j)``."""
         return _readonly(self.total_mass * self.gravity * self.barycentric_offsets)
-
-    @cached_property
-    def flight_kernel_consts(self) -> np.ndarray:
-        """[K | I], shape (n, n+1): the flight kernel's constants packed in one array."""
-        return _readonly(np.column_stack([self.flight_inertia_coeffs, self.inertias]))
-
-    @cached_property
-    def stance_kernel_consts(self) -> np.ndarray:
-        """[K^s | I | m g b | b], shape (n, n+3): the stance kernel's constants in one array."""
-        return _readonly(np.column_stack([self.stance_inertia_coeffs, self.inertias,
-                                          self.gravity_torque_coeffs, self.barycentric_offsets]))
-
-    @cached_property
-    def impact_kernel_pack(self) -> tuple[np.ndarray, int]:
-        """The impact kernel's constants (with its scratch space) and result size.
-
-        Built on first use by :func:`jumpbot.impact_map._build_pack`, which owns the layout.
-        """
-        from .impact_map import _build_pack
-
-        return _build_pack(self)
 
     @cached_property
     def free_fall_acceleration(self) -> np.ndarray:

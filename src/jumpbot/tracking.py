@@ -7,7 +7,7 @@ The state integrated is y = (theta_1, q, omega_1, q', controller state), the con
 being the adaptive weights W (m x R, row-major) of the hybrid controller.
 
 Integration. Built-in controllers with a preset reference run on a compiled Dormand-Prince
-5(4) integrator with step-size control (:mod:`jumpbot.control._kernels`), which lands on
+5(4) integrator with step-size control (:mod:`jumpbot.kernels.closed_loop`), which lands on
 every output time; anything else (a controller object of your own, a reference function)
 runs on :func:`scipy.integrate.solve_ivp` (DOP853 by default) with a Python right-hand side.
 Both compute the same equations; tests compare them.
@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import servo as _servo
-from .control import _kernels as K_
+from .kernels import closed_loop as K_
 from .control.adaptive import HybridFuzzy
 from .control.base import PLANTS, Controller, JointSpaceModel
 from .control.computed_torque import ComputedTorque

@@ -30,7 +30,7 @@ import numpy as np
 from .._checks import as_vector
 from ..errors import InputError
 from ..model import Robot
-from . import _kernels
+from ..kernels import closed_loop as _kernels
 
 __all__ = ["PLANTS", "JointSpaceModel", "Controller", "Reference"]
 

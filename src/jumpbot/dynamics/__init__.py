@@ -15,7 +15,9 @@ import numpy as np
 from .._checks import as_vector
 from ..errors import InputError
 from ..model import Robot
-from . import _kernels, flat, flight, generalized, stance
+from ..kernels import chain as _kernels
+from ..kernels.packs import packs
+from . import flat, flight, generalized, stance
 
 __all__ = [
     "PHASES",
@@ -114,7 +116,7 @@ def forward_dynamics(robot: Robot, phase: str, theta, omega, tau, com_vel=None) 
             # single float64 state: the compiled call and the result, nothing else
             if theta.ndim == 1 and omega.ndim == 1 and tau.ndim == 1:
                 return _new_result(ForwardDynamics, (
-                    _kernels.flight_alpha_checked(theta, omega, tau, robot.flight_kernel_consts),
+                    _kernels.flight_alpha_checked(theta, omega, tau, packs(robot).flight_KI),
                     robot.free_fall_acceleration, None, None, None))
         except (AttributeError, TypeError, ValueError):
             pass  # the checked path below names whatever is wrong

@@ -1,6 +1,6 @@
 """Vectorised (NumPy) terms of the chain's equations of motion in absolute angles.
 
-The same formulas as the compiled kernels in ``_kernels.py`` (see its docstring), for the
+The same formulas as the compiled kernels in ``jumpbot/kernels/chain.py`` (see its docstring), for the
 quantities that are matrices rather than accelerations: mass matrix, velocity terms,
 Coriolis matrix, gravity torques. Batch axes lead: theta, omega are (..., n).
 """

@@ -13,7 +13,9 @@ import numpy as np
 from .._checks import as_vector, broadcast_batch
 from ..errors import InputError
 from ..model import Robot
-from . import _chain, _kernels
+from ..kernels import chain as _kernels
+from ..kernels.packs import packs
+from . import _chain
 
 __all__ = [
     "mass_matrix",
@@ -63,7 +65,7 @@ def accelerations(robot: Robot, theta, omega, tau) -> tuple[np.ndarray, np.ndarr
     try:
         # single float64 state: one compiled call that also checks sizes and finiteness
         if theta.ndim == 1 and omega.ndim == 1 and tau.ndim == 1:
-            return (_kernels.flight_alpha_checked(theta, omega, tau, robot.flight_kernel_consts),
+            return (_kernels.flight_alpha_checked(theta, omega, tau, packs(robot).flight_KI),
                     robot.free_fall_acceleration)
     except (AttributeError, TypeError, ValueError):
         pass  # lists, other dtypes, bad values: the general path below checks and names them

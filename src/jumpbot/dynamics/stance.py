@@ -14,7 +14,9 @@ import numpy as np
 from .._checks import as_vector, broadcast_batch
 from ..errors import InputError
 from ..model import Robot
-from . import _chain, _kernels
+from ..kernels import chain as _kernels
+from ..kernels.packs import packs
+from . import _chain
 
 __all__ = [
     "mass_matrix",
@@ -97,7 +99,7 @@ def _solve(robot: Robot, theta, omega, tau, lo: int):
             else:
                 tau_j, tau_g = tau, 0.0
             out = _kernels.stance_out_checked(theta, omega, tau_j, tau_g,
-                                              robot.stance_kernel_consts, robot.total_mass,
+                                              packs(robot).stance_C, robot.total_mass,
                                               robot.gravity, lo)
             n = robot.n
             return out[:n], out[n:n + 2], out[n + 3:], out[n + 2]

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ..dynamics._kernels import chain_terms, cholesky_solve
+from .chain import chain_terms, cholesky_solve
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
