@@ -476,3 +476,99 @@ def test_duplicate_link_or_joint_names_are_refused():
     dupj["joints"][1]["name"] = dupj["joints"][0]["name"]
     with pytest.raises(jumpbot.RobotFileError, match=r"joints\[2\]\.name.*unique"):
         jumpbot.robot_from_dict(dupj)
+
+
+# --------------------------------------------------------------------------------------
+# issue 12: the robot as a whole, TOML numbers beyond a float, odd files
+# --------------------------------------------------------------------------------------
+
+def _links_changed(**changes):
+    base = jumpbot.load_robot("paper").to_dict()
+    return dict(base, links=[dict(lk, **changes) for lk in base["links"]])
+
+
+def test_total_mass_must_be_finite():
+    with pytest.raises(RobotFileError, match=r"total mass = inf.*finite") as info:
+        jumpbot.robot_from_dict(_links_changed(mass=1e308))
+    assert "\n" not in str(info.value)
+
+
+def test_subnormal_inertia_is_refused():
+    with pytest.raises(RobotFileError, match=r"links\[1\] \(foot\): inertia = 1e-320.*subnormal"):
+        jumpbot.robot_from_dict(_links_changed(inertia=1e-320))
+    jumpbot.robot_from_dict(_links_changed(inertia=1e-300))  # tiny but normal: a point mass
+
+
+def test_products_that_overflow_are_refused():
+    with pytest.raises(RobotFileError, match="overflows"):
+        jumpbot.robot_from_dict(_links_changed(length=1e200))
+
+
+def test_near_singular_robot_names_the_link():
+    d = jumpbot.load_robot("paper").to_dict()
+    d["links"][0].update(inertia=1e-20, length=1e-10)
+    with pytest.raises(RobotFileError, match=r"links\[1\] \(foot\).*near-singular.*1e\+12") as info:
+        jumpbot.robot_from_dict(d, source="tiny.toml")
+    assert "too large" not in str(info.value) and "\n" not in str(info.value)
+    d = jumpbot.load_robot("paper").to_dict()
+    d["links"][0].update(mass=1e-20, inertia=1e-20)  # a massless foot cannot turn in flight
+    with pytest.raises(RobotFileError, match=r"links\[1\].*flight mass matrix is near-singular"):
+        jumpbot.robot_from_dict(d)
+
+
+@pytest.mark.parametrize("digits", [400, 5000])
+def test_integers_beyond_a_float_are_one_line_errors(tmp_path, digits):
+    msg = _expect_file_error(_write(tmp_path, _replace("mass = 0.5", "mass = " + "9" * digits)))
+    assert ("mass" in msg) == (digits == 400)  # 5000 digits: tomllib itself refuses the number
+    assert "too" in msg and len(msg) < 300
+
+
+def test_deep_nesting_is_a_one_line_error(tmp_path):
+    msg = _expect_file_error(_write(tmp_path, GOOD + "x = " + "[" * 100000 + "]" * 100000 + "\n"))
+    assert "nested" in msg
+
+
+def test_utf8_byte_order_mark_is_accepted(tmp_path):
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + GOOD.encode())
+    assert jumpbot.load_robot(path) == jumpbot.load_robot(_write(tmp_path, GOOD, "plain.toml"))
+
+
+def test_directory_says_it_is_a_directory(tmp_path):
+    msg = _expect_file_error(tmp_path)
+    assert "is a directory" in msg and "no such file" not in msg
+
+
+@pytest.mark.parametrize("name", [["a"], {"a": 1}, 3, None, ""])
+def test_python_built_robot_names_must_be_strings(name):
+    with pytest.raises(RobotFileError, match=r"links\[1\]\.name") as info:
+        jumpbot.Robot(name="x", links=(jumpbot.Link(name, 1.0, 0.5, 1.0, 0.1),))
+    assert "\n" not in str(info.value)
+    two = (jumpbot.Link("a", 1.0, 0.5, 1.0, 0.1), jumpbot.Link("b", 1.0, 0.5, 1.0, 0.1))
+    with pytest.raises(RobotFileError, match=r"joints\[1\]\.name"):
+        jumpbot.Robot(name="x", links=two, joints=(jumpbot.Joint(name),))
+
+
+def test_python_built_robot_parts_are_checked_and_kept_as_tuples():
+    link = jumpbot.Link("a", 1.0, 0.5, 1.0, 0.1)
+    robot = jumpbot.Robot(name="x", links=[link])  # a list is kept as a tuple: hashable
+    assert robot.links == (link,)
+    hash(robot)
+    with pytest.raises(RobotFileError, match=r"links\[1\] = 5: must be a jumpbot.Link"):
+        jumpbot.Robot(name="x", links=(5,))
+    with pytest.raises(RobotFileError, match="links = None"):
+        jumpbot.Robot(name="x", links=None)
+    with pytest.raises(RobotFileError, match="mass"):
+        jumpbot.Robot(name="x", links=(jumpbot.Link("a", 1.0, 0.5, 10 ** 400, 0.1),))
+    # numpy numbers are numbers
+    jumpbot.Robot(name="x", links=(jumpbot.Link("a", np.float32(1.0), 0.5, np.int64(1), 0.1),))
+
+
+def test_builtin_robot_text_round_trips(tmp_path):
+    from jumpbot.model import builtin_robot_text
+
+    for name in jumpbot.builtin_robots():
+        path = _write(tmp_path, builtin_robot_text(name), f"{name}.toml")
+        assert jumpbot.load_robot(path) == jumpbot.load_robot(name)
+    with pytest.raises(RobotFileError, match="built-in"):
+        builtin_robot_text("nope")

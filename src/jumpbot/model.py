@@ -127,6 +127,7 @@ class Robot:
     source: str = field(default="<memory>", compare=False)
 
     def __post_init__(self) -> None:
+        _coerce_parts(self)
         _validate_robot(self, self.source)
 
     # -- sizes and plain arrays --------------------------------------------------------
@@ -279,51 +280,116 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 # Validation and parsing
 # --------------------------------------------------------------------------------------
 
+import numbers  # noqa: E402  (used only by the validation below)
+import sys  # noqa: E402
+
 _LINK_KEYS = {"name", "length", "com_ratio", "mass", "inertia"}
 _JOINT_KEYS = {"name", "lower", "upper", "actuator"}
 _ACTUATOR_KEYS = {"stall_torque", "no_load_speed"}
 _TOP_KEYS = {"name", "gravity", "links", "joints", "stance_pivot"}
 
+# The whole-robot checks. A robot whose mass matrix is this badly conditioned (ratio of its
+# largest to its smallest eigenvalue) loses all but about 4 of the 16 digits of a double in
+# every solve (near 1e16 it no longer factors): it is refused with a message that names the
+# link, instead of answering with inf or nan later.
+_COND_MAX = 1e12
+_COND_FULL_N = 200  # up to this many links the full matrices are checked; beyond, their diagonals
+_TINY = sys.float_info.min  # the smallest normal float, 2.2e-308
+
+
+def _reference_posture(n: int) -> np.ndarray:
+    """The posture at which the mass matrices are checked: a zigzag about the vertical."""
+    return np.pi / 2 + 0.5 * (-1.0) ** np.arange(n)
+
+
+def _show(value: object) -> str:
+    """``repr(value)`` for a message: short, one line, and safe for huge integers."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        digits = int(value.bit_length() * 0.30102999566398120)  # exact, or one short
+        digits += abs(value) >= 10 ** digits
+        return f"an integer of {digits} digits"
+    try:
+        text = repr(value)
+    except (ValueError, RecursionError):  # e.g. an int beyond sys.get_int_max_str_digits()
+        text = f"<a {type(value).__name__}>"
+    text = " ".join(text.split())
+    return text if len(text) <= 80 else text[:77] + "..."
+
 
 def _fail(where: str, fieldname: str, value: object, allowed: str) -> RobotFileError:
-    return RobotFileError(f"{where}: {fieldname} = {value!r}: {allowed}")
+    return RobotFileError(f"{where}: {fieldname} = {_show(value)}: {allowed}")
 
 
 def _number(where: str, fieldname: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise _fail(where, fieldname, value, "must be a number")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer beyond the float range (1.8e308)
+        raise _fail(where, fieldname, value,
+                    "too large for a float: must be a finite number below 1.8e308") from None
     if not math.isfinite(v):
         raise _fail(where, fieldname, value, "must be a finite number")
     return v
 
 
+def _name(where: str, fieldname: str, value: object) -> str:
+    if not isinstance(value, str) or not value:
+        raise _fail(where, fieldname, value, "must be a non-empty string")
+    return value
+
+
+def _coerce_parts(robot: Robot) -> None:
+    """Robot.__post_init__: links and joints as tuples of Link / Joint (a list would make the
+    frozen robot unhashable); anything else is refused with a one-line message."""
+    where = robot.source if isinstance(robot.source, str) else "<memory>"
+    for kind, cls in (("links", Link), ("joints", Joint)):
+        items = getattr(robot, kind)
+        if isinstance(items, (str, bytes, dict)) or not hasattr(items, "__iter__"):
+            raise _fail(where, kind, items, f"must be a sequence of jumpbot.{cls.__name__}")
+        items = tuple(items)
+        for i, item in enumerate(items, start=1):
+            if not isinstance(item, cls):
+                raise _fail(where, f"{kind}[{i}]", item, f"must be a jumpbot.{cls.__name__}")
+        object.__setattr__(robot, kind, items)
+    for i, j in enumerate(robot.joints, start=1):
+        if j.actuator is not None and not isinstance(j.actuator, Actuator):
+            raise _fail(where, f"joints[{i}].actuator", j.actuator,
+                        "must be a jumpbot.Actuator or None")
+
+
 def _validate_robot(robot: Robot, where: str) -> None:
-    if not isinstance(robot.name, str) or not robot.name:
-        raise _fail(where, "name", robot.name, "must be a non-empty string")
+    if not isinstance(where, str):
+        where = "<memory>"
+    _name(where, "name", robot.name)
     if len(robot.links) < 1:
         raise _fail(where, "links", [], "a robot needs at least one link")
     g = _number(where, "gravity", robot.gravity)
     if g < 0:
         raise _fail(where, "gravity", robot.gravity, "must be >= 0 (m/s^2, acting along -y)")
-    if robot.stance_pivot not in ("passive", "actuated"):
+    if not isinstance(robot.stance_pivot, str) or robot.stance_pivot not in ("passive",
+                                                                              "actuated"):
         raise _fail(where, "stance_pivot", robot.stance_pivot, "must be 'passive' or 'actuated'")
-    for i, lk in enumerate(robot.links, start=1):
-        w = f"links[{i}] ({lk.name})"
-        for key in ("length", "mass", "inertia"):
-            v = _number(f"{where}: {w}", key, getattr(lk, key))
-            if v <= 0:
-                raise _fail(f"{where}: {w}", key, v, "must be > 0")
-        a = _number(f"{where}: {w}", "com_ratio", lk.com_ratio)
-        if not 0.0 <= a <= 1.0:
-            raise _fail(f"{where}: {w}", "com_ratio", a, "must be in [0, 1]")
     for kind, items in (("links", robot.links), ("joints", robot.joints)):
         seen: set[str] = set()
         for i, item in enumerate(items, start=1):
+            _name(where, f"{kind}[{i}].name", item.name)
             if item.name in seen:
                 raise _fail(where, f"{kind}[{i}].name", item.name,
                             f"names must be unique among the {kind}")
             seen.add(item.name)
+    for i, lk in enumerate(robot.links, start=1):
+        w = f"{where}: links[{i}] ({lk.name})"
+        for key in ("length", "mass", "inertia"):
+            v = _number(w, key, getattr(lk, key))
+            if v <= 0:
+                raise _fail(w, key, v, "must be > 0")
+            if v < _TINY:
+                raise _fail(w, key, v, f"too small: must be >= {_TINY:.3g} (a subnormal float "
+                            "cannot be factored)")
+        a = _number(w, "com_ratio", lk.com_ratio)
+        if not 0.0 <= a <= 1.0:
+            raise _fail(w, "com_ratio", a, "must be in [0, 1]")
     if len(robot.joints) != len(robot.links) - 1:
         raise _fail(where, "joints", f"{len(robot.joints)} joints",
                     f"a chain of {len(robot.links)} links needs exactly {len(robot.links) - 1}")
@@ -338,6 +404,74 @@ def _validate_robot(robot: Robot, where: str) -> None:
                 v = _number(w, f"actuator.{key}", getattr(j.actuator, key))
                 if v <= 0:
                     raise _fail(w, f"actuator.{key}", v, "must be > 0")
+    _validate_whole(robot, where, g)
+
+
+def _validate_whole(robot: Robot, where: str, g: float) -> None:
+    """Checks over the whole robot, which the per-link checks cannot see.
+
+    The total mass, the mass-matrix entries and the gravity torques must be finite (three
+    links of 1e308 kg each are not); and the pinned-stance and flight mass matrices must be
+    well conditioned (condition number <= 1e12) at a reference posture. O(n) for the
+    diagonals; the full matrices only up to ``_COND_FULL_N`` links.
+    """
+    links = robot.links
+    n = len(links)
+    m = np.array([float(lk.mass) for lk in links])
+    ln = np.array([float(lk.length) for lk in links])
+    al = np.array([float(lk.com_ratio) for lk in links])
+    inertia = np.array([float(lk.inertia) for lk in links])
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        total = float(m.sum())
+        if not math.isfinite(total):
+            raise RobotFileError(f"{where}: links: total mass = {total} kg (the sum of the {n} "
+                                 "masses overflows): it must be a finite number")
+        above = np.concatenate([np.cumsum(m[::-1])[::-1][1:], [0.0]])  # sum of m_i over i > j
+        diag = inertia + ln * ln * (al * al * m + above)  # pinned-stance M_jj (about the foot tip)
+        gtorque = g * ln * (al * m + above)  # m g b_j: the largest gravity torque on link j
+    for values, what in ((diag, "mass-matrix entry I + l^2 (alpha^2 m + mass above)"),
+                         (gtorque, "gravity torque g l (alpha m + mass above)")):
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            k = int(bad[0])
+            raise RobotFileError(
+                f"{where}: links[{k + 1}] ({links[k].name}): {what} = {values[k]} overflows: "
+                "masses, lengths, inertias and gravity must be small enough that these "
+                "products are finite")
+    k = int(np.argmin(diag))
+    ratio = float(diag.max() / diag[k])
+    if ratio > _COND_MAX:
+        raise _ill_conditioned(robot, where, k, ratio, "pinned-stance", "at least ")
+    if n > _COND_FULL_N:
+        return
+    th = _reference_posture(n)
+    cosd = np.cos(th[:, None] - th[None, :])
+    c = np.tril(np.broadcast_to(ln, (n, n)), -1) + np.diag(al * ln)  # c_ij of the COM offsets
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        ks = c.T @ (m[:, None] * c)
+        d = c - (m @ c / total)[None, :]
+        kf = d.T @ (m[:, None] * d)
+        for kind, K in (("pinned-stance", ks), ("flight", kf)):
+            M = np.diag(inertia) + K * cosd
+            if not np.isfinite(M).all():
+                raise RobotFileError(f"{where}: the {kind} mass matrix overflows (non-finite "
+                                     "entries): masses, lengths and inertias are too large")
+            lam, vec = np.linalg.eigh(M)
+            cond = float(lam[-1] / lam[0]) if lam[0] > 0 else math.inf
+            if not cond <= _COND_MAX:
+                k = int(np.argmax(np.abs(vec[:, 0])))
+                raise _ill_conditioned(robot, where, k, cond, kind, "")
+
+
+def _ill_conditioned(robot: Robot, where: str, k: int, cond: float, kind: str,
+                     how: str) -> RobotFileError:
+    lk = robot.links[k]
+    return RobotFileError(
+        f"{where}: links[{k + 1}] ({lk.name}): the {kind} mass matrix is near-singular: "
+        f"condition number {how}{cond:.3g} at the reference posture (theta = pi/2 +- 0.5 "
+        f"rad), above the allowed {_COND_MAX:.0e}; this link's mass {lk.mass:g} kg, length "
+        f"{lk.length:g} m or inertia {lk.inertia:g} kg m^2 is out of scale with the rest of "
+        "the robot")
 
 
 def _check_keys(where: str, table: object, allowed: set[str], required: set[str]) -> dict:
@@ -361,8 +495,9 @@ def robot_from_dict(data: dict[str, Any], source: str = "<memory>") -> Robot:
     Raises
     ------
     RobotFileError
-        On a missing or unknown key, a wrong type or a value out of range; the one-line
-        message names ``source``, the field and what is allowed.
+        On a missing or unknown key, a wrong type or a value out of range, or a robot that
+        is invalid as a whole (total mass not finite, a near-singular mass matrix); the
+        one-line message names ``source``, the field and what is allowed.
     """
     _check_keys(source, data, _TOP_KEYS, {"name", "links"})
     links_raw = data["links"]
@@ -421,37 +556,81 @@ def builtin_robots() -> dict[str, str]:
     return out
 
 
-def load_robot(name_or_path: str | Path | Robot) -> Robot:
-    """Load a robot: a built-in name (see :func:`builtin_robots`) or a path to a TOML file.
+def builtin_robot_text(name: str) -> str:
+    """The TOML text of the built-in robot ``name``, comments included.
 
-    A :class:`Robot` passed in is returned unchanged.
+    ``jumpbot robots --show NAME`` prints it: a template to copy and edit.
 
     Raises
     ------
     RobotFileError
-        If the name is neither a built-in nor a readable file, or the file is invalid.
+        If ``name`` is not a built-in robot.
+    """
+    builtins = builtin_robots()
+    if name not in builtins:
+        raise RobotFileError(f"robot {_show(name)}: not a built-in robot "
+                             f"(built-ins: {', '.join(builtins)})")
+    return resources.files("jumpbot.robots").joinpath(f"{name}.toml").read_text(
+        encoding="utf-8")
+
+
+def _parse_toml(content: str, source: str) -> dict:
+    """``tomllib.loads`` with every failure as a one-line :class:`RobotFileError`."""
+    try:
+        return tomllib.loads(content)
+    except tomllib.TOMLDecodeError as exc:
+        raise RobotFileError(f"{source}: not a valid TOML robot file: {exc}") from None
+    except RecursionError:
+        raise RobotFileError(f"{source}: not a valid robot file: arrays or tables nested too "
+                             "deeply (a robot file needs at most 3 levels)") from None
+    except (ValueError, OverflowError) as exc:  # e.g. an integer of more than 4300 digits
+        detail = " ".join(str(exc).split(":")[0].split())
+        raise RobotFileError(f"{source}: not a valid robot file: a number is too long to "
+                             f"read ({detail}); numbers must be finite floats") from None
+
+
+def load_robot(name_or_path: str | Path | Robot) -> Robot:
+    """Load a robot: a built-in name (see :func:`builtin_robots`) or a path to a TOML file.
+
+    A :class:`Robot` passed in is returned unchanged. The file is read as UTF-8; a UTF-8
+    byte-order mark at its start is allowed.
+
+    Raises
+    ------
+    RobotFileError
+        If the name is neither a built-in nor a readable file (a directory, a missing
+        file), or the file is invalid.
     """
     if isinstance(name_or_path, Robot):
         return name_or_path
+    if not isinstance(name_or_path, (str, Path)):
+        raise RobotFileError(f"robot = {_show(name_or_path)}: must be a built-in robot name, "
+                             "the path of a TOML robot file or a jumpbot.Robot")
     text = str(name_or_path)
     builtins = builtin_robots()
     if text in builtins:
         source = f"built-in:{text}"
-        content = resources.files("jumpbot.robots").joinpath(f"{text}.toml").read_text()
+        content = builtin_robot_text(text)
     else:
         path = Path(text)
-        if not path.is_file():
+        if path.is_dir():
+            raise RobotFileError(f"robot {text!r}: is a directory, not a robot file (give the "
+                                 "path of a TOML file or one of the built-ins: "
+                                 f"{', '.join(builtins)})")
+        if not path.exists():
             raise RobotFileError(
                 f"robot {text!r}: no such file and not a built-in robot "
                 f"(built-ins: {', '.join(builtins)})"
             )
         source = str(path)
         try:
-            content = path.read_text()
-        except (OSError, UnicodeDecodeError) as exc:
-            raise RobotFileError(f"{source}: cannot read: {exc}") from None
-    try:
-        data = tomllib.loads(content)
-    except tomllib.TOMLDecodeError as exc:
-        raise RobotFileError(f"{source}: not a valid TOML robot file: {exc}") from None
+            raw = path.read_bytes()
+        except OSError as exc:
+            raise RobotFileError(f"{source}: cannot read: {exc.strerror or exc}") from None
+        try:
+            content = raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is fine
+        except UnicodeDecodeError as exc:
+            raise RobotFileError(f"{source}: cannot read: not UTF-8 text (byte "
+                                 f"{raw[exc.start]:#04x} at offset {exc.start})") from None
+    data = _parse_toml(content, source)
     return robot_from_dict(data, source=source)
