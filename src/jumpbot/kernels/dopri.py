@@ -1,0 +1,336 @@
+"""Dormand-Prince 5(4) with step-size control, dense output and event location (numba).
+
+Why by hand: SciPy's ``solve_ivp`` calls a Python right-hand side at every stage, which
+costs more than the whole closed-loop model of a small chain; no well-kept library offers
+a compiled explicit Runge-Kutta with events that numba code can call. This one is the
+method of SciPy's ``RK45`` (the same tableau, error estimate and 4th-order dense output),
+checked against ``solve_ivp`` in tests/test_events.py.
+
+A *system* is three compiled functions of the same parameter object ``P`` (any numba
+type; :func:`solver` compiles the integrator once per type, cached on disk):
+
+``rhs(t, y, dy, P)``        fills dy = f(t, y);
+``guard(t, y, g, P)``       fills the G guard values g (G may be 0);
+``reset(t, y, i, P) -> a``  called at an event of guard i with y the state there; it may
+                            change y in place (a bounce) and P's arrays (a switch of
+                            reference); a = 0 goes on, a = 1 stops the run.
+
+Event location: after every accepted step, each guard is sampled on the dense output at
+:data:`EVENT_SAMPLES` equal sub-intervals (so two crossings inside one step are found as
+long as they are more than h / EVENT_SAMPLES apart), and the first bracketed crossing is
+refined by the Illinois method to :data:`EVENT_TOL` seconds. A guard *crosses* in direction
++1 from g < 0 to g >= 0, in direction -1 from g > 0 to g <= 0 (0: either). The event time
+returned is the bracket's end past the crossing, so a run restarted there does not find
+the same crossing again, and the guards' start values there are taken a 1e-6 step past
+it, so a guard left at zero by a reset counts with the sign it moves to. Terminal guards
+stop the run; others call ``reset`` and restart the integration at the event. At most ``max_events`` events are taken.
+
+Output: the state at every ``t_eval`` (the steps land on each of them, as SciPy's
+``t_eval`` does not: a sample is never interpolated) and every event's time, guard, and
+state before and after its reset.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+from numba import types
+
+__all__ = ["solver", "GENERIC", "EVENT_SAMPLES", "EVENT_TOL", "STATUS", "OK", "TERMINAL"]
+
+_JIT = dict(cache=True, fastmath=False, error_model="numpy")
+
+EVENT_SAMPLES = 8
+"""Sub-intervals per step on which the guards are sampled."""
+EVENT_TOL = 1e-12
+"""Width (s) of the bracket the Illinois iteration stops at."""
+
+OK, COLLAPSED, NONFINITE, STEP_LIMIT, TERMINAL, EVENT_CAP = 0, 1, 2, 3, 4, 5
+STATUS = {OK: "end reached", COLLAPSED: "step size collapsed",
+          NONFINITE: "the state became non-finite (NaN/inf)", STEP_LIMIT: "step limit reached",
+          TERMINAL: "stopped at a terminal event", EVENT_CAP: "event limit reached"}
+
+f8, i8 = types.float64, types.int64
+f8a = types.Array(f8, 1, "C")
+f8m = types.Array(f8, 2, "C")
+i8a = types.Array(i8, 1, "C")
+
+GENERIC = types.Tuple((f8a, i8a))
+"""The parameter type of small systems: (float parameters, integer parameters)."""
+
+# Dormand-Prince 5(4) tableau, error weights and dense-output coefficients (as scipy's RK45)
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+])
+_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+_P = np.array([
+    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+     701980252875 / 199316789632],
+    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+])
+
+
+@nb.njit(**_JIT)
+def dense(y, K, h, theta, out):
+    """The 4th-order interpolant of one step: out = y(t + theta h), theta in [0, 1]."""
+    ny = y.shape[0]
+    q0 = theta
+    q1 = theta * theta
+    q2 = q1 * theta
+    q3 = q2 * theta
+    for i in range(ny):
+        acc = 0.0
+        for k in range(7):
+            acc += K[k, i] * (_P[k, 0] * q0 + _P[k, 1] * q1 + _P[k, 2] * q2 + _P[k, 3] * q3)
+        out[i] = y[i] + h * acc
+
+
+@nb.njit(**_JIT)
+def _crosses(ga, gb, d):
+    if d >= 0 and ga < 0.0 and gb >= 0.0:
+        return True
+    if d <= 0 and ga > 0.0 and gb <= 0.0:
+        return True
+    return False
+
+
+def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, terminal,
+           max_events, P):
+    ny = y0.shape[0]
+    nt = t_eval.shape[0]
+    G = direction.shape[0]
+    Y = np.full((nt, ny), np.nan)
+    Y[0] = y0
+    ev_t = np.zeros(max_events)
+    ev_i = np.zeros(max_events, dtype=np.int64)
+    ev_y = np.zeros((max_events, ny))
+    ev_y_after = np.zeros((max_events, ny))
+    n_ev = 0
+    K = np.empty((7, ny))
+    y = y0.copy()
+    t = t_eval[0]
+    rhs(t, y, K[0], P)
+    nfev = 1
+    naccept = 0
+    nreject = 0
+    g0 = np.zeros(G)   # guards at the start of the step
+    gs = np.zeros(G)   # at the last sample
+    gn = np.zeros(G)   # at the next sample
+    gr = np.zeros(G)   # scratch for the root finder
+    if G > 0:
+        guard(t, y, g0, P)
+    h = h0
+    if h <= 0.0:  # SciPy's initial step heuristic (simplified)
+        d0 = 0.0
+        d1 = 0.0
+        for i in range(ny):
+            sc0 = atol + rtol * abs(y[i])
+            d0 += (y[i] / sc0) ** 2
+            d1 += (K[0, i] / sc0) ** 2
+        d0 = np.sqrt(d0 / ny)
+        d1 = np.sqrt(d1 / ny)
+        h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h = min(h, 0.1)
+    ytmp = np.empty(ny)
+    ynew = np.empty(ny)
+    ys = np.empty(ny)
+    it = 1
+    while it < nt:
+        t_next = t_eval[it]
+        if naccept + nreject >= max_steps:
+            return (Y, it, STEP_LIMIT, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev,
+                    naccept, nreject)
+        hmin = 16.0 * np.finfo(np.float64).eps * max(1.0, abs(t))
+        last = False
+        hs = h
+        if t + hs >= t_next - hmin:
+            hs = t_next - t
+            last = True
+        for st in range(1, 7):
+            for i in range(ny):
+                acc = 0.0
+                for j in range(st):
+                    acc += _A[st, j] * K[j, i]
+                ytmp[i] = y[i] + hs * acc
+            rhs(t + _C[st] * hs, ytmp, K[st], P)
+        for i in range(ny):
+            ynew[i] = ytmp[i]
+        nfev += 6
+        err = 0.0
+        finite = True
+        for i in range(ny):
+            if not np.isfinite(ynew[i]) or not np.isfinite(K[6, i]):
+                finite = False
+                break
+            acc = 0.0
+            for j in range(7):
+                acc += _E[j] * K[j, i]
+            scl = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+            err += (hs * acc / scl) ** 2
+        if not finite:
+            nreject += 1
+            h = 0.25 * hs
+            if h < hmin:
+                return (Y, it, NONFINITE, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev,
+                        naccept, nreject)
+            continue
+        err = np.sqrt(err / ny)
+        if err > 1.0:
+            nreject += 1
+            h = hs * max(0.2, 0.9 * err ** -0.2)
+            if h < hmin:
+                return (Y, it, COLLAPSED, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev,
+                        naccept, nreject)
+            continue
+        naccept += 1
+        # ---- events: the first crossing on the step's dense output ----
+        hit = -1
+        t_hit = 0.0
+        if G > 0:
+            for i in range(G):
+                gs[i] = g0[i]
+            ta = 0.0
+            for s in range(1, EVENT_SAMPLES + 1):
+                tb = s / EVENT_SAMPLES
+                if s == EVENT_SAMPLES:
+                    guard(t + hs, ynew, gn, P)
+                else:
+                    dense(y, K, hs, tb, ys)
+                    guard(t + tb * hs, ys, gn, P)
+                best = 2.0
+                for i in range(G):
+                    if _crosses(gs[i], gn[i], direction[i]):
+                        # Illinois on [ta, tb]: fa before, fb past the crossing
+                        a, b, fa, fb = ta, tb, gs[i], gn[i]
+                        side = 0
+                        for _ in range(200):
+                            if (b - a) * hs <= EVENT_TOL or fb == 0.0:
+                                break
+                            c = b - fb * (b - a) / (fb - fa)
+                            if not (a < c < b):
+                                c = 0.5 * (a + b)
+                            dense(y, K, hs, c, ys)
+                            guard(t + c * hs, ys, gr, P)
+                            fc = gr[i]
+                            if _crosses(fa, fc, direction[i]) or (fc == 0.0):
+                                b, fb = c, fc
+                                if side == -1:
+                                    fa *= 0.5
+                                side = -1
+                            else:
+                                a, fa = c, fc
+                                if side == 1:
+                                    fb *= 0.5
+                                side = 1
+                        if b < best:
+                            best = b
+                            hit = i
+                if hit >= 0:
+                    t_hit = best
+                    break
+                ta = tb
+                for i in range(G):
+                    gs[i] = gn[i]
+        if hit >= 0:
+            t_ev = t + t_hit * hs
+            if t_hit >= 1.0:
+                t_ev = t + hs
+            while it < nt and t_eval[it] <= t_ev:
+                if t_eval[it] == t + hs:
+                    Y[it] = ynew
+                else:
+                    dense(y, K, hs, (t_eval[it] - t) / hs, Y[it])
+                it += 1
+            if t_hit >= 1.0:
+                for i in range(ny):
+                    ys[i] = ynew[i]
+            else:
+                dense(y, K, hs, t_hit, ys)
+            ev_t[n_ev] = t_ev
+            ev_i[n_ev] = hit
+            for i in range(ny):
+                ev_y[n_ev, i] = ys[i]
+            action = 1
+            if terminal[hit] == 0:
+                action = reset(t_ev, ys, hit, P)
+            for i in range(ny):
+                ev_y_after[n_ev, i] = ys[i]
+                y[i] = ys[i]
+            n_ev += 1
+            t = t_ev
+            if action != 0:
+                return (Y, it, TERMINAL, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev,
+                        naccept, nreject)
+            if n_ev >= max_events:
+                return (Y, it, EVENT_CAP, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev,
+                        naccept, nreject)
+            rhs(t, y, K[0], P)
+            nfev += 1
+            # the guards' start values just past the event (an Euler look-ahead of
+            # 1e-6 steps): a guard that sits at 0 after a reset takes the sign it moves to,
+            # so a bounce shorter than one step is still seen coming back
+            for i in range(ny):
+                ys[i] = y[i] + 1e-6 * hs * K[0, i]
+            guard(t + 1e-6 * hs, ys, g0, P)
+            h = hs
+            continue
+        # ---- accept the whole step ----
+        t = t_next if last else t + hs
+        for i in range(ny):
+            y[i] = ynew[i]
+            K[0, i] = K[6, i]
+        for i in range(G):
+            g0[i] = gn[i]
+        fac = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.2)
+        hn = hs * fac
+        if not last or hn > h:
+            h = hn
+        if last:
+            Y[it] = y
+            it += 1
+    return (Y, it, OK, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev, naccept, nreject)
+
+
+def signature(P):
+    """The integrator's numba signature for systems whose parameters have type ``P``."""
+    rhs_t = types.FunctionType(types.void(f8, f8a, f8a, P))
+    reset_t = types.FunctionType(i8(f8, f8a, i8, P))
+    out = types.Tuple((f8m, i8, i8, f8, f8a, f8a, i8a, f8m, f8m, i8, i8, i8, i8))
+    return out(rhs_t, rhs_t, reset_t, f8a, f8a, f8, f8, f8, i8, i8a, i8a, i8, P)
+
+
+_SOLVERS: dict = {}
+
+
+def solver(P):
+    """The integrator compiled (and cached on disk) for parameters of numba type ``P``.
+
+    Returns ``solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction,
+    terminal, max_events, P)`` -> ``(Y, n_saved, status, t_end, y_end, ev_t, ev_i, ev_y,
+    ev_y_after, n_events, nfev, naccept, nreject)``; ``Y[:n_saved]`` holds the states at
+    ``t_eval[:n_saved]``, rows past them are NaN. ``h0 <= 0`` picks the first step.
+    ``rhs``, ``guard`` and ``reset`` must be compiled with the signatures
+    ``void(float64, float64[::1], float64[::1], P)`` and ``int64(float64, float64[::1],
+    int64, P)`` (:func:`system_signatures`).
+    """
+    s = _SOLVERS.get(P)
+    if s is None:
+        s = _SOLVERS[P] = nb.njit(signature(P), **_JIT)(_solve)
+    return s
+
+
+def system_signatures(P):
+    """(rhs/guard signature, reset signature) for parameters of numba type ``P``."""
+    return types.void(f8, f8a, f8a, P), i8(f8, f8a, i8, P)
