@@ -7,7 +7,7 @@ Reference implementation: scipy.integrate.solve_ivp(RK45, rtol=1e-8, atol=1e-10)
 Python right-hand side on Pinocchio (crba + nle of the nominal model for the controller,
 aba of the true model for the plant), on a fixed-base Pinocchio chain of links 2..n built
 here from the link parameters; the fuzzy basis, the adaptive law, friction and servo
-limits are re-implemented here in NumPy. jumpbot: ``jumpbot.tracking.track`` (compiled
+limits are re-implemented here in NumPy. jumpbot: ``jumpbot.track`` (compiled
 Dormand-Prince 5(4), its defaults rtol 1e-9, atol 1e-11), timed warm (numba cache loaded by a first
 call, reported separately).
 
@@ -31,7 +31,7 @@ from scipy.integrate import solve_ivp
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import jumpbot  # noqa: E402
-from jumpbot.tracking import track  # noqa: E402
+from jumpbot import track  # noqa: E402
 from jumpbot.uncertainty import DEFAULT_UNCERTAINTY  # noqa: E402
 
 DURATION = 20.0
@@ -132,9 +132,10 @@ def main() -> int:
     acc = {}
     for name, (ctrl, uncertain, servo) in CASES.items():
         t0 = time.perf_counter()
-        tr = track(robot, ctrl, "paper", DURATION, q0=[1.0, 0.0], Kp=KP, Kv=KV, Gamma=GAMMA,
+        tr = track(robot, jumpbot.ControllerSettings(ctrl, Kp=KP, Kv=KV, Gamma=GAMMA), "paper",
+                   DURATION, q0=[1.0, 0.0],
                    uncertainty=DEFAULT_UNCERTAINTY if uncertain else None, servo=servo,
-                   t_eval=T_EVAL)
+                   solver=jumpbot.Solver(t_eval=T_EVAL))
         dt_jb = time.perf_counter() - t0
         rhs = reference_rhs(robot, ctrl, uncertain, servo)
         t0 = time.perf_counter()

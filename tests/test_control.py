@@ -27,7 +27,8 @@ from jumpbot.control import (
     solve_riccati,
 )
 from jumpbot.errors import InputError
-from jumpbot.tracking import track
+
+from .tracking_helpers import track
 from jumpbot.uncertainty import DEFAULT_UNCERTAINTY
 
 ROBOT = jumpbot.load_robot("paper")

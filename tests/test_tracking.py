@@ -12,7 +12,9 @@ import jumpbot
 from jumpbot.control import ComputedTorque, Controller, JointSpaceModel
 from jumpbot.errors import InputError, SimulationError
 from jumpbot.servo import ServoLimits, servo_limits
-from jumpbot.tracking import PaperReference, SquatReference, StepReference, track
+from jumpbot.references import PaperReference, SquatReference, StepReference
+
+from .tracking_helpers import track
 from jumpbot.uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
 
 ROBOT = jumpbot.load_robot("paper")

@@ -33,7 +33,12 @@ from .model import robot_from_dict as robot_from_dict
 from .quantities import angular_momentum_com as angular_momentum_com
 from .quantities import kinetic_energy as kinetic_energy
 from .quantities import potential_energy as potential_energy
-from .tracking import Trajectory as Trajectory
-from .tracking import track as track
+from . import references as references
+from .sim.tracking import ControllerSettings as ControllerSettings
+from .sim.tracking import Plant as Plant
+from .sim.tracking import Solver as Solver
+from .sim.tracking import track as track
+from .sim.trajectory import Event as Event
+from .sim.trajectory import Trajectory as Trajectory
 
 __version__ = "0.1.0"

@@ -37,7 +37,8 @@ from .control.riccati import solve_riccati
 from .errors import InputError, SimulationError
 from .model import Robot, load_robot
 from .servo import servo_limits
-from .tracking import Trajectory, track
+from .sim.tracking import ControllerSettings, track
+from .sim.trajectory import Trajectory
 from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
 
 __all__ = ["run_paper_case", "PaperCaseResult", "PRINTED_P", "CASES", "analytic_error"]
@@ -82,8 +83,9 @@ def _log(msg: str, progress) -> None:
 def _run(robot, controller, duration, unc, servo, case, progress):
     t0 = time.perf_counter()
     try:
-        tr = track(robot, controller, "paper", duration, "flat", q0=[1.0, 0.0], qd0=[0.0, 0.0],
-                   Kp=KP, Kv=KV, Q=Q, Gamma=GAMMA, uncertainty=unc, servo=servo, case=case)
+        settings = ControllerSettings(controller, Kp=KP, Kv=KV, Q=Q, Gamma=GAMMA)
+        tr = track(robot, settings, "paper", duration, "flat", q0=[1.0, 0.0], qd0=[0.0, 0.0],
+                   uncertainty=unc, servo=servo, case=case)
     except SimulationError as exc:
         _log(f"{case}: FAILED: {exc}", progress)
         raise
@@ -145,9 +147,9 @@ def run_paper_case(robot: Robot | str = "paper", out: str | Path = "out/paper",
             row = {"scale": k}
             for c in ("computed_torque", "hybrid"):
                 try:
-                    tr = track(robot, c, "paper", duration, "flat", q0=[1.0, 0.0], Kp=KP, Kv=KV,
-                               Q=Q, Gamma=GAMMA, uncertainty=u, servo=True,
-                               case=f"sweep {c} x{k:g}")
+                    tr = track(robot, ControllerSettings(c, Kp=KP, Kv=KV, Q=Q, Gamma=GAMMA),
+                               "paper", duration, "flat", q0=[1.0, 0.0], uncertainty=u,
+                               servo=True, case=f"sweep {c} x{k:g}")
                     row[c] = float(np.linalg.norm(tr.rms_error()))
                     row[c + "_late"] = float(np.linalg.norm(tr.rms_error(duration / 2)))
                 except SimulationError:

@@ -8,7 +8,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import load_robot
-from ..tracking import CONTROLLERS, REFERENCES
+from ..references import REFERENCES
+from ..sim.tracking import CONTROLLERS, ControllerSettings
 from ._common import add_robot_argument, finite_float, float_list, print_json, print_table
 
 
@@ -49,7 +50,7 @@ def _gain(name, v):
 
 
 def run(args) -> int:
-    from ..tracking import track
+    from ..sim.tracking import track
 
     if args.duration <= 0:
         raise InputError(f"--duration {args.duration:g}: must be > 0 s")
@@ -67,10 +68,11 @@ def run(args) -> int:
     Q = _gain("Q", args.Q)
     if np.any(np.asarray(Q) <= 0):
         raise InputError(f"--q {args.Q}: Q must be positive definite (every entry > 0)")
-    tr = track(robot, args.controller, args.reference, args.duration, args.plant,
-               q0=args.q0, qd0=args.qd0, Kp=_gain("kp", args.kp), Kv=_gain("kv", args.kv),
-               Q=Q, Gamma=_gain("gamma", args.gamma), riccati=args.riccati,
-               attenuation=args.attenuation, uncertainty=args.uncertainty, servo=args.servo)
+    settings = ControllerSettings(args.controller, Kp=_gain("kp", args.kp),
+                                  Kv=_gain("kv", args.kv), Q=Q, Gamma=_gain("gamma", args.gamma),
+                                  riccati=args.riccati, attenuation=args.attenuation)
+    tr = track(robot, settings, args.reference, args.duration, args.plant,
+               q0=args.q0, qd0=args.qd0, uncertainty=args.uncertainty, servo=args.servo)
     m = tr.metrics()
     if save is not None:
         np.savez(save, **{k: getattr(tr, k) for k in (

@@ -51,6 +51,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..kernels import closed_loop as _kernels
 from .base import Controller, JointSpaceModel
 from .fuzzy import FuzzyBasis
 from .riccati import RiccatiSolution, as_gain_matrix, solve_riccati
@@ -176,6 +177,13 @@ class HybridFuzzy(Controller):
         W_dot = np.outer(Gi @ yB, zeta)                          # Gamma^-1 B^T P x zeta^T
         W_dot = projected_rate(W, W_dot, Gi, self.W_max, self.W_band)
         return tau, W_dot.ravel()
+
+    def compiled_law(self) -> dict:
+        b = self.basis
+        return dict(law=_kernels.HYBRID, Kp=self.Kp, Kv=self.Kv, P=self.P,
+                    Gamma_inv=np.linalg.inv(self.Gamma), basis=(b.kinds, b.centers, b.slopes),
+                    W_max=self.W_max, W_band=self.W_band, compensator_sign=self.compensator_sign,
+                    robust_gain=self.riccati.robust_gain, adapt=self.adapt)
 
     def diagnostics(self, t, q, qd, reference, state, base=None):
         _, _, _, rho_hat, a_c, _ = self._parts(q, qd, reference, state)

@@ -184,7 +184,20 @@ class Controller:
         """
         raise NotImplementedError
 
+    def compiled_law(self) -> dict | None:
+        """The law's numbers for the compiled closed loop (:func:`jumpbot.kernels.closed_loop.pack`),
+        or None for a controller that runs in Python only (the default)."""
+        return None
+
     def diagnostics(self, t, q, qd, reference, state, base=None) -> dict[str, np.ndarray]:
         """Extra signals for the trajectory: ``rho_hat`` and ``a_c`` (m,), zeros by default."""
         m = np.asarray(q).shape[-1]
         return {"rho_hat": np.zeros(m), "a_c": np.zeros(m)}
+
+
+def static_law(code: int, Kp: np.ndarray, Kv: np.ndarray) -> dict:
+    """compiled_law() of a law with gains only (no compensator, no state)."""
+    m = Kp.shape[0]
+    return dict(law=code, Kp=Kp, Kv=Kv, P=np.zeros((2 * m, 2 * m)), Gamma_inv=np.zeros((m, m)),
+                basis=None, W_max=1.0, W_band=0.0, compensator_sign=1.0, robust_gain=0.0,
+                adapt=False)

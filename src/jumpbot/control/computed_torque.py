@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Controller, JointSpaceModel
+from ..kernels import closed_loop as _kernels
+from .base import Controller, JointSpaceModel, static_law
 from .riccati import as_gain_matrix
 
 __all__ = ["ComputedTorque"]
@@ -53,3 +54,6 @@ class ComputedTorque(Controller):
     def output(self, t, q, qd, reference, state, base=None):
         Mq, bq = self.model.terms(q, qd, base)
         return Mq @ self.servo_acceleration(q, qd, reference) + bq, np.zeros(0)
+
+    def compiled_law(self) -> dict:
+        return static_law(_kernels.COMPUTED_TORQUE, self.Kp, self.Kv)

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Controller, JointSpaceModel
+from ..kernels import closed_loop as _kernels
+from .base import Controller, JointSpaceModel, static_law
 from .riccati import as_gain_matrix
 
 __all__ = ["PDGravity"]
@@ -47,3 +48,6 @@ class PDGravity(Controller):
         e, ed = q - q_d, qd - qd_d
         tau = self.model.gravity(q, base) - self.Kp @ e - self.Kv @ ed
         return tau, np.zeros(0)
+
+    def compiled_law(self) -> dict:
+        return static_law(_kernels.PD, self.Kp, self.Kv)

@@ -2,9 +2,9 @@
 
 Everything a built-in tracking run needs inside the integration loop lives here, so that
 one step costs no Python: the joint-space terms of the plant and of the controller's
-model (built on ``jumpbot.dynamics._kernels.chain_terms``), the fuzzy basis, the three
-built-in control laws, the reference presets, friction, the servo limits and an embedded
-Dormand-Prince 5(4) integrator with step-size control. The Python classes in
+model (built on :func:`.chain.chain_terms`), the fuzzy basis, the three built-in control
+laws, the reference program (:mod:`.references`), friction, the servo limits and an embedded
+Dormand-Prince 5(4) integrator with events (:mod:`.dopri`). The Python classes in
 :mod:`jumpbot.control` and :mod:`jumpbot.tracking` compute the same quantities with NumPy;
 tests/test_tracking.py checks this integrator against ``scipy.integrate.solve_ivp``
 (DOP853) on the Python right-hand side.
@@ -17,12 +17,10 @@ joint-space terms are the lower-right block. ``lo = 0`` (pinned stance, flight: 
 passive, unactuated coordinate) eliminates theta_1'' from the first row, giving the
 Schur complement  M_q = M_qq - M_q1 M_11^-1 M_1q,  b_q = b_q - M_q1 M_11^-1 b_1.
 
-Packed parameters (built by ``jumpbot.tracking._pack``):
-mats = (K_plant, K_model, Kp, Kv, P, Gamma_inv) (2-D arrays);
-vecs = (I_plant, gb_plant, I_model, gb_model, visc, coulomb, stall, speed0,
-        ref_params, scalars, mf_kind, mf_center, mf_a) (1-D arrays);
-ints = (n, lo, controller kind, reference kind, servo on, adapt on, n_rules).
-scalars = (theta1, coulomb_eps, W_max, W_band, comp_sign, robust_gain).
+Parameters: one tuple of type :data:`PARAMS`, built and laid out by :func:`pack` (nothing
+outside this module indexes into it). The closed loop is a system of the event-locating
+integrator of :mod:`.dopri` (:func:`rhs`, :func:`guard`, :func:`reset`): its guards are the
+reference program's switch triggers (:mod:`.references`).
 """
 
 from __future__ import annotations
@@ -30,12 +28,15 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from numba import types
+
+from . import dopri
+from . import references as refs
 from .chain import chain_terms, cholesky_solve
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 PD, COMPUTED_TORQUE, HYBRID = 0, 1, 2
-REF_PAPER, REF_STEP, REF_SQUAT = 0, 1, 2
 MF_SIG_DOWN, MF_GAUSS, MF_SIG_UP = 0, 1, 2
 
 
@@ -154,37 +155,6 @@ def fuzzy_basis(x, kind, center, a, out):
 
 
 @nb.njit(**_JIT)
-def reference(kind, p, t, m, qd, vd, ad):
-    """Preset references (see jumpbot.tracking): fill q_d, qd_d, qdd_d (m,)."""
-    if kind == REF_PAPER:
-        # p = (amplitude, rate, phase step): q_d,i = A sin(w t + i phase)
-        A, w, ph = p[0], p[1], p[2]
-        for i in range(m):
-            arg = w * t + i * ph
-            qd[i] = A * np.sin(arg)
-            vd[i] = A * w * np.cos(arg)
-            ad[i] = -A * w * w * np.sin(arg)
-    elif kind == REF_STEP:
-        # p = (t_step, before (m), after (m))
-        after = t >= p[0]
-        for i in range(m):
-            qd[i] = p[1 + m + i] if after else p[1 + i]
-            vd[i] = 0.0
-            ad[i] = 0.0
-    else:
-        # squat: p = (period, stand (m), crouch (m)); s = (1 - cos(2 pi t / T)) / 2
-        w = 2.0 * np.pi / p[0]
-        sv = 0.5 * (1.0 - np.cos(w * t))
-        sdv = 0.5 * w * np.sin(w * t)
-        sddv = 0.5 * w * w * np.cos(w * t)
-        for i in range(m):
-            d = p[1 + m + i] - p[1 + i]
-            qd[i] = p[1 + i] + d * sv
-            vd[i] = d * sdv
-            ad[i] = d * sddv
-
-
-@nb.njit(**_JIT)
 def servo_clip(tau, w, stall, w0):
     """Box |tau| <= stall and, while driving (tau w > 0), |tau| <= stall (1 - |w| / w0)."""
     upper = stall
@@ -197,20 +167,21 @@ def servo_clip(tau, w, stall, w0):
 
 
 @nb.njit(**_JIT)
-def evaluate(t, y, dy, aux, mats, vecs, ints, ws):
-    """Right-hand side dy = f(t, y) and aux = (tau_cmd, tau, qdd, rho_hat, a_c), each (m,).
+def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
+    """Right-hand side dy = f(t, y) and aux = (tau_cmd, tau, qdd, rho_hat, a_c, q_d, qd_d,
+    qdd_d), each (m,); the reference program (R, Ri, sw) of :mod:`.references`.
 
     ``ws`` is scratch space of length workspace_size(n, R) (nothing is allocated here).
     """
     n = ints[0]
     lo = ints[1]
     ckind = ints[2]
-    R = ints[6]
+    R_ = ints[5]
     m = n - 1
     Kpl, Kmo, Kp, Kv, P, Ginv = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5]
     Ipl, gbpl, Imo, gbmo = vecs[0], vecs[1], vecs[2], vecs[3]
     visc, coul, stall, w0 = vecs[4], vecs[5], vecs[6], vecs[7]
-    refp, sc = vecs[8], vecs[9]
+    sc = vecs[8]
     # carve the scratch array
     o = 0
     s, o = _take(ws, o, n)
@@ -233,9 +204,9 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws):
     bs, o = _take(ws, o, n)
     sdd, o = _take(ws, o, n)
     x, o = _take(ws, o, 2 * m)
-    zeta, o = _take(ws, o, R)
-    GW, o = _take(ws, o, m * R)
-    GW = GW.reshape((m, R))
+    zeta, o = _take(ws, o, R_)
+    GW, o = _take(ws, o, m * R_)
+    GW = GW.reshape((m, R_))
     Mq, o = _take(ws, o, m * m)
     Mq = Mq.reshape((m, m))
     Ms, o = _take(ws, o, n * n)
@@ -249,7 +220,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws):
         sd[0] = 0.0
     q = s[1:]
     qdot = sd[1:]
-    reference(ints[3], refp, t, m, qr, vr, ar)
+    refs.evaluate(R, Ri, sw, t, qr, vr, ar)
     for i in range(m):
         e[i] = q[i] - qr[i]
         ed[i] = qdot[i] - vr[i]
@@ -276,24 +247,24 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws):
             for i in range(m):
                 x[i] = e[i]
                 x[m + i] = ed[i]
-            fuzzy_basis(x, vecs[10], vecs[11], vecs[12], zeta)
-            W = y[2 * n:2 * n + m * R].reshape((m, R))
+            fuzzy_basis(x, vecs[9], vecs[10], vecs[11], zeta)
+            W = y[2 * n:2 * n + m * R_].reshape((m, R_))
             _mv_into(P, x, yB, m)                         # B^T P x
             for i in range(m):
                 acc = 0.0
-                for j in range(R):
+                for j in range(R_):
                     acc += W[i, j] * zeta[j]
                 rho_hat[i] = acc                          # eq. 30
                 a_c[i] = -sc[4] * (acc + sc[5] * yB[i])   # tau_c = -M rho_hat (eq. 29)
                 v[i] += a_c[i]
             # adaptive law dW/dt = Gamma^-1 B^T P x zeta^T with a smooth projection
-            dW = dy[2 * n:2 * n + m * R].reshape((m, R))
-            if ints[5] == 1:
+            dW = dy[2 * n:2 * n + m * R_].reshape((m, R_))
+            if ints[4] == 1:
                 _mv_into(Ginv, yB, gy)
                 nW2 = 0.0
                 inner = 0.0
                 for i in range(m):
-                    for j in range(R):
+                    for j in range(R_):
                         dW[i, j] = gy[i] * zeta[j]
                         nW2 += W[i, j] * W[i, j]
                         inner += W[i, j] * dW[i, j]
@@ -302,7 +273,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws):
                     c = min(1.0, (nW2 - band * band) / (Wmax * Wmax - band * band))
                     den = 0.0
                     for i in range(m):
-                        for j in range(R):
+                        for j in range(R_):
                             acc = 0.0
                             for k in range(m):
                                 acc += Ginv[i, k] * W[k, j]
@@ -310,13 +281,13 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws):
                             den += W[i, j] * acc
                     f = c * inner / den
                     for i in range(m):
-                        for j in range(R):
+                        for j in range(R_):
                             dW[i, j] -= f * GW[i, j]
             else:
                 for i in range(m):
-                    for j in range(R):
+                    for j in range(R_):
                         dW[i, j] = 0.0
-            nz = m * R
+            nz = m * R_
         _mv_into(Mq, v, tau_cmd)
         for i in range(m):
             tau_cmd[i] += bq[i]
@@ -324,7 +295,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws):
     eps = sc[1]
     for i in range(m):
         tau[i] = tau_cmd[i]
-        if ints[4] == 1:
+        if ints[3] == 1:
             tau[i] = servo_clip(tau_cmd[i], qdot[i], stall[i], w0[i])
         tnet[i] = tau[i] - visc[i] * qdot[i] - coul[i] * np.tanh(qdot[i] / eps)
     # ---- plant ----
@@ -353,120 +324,127 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws):
         aux[2 * m + i] = sdd[i + 1]
         aux[3 * m + i] = rho_hat[i]
         aux[4 * m + i] = a_c[i]
+        aux[5 * m + i] = qr[i]
+        aux[6 * m + i] = vr[i]
+        aux[7 * m + i] = ar[i]
 
 
-# Dormand-Prince 5(4) tableau (as scipy's RK45)
-_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
-_A = np.array([
-    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
-    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
-    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
-    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
-    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
-])
-_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+# -- the closed loop as a system of the integrator (kernels/dopri.py) ---------------------
+PARAMS = types.Tuple((types.UniTuple(dopri.f8m, 6), types.UniTuple(dopri.f8a, 12), dopri.i8a,
+                      dopri.f8a, dopri.f8a, dopri.f8a, dopri.i8a, dopri.f8a))
+"""(mats, vecs, ints, ws, aux, R, Ri, sw): see :func:`pack`."""
+_SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
+N_AUX = 8  # aux holds 8 series of m numbers (see evaluate)
 
 
-@nb.njit(**_JIT)
-def integrate(y0, t_eval, rtol, atol, h0, max_steps, mats, vecs, ints):
-    """Dormand-Prince 5(4) from t_eval[0], landing exactly on every t_eval.
+@nb.njit(_SIG, **_JIT)
+def rhs(t, y, dy, P):
+    evaluate(t, y, dy, P[4], P[0], P[1], P[2], P[3], P[5], P[6], P[7])
 
-    Returns (Y (len(t_eval), ny), status, t_last, n_saved, nfev, naccept, nreject);
-    status 0 ok, 1 step size collapsed, 2 non-finite state, 3 step limit.
+
+@nb.njit(_SIG, **_JIT)
+def guard(t, y, g, P):
+    """The reference program's switch triggers (on the joint angles y[1:n])."""
+    n = P[2][0]
+    refs.triggers(P[5], P[6], P[7], t, y[1:n], g, 0)
+
+
+@nb.njit(_RESET_SIG, **_JIT)
+def reset(t, y, i, P):
+    """Trigger i starts segment i + 1 of the reference program; the run goes on."""
+    refs.switch(P[7], i + 1, t)
+    return 0
+
+
+def _c(a, dtype=float):  # fresh writable C arrays: one numba type for every case
+    return np.array(a, dtype=dtype, order="C", copy=True)
+
+
+def pack(*, plant, model, lo, law, Kp, Kv, P, Gamma_inv, basis, W_max, W_band,
+         compensator_sign, robust_gain, adapt, visc, coul, coulomb_velocity, stall,
+         no_load_speed, servo, foot_angle, reference):
+    """The closed loop's parameters (type :data:`PARAMS`); this function owns the layout.
+
+    plant, model : (K, I, gb) of the true robot and of the controller's model
+    lo : 1 flat foot (theta_1 held), 0 link 1 free and unactuated
+    law : PD, COMPUTED_TORQUE or HYBRID; Kp, Kv (m, m); P (2m, 2m) and Gamma_inv (m, m)
+        of the hybrid law (zeros otherwise); basis = (kinds, centers, slopes) of the fuzzy
+        sets (R of them; R = 0 without a compensator)
+    visc, coul (m,) joint friction; stall, no_load_speed (m,) servo limits (inf: none)
+    reference : (R, Ri) of :func:`jumpbot.kernels.references.pack`
     """
-    ny = y0.shape[0]
-    m = ints[0] - 1
-    nt = t_eval.shape[0]
-    Y = np.full((nt, ny), np.nan)
-    Y[0] = y0
-    aux = np.empty(5 * m)
-    k = np.empty((7, ny))
-    y = y0.copy()
-    t = t_eval[0]
-    ws = np.zeros(workspace_size(ints[0], ints[6]))
-    evaluate(t, y, k[0], aux, mats, vecs, ints, ws)
-    nfev = 1
-    naccept = 0
-    nreject = 0
-    h = h0
-    if h <= 0.0:
-        # scipy's initial step heuristic (simplified)
-        sc0 = atol + rtol * np.abs(y)
-        d0 = np.sqrt(np.mean((y / sc0) ** 2))
-        d1 = np.sqrt(np.mean((k[0] / sc0) ** 2))
-        h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-        h = min(h, 0.1)
-    ytmp = np.empty(ny)
-    ynew = np.empty(ny)
-    status = 0
-    for it in range(1, nt):
-        t_next = t_eval[it]
-        while t < t_next:
-            if naccept + nreject >= max_steps:
-                return Y, 3, t, it, nfev, naccept, nreject
-            hmin = 16.0 * np.finfo(np.float64).eps * max(1.0, abs(t))
-            last = False
-            hs = h
-            if t + hs >= t_next - hmin:
-                hs = t_next - t
-                last = True
-            for st in range(1, 7):
-                for i in range(ny):
-                    acc = 0.0
-                    for j in range(st):
-                        acc += _A[st, j] * k[j, i]
-                    ytmp[i] = y[i] + hs * acc
-                evaluate(t + _C[st] * hs, ytmp, k[st], aux, mats, vecs, ints, ws)
-                if st == 6:
-                    for i in range(ny):
-                        ynew[i] = ytmp[i]
-            nfev += 6
-            err = 0.0
-            finite = True
-            for i in range(ny):
-                if not np.isfinite(ynew[i]) or not np.isfinite(k[6, i]):
-                    finite = False
-                    break
-                acc = 0.0
-                for j in range(7):
-                    acc += _E[j] * k[j, i]
-                scl = atol + rtol * max(abs(y[i]), abs(ynew[i]))
-                err += (hs * acc / scl) ** 2
-            if not finite:
-                nreject += 1
-                h = 0.25 * hs
-                if h < hmin:
-                    return Y, 2, t, it, nfev, naccept, nreject
-                continue
-            err = np.sqrt(err / ny)
-            if err <= 1.0:
-                t = t_next if last else t + hs
-                for i in range(ny):
-                    y[i] = ynew[i]
-                    k[0, i] = k[6, i]
-                naccept += 1
-                fac = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.2)
-                hn = hs * fac
-                if not last or hn > h:
-                    h = hn
-            else:
-                nreject += 1
-                h = hs * max(0.2, 0.9 * err ** -0.2)
-                if h < hmin:
-                    return Y, 1, t, it, nfev, naccept, nreject
-        Y[it] = y
-    return Y, status, t, nt, nfev, naccept, nreject
+    Kpl, Ipl, gbpl = plant
+    Kmo, Imo, gbmo = model
+    n = Kpl.shape[0]
+    R = 0 if law != HYBRID else len(basis[0])
+    kinds, centers, slopes = basis if R else (np.zeros(1), np.zeros(1), np.ones(1))
+    stall = np.where(np.isfinite(stall), stall, 1e300)
+    w0 = np.where(np.isfinite(no_load_speed), no_load_speed, 1e300)
+    scalars = [foot_angle, coulomb_velocity, W_max, W_band, compensator_sign, robust_gain]
+    mats = tuple(_c(a) for a in (Kpl, Kmo, Kp, Kv, P, Gamma_inv))
+    vecs = tuple(_c(a) for a in (Ipl, gbpl, Imo, gbmo, visc, coul, stall, w0, scalars,
+                                 kinds, centers, slopes))
+    ints = np.array([n, lo, law, int(servo), int(adapt), R], dtype=np.int64)
+    ws = np.zeros(workspace_size(n, R))
+    aux = np.zeros(N_AUX * (n - 1))
+    Rr, Ri = reference
+    return (mats, vecs, ints, ws, aux, _c(Rr), _c(Ri, np.int64), refs.new_switch_state())
+
+
+def n_triggers(P) -> int:
+    """Number of guards of the closed loop (the reference program's triggers)."""
+    return int(P[6][0]) - 1
+
+
+def directions(P) -> np.ndarray:
+    out = np.zeros(n_triggers(P), dtype=np.int64)
+    refs.trigger_directions(P[6], out, 0)
+    return out
+
+
+def restart(P) -> None:
+    """Put the reference program back at its first segment (before a run)."""
+    P[7][:] = refs.new_switch_state()
+
+
+def solve(P, y0, t_eval, rtol, atol, max_steps, max_events):
+    """Integrate the closed loop (see :func:`jumpbot.kernels.dopri.solver`)."""
+    restart(P)
+    G = n_triggers(P)
+    return dopri.solver(PARAMS)(rhs, guard, reset, y0, t_eval, rtol, atol, 0.0,
+                                int(max_steps), directions(P), np.zeros(G, dtype=np.int64),
+                                int(max_events), P)
 
 
 @nb.njit(**_JIT)
-def aux_series(t, Y, mats, vecs, ints):
-    """aux of :func:`evaluate` at every saved state, (len(t), 5 (n-1))."""
-    m = ints[0] - 1
-    out = np.empty((t.shape[0], 5 * m))
+def _aux_series(t, Y, P, ev_t, ev_i):
+    m = P[2][0] - 1
+    out = np.empty((t.shape[0], N_AUX * m))
     dy = np.empty(Y.shape[1])
-    ws = np.zeros(workspace_size(ints[0], ints[6]))
+    k = 0
     for i in range(t.shape[0]):
-        evaluate(t[i], Y[i], dy, out[i], mats, vecs, ints, ws)
+        while k < ev_t.shape[0] and ev_t[k] <= t[i]:
+            refs.switch(P[7], ev_i[k] + 1, ev_t[k])
+            k += 1
+        evaluate(t[i], Y[i], dy, P[4], P[0], P[1], P[2], P[3], P[5], P[6], P[7])
+        out[i] = P[4]
     return out
+
+
+def aux_series(t, Y, P, ev_t, ev_i):
+    """aux of :func:`evaluate` at every saved state, (len(t), 8 m): (tau_cmd, tau, qdd,
+    rho_hat, a_c, q_d, qd_d, qdd_d), with the reference program switched at the events."""
+    restart(P)
+    return _aux_series(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y),
+                       P, np.ascontiguousarray(ev_t, dtype=float),
+                       np.ascontiguousarray(ev_i, dtype=np.int64))
+
+
+def reference_samples(reference, t, m):
+    """The program's (q_d, qd_d, qdd_d) at the times t (no switching: segment 0)."""
+    R, Ri = reference
+    sw = refs.new_switch_state()
+    out = np.empty((3, len(t), m))
+    for k, tk in enumerate(np.asarray(t, dtype=float)):
+        refs.evaluate(R, Ri, sw, tk, out[0, k], out[1, k], out[2, k])
+    return out[0], out[1], out[2]

@@ -1,0 +1,196 @@
+"""Reference trajectories as data: the one definition of every reference law (numba).
+
+A reference is a *program* of segments; segment 0 runs from t = 0, segment k >= 1 starts
+when its trigger fires (a guard of the closed-loop system, :mod:`.closed_loop`), and each
+segment is evaluated at its local time t - t_start. The Python classes of
+:mod:`jumpbot.references` only pack their numbers with :func:`pack`; evaluating one from
+Python calls :func:`evaluate` too, so a law is written once.
+
+Layout (built by :func:`pack`, read only here):
+
+``R``  float64: the segments' parameters one after the other, then per segment k >= 1 its
+       trigger value;
+``Ri`` int64: (S, m, then per segment: kind, offset into R, trigger kind, trigger joint,
+       trigger direction, offset of the trigger value);
+``sw`` float64 (2,): the run's switch state (active segment, its start time), changed by
+       :func:`switch` at an event.
+
+Kinds and their parameters (m joints):
+
+PAPER   (A, w, phase): q_d,i = A sin(w t + i phase)
+STEP    (t_step, before (m), after (m))
+SQUAT   (period, stand (m), crouch (m)): stand + (crouch - stand)(1 - cos(2 pi t / T)) / 2
+TABLE   (N, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m)): the quintic Hermite interpolant
+        of the samples, so qd_d and qdd_d are exactly its derivatives (held constant
+        outside [times[0], times[-1]]: q_d at the end value, rates zero)
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+_JIT = dict(cache=True, fastmath=False, error_model="numpy")
+
+PAPER, STEP, SQUAT, TABLE = 0, 1, 2, 3
+KINDS = {"paper": PAPER, "step": STEP, "squat": SQUAT, "table": TABLE}
+TRIGGER_TIME, TRIGGER_JOINT = 0, 1
+_HEAD, _ROW = 2, 6  # Ri: (S, m), then 6 numbers per segment
+
+
+def pack(m: int, segments, triggers) -> tuple[np.ndarray, np.ndarray]:
+    """(R, Ri) of a program.
+
+    segments : list of (kind, params) with kind one of KINDS' values, params a 1-D array
+    triggers : list of (trigger kind, joint index, direction, value), one per segment k >= 1
+    """
+    if len(triggers) != len(segments) - 1:
+        raise ValueError("one trigger per segment after the first")
+    R, Ri = [], [len(segments), m]
+    off = 0
+    params = [np.asarray(p, dtype=float).ravel() for _, p in segments]
+    total = sum(p.size for p in params)
+    for k, ((kind, _), p) in enumerate(zip(segments, params)):
+        R.append(p)
+        if k == 0:
+            tk, tj, td, tv = TRIGGER_TIME, 0, 0, 0.0
+        else:
+            tk, tj, td, tv = triggers[k - 1]
+        Ri += [kind, off, tk, tj, td, total + max(k - 1, 0)]
+        off += p.size
+    R.append(np.array([t[3] for t in triggers], dtype=float))
+    return (np.ascontiguousarray(np.concatenate(R) if R else np.zeros(0)),
+            np.array(Ri, dtype=np.int64))
+
+
+def new_switch_state() -> np.ndarray:
+    """(active segment 0, start time 0)."""
+    return np.zeros(2)
+
+
+@nb.njit(**_JIT)
+def _table(p, t, m, qd, vd, ad):
+    N = int(p[0])
+    ts = p[1:1 + N]
+    Q = p[1 + N:1 + N + N * m]
+    V = p[1 + N + N * m:1 + N + 2 * N * m]
+    A = p[1 + N + 2 * N * m:1 + N + 3 * N * m]
+    if t <= ts[0] or t >= ts[N - 1]:
+        k = 0 if t <= ts[0] else N - 1
+        for i in range(m):
+            qd[i] = Q[k * m + i]
+            vd[i] = V[k * m + i] if t == ts[k] else 0.0
+            ad[i] = A[k * m + i] if t == ts[k] else 0.0
+        return
+    lo = 0
+    hi = N - 1
+    while hi - lo > 1:  # ts[lo] <= t < ts[hi]
+        mid = (lo + hi) // 2
+        if ts[mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    h = ts[hi] - ts[lo]
+    s = (t - ts[lo]) / h
+    s2 = s * s
+    s3 = s2 * s
+    s4 = s3 * s
+    s5 = s4 * s
+    # quintic Hermite basis on [0, 1] (value, slope, curvature at both ends) and derivatives
+    H = (1 - 10 * s3 + 15 * s4 - 6 * s5, s - 6 * s3 + 8 * s4 - 3 * s5,
+         0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5, 10 * s3 - 15 * s4 + 6 * s5,
+         -4 * s3 + 7 * s4 - 3 * s5, 0.5 * s3 - s4 + 0.5 * s5)
+    dH = (-30 * s2 + 60 * s3 - 30 * s4, 1 - 18 * s2 + 32 * s3 - 15 * s4,
+          s - 4.5 * s2 + 6 * s3 - 2.5 * s4, 30 * s2 - 60 * s3 + 30 * s4,
+          -12 * s2 + 28 * s3 - 15 * s4, 1.5 * s2 - 4 * s3 + 2.5 * s4)
+    ddH = (-60 * s + 180 * s2 - 120 * s3, -36 * s + 96 * s2 - 60 * s3,
+           1 - 9 * s + 18 * s2 - 10 * s3, 60 * s - 180 * s2 + 120 * s3,
+           -24 * s + 84 * s2 - 60 * s3, 3 * s - 12 * s2 + 10 * s3)
+    for i in range(m):
+        c0 = Q[lo * m + i]
+        c1 = h * V[lo * m + i]
+        c2 = h * h * A[lo * m + i]
+        c3 = Q[hi * m + i]
+        c4 = h * V[hi * m + i]
+        c5 = h * h * A[hi * m + i]
+        qd[i] = c0 * H[0] + c1 * H[1] + c2 * H[2] + c3 * H[3] + c4 * H[4] + c5 * H[5]
+        vd[i] = (c0 * dH[0] + c1 * dH[1] + c2 * dH[2] + c3 * dH[3] + c4 * dH[4]
+                 + c5 * dH[5]) / h
+        ad[i] = (c0 * ddH[0] + c1 * ddH[1] + c2 * ddH[2] + c3 * ddH[3] + c4 * ddH[4]
+                 + c5 * ddH[5]) / (h * h)
+
+
+@nb.njit(**_JIT)
+def law(kind, p, t, m, qd, vd, ad):
+    """One reference law at time t: fill q_d, qd_d, qdd_d (m,)."""
+    if kind == PAPER:
+        A, w, ph = p[0], p[1], p[2]
+        for i in range(m):
+            arg = w * t + i * ph
+            qd[i] = A * np.sin(arg)
+            vd[i] = A * w * np.cos(arg)
+            ad[i] = -A * w * w * np.sin(arg)
+    elif kind == STEP:
+        after = t >= p[0]
+        for i in range(m):
+            qd[i] = p[1 + m + i] if after else p[1 + i]
+            vd[i] = 0.0
+            ad[i] = 0.0
+    elif kind == SQUAT:
+        w = 2.0 * np.pi / p[0]
+        sv = 0.5 * (1.0 - np.cos(w * t))
+        sdv = 0.5 * w * np.sin(w * t)
+        sddv = 0.5 * w * w * np.cos(w * t)
+        for i in range(m):
+            d = p[1 + m + i] - p[1 + i]
+            qd[i] = p[1 + i] + d * sv
+            vd[i] = d * sdv
+            ad[i] = d * sddv
+    else:
+        _table(p, t, m, qd, vd, ad)
+
+
+@nb.njit(**_JIT)
+def evaluate(R, Ri, sw, t, qd, vd, ad):
+    """The program's active segment at time t (local time t - its start)."""
+    m = Ri[1]
+    k = int(sw[0])
+    o = _HEAD + _ROW * k
+    end = R.shape[0] - (Ri[0] - 1)
+    if k + 1 < Ri[0]:
+        end = Ri[o + _ROW + 1]
+    law(Ri[o], R[Ri[o + 1]:end], t - sw[1], m, qd, vd, ad)
+
+
+@nb.njit(**_JIT)
+def triggers(R, Ri, sw, t, q, g, g0):
+    """Fill g[g0 + k - 1] for the triggers of segments k = 1..S-1: armed only while segment
+    k - 1 is active (else a constant that never crosses)."""
+    S = Ri[0]
+    k_on = int(sw[0])
+    for k in range(1, S):
+        o = _HEAD + _ROW * k
+        d = Ri[o + 4]
+        if k - 1 != k_on:
+            g[g0 + k - 1] = -1.0 if d > 0 else 1.0
+            continue
+        v = R[Ri[o + 5]]
+        if Ri[o + 2] == TRIGGER_TIME:
+            g[g0 + k - 1] = (t - sw[1]) - v
+        else:
+            g[g0 + k - 1] = q[Ri[o + 3]] - v
+
+
+@nb.njit(**_JIT)
+def trigger_directions(Ri, out, g0):
+    """The directions of the triggers' guards (time triggers: +1)."""
+    for k in range(1, Ri[0]):
+        o = _HEAD + _ROW * k
+        out[g0 + k - 1] = 1 if Ri[o + 2] == TRIGGER_TIME else Ri[o + 4]
+
+
+@nb.njit(**_JIT)
+def switch(sw, k, t):
+    """Segment k starts at time t."""
+    sw[0] = k
+    sw[1] = t

@@ -1,0 +1,260 @@
+"""Reference trajectories for the joints: presets, tabulated samples, and programs switched at events.
+
+Every reference is data: its numbers are packed for the compiled law of
+:mod:`jumpbot.kernels.references` (the one definition of each law), and calling it from
+Python, ``ref(t, m) -> (q_d, qd_d, qdd_d)``, evaluates that same compiled law.
+
+* :class:`PaperReference` — q_d,i = A sin(w t + i phase), the paper's (sin(t/10), cos(t/10));
+* :class:`StepReference` — a set-point switched at ``t_step``;
+* :class:`SquatReference` — a fast squat, down and up every ``period``;
+* :class:`TabulatedReference` — samples (times, q_d, qd_d, qdd_d), e.g. from a planner,
+  joined by the quintic Hermite interpolant (so qd_d and qdd_d are its derivatives);
+* :class:`Program` — a sequence of references, each after the first started by a
+  :class:`Switch` (a time, or a joint angle crossing a value), evaluated in its own local
+  time from the instant it starts. A program runs on the compiled path only.
+
+Units: rad, rad/s, rad/s^2, s. Adding a reference law: a kind and its branch in
+``kernels/references.py``, and a class here that packs its numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+from .kernels import references as _k
+
+__all__ = ["PaperReference", "StepReference", "SquatReference", "TabulatedReference",
+           "Switch", "Program", "REFERENCES", "make_reference", "is_compiled"]
+
+REFERENCES = ("paper", "step", "squat")
+
+
+class _Law:
+    """A single reference law (one segment)."""
+
+    def segment(self, m: int) -> tuple[int, np.ndarray]:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def pack(self, m: int) -> tuple[np.ndarray, np.ndarray]:
+        """(R, Ri) of the compiled reference program holding this law alone."""
+        return _k.pack(m, [self.segment(m)], [])
+
+    def __call__(self, t: float, m: int = 2):
+        kind, p = self.segment(m)
+        out = np.empty((3, m))
+        _k.law(kind, np.ascontiguousarray(p, dtype=float), float(t), m, out[0], out[1], out[2])
+        return out[0], out[1], out[2]
+
+
+def _vec(name: str, value, m: int) -> np.ndarray:
+    a = np.asarray(value, dtype=float)
+    a = np.full(m, float(a)) if a.ndim == 0 else a
+    if a.shape != (m,) or not np.all(np.isfinite(a)):
+        raise InputError(f"{name} = {np.asarray(value).tolist()!r}: expected {m} finite "
+                         "numbers (one per joint, rad)")
+    return a
+
+
+@dataclass(frozen=True)
+class PaperReference(_Law):
+    """q_d,i(t) = amplitude sin(rate t + i phase): the paper's (sin(t/10), cos(t/10)) by default."""
+
+    amplitude: float = 1.0
+    rate: float = 0.1
+    phase: float = np.pi / 2
+
+    def segment(self, m):
+        p = np.array([self.amplitude, self.rate, self.phase], dtype=float)
+        if not np.all(np.isfinite(p)):
+            raise InputError(f"paper reference {p.tolist()}: amplitude, rate and phase must "
+                             "be finite")
+        return _k.PAPER, p
+
+
+@dataclass(frozen=True)
+class StepReference(_Law):
+    """A set-point: q_d = ``initial`` before ``t_step`` s and ``target`` after (rad)."""
+
+    target: tuple[float, ...]
+    t_step: float = 0.0
+    initial: tuple[float, ...] | None = None
+
+    def segment(self, m):
+        tg = _vec("step reference target", self.target, m)
+        ini = tg if self.initial is None else _vec("step reference initial", self.initial, m)
+        if not np.isfinite(self.t_step):
+            raise InputError(f"step reference t_step = {self.t_step!r}: must be finite (s)")
+        return _k.STEP, np.concatenate([[self.t_step], ini, tg])
+
+
+@dataclass(frozen=True)
+class SquatReference(_Law):
+    """A fast squat: q_d = stand + (crouch - stand) (1 - cos(2 pi t / period)) / 2.
+
+    Down into the crouch and back up every ``period`` seconds, like a jump's push-off.
+    Defaults (two joints): stand (1.2, 0) rad, crouch (0.6, 1.2) rad, period 0.8 s.
+    """
+
+    stand: tuple[float, ...] | None = None
+    crouch: tuple[float, ...] | None = None
+    period: float = 0.8
+
+    def segment(self, m):
+        st = np.r_[1.2, np.zeros(m - 1)] if self.stand is None else \
+            _vec("squat reference stand", self.stand, m)
+        if self.crouch is None:
+            cr = st + np.array([(-0.6 if i % 2 == 0 else 1.2) for i in range(m)])
+        else:
+            cr = _vec("squat reference crouch", self.crouch, m)
+        if not (np.isfinite(self.period) and self.period > 0):
+            raise InputError(f"squat reference period = {self.period!r}: must be > 0 s")
+        return _k.SQUAT, np.concatenate([[self.period], st, cr])
+
+
+@dataclass(frozen=True, eq=False)
+class TabulatedReference(_Law):
+    """Samples of a reference joined by the quintic Hermite interpolant.
+
+    Attributes
+    ----------
+    times : (N,) s, increasing, N >= 2
+    q_d, qd_d, qdd_d : (N, m) rad, rad/s, rad/s^2
+        Values, rates and accelerations at the samples; between them the reference is the
+        quintic polynomial through all six numbers, so its rate and acceleration are the
+        derivatives of its value (computed torque on an exact model then follows the
+        error equation exactly). Outside [times[0], times[-1]] it holds the end value.
+    """
+
+    times: np.ndarray
+    q_d: np.ndarray
+    qd_d: np.ndarray
+    qdd_d: np.ndarray
+
+    @classmethod
+    def sample(cls, reference, times, m: int) -> TabulatedReference:
+        """Tabulate any reference (a preset or a callable t -> (q_d, qd_d, qdd_d))."""
+        times = np.asarray(times, dtype=float)
+        rows = [evaluate(reference, t, m) for t in times]
+        return cls(times, *(np.array([r[k] for r in rows]) for k in range(3)))
+
+    def segment(self, m):
+        t = np.asarray(self.times, dtype=float)
+        if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise InputError("tabulated reference times: expected >= 2 increasing finite "
+                             f"times (s), got shape {t.shape}")
+        arrays = []
+        for name in ("q_d", "qd_d", "qdd_d"):
+            a = np.asarray(getattr(self, name), dtype=float)
+            if a.ndim == 1 and m == 1:
+                a = a[:, None]
+            if a.shape != (t.size, m) or not np.all(np.isfinite(a)):
+                raise InputError(f"tabulated reference {name}: expected shape ({t.size}, {m}) "
+                                 f"of finite numbers, got {a.shape}")
+            arrays.append(a.ravel())
+        return _k.TABLE, np.concatenate([[t.size], t, *arrays])
+
+
+_TRIGGERS = ("time", "joint")
+
+
+@dataclass(frozen=True)
+class Switch:
+    """When the next reference of a :class:`Program` starts.
+
+    ``Switch("time", value=T)``: T s after the current segment started.
+    ``Switch("joint", joint=j, value=v, direction=d)``: when joint angle q_j (0-based)
+    crosses v rad (d = -1 downwards, +1 upwards, 0 either way).
+    """
+
+    trigger: str = "time"
+    value: float = 0.0
+    joint: int = 0
+    direction: int = 0
+
+    def code(self, m: int) -> tuple[int, int, int, float]:
+        if self.trigger not in _TRIGGERS:
+            raise InputError(f"switch trigger = {self.trigger!r}: must be one of "
+                             f"{', '.join(_TRIGGERS)}")
+        if not np.isfinite(self.value):
+            raise InputError(f"switch value = {self.value!r}: must be finite")
+        if self.direction not in (-1, 0, 1):
+            raise InputError(f"switch direction = {self.direction!r}: must be -1, 0 or +1")
+        if self.trigger == "joint" and not 0 <= int(self.joint) < m:
+            raise InputError(f"switch joint = {self.joint!r}: must be in 0..{m - 1}")
+        kind = _k.TRIGGER_TIME if self.trigger == "time" else _k.TRIGGER_JOINT
+        return kind, int(self.joint), int(self.direction), float(self.value)
+
+
+@dataclass(frozen=True)
+class Program:
+    """References in sequence: ``Program(first, (Switch(...), second), (Switch(...), third))``.
+
+    Each reference after the first starts when its switch fires and is evaluated in its
+    own time from then on. Runs on the compiled path (the switches are events there).
+    """
+
+    first: _Law
+    then: tuple[tuple[Switch, _Law], ...] = ()
+
+    def __init__(self, first, *then):
+        object.__setattr__(self, "first", first)
+        object.__setattr__(self, "then", tuple(then))
+        for item in self.then:
+            if not (isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Switch)
+                    and isinstance(item[1], _Law)):
+                raise InputError("Program(first, (Switch(...), reference), ...): each step "
+                                 "after the first is a (Switch, reference) pair")
+        if not isinstance(first, _Law):
+            raise InputError(f"Program's first reference = {first!r}: must be a reference "
+                             "object (PaperReference, StepReference, ...)")
+
+    def pack(self, m: int) -> tuple[np.ndarray, np.ndarray]:
+        segs = [self.first.segment(m)] + [r.segment(m) for _, r in self.then]
+        return _k.pack(m, segs, [s.code(m) for s, _ in self.then])
+
+    def __call__(self, t: float, m: int = 2):
+        """The first segment at time t (switches need a simulation's events)."""
+        return self.first(t, m)
+
+
+def is_compiled(reference) -> bool:
+    """True for references the compiled path runs (everything but a Python callable)."""
+    return isinstance(reference, (_Law, Program))
+
+
+def make_reference(reference, m: int, q0: np.ndarray | None = None):
+    """A reference object from a preset name, a reference object or a callable."""
+    if isinstance(reference, str):
+        if reference == "paper":
+            return PaperReference()
+        if reference == "step":
+            # a 0.5 rad step of every joint from the initial posture
+            base = np.zeros(m) if q0 is None else np.asarray(q0, float)
+            return StepReference(target=tuple(base + 0.5), t_step=0.0)
+        if reference == "squat":
+            return SquatReference()
+    elif is_compiled(reference) or callable(reference):
+        if is_compiled(reference):
+            reference.pack(m)  # check its numbers once, here
+        return reference
+    raise InputError(f"reference = {reference!r}: must be one of {', '.join(REFERENCES)}, a "
+                     "reference object or a function t -> (q_d, qd_d, qdd_d)")
+
+
+def evaluate(reference, t: float, m: int):
+    """(q_d, qd_d, qdd_d) of any reference at time t, each (m,)."""
+    if is_compiled(reference):
+        return reference(t, m)
+    try:
+        out = reference(t)
+        q_d, qd_d, qdd_d = (np.asarray(a, dtype=float).reshape(-1) for a in out)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"reference function at t = {t}: must return (q_d, qd_d, qdd_d) "
+                         f"with {m} numbers each ({exc})") from None
+    if not (q_d.size == qd_d.size == qdd_d.size == m):
+        raise InputError(f"reference function at t = {t}: returned sizes {q_d.size}, "
+                         f"{qd_d.size}, {qdd_d.size}; expected {m} each")
+    return q_d, qd_d, qdd_d

@@ -1,0 +1,525 @@
+"""Tracking-control simulation: a controller, a reference and a plant, integrated together.
+
+:func:`track` runs one closed loop and returns a :class:`~jumpbot.sim.trajectory.Trajectory`.
+The plant is the *true* robot (the nominal one changed by an
+:class:`~jumpbot.uncertainty.Uncertainty`, with joint friction and, optionally, servo
+limits); the controller uses the nominal robot. The options come grouped: the plant
+(:class:`Plant`), the controller (a name, :class:`ControllerSettings` or a
+:class:`~jumpbot.control.Controller`), the reference (:mod:`jumpbot.references`), the servo
+limits, the uncertainty, and the integrator (:class:`Solver`).
+
+State integrated: y = (s, sd, W) with s = (theta_1, q_1..q_{n-1}) (the base-first order of
+:mod:`jumpbot.state`), sd its rates and W the hybrid controller's adaptive weights
+(m x R, row-major).
+
+Integration. A built-in controller with any reference object (presets, tabulated, a
+:class:`~jumpbot.references.Program` switched at events) runs on the compiled
+Dormand-Prince 5(4) integrator with events (:mod:`jumpbot.kernels.closed_loop`,
+:mod:`jumpbot.kernels.dopri`), which lands on every output time; a controller object of
+your own or a reference function runs on :func:`scipy.integrate.solve_ivp` (DOP853 by
+default) with a Python right-hand side. Both compute the same equations; tests compare them.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import servo as _servo
+from ..control.adaptive import HybridFuzzy
+from ..control.base import PLANTS, Controller, JointSpaceModel
+from ..control.computed_torque import ComputedTorque
+from ..control.pd import PDGravity
+from ..control.riccati import RICCATI_FORMS, as_gain_matrix, solve_riccati
+from ..dynamics import forward_dynamics
+from ..errors import InputError, SimulationError
+from ..kernels import closed_loop as _loop
+from ..kinematics import com_position, com_velocity
+from ..model import Robot, load_robot
+from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
+from ..references import Program, evaluate, is_compiled, make_reference
+from ..uncertainty import Uncertainty
+from .trajectory import Event, Trajectory
+
+__all__ = ["track", "Plant", "ControllerSettings", "Solver", "CONTROLLERS", "METHODS"]
+
+CONTROLLERS = ("pd", "computed_torque", "hybrid")
+METHODS = ("auto", "compiled", "RK45", "DOP853", "Radau", "LSODA", "BDF", "RK23")
+_MAX_DEFAULT_SAMPLES = 10_000_000  # 100 samples/s for up to about 28 hours
+
+
+# --------------------------------------------------------------------------------------
+# the options, grouped
+# --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Plant:
+    """What the controller drives.
+
+    Attributes
+    ----------
+    kind : {"flat", "stance", "flight"}
+        Link 1 held flat on the ground (paper Section 4), the foot tip pinned with link 1 a
+        passive pivot, or the free chain (link 1's orientation unactuated).
+    foot_angle : float, rad
+        theta_1 of the flat plant: 0 (foot along +x) or pi.
+    base0 : (theta_1, omega_1), rad, rad/s
+        Link 1's angle and rate at t = 0 for the stance and flight plants.
+    """
+
+    kind: str = "flat"
+    foot_angle: float = 0.0
+    base0: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if self.kind not in PLANTS:
+            raise InputError(f"plant = {self.kind!r}: must be one of {', '.join(PLANTS)}")
+        b0 = np.asarray(self.base0, dtype=float)
+        if b0.shape != (2,) or not np.all(np.isfinite(b0)):
+            raise InputError(f"base0 = {self.base0!r}: expected (theta_1, omega_1), two "
+                             "finite numbers")
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    """A built-in controller by name, with its gains.
+
+    Attributes
+    ----------
+    name : {"pd", "computed_torque", "hybrid"}
+    Kp, Kv : number, (m,) or (m, m)
+        Acceleration gains (1/s^2, 1/s) for computed torque and hybrid, torque gains
+        (N m/rad, N m s/rad) for PD. Default: the paper's K_p = 2 I, K_v = I.
+    Q, Gamma : number, vector or matrix
+        Hybrid: Q of eq. 35 (default 10 I) and Gamma (8 I).
+    riccati : {"care", "hinf", "printed"};  attenuation : rho of the "hinf" form
+    W_max : float
+        Projection radius of the adaptive weights.
+    adapt : bool
+        Adaptation on/off.
+    compensator_sign : {+1, -1}
+        +1 as derived; -1 flips the compensator (the sign test).
+    """
+
+    name: str = "computed_torque"
+    Kp: object = 2.0
+    Kv: object = 1.0
+    Q: object = 10.0
+    Gamma: object = 8.0
+    riccati: str = "care"
+    attenuation: float | None = None
+    W_max: float = 50.0
+    adapt: bool = True
+    compensator_sign: float = 1.0
+
+    def build(self, model: JointSpaceModel) -> Controller:
+        """The controller on ``model``."""
+        m = model.n_joints
+        if self.name == "pd":
+            return PDGravity(model=model, Kp=self.Kp, Kv=self.Kv)
+        if self.name == "computed_torque":
+            return ComputedTorque(model=model, Kp=self.Kp, Kv=self.Kv)
+        if self.name == "hybrid":
+            if self.riccati not in RICCATI_FORMS:
+                raise InputError(f"riccati = {self.riccati!r}: must be one of "
+                                 f"{', '.join(RICCATI_FORMS)}")
+            Kp_m = as_gain_matrix("Kp", self.Kp, m)
+            Kv_m = as_gain_matrix("Kv", self.Kv, m)
+            sol = solve_riccati(Kp_m, Kv_m, as_gain_matrix("Q", self.Q, 2 * m), self.riccati,
+                                self.attenuation)
+            return HybridFuzzy(model=model, Kp=Kp_m, Kv=Kv_m, Gamma=self.Gamma, riccati=sol,
+                               W_max=self.W_max, adapt=self.adapt,
+                               compensator_sign=self.compensator_sign)
+        raise InputError(f"controller = {self.name!r}: must be one of {', '.join(CONTROLLERS)}, "
+                         "a ControllerSettings or a jumpbot.control.Controller object")
+
+
+@dataclass(frozen=True)
+class Solver:
+    """How to integrate.
+
+    Attributes
+    ----------
+    method : {"auto", "compiled", "DOP853", "RK45", ...}
+        "auto": the compiled integrator where possible, else solve_ivp DOP853.
+    rtol, atol : float
+        Integration tolerances (default 1e-9 and 1e-11).
+    max_steps : int
+        Steps (accepted and rejected) before the run stops with a SimulationError.
+    max_events : int
+        Events (reference switches) before the run stops with a SimulationError.
+    t_eval : (N,) s, optional
+        Output times in [0, duration], increasing (default: 100 per second).
+    """
+
+    method: str = "auto"
+    rtol: float = 1e-9
+    atol: float = 1e-11
+    max_steps: int = 2_000_000
+    max_events: int = 1000
+    t_eval: object = None
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise InputError(f"method = {self.method!r}: must be one of {', '.join(METHODS)}")
+        for name in ("rtol", "atol"):
+            _check_positive(name, getattr(self, name))
+        for name in ("max_steps", "max_events"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise InputError(f"{name} = {v!r}: must be a whole number >= 1")
+
+
+def _check_positive(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+            or not np.isfinite(value) or value <= 0:
+        raise InputError(f"{name} = {value!r}: must be a finite number > 0")
+    return float(value)
+
+
+def _uncertainty(u) -> Uncertainty:
+    if u is None:
+        return Uncertainty()
+    if isinstance(u, str):
+        from ..uncertainty import parse_uncertainty
+        return parse_uncertainty(u)
+    if isinstance(u, Uncertainty):
+        return u
+    raise InputError(f"uncertainty = {u!r}: must be None, 'default', 'none', a 'key=value,...' "
+                     "string or an Uncertainty")
+
+
+def _compiled_ok(ctrl, ref, plant) -> bool:
+    return (ctrl.compiled_law() is not None and is_compiled(ref)
+            and getattr(ctrl, "model", None) is not None and ctrl.model.plant == plant)
+
+
+# --------------------------------------------------------------------------------------
+# simulation
+# --------------------------------------------------------------------------------------
+
+def track(robot: Robot | str, controller="computed_torque", reference="paper",
+          duration: float = 20.0, plant: str | Plant = "flat", q0=None, qd0=None, *,
+          uncertainty=None, servo: bool = False, solver: Solver | None = None, W_star=None,
+          case: str | None = None) -> Trajectory:
+    """Simulate joint-space tracking control of ``robot`` and return the :class:`Trajectory`.
+
+    Parameters
+    ----------
+    robot : Robot or str
+        The nominal robot (what the controller knows); a built-in name or a file path.
+    controller : {"pd", "computed_torque", "hybrid"}, ControllerSettings or Controller
+        A name or settings build the controller on the nominal model (default gains: the
+        paper's K_p = 2 I, K_v = I); an object is used as it is (with its own model).
+    reference : {"paper", "step", "squat"}, a reference object of :mod:`jumpbot.references`
+        (presets, :class:`~jumpbot.references.TabulatedReference`,
+        :class:`~jumpbot.references.Program`) or a callable t -> (q_d, qd_d, qdd_d)
+    duration : float, s (> 0)
+    plant : {"flat", "stance", "flight"} or Plant
+    q0, qd0 : (m,) rad, rad/s
+        Initial joint angles and rates (default: the paper's q(0) = (1, 0, ...), qd(0) = 0).
+    uncertainty : None, Uncertainty, "default", "none" or "key=value,..."
+        How the plant differs from ``robot`` (None: exact). See :mod:`jumpbot.uncertainty`.
+    servo : bool
+        Apply the servo limits of the robot file in the plant (see :mod:`jumpbot.servo`).
+    solver : Solver, optional
+        Method, tolerances, step and event caps, output times.
+    W_star : (m, R), optional
+        The ideal weights, for V; default 0 when the plant is exact, else unknown (V = nan).
+    case : str, optional
+        A name used in messages.
+
+    Raises
+    ------
+    InputError
+        Unknown controller, reference, plant or method; non-positive gains; Q not positive
+        definite; duration <= 0; wrong sizes.
+    SimulationError
+        The integration failed (step-size collapse, non-finite state, step or event cap);
+        ``partial`` holds the Trajectory up to the failure and ``t`` the time.
+    """
+    robot = load_robot(robot)
+    plant = Plant(plant) if isinstance(plant, str) else plant
+    if not isinstance(plant, Plant):
+        raise InputError(f"plant = {plant!r}: must be one of {', '.join(PLANTS)} or a Plant")
+    solver = Solver() if solver is None else solver
+    if not isinstance(solver, Solver):
+        raise InputError(f"solver = {solver!r}: must be a jumpbot.sim.tracking.Solver")
+    duration = _check_positive("duration", duration)
+    nominal = JointSpaceModel(robot, plant.kind, plant.foot_angle)
+    m, n = nominal.n_joints, robot.n
+    unc = _uncertainty(uncertainty)
+    true_robot = unc.apply(robot) if not unc.is_exact else robot
+    plant_model = JointSpaceModel(true_robot, plant.kind, plant.foot_angle)
+    visc, coul = unc.friction(m)
+    limits = _servo.servo_limits(true_robot)
+
+    if isinstance(controller, str):
+        controller = ControllerSettings(controller)
+    if isinstance(controller, ControllerSettings):
+        ctrl = controller.build(nominal)
+        settings = controller
+    elif isinstance(controller, Controller):
+        ctrl, settings = controller, ControllerSettings()
+    else:
+        raise InputError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}, "
+                         "a ControllerSettings or a jumpbot.control.Controller object")
+    if hasattr(ctrl, "model") and ctrl.model.n_joints != m:
+        raise InputError(f"controller model has {ctrl.model.n_joints} joints; the robot has {m}")
+    ref = make_reference(reference, m, q0)
+
+    q0 = np.r_[1.0, np.zeros(m - 1)] if q0 is None else np.asarray(q0, dtype=float)
+    qd0 = np.zeros(m) if qd0 is None else np.asarray(qd0, dtype=float)
+    for name, v in (("q0", q0), ("qd0", qd0)):
+        if v.shape != (m,) or not np.all(np.isfinite(v)):
+            raise InputError(f"{name} = {v.tolist()}: expected {m} finite numbers (one per joint)")
+    b0 = np.array([plant.foot_angle, 0.0]) if plant.kind == "flat" else \
+        np.asarray(plant.base0, dtype=float)
+
+    t_eval = _output_times(solver.t_eval, duration)
+    z0 = ctrl.initial_state()
+    y0 = np.concatenate([[b0[0]], q0, [b0[1]], qd0, z0])
+    case = case or f"{getattr(ctrl, 'name', type(ctrl).__name__)} on the {plant.kind} plant"
+
+    method = solver.method
+    if method == "compiled" and not _compiled_ok(ctrl, ref, plant.kind):
+        raise InputError("method = 'compiled' needs a built-in controller (pd, computed_torque, "
+                         "hybrid) on a model of the same plant and a reference object (not a "
+                         "Python function)")
+    use_compiled = method == "compiled" or (method == "auto" and _compiled_ok(ctrl, ref, plant.kind))
+    if isinstance(ref, Program) and not use_compiled:
+        raise InputError("a reference Program (switched at events) runs on the compiled path "
+                         "only: use a built-in controller and method 'auto' or 'compiled'")
+    t_start = time.perf_counter()
+    status_msg, t_fail, events = None, None, []
+    if use_compiled:
+        P = _loop.pack(plant=plant_model.arrays(), model=ctrl.model.arrays(), lo=plant_model.lo,
+                       visc=visc, coul=coul, coulomb_velocity=unc.coulomb_velocity,
+                       stall=limits.stall_torque, no_load_speed=limits.no_load_speed,
+                       servo=servo, foot_angle=plant.foot_angle, reference=ref.pack(m),
+                       **_law(ctrl))
+        (Y, n_saved, status, t_last, _, ev_t, ev_i, ev_y, _, n_ev, nfev, nacc,
+         nrej) = _loop.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
+                             solver.max_events)
+        Y = Y[:n_saved]
+        T = t_eval[:n_saved]
+        ev_t, ev_i = ev_t[:n_ev], ev_i[:n_ev]
+        aux = _loop.aux_series(T, Y, P, ev_t, ev_i)
+        events = [Event(float(t), "reference switch", plant.kind, plant.kind,
+                        {"trigger": int(i), "segment": int(i) + 1}) for t, i in zip(ev_t, ev_i)]
+        info = {"method": "compiled Dormand-Prince 5(4)", "nfev": int(nfev),
+                "steps": int(nacc), "rejected": int(nrej)}
+        if status not in (0, 4):
+            from ..kernels.dopri import STATUS
+            t_fail = float(t_last)
+            status_msg = STATUS[int(status)] + {3: f" ({solver.max_steps} steps)",
+                                                5: f" ({solver.max_events} events)"}.get(
+                                                    int(status), "")
+    else:
+        rhs, aux_fn = _python_rhs(ctrl, ref, plant_model, m, n, visc, coul,
+                                  unc.coulomb_velocity, limits, servo, plant.foot_angle)
+        ivp_method = "DOP853" if method == "auto" else method
+        T, Y, nfev, nsteps, status_msg, t_fail = _solve_ivp_stepwise(
+            rhs, y0, t_eval, ivp_method, solver.rtol, solver.atol, int(solver.max_steps))
+        info = {"method": f"scipy solve_ivp {ivp_method}", "nfev": nfev, "steps": nsteps}
+        ok = np.all(np.isfinite(Y), axis=1)
+        if not ok.all():
+            k = int(np.argmin(ok))
+            T, Y = T[:k], Y[:k]
+            status_msg = status_msg or "the state became non-finite (NaN/inf)"
+            t_fail = t_fail if t_fail is not None else float(T[-1]) if T.size else 0.0
+        aux = np.array([aux_fn(t, y) for t, y in zip(T, Y)]).reshape(len(T), 8 * m)
+    info.update({"wall_time_s": time.perf_counter() - t_start, "rtol": solver.rtol,
+                 "atol": solver.atol, "uncertainty": unc.describe(),
+                 "servo_limits": bool(servo),
+                 "status": "duration reached" if status_msg is None else status_msg})
+    traj = _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case, info,
+                     W_star, settings.Q, events)
+    if status_msg is not None:
+        raise SimulationError(f"tracking case {case!r} failed at t = {t_fail:.6g} s: "
+                              f"{status_msg}", t=t_fail, partial=traj)
+    return traj
+
+
+def _law(ctrl) -> dict:
+    law = dict(ctrl.compiled_law())
+    m = ctrl.model.n_joints
+    if law["basis"] is None:
+        law["basis"] = ()
+    law.setdefault("P", np.zeros((2 * m, 2 * m)))
+    return law
+
+
+def _output_times(t_eval, duration):
+    if t_eval is None:
+        samples = int(round(duration * 100)) + 1
+        if samples > _MAX_DEFAULT_SAMPLES:
+            raise InputError(f"duration = {duration!r} s: the default output grid (100 samples "
+                             f"per second) would hold {samples:.3g} samples, more than "
+                             f"{_MAX_DEFAULT_SAMPLES:,}; choose a shorter duration or coarser "
+                             "output times (Solver(t_eval=...))")
+        return np.linspace(0.0, duration, max(samples, 2))
+    t_eval = np.asarray(t_eval, dtype=float)
+    if (t_eval.ndim != 1 or t_eval.size < 2 or not np.all(np.isfinite(t_eval))
+            or np.any(np.diff(t_eval) <= 0) or t_eval[0] < 0
+            or t_eval[-1] > duration * (1 + 1e-12)):
+        raise InputError("output times (Solver.t_eval) must be >= 2 increasing finite times "
+                         "within [0, duration]")
+    if t_eval[0] > 0:
+        t_eval = np.r_[0.0, t_eval]
+    return t_eval
+
+
+def _solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps):
+    """What solve_ivp does (a SciPy OdeSolver stepped, dense output at t_eval), keeping the
+    part computed before a failure. Returns (T, Y, nfev, steps, message or None, t_fail)."""
+    import scipy.integrate as si
+
+    cls = getattr(si, method)
+    T, Y = [float(t_eval[0])], [np.array(y0, dtype=float)]
+    k, steps, solver = 1, 0, None
+    try:
+        solver = cls(rhs, float(t_eval[0]), y0, float(t_eval[-1]), rtol=rtol, atol=atol)
+        while solver.status == "running":
+            if steps >= max_steps:
+                return (np.array(T), np.array(Y), solver.nfev, steps,
+                        f"more than {max_steps} steps", float(solver.t))
+            t_old = solver.t
+            msg = solver.step()
+            steps += 1
+            if solver.status == "failed":
+                return np.array(T), np.array(Y), solver.nfev, steps, msg, float(t_old)
+            if not np.all(np.isfinite(solver.y)):
+                return (np.array(T), np.array(Y), solver.nfev, steps,
+                        "the state became non-finite (NaN/inf)", float(t_old))
+            dense = solver.dense_output()
+            while k < len(t_eval) and t_eval[k] <= solver.t:
+                T.append(float(t_eval[k]))
+                Y.append(dense(t_eval[k]))
+                k += 1
+    except _RhsFailure as exc:
+        return np.array(T), np.array(Y), getattr(solver, "nfev", 0), steps, str(exc), exc.t
+    return np.array(T), np.array(Y), solver.nfev, steps, None, None
+
+
+class _RhsFailure(Exception):
+    def __init__(self, message, t):
+        super().__init__(message)
+        self.t = t
+
+
+def _python_rhs(ctrl, ref, plant_model, m, n, visc, coul, eps, limits, use_servo, foot_angle):
+    lo = plant_model.lo
+
+    def parts(t, y):
+        if not np.all(np.isfinite(y)):
+            raise _RhsFailure("the state became non-finite (NaN/inf)", t)
+        s, sd = y[:n].copy(), y[n:2 * n].copy()
+        if lo == 1:
+            s[0], sd[0] = foot_angle, 0.0
+        q, qd = s[1:], sd[1:]
+        base = None if lo == 1 else np.array([s[0], sd[0]])
+        r = evaluate(ref, t, m)
+        z = y[2 * n:]
+        tau_cmd, zdot = ctrl.output(t, q, qd, r, z, base)
+        tau_cmd = np.asarray(tau_cmd, dtype=float).reshape(m)
+        if not np.all(np.isfinite(tau_cmd)) or not np.all(np.isfinite(zdot)):
+            raise _RhsFailure("the controller returned a non-finite torque or state rate", t)
+        tau = limits.apply(tau_cmd, qd) if use_servo else tau_cmd
+        tnet = tau - (visc * qd + coul * np.tanh(qd / eps))
+        try:
+            qdd, a1 = plant_model.accelerations(q, qd, tnet, base)
+        except np.linalg.LinAlgError:
+            raise _RhsFailure("the mass matrix became singular", t) from None
+        return s, sd, q, qd, base, r, z, tau_cmd, tau, qdd, float(a1), zdot
+
+    def rhs(t, y):
+        s, sd, q, qd, base, r, z, tau_cmd, tau, qdd, a1, zdot = parts(t, y)
+        dy = np.empty_like(y)
+        dy[:n] = sd
+        dy[n] = a1
+        dy[n + 1:2 * n] = qdd
+        if lo == 1:
+            dy[0] = dy[n] = 0.0
+        dy[2 * n:] = np.asarray(zdot, dtype=float).reshape(-1)
+        return dy
+
+    def aux(t, y):
+        s, sd, q, qd, base, r, z, tau_cmd, tau, qdd, a1, zdot = parts(t, y)
+        d = ctrl.diagnostics(t, q, qd, r, z, base)
+        return np.concatenate([tau_cmd, tau, qdd, d["rho_hat"], d["a_c"], *r])
+
+    return rhs, aux
+
+
+
+
+def _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case, info,
+              W_star, Q, events) -> Trajectory:
+    N = T.size
+    s, sd = Y[:, :n], Y[:, n:2 * n]
+    theta, omega = np.cumsum(s, axis=1), np.cumsum(sd, axis=1)
+    q, qd = s[:, 1:], sd[:, 1:]
+    tau_cmd, tau, qdd = aux[:, :m], aux[:, m:2 * m], aux[:, 2 * m:3 * m]
+    rho_hat, a_c = aux[:, 3 * m:4 * m], aux[:, 4 * m:5 * m]
+    q_d, qd_d, qdd_d = aux[:, 5 * m:6 * m], aux[:, 6 * m:7 * m], aux[:, 7 * m:8 * m]
+    e, ed = q - q_d, qd - qd_d
+    if isinstance(ctrl, (ComputedTorque, HybridFuzzy)):
+        rho = qdd - (qdd_d - ed @ ctrl.Kv.T - e @ ctrl.Kp.T) - a_c
+    else:
+        rho = np.full((N, m), np.nan)
+    sat = limits.saturated(tau_cmd, qd) if info["servo_limits"] else np.zeros((N, m), bool)
+    R = ctrl.basis.size if isinstance(ctrl, HybridFuzzy) else 0
+    Wt = Y[:, 2 * n:2 * n + m * R].reshape(N, m, R)
+    P = Gamma = None
+    if isinstance(ctrl, HybridFuzzy):
+        P, Gamma = ctrl.P, ctrl.Gamma
+    elif isinstance(ctrl, ComputedTorque):  # the same P as the hybrid design would use
+        try:
+            P = solve_riccati(ctrl.Kp, ctrl.Kv, as_gain_matrix("Q", Q, 2 * m)).P
+        except InputError:
+            P = None
+    x = np.concatenate([e, ed], axis=1)
+    V_x = np.einsum("ni,ij,nj->n", x, P, x) if P is not None else np.full(N, np.nan)
+    if W_star is None and unc.is_exact and not sat.any():  # then rho = 0, so W* = 0
+        W_star = np.zeros((m, R))
+    if W_star is not None and P is not None:
+        Ws = np.asarray(W_star, dtype=float)
+        if Ws.shape != (m, R):
+            raise InputError(f"W_star has shape {Ws.shape}: expected ({m}, {R})")
+        Wtil = Ws[None] - Wt
+        G = Gamma if Gamma is not None else np.zeros((m, m))
+        V = V_x + np.einsum("nir,ij,njr->n", Wtil, G, Wtil)
+    else:
+        V = np.full(N, np.nan)
+    # the motion in the world: the foot tip at the origin on the ground plants; in flight
+    # the COM is not integrated by the joint-space plant (nan)
+    tau_net = tau - unc.friction_torque(qd) if N else tau
+    nan2 = np.full((N, 2), np.nan)
+    if plant.kind == "flight" or N == 0:
+        com_pos = com_vel = foot_pos = foot_vel = nan2
+        ground = np.zeros((N, 2))
+        cop = np.full(N, np.nan)
+        ke = np.full(N, np.nan)
+        pe = np.full(N, np.nan)
+    else:
+        com_pos = com_position(true_robot, theta)
+        com_vel = com_velocity(true_robot, theta, omega)
+        foot_pos, foot_vel = np.zeros((N, 2)), np.zeros((N, 2))
+        fd = forward_dynamics(true_robot, plant.kind, theta, omega, tau_net)
+        ground = fd.ground_force
+        cop = fd.center_of_pressure if fd.center_of_pressure is not None else np.full(N, np.nan)
+        ke = kinetic_energy(true_robot, theta, omega)
+        pe = potential_energy(true_robot, theta)
+    return Trajectory(
+        t=T, phase=plant.kind, theta=theta, omega=omega, com_pos=com_pos, com_vel=com_vel,
+        foot_pos=foot_pos, foot_vel=foot_vel, q=q, qd=qd, qdd=qdd, tau_command=tau_cmd,
+        tau=tau, ground_force=ground, center_of_pressure=cop, kinetic_energy=ke,
+        potential_energy=pe, angular_momentum_com=angular_momentum_com(true_robot, theta, omega),
+        events=tuple(events), info=info, q_d=q_d, qd_d=qd_d, qdd_d=qdd_d, saturated=sat,
+        W=Wt, V=V, V_x=V_x, rho=rho, rho_hat=rho_hat, torque_limit=limits.stall_torque.copy(),
+        P=P, Gamma=Gamma, joint_lower=np.asarray(robot.joint_lower),
+        joint_upper=np.asarray(robot.joint_upper),
+        controller=getattr(ctrl, "name", type(ctrl).__name__), plant=plant.kind, case=case)
