@@ -652,14 +652,8 @@ class SlideState(_State):
         InputError
             The foot tip's height or vertical velocity is not 0 (within ``tol`` m, m/s).
         """
-        robot = _robot(robot)
-        theta, omega = _absolute_inputs(robot, theta, omega)
-        foot = _kin.foot_from_com(robot, theta, _vector("com_pos", com_pos, 2))
-        foot_v = _kin.foot_velocity(robot, theta, omega, _vector("com_vel", com_vel, 2))
-        _require_small("foot tip height", foot[..., 1], tol, "m", "0 (on the ground)")
-        _require_small("foot tip vertical velocity", foot_v[..., 1], tol, "m/s",
-                       "0 (sliding along the ground)")
-        return cls(theta_to_s(theta), foot[..., 0], theta_to_s(omega), foot_v[..., 0])
+        fs = FlightState.from_absolute(robot, theta, omega, com_pos, com_vel)
+        return flight_to_slide(robot, fs, tol=tol)
 
     def to_paper(self, robot):
         """The paper's flight coordinates (q_f, qd_f) of the same motion, each (..., n + 2)."""
@@ -706,9 +700,11 @@ def stance_to_flight(robot, st: StanceState) -> FlightState:
     Returns
     -------
     FlightState
-        COM position and velocity from the kinematics of the pinned chain.
+        The same ``s`` and ``sd``; COM position and velocity from the kinematics of the
+        pinned chain.
     """
-    return FlightState.from_absolute(robot, *st.absolute(robot))
+    _, _, com_pos, com_vel = st.absolute(robot)
+    return FlightState(st.s, com_pos, st.sd, com_vel)
 
 
 def flight_to_stance(robot, fs: FlightState, *, require_rest: bool = True,
@@ -769,11 +765,24 @@ def stance_to_flat(robot, st: StanceState, *, tol: float = TOLERANCE) -> FlatSta
 
 
 def slide_to_flight(robot, sl: SlideState) -> FlightState:
-    """The same motion as a flight state (the foot tip's velocity kept)."""
-    return FlightState.from_absolute(robot, *sl.absolute(robot))
+    """The same motion as a flight state: the same ``s``, ``sd``; the foot tip's velocity kept."""
+    _, _, com_pos, com_vel = sl.absolute(robot)
+    return FlightState(sl.s, com_pos, sl.sd, com_vel)
 
 
 def flight_to_slide(robot, fs: FlightState, *, tol: float = TOLERANCE) -> SlideState:
-    """The flight state as a sliding state; the foot tip must be on the ground, moving along x."""
-    fs._check_robot(robot)
-    return SlideState.from_absolute(robot, *fs.absolute(robot), tol=tol)
+    """The flight state as a sliding state (the same ``s``, ``sd``).
+
+    Raises
+    ------
+    InputError
+        The foot tip's height or vertical velocity is not 0 (within ``tol`` m, m/s).
+    """
+    theta, omega, com_pos, com_vel = fs.absolute(robot)
+    robot = _robot(robot)
+    foot = _kin.foot_from_com(robot, theta, com_pos)
+    foot_v = _kin.foot_velocity(robot, theta, omega, com_vel)
+    _require_small("foot tip height", foot[..., 1], tol, "m", "0 (on the ground)")
+    _require_small("foot tip vertical velocity", foot_v[..., 1], tol, "m/s",
+                   "0 (sliding along the ground)")
+    return SlideState(fs.s, foot[..., 0], fs.sd, foot_v[..., 0])
