@@ -267,11 +267,18 @@ def test_subprocess_dynamics_json():
     assert_allclose(data["ground_force"], fd.ground_force, rtol=1e-14, atol=0)
 
 
+def _error_lines(stderr: str) -> list[str]:
+    """stderr's lines less the one-time note that the numba kernels are compiling."""
+    from jumpbot.cli import COMPILE_NOTICE
+
+    return [line for line in stderr.strip().splitlines() if line != COMPILE_NOTICE]
+
+
 def test_subprocess_library_error(tmp_path):
     proc = _subprocess("dynamics", "--phase", "flat", "--theta", "0.3,1,2")
     assert proc.returncode == 2
     assert proc.stdout == ""
-    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert len(_error_lines(proc.stderr)) == 1, proc.stderr
     assert "Traceback" not in proc.stderr and "theta" in proc.stderr
 
 
@@ -291,3 +298,133 @@ def test_overflowing_state_is_an_error_not_nulls(capsys):
     code, out, err = run(capsys, "dynamics", "--phase", "flight", "--theta", "1,2,3",
                          "--omega", "1e308,1e308,1e308", "--json")
     assert code == 2 and out == "" and "overflow" in err and err.count("\n") == 1
+
+
+# --------------------------------------------------------------------------------------
+# issue 12: robots --show, a closed or full stdout, the compile notice, bugs in one line
+# --------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", sorted(jumpbot.builtin_robots()))
+def test_robots_show_prints_a_toml_template_that_loads_back(capsys, tmp_path, name):
+    code, out, err = run(capsys, "robots", "--show", name)
+    assert code == 0 and err == ""
+    assert out.startswith("#")  # the file's comments come along: a template to edit
+    path = tmp_path / "my_robot.toml"
+    path.write_text(out)
+    assert jumpbot.load_robot(path) == jumpbot.load_robot(name)
+
+
+def test_robots_show_refuses_an_unknown_name(capsys):
+    code, out, err = run(capsys, "robots", "--show", "paperr")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "built-in" in err
+
+
+def _sh(script: str, *argv: str) -> subprocess.CompletedProcess:
+    return subprocess.run(["sh", "-c", script, "sh", sys.executable, "-m", "jumpbot", *argv],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_closed_stdout_is_an_error_not_exit_0():
+    proc = _sh('"$@" >&-', "robots")
+    assert proc.returncode == 2, proc
+    lines = _error_lines(proc.stderr)
+    assert len(lines) == 1 and "standard output is closed" in lines[0], proc.stderr
+
+
+def test_full_stdout_is_an_error_not_exit_0():
+    if not __import__("os").path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    proc = _sh('"$@" > /dev/full', "robots", "--show", "paper")
+    assert proc.returncode == 2, proc
+    lines = _error_lines(proc.stderr)
+    assert len(lines) == 1 and "cannot write standard output" in lines[0], proc.stderr
+
+
+def test_compile_notice_when_the_numba_cache_is_missing(monkeypatch, tmp_path, capsys):
+    import jumpbot.cli as cli
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))  # an empty cache
+    assert cli._numba_cache_present() is False
+    monkeypatch.setattr(cli, "_notice_checked", False)
+    cli._early_compile_notice(["robots"])  # compiles nothing: no word
+    cli._early_compile_notice(["dynamics", "--help"])
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(cli, "_notice_checked", False)
+    cli._early_compile_notice(["impact", "--theta", "0,1,2"])
+    assert capsys.readouterr().err == cli.COMPILE_NOTICE + "\n"
+    cli._compile_notice("impact")  # once per process
+    assert capsys.readouterr().err == ""
+    # with the cache present: nothing
+    folder = __import__("pathlib").Path(cli.__file__).resolve().parent.parent / "kernels"
+    digest = __import__("hashlib").sha1(str(folder).encode()).hexdigest()
+    (tmp_path / f"kernels_{digest}").mkdir()
+    (tmp_path / f"kernels_{digest}" / "chain.f-1.py311.nbi").write_bytes(b"")
+    assert cli._numba_cache_present() is True
+
+
+@pytest.mark.parametrize("orig, args", [
+    (["python", "-m", "jumpbot", "impact", "--json"], ["impact", "--json"]),
+    (["/v/bin/python", "/v/bin/jumpbot", "robots"], ["robots"]),
+    (["python", "-m", "pytest", "-q"], None),
+    (["python", "-c", "import jumpbot"], None),
+    (["python"], None),
+])
+def test_the_notice_is_only_for_the_jumpbot_command(monkeypatch, orig, args):
+    from jumpbot import errors
+
+    monkeypatch.setattr(sys, "orig_argv", orig)
+    assert errors._command_line_args() == args
+
+
+def test_a_bug_is_one_line_on_the_command_line(monkeypatch, capsys):
+    import jumpbot.cli.cmd_robots as cmd
+
+    def broken(args):
+        raise AttributeError("'list' object has no attribute 'T'")
+
+    monkeypatch.setattr(cmd, "run", broken)
+    monkeypatch.setattr(sys, "argv", ["jumpbot", "robots"])
+    monkeypatch.delenv("JUMPBOT_TRACEBACK", raising=False)
+    assert main() == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "internal error: AttributeError" in err
+    assert "Traceback" not in err and "JUMPBOT_TRACEBACK" in err
+    with pytest.raises(AttributeError):  # called from Python (tests): the real exception
+        main(["robots"])
+
+
+# --------------------------------------------------------------------------------------
+# make bench's runner: a missed target shows in the summary and the exit status
+# --------------------------------------------------------------------------------------
+
+def _bench_runner(tmp_path, monkeypatch):
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    spec = importlib.util.spec_from_file_location("bench_run", root / "bench" / "run.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    (tmp_path / "bench_miss.py").write_text(
+        "import os, sys\nprint('single-state target PASS')\nprint('batch target FAIL: 3x')\n"
+        "sys.exit(1 if os.environ.get('JUMPBOT_BENCH_STRICT') == '1' else 0)\n")
+    (tmp_path / "bench_good.py").write_text("print('target PASS')\n")
+    (tmp_path / "bench_crash.py").write_text("raise SystemExit(3)\n")
+    monkeypatch.setattr(mod, "HERE", tmp_path)
+    return mod
+
+
+def test_bench_runner_fails_on_a_missed_target(tmp_path, monkeypatch, capsys):
+    mod = _bench_runner(tmp_path, monkeypatch)
+    assert mod.main(["good"]) == 0
+    assert "ok" in capsys.readouterr().out
+    assert mod.main(["miss", "good"]) == 1
+    out = capsys.readouterr().out
+    summary = out.split("=== summary")[1]
+    assert "bench_miss.py" in summary and "target missed" in summary
+    assert "batch target FAIL" in summary and " ok " not in summary.split("bench_miss.py")[1]
+    # --report-only: reported, exit 0; a crash still fails
+    assert mod.main(["miss", "--report-only"]) == 0
+    assert "target missed" in capsys.readouterr().out.split("=== summary")[1]
+    assert mod.main(["crash", "--report-only"]) == 1
+    assert "FAILED (exit 3)" in capsys.readouterr().out

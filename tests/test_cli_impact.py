@@ -14,7 +14,7 @@ from jumpbot.impact_map import impact
 
 KEYS = {"omega_plus", "com_vel_plus", "impulse", "foot_vel_minus", "foot_vel_plus",
         "kinetic_energy_before", "kinetic_energy_after", "joint_impulses",
-        "required_friction", "feasible"}
+        "required_friction", "feasible", "energy_loss_fraction"}
 BASE = ["impact", "--robot", "paper", "--theta", "0.8,1.2,1.5", "--omega", "0.3,-0.2,0.1",
         "--com-vel", "0.1,-1"]
 
@@ -27,6 +27,8 @@ def test_json_keys_and_values(capsys):
     assert_allclose(out["impulse"], r.impulse, rtol=1e-15)
     assert_allclose(np.array(out["joint_impulses"]), r.joint_impulses, rtol=1e-15)
     assert out["feasible"] is True and out["required_friction"] == 0.0
+    assert_allclose(out["energy_loss_fraction"], r.energy_loss_fraction, rtol=1e-15)
+    assert 0.0 <= out["energy_loss_fraction"] <= 1.0
 
 
 def test_sticking_json_with_negative_numbers_and_mu(capsys):
@@ -64,3 +66,10 @@ def test_bad_input_exit_2_one_line(extra, match, capsys):
     assert info.value.code == 2
     err = capsys.readouterr().err.strip()
     assert match in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize("com_vel", ["0,-1e300", "1e300,-1e300"])
+def test_overflowing_state_is_an_error_not_null_energies(com_vel, capsys):
+    code = main(["impact", "--theta", "0.8,1.2,1.5", "--com-vel", com_vel, "--json"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and "overflow" in err and err.count("\n") == 1

@@ -36,3 +36,44 @@ class SimulationError(JumpbotError):
         super().__init__(message)
         self.t = t
         self.partial = partial
+
+
+# --------------------------------------------------------------------------------------
+# The one thing done at import: on the ``jumpbot`` command line only, say that numba is
+# about to compile (about 30 s of silence on a first run). This module is the first that
+# ``import jumpbot`` loads, before the kernels compile, so it is the place that can say it
+# in time; the check itself is ``jumpbot.cli._compile_notice`` (a few folder listings).
+# --------------------------------------------------------------------------------------
+
+def _command_line_args() -> list[str] | None:
+    """The arguments after ``jumpbot`` when this process is the jumpbot command, else None."""
+    import sys
+    from pathlib import Path
+
+    argv = list(getattr(sys, "orig_argv", None) or [])
+    for i in range(1, len(argv)):
+        a = argv[i]
+        if a == "-m":
+            return argv[i + 2:] if argv[i + 1:i + 2] == ["jumpbot"] else None
+        if a == "-mjumpbot":
+            return argv[i + 1:]
+        if a == "-c" or a == "-":
+            return None
+        if not a.startswith("-"):  # the script: the console entry point is named jumpbot
+            return argv[i + 1:] if Path(a).stem in ("jumpbot", "jumpbot-script") else None
+    return None
+
+
+def _announce_compiling() -> None:
+    try:
+        args = _command_line_args()
+        if args is None:
+            return
+        from .cli import _early_compile_notice
+
+        _early_compile_notice(args)
+    except Exception:  # pragma: no cover - a notice must never stop the command
+        return
+
+
+_announce_compiling()

@@ -9,10 +9,12 @@ other file. Usage errors exit with status 2 and a one-line message; so does any
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib
 import os
 import pkgutil
 import sys
+from pathlib import Path
 
 from ..errors import JumpbotError
 
@@ -58,12 +60,96 @@ def _fix_negative_numbers(argv: list[str]) -> list[str]:
     return out
 
 
+def _numba_cache_present() -> bool:
+    """Whether numba's on-disk cache holds any compiled jumpbot kernel (a cheap look, no import).
+
+    numba keeps the cache of ``pkg/sub/mod.py`` under ``$NUMBA_CACHE_DIR`` when that is
+    set, else in ``pkg/sub/__pycache__`` when that folder is writable, else in the
+    user-wide cache folder; outside the package under ``<folder name>_<sha1 of the folder
+    path>`` (numba.core.caching). Any ``*.nbi`` index there for any folder of the package
+    counts.
+    """
+    root = Path(__file__).resolve().parent.parent
+    folders = [root] + [p for p in root.iterdir() if p.is_dir() and p.name != "__pycache__"]
+    user = os.environ.get("NUMBA_CACHE_DIR", "")
+    if sys.platform == "darwin":
+        wide = os.path.expanduser("~/Library/Caches/numba")
+    else:
+        wide = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
+                            "numba")
+    for folder in folders:
+        digest = hashlib.sha1(str(folder).encode()).hexdigest()
+        if user:
+            candidates = [Path(user) / f"{folder.name}_{digest}"]
+        else:
+            candidates = [folder / "__pycache__", Path(wide) / f"{folder.name}_{digest}"]
+        for c in candidates:
+            try:
+                if any(e.name.endswith(".nbi") for e in os.scandir(c)):
+                    return True
+            except OSError:
+                continue
+    return False
+
+
+COMPILE_NOTICE = "jumpbot: compiling jumpbot's numba kernels (first run only, about 30 s)..."
+_notice_checked = False
+
+
+def _compile_notice(command: str) -> None:
+    """One line on stderr when the kernels are about to compile (about 30 s of silence).
+
+    Checked once per process: by :func:`_early_compile_notice` while ``import jumpbot``
+    starts (some kernels compile at import), else by :func:`main`.
+    """
+    global _notice_checked
+    if _notice_checked:
+        return
+    _notice_checked = True
+    if command == "robots":  # lists robot files; compiles nothing
+        return
+    try:
+        present = _numba_cache_present()
+    except OSError:  # pragma: no cover - an unreadable package folder: say nothing
+        return
+    if not present:
+        print(COMPILE_NOTICE, file=sys.stderr, flush=True)
+
+
+def _early_compile_notice(args: list[str]) -> None:
+    """The notice for the command line ``jumpbot ARGS``, called from :mod:`jumpbot.errors`
+    before the rest of the package (and its kernels) is imported."""
+    if any(a in ("-h", "--help", "--version") for a in args):
+        return
+    command = next((a for a in args if not a.startswith("-")), None)
+    names = {m.name[4:] for m in pkgutil.iter_modules(__path__) if m.name.startswith("cmd_")}
+    if command in names:
+        _compile_notice(command)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``jumpbot`` command; returns the exit status.
+
+    0: done; 1: stdout closed by its reader (``| head``), or a bug (an unexpected exception,
+    reported in one line when run from the command line; ``JUMPBOT_TRACEBACK=1`` shows the
+    traceback); 2: bad input, an output that cannot be written (also a closed or full
+    standard output: the output would be lost); 130: interrupted.
+    """
+    from_command_line = argv is None
     argv = _fix_negative_numbers(list(sys.argv[1:] if argv is None else argv))
+    if sys.stdout is None:  # started with stdout closed (``jumpbot ... >&-``)
+        if sys.stderr is not None:
+            print("jumpbot: error: standard output is closed: the output would be lost "
+                  "(redirect it to a file or to /dev/null)", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
+    if from_command_line:
+        _compile_notice(args.command)
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a full disk or a closed pipe shows here, not after exit 0
+        return code
     except JumpbotError as exc:
         print(f"jumpbot {args.command}: error: {exc}", file=sys.stderr)
         return 2
@@ -72,13 +158,21 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return 1
     except OSError as exc:  # an output path that cannot be written (a file, no permission)
-        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else " standard output"
         print(f"jumpbot {args.command}: error: cannot write{where}: {exc.strerror or exc}",
               file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"jumpbot {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: one line on the command line, the traceback in tests
+        if not from_command_line or os.environ.get("JUMPBOT_TRACEBACK"):
+            raise
+        text = " ".join(str(exc).split())
+        print(f"jumpbot {args.command}: internal error: {type(exc).__name__}: {text[:300]} "
+              "(a bug in jumpbot; run with JUMPBOT_TRACEBACK=1 for the traceback)",
+              file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

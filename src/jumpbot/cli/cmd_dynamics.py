@@ -76,9 +76,12 @@ def run(args) -> int:
         elif not lo <= cop <= hi:
             notes.append(f"the centre of pressure is outside the foot [{lo:g}, {hi:g}] m: "
                          "the foot would tip about its edge")
-    if not all(np.all(np.isfinite(v)) for k, v in out.items()
-               if k != "center_of_pressure" and v is not None):
-        raise InputError("the result overflowed (non-finite): the state's numbers are too large")
+    bad = [k for k, v in out.items()
+           if k != "center_of_pressure" and v is not None and not np.all(np.isfinite(v))]
+    if bad:  # nulls in the JSON would pass for an answer
+        raise InputError(f"the result overflowed ({bad[0]} = {np.asarray(out[bad[0]]).tolist()}"
+                         "): the state's numbers (--omega, --tau, --com-vel) are too large for "
+                         "this robot")
     for note in notes:  # on stderr, so that --json's stdout stays one JSON object
         print(f"jumpbot dynamics: note: {note}", file=sys.stderr)
     if args.json:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import numpy as np
+
+from ..errors import InputError
 from ..impact_map import MODELS, impact
 from ..model import load_robot
 from ._common import (
@@ -50,6 +53,14 @@ def run(args) -> int:
     r = impact(robot, args.theta, omega, args.com_vel, restitution=args.restitution,
                model=args.model, mu=args.mu)
     out = r.as_dict()
+    out["energy_loss_fraction"] = r.energy_loss_fraction
+    # (required_friction may be inf: a tangential impulse with no normal one)
+    bad = [k for k, v in out.items() if k not in ("feasible", "required_friction")
+           and not np.all(np.isfinite(np.asarray(v, dtype=float)))]
+    if bad:  # nulls in the JSON would pass for an answer
+        raise InputError(f"the impact of this state overflowed ({bad[0]} = "
+                         f"{np.asarray(out[bad[0]]).tolist()}): the state's numbers are too "
+                         "large (|--com-vel|, |--omega| well below 1e150 give finite energies)")
     if args.json:
         print_json(out)
         return 0
@@ -63,7 +74,7 @@ def run(args) -> int:
         ("foot_vel_plus", out["foot_vel_plus"], "m/s"),
         ("kinetic_energy_before", out["kinetic_energy_before"], "J"),
         ("kinetic_energy_after", out["kinetic_energy_after"], "J"),
-        ("energy_loss_fraction", r.energy_loss_fraction, ""),
+        ("energy_loss_fraction", out["energy_loss_fraction"], "(1 - after / before)"),
     ]
     for j, R in enumerate(out["joint_impulses"]):
         rows.append((f"joint_impulse[{j + 1}] {robot.joints[j].name}", R,
