@@ -174,8 +174,16 @@ def test_touchdown_matches_solve_ivp(name):
                                       flight_system.stop, y0, t_eval, 1e-10, 1e-12, 0.0,
                                       100_000, np.array([-1]), np.array([1]), 10, P)
     assert out[2] == dopri.TERMINAL and out[9] == 1
-    ref = jumpbot.simulate_flight(robot, theta, omega, com, v, 2.0, stop_at_touchdown=True)
+    ref = jumpbot.simulate_flight(robot, theta, omega, com, v, 2.0, stop_at_touchdown=True,
+                                  method="DOP853")
+    assert "solve_ivp" in ref.info["method"]
     assert abs(out[5][0] - ref.touchdown_time) < 1e-9
+    # the public call on the compiled path gives the same touchdown
+    fast = jumpbot.simulate_flight(robot, theta, omega, com, v, 2.0, stop_at_touchdown=True)
+    assert fast.info["method"].startswith("compiled") and fast.events[0].kind == "touchdown"
+    assert abs(fast.touchdown_time - ref.touchdown_time) < 1e-9
+    np.testing.assert_allclose(fast.theta[-1], ref.theta[-1], atol=1e-8)
+    np.testing.assert_allclose(fast.com_pos[-1], ref.com_pos[-1], atol=1e-9)
     # the state at touchdown: the foot on the ground, the same motion as SciPy's
     yev = out[7][0]
     th = np.cumsum(yev[:n])

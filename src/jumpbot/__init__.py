@@ -17,8 +17,7 @@ from .errors import InputError as InputError
 from .errors import JumpbotError as JumpbotError
 from .errors import RobotFileError as RobotFileError
 from .errors import SimulationError as SimulationError
-from .flight_sim import FlightTrajectory as FlightTrajectory
-from .flight_sim import simulate_flight as simulate_flight
+from .sim.flight import simulate_flight as simulate_flight
 from .impact_map import Impact as Impact
 from .impact_map import impact as impact
 from .landing import LandingPosture as LandingPosture

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..flight_sim import simulate_flight
+from ..sim.flight import simulate_flight
 from ..kinematics import com_position, joint_positions
 from ..model import load_robot
 from ._common import (
@@ -69,7 +69,7 @@ def run(args) -> int:
         raise InputError(f"--duration = {args.duration}: must be > 0 (s)")
     tau_arr = np.array(tau)
     traj = simulate_flight(robot, theta, omega, com_pos, args.com_vel, args.duration,
-                           torque=None if not np.any(tau_arr) else (lambda t, th, om: tau_arr),
+                           torque=tau_arr,
                            stop_at_touchdown=not args.ignore_ground)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -89,7 +89,8 @@ def run(args) -> int:
     (out / "flight.json").write_text(json.dumps(to_jsonable(summary), indent=2))
     np.savez(out / "flight.npz", t=traj.t, theta=traj.theta, omega=traj.omega,
              com_pos=traj.com_pos, com_vel=traj.com_vel, foot_pos=traj.foot_pos)
-    print(f"flight of {robot.name} for {traj.t[-1]:.3g} s (torques {tau}), SciPy DOP853 rtol 1e-10")
+    print(f"flight of {robot.name} for {traj.t[-1]:.3g} s (torques {tau}), "
+          f"{traj.info['method']} rtol 1e-10")
     print_table([
         ("energy at t=0", e[0], "J"),
         ("max |energy drift|", summary["energy_max_drift"], "J" + ("  (zero torque: conserved)"

@@ -1,8 +1,9 @@
-"""The free flight of the chain as a compiled system for :mod:`.dopri` (eq. 5, zero torque).
+"""The free flight of the chain as a compiled system for :mod:`.dopri` (eq. 5, constant joint torques).
 
 State y = (s, com_pos, sd, com_vel) with s = (theta_1, q_1..q_{n-1}) (jumpbot.state's
 FlightState layout); guard 0 is the foot tip's height (the touchdown guard).
-Parameters (GENERIC): p = (g, K (n*n), I (n), b (n)), ip = (n,); built by :func:`params`.
+Parameters (GENERIC): p = (g, K (n*n), I (n), b (n), tau (n-1)), ip = (n,); built by
+:func:`params`.
 """
 
 from __future__ import annotations
@@ -17,10 +18,11 @@ _SIG, _RESET_SIG = dopri.system_signatures(dopri.GENERIC)
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 
-def params(robot) -> tuple[np.ndarray, np.ndarray]:
-    """The (p, ip) of ``robot`` for this system."""
+def params(robot, tau=None) -> tuple[np.ndarray, np.ndarray]:
+    """The (p, ip) of ``robot`` for this system, with constant joint torques ``tau`` (N m)."""
+    tau = np.zeros(robot.n - 1) if tau is None else np.asarray(tau, dtype=float)
     p = np.concatenate([[robot.gravity], robot.flight_inertia_coeffs.ravel(), robot.inertias,
-                        robot.barycentric_offsets])
+                        robot.barycentric_offsets, tau])
     return np.ascontiguousarray(p), np.array([robot.n], dtype=np.int64)
 
 
@@ -39,7 +41,8 @@ def rhs(t, y, dy, P):
         omega[i] = omega[i - 1] + y[n + 2 + i]
     M = np.empty((n, n))
     r = np.empty(n)
-    chain_terms(theta, omega, np.zeros(n - 1), 0.0, K, I, np.zeros(n), 0, M, r)
+    tau = p[1 + n * n + 2 * n:1 + n * n + 3 * n - 1]
+    chain_terms(theta, omega, tau, 0.0, K, I, np.zeros(n), 0, M, r)
     cholesky_solve(M, r, 0)                     # absolute accelerations alpha (eq. 5)
     o = n + 2
     for i in range(n + 2):
@@ -69,3 +72,9 @@ def guard(t, y, g, P):
 def stop(t, y, i, P):
     """Every event ends the run."""
     return 1
+
+
+@nb.njit(_RESET_SIG, **_JIT)
+def go_on(t, y, i, P):
+    """An event is recorded and the run goes on (the chain passes through the ground)."""
+    return 0

@@ -41,6 +41,7 @@ from ..model import Robot, load_robot
 from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
 from ..references import Program, evaluate, is_compiled, make_reference
 from ..uncertainty import Uncertainty
+from .stepping import RhsFailure, solve_ivp_stepwise
 from .trajectory import Event, Trajectory
 
 __all__ = ["track", "Plant", "ControllerSettings", "Solver", "CONTROLLERS", "METHODS"]
@@ -321,7 +322,7 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         rhs, aux_fn = _python_rhs(ctrl, ref, plant_model, m, n, visc, coul,
                                   unc.coulomb_velocity, limits, servo, plant.foot_angle)
         ivp_method = "DOP853" if method == "auto" else method
-        T, Y, nfev, nsteps, status_msg, t_fail = _solve_ivp_stepwise(
+        T, Y, nfev, nsteps, status_msg, t_fail, _ = solve_ivp_stepwise(
             rhs, y0, t_eval, ivp_method, solver.rtol, solver.atol, int(solver.max_steps))
         info = {"method": f"scipy solve_ivp {ivp_method}", "nfev": nfev, "steps": nsteps}
         ok = np.all(np.isfinite(Y), axis=1)
@@ -372,50 +373,12 @@ def _output_times(t_eval, duration):
     return t_eval
 
 
-def _solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps):
-    """What solve_ivp does (a SciPy OdeSolver stepped, dense output at t_eval), keeping the
-    part computed before a failure. Returns (T, Y, nfev, steps, message or None, t_fail)."""
-    import scipy.integrate as si
-
-    cls = getattr(si, method)
-    T, Y = [float(t_eval[0])], [np.array(y0, dtype=float)]
-    k, steps, solver = 1, 0, None
-    try:
-        solver = cls(rhs, float(t_eval[0]), y0, float(t_eval[-1]), rtol=rtol, atol=atol)
-        while solver.status == "running":
-            if steps >= max_steps:
-                return (np.array(T), np.array(Y), solver.nfev, steps,
-                        f"more than {max_steps} steps", float(solver.t))
-            t_old = solver.t
-            msg = solver.step()
-            steps += 1
-            if solver.status == "failed":
-                return np.array(T), np.array(Y), solver.nfev, steps, msg, float(t_old)
-            if not np.all(np.isfinite(solver.y)):
-                return (np.array(T), np.array(Y), solver.nfev, steps,
-                        "the state became non-finite (NaN/inf)", float(t_old))
-            dense = solver.dense_output()
-            while k < len(t_eval) and t_eval[k] <= solver.t:
-                T.append(float(t_eval[k]))
-                Y.append(dense(t_eval[k]))
-                k += 1
-    except _RhsFailure as exc:
-        return np.array(T), np.array(Y), getattr(solver, "nfev", 0), steps, str(exc), exc.t
-    return np.array(T), np.array(Y), solver.nfev, steps, None, None
-
-
-class _RhsFailure(Exception):
-    def __init__(self, message, t):
-        super().__init__(message)
-        self.t = t
-
-
 def _python_rhs(ctrl, ref, plant_model, m, n, visc, coul, eps, limits, use_servo, foot_angle):
     lo = plant_model.lo
 
     def parts(t, y):
         if not np.all(np.isfinite(y)):
-            raise _RhsFailure("the state became non-finite (NaN/inf)", t)
+            raise RhsFailure("the state became non-finite (NaN/inf)", t)
         s, sd = y[:n].copy(), y[n:2 * n].copy()
         if lo == 1:
             s[0], sd[0] = foot_angle, 0.0
@@ -426,13 +389,13 @@ def _python_rhs(ctrl, ref, plant_model, m, n, visc, coul, eps, limits, use_servo
         tau_cmd, zdot = ctrl.output(t, q, qd, r, z, base)
         tau_cmd = np.asarray(tau_cmd, dtype=float).reshape(m)
         if not np.all(np.isfinite(tau_cmd)) or not np.all(np.isfinite(zdot)):
-            raise _RhsFailure("the controller returned a non-finite torque or state rate", t)
+            raise RhsFailure("the controller returned a non-finite torque or state rate", t)
         tau = limits.apply(tau_cmd, qd) if use_servo else tau_cmd
         tnet = tau - (visc * qd + coul * np.tanh(qd / eps))
         try:
             qdd, a1 = plant_model.accelerations(q, qd, tnet, base)
         except np.linalg.LinAlgError:
-            raise _RhsFailure("the mass matrix became singular", t) from None
+            raise RhsFailure("the mass matrix became singular", t) from None
         return s, sd, q, qd, base, r, z, tau_cmd, tau, qdd, float(a1), zdot
 
     def rhs(t, y):

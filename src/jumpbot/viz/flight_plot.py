@@ -6,11 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..flight_sim import FlightTrajectory
+from ..sim.trajectory import Trajectory
 from ..model import Robot
 
 
-def plot_flight(robot: Robot, traj: FlightTrajectory, path: str | Path, snapshots: int = 8) -> Path:
+def plot_flight(robot: Robot, traj: Trajectory, path: str | Path, snapshots: int = 8) -> Path:
     """Save a three-panel figure of ``traj`` to ``path`` (PNG or SVG by suffix); returns the path.
 
     Only the robot's link lengths are read (to draw the links); every plotted quantity

@@ -1,0 +1,71 @@
+"""SciPy's integrators stepped by hand: what solve_ivp does, with a step cap, guards, and the part computed before a failure kept.
+
+Used by the simulations' Python path (a Python controller, reference or torque function);
+the compiled path is :mod:`jumpbot.kernels.dopri`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.integrate as si
+from scipy.optimize import brentq
+
+__all__ = ["solve_ivp_stepwise", "RhsFailure"]
+
+
+class RhsFailure(Exception):
+    """Raised by a right-hand side that cannot go on (a non-finite value); carries ``t``."""
+
+    def __init__(self, message, t):
+        super().__init__(message)
+        self.t = t
+
+
+def solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps, guard=None):
+    """Step a SciPy OdeSolver from t_eval[0] to t_eval[-1], sampling its dense output at t_eval.
+
+    ``guard(t, y) -> float``, optional: a terminal event where it crosses zero downwards,
+    located with Brent's method on the step's dense output; the run stops there.
+    Returns (T, Y, nfev, steps, message or None, t_fail, t_event or None); on a terminal
+    event the last sample is the event.
+    """
+    cls = getattr(si, method)
+    T, Y = [float(t_eval[0])], [np.array(y0, dtype=float)]
+    k, steps, solver = 1, 0, None
+    g_old = guard(t_eval[0], y0) if guard is not None else None
+    try:
+        solver = cls(rhs, float(t_eval[0]), y0, float(t_eval[-1]), rtol=rtol, atol=atol)
+        while solver.status == "running":
+            if steps >= max_steps:
+                return (np.array(T), np.array(Y), solver.nfev, steps,
+                        f"more than {max_steps} steps", float(solver.t), None)
+            t_old = solver.t
+            msg = solver.step()
+            steps += 1
+            if solver.status == "failed":
+                return np.array(T), np.array(Y), solver.nfev, steps, msg, float(t_old), None
+            if not np.all(np.isfinite(solver.y)):
+                return (np.array(T), np.array(Y), solver.nfev, steps,
+                        "the state became non-finite (NaN/inf)", float(t_old), None)
+            dense = solver.dense_output()
+            t_hit = None
+            if guard is not None:
+                g_new = guard(solver.t, solver.y)
+                if g_old > 0.0 and g_new <= 0.0:
+                    t_hit = brentq(lambda s: guard(s, dense(s)), t_old, solver.t, xtol=1e-14,
+                                   rtol=4 * np.finfo(float).eps)
+                g_old = g_new
+            t_end = solver.t if t_hit is None else t_hit
+            while k < len(t_eval) and t_eval[k] <= t_end:
+                T.append(float(t_eval[k]))
+                Y.append(dense(t_eval[k]))
+                k += 1
+            if t_hit is not None:
+                if T[-1] < t_hit:
+                    T.append(float(t_hit))
+                    Y.append(dense(t_hit))
+                return np.array(T), np.array(Y), solver.nfev, steps, None, None, float(t_hit)
+    except RhsFailure as exc:
+        return (np.array(T), np.array(Y), getattr(solver, "nfev", 0), steps, str(exc), exc.t,
+                None)
+    return np.array(T), np.array(Y), solver.nfev, steps, None, None, None
