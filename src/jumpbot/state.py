@@ -1,4 +1,4 @@
-"""The robot's state in each phase: one type per phase, one ordering of its numbers, the maps between.
+"""The robot's state in each phase: one type per phase, one ordering, and the maps between them.
 
 Every state vector jumpbot integrates puts the **base first**. The chain configuration is
 

@@ -1,4 +1,4 @@
-"""Simulation core of jumpbot: what every simulator returns (:class:`Trajectory`, :class:`Event`)."""
+"""Simulation core of jumpbot: what every simulator returns (a Trajectory, its Events)."""
 
 from __future__ import annotations
 

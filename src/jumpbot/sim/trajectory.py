@@ -490,7 +490,7 @@ class Trajectory:
             if a is None:
                 continue
             trailing = a.shape[1:]
-            flat = a.reshape(a.shape[0], -1)
+            flat = a.reshape(a.shape[0], int(np.prod(trailing, dtype=int)))
             for j, col in enumerate(_column_names(name, trailing)):
                 cols[col] = flat[:, j]
         return cols
