@@ -13,7 +13,10 @@ import jumpbot
 from jumpbot.cli import main
 from jumpbot.impact_map import impact
 from jumpbot.landing import best_landing_posture
-from jumpbot.shock import case_table
+from jumpbot.outputs import verify
+from jumpbot.shock import MAX_SPEED, case_table, run_study
+from jumpbot.viz import shock_plots
+from jumpbot.viz.stamp import provenance
 
 PAPER = jumpbot.load_robot("paper")
 
@@ -26,9 +29,18 @@ def study(tmp_path_factory):
     return out
 
 
+@pytest.fixture(scope="module")
+def quick_result():
+    return run_study(PAPER, quick=True, progress=None)
+
+
 def test_files_exist_and_figures_are_real(study):
     import matplotlib.image as mpimg
 
+    assert verify(study) == []  # manifest.json lists exactly these files, sha256 ok
+    man = json.loads((study / "manifest.json").read_text())
+    assert man["command"] == "shock" and man["options"]["optimize"] is True
+    assert man["jumpbot_version"] == jumpbot.__version__
     for name in ("shock_cases.csv", "shock_cases.parquet", "summary.md", "summary.json",
                  "optimum.json", "shock_posture.png", "shock_touchdown.png",
                  "shock_restitution.png"):
@@ -121,3 +133,51 @@ def test_bad_study_input_exit_2(tmp_path, capsys):
     assert main(["shock", "--robot", "paper", "--out", str(tmp_path), "--speed", "-1"]) == 2
     assert "speed" in capsys.readouterr().err
     assert main(["shock", "--robot", "nope", "--out", str(tmp_path)]) == 2
+
+
+@pytest.mark.parametrize("speed", ["1", None, True, [1.0], float("nan"), -1.0, 0.0])
+def test_run_study_bad_speed_is_a_one_line_input_error(speed):
+    with pytest.raises(jumpbot.InputError, match="speed") as info:
+        run_study(PAPER, speed=speed, quick=True, progress=None)
+    assert "\n" not in str(info.value)
+
+
+def test_a_huge_speed_is_too_large_without_warnings(tmp_path, capsys):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a RuntimeWarning would fail the test
+        assert main(["shock", "--quick", "--out", str(tmp_path / "s"), "--speed", "1e308"]) == 2
+        with pytest.raises(jumpbot.InputError, match="too large"):
+            run_study(PAPER, speed=MAX_SPEED * 1.01, quick=True, progress=None)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "too large" in err and "nan" not in err
+    assert not (tmp_path / "s").exists()
+
+
+def test_run_study_computes_and_writes_nothing(tmp_path, monkeypatch, quick_result):
+    monkeypatch.chdir(tmp_path)
+    res = run_study("paper", quick=True, progress=None)
+    assert list(tmp_path.iterdir()) == []
+    assert len(res.table) == len(quick_result.table) and res.optimum is None
+    with pytest.raises(TypeError):
+        run_study(PAPER, tmp_path)  # no output folder argument any more
+
+
+def test_shock_figures_have_panel_titles_log_scales_and_a_stamp(quick_result):
+    import matplotlib.pyplot as plt
+
+    for make in (shock_plots.posture_figure, shock_plots.touchdown_figure,
+                 shock_plots.restitution_figure):
+        fig = make(quick_result)
+        panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"
+                  and ax.get_xlabel()]
+        assert panels and all(ax.get_title() for ax in panels), make.__name__
+        assert any(provenance() in t.get_text() for t in fig.texts), make.__name__
+        if make is shock_plots.touchdown_figure:
+            # the speed curves of soft and hard postures span decades: a log scale
+            assert panels[0].get_yscale() == "log" and panels[0].get_xscale() == "log"
+        if make is shock_plots.restitution_figure:
+            assert panels[0].get_yscale() == "log"
+        plt.close(fig)
+    assert provenance() in shock_plots.summary_markdown(quick_result)

@@ -14,8 +14,11 @@ It sweeps the levers the paper names and measures what each does to the touchdow
 Only postures whose foot tip is the chain's lowest point (it touches first) and touchdowns
 whose foot tip moves into the ground are cases; the others are counted, not tabulated.
 
-Outputs in ``out_dir``: ``shock_cases.csv`` and ``shock_cases.parquet`` (one row per case,
-every input and output), ``shock_posture.png`` (impulse and peak joint impulse over
+:func:`run_study` computes and returns a :class:`StudyResult` (the case table, the summary,
+the posture axes) and writes nothing. :func:`jumpbot.viz.shock_plots.write_study` writes it
+into a folder, through :class:`jumpbot.outputs.OutputFolder` (built aside, swapped in,
+with a ``manifest.json``): ``shock_cases.csv`` and ``shock_cases.parquet`` (one row per
+case, every input and output), ``shock_posture.png`` (impulse and peak joint impulse over
 posture), ``shock_touchdown.png`` (curves over speed, horizontal velocity, spin),
 ``shock_restitution.png`` (curves over e), ``summary.md`` and ``summary.json`` (each of the
 paper's claims with numbers), and ``optimum.json`` with ``optimize=True``
@@ -24,11 +27,11 @@ paper's claims with numbers), and ``optimum.json`` with ``optimize=True``
 
 from __future__ import annotations
 
-import json
+import math
+import numbers
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -43,28 +46,69 @@ from .landing import (
     posture_bounds,
     resolve_clearance,
 )
-from .model import Robot
+from .model import Robot, load_robot
 
-__all__ = ["StudyResult", "run_study", "posture_grid", "case_table"]
+__all__ = ["StudyResult", "run_study", "check_study_options", "posture_grid", "case_table",
+           "MAX_SPEED"]
+
+MAX_SPEED = 1000.0
+"""m/s: the largest nominal touchdown speed :func:`run_study` accepts (far beyond any
+landing; above about 1e150 m/s the impact energies overflow a float)."""
 
 
 @dataclass(frozen=True)
 class StudyResult:
-    """What :func:`run_study` wrote and found.
+    """What :func:`run_study` found (nothing is written; see :mod:`jumpbot.viz.shock_plots`).
 
     Attributes
     ----------
+    robot : Robot
     table : pandas.DataFrame
         One row per case (the CSV/Parquet content).
     summary : dict
-        The numbers of ``summary.json``.
-    files : dict of str -> Path
-        Every file written.
+        The numbers of ``summary.json`` (with ``"optimum"`` when optimised).
+    axes : tuple of arrays
+        The posture grid's axes: foot angles, then each joint's angles (rad).
+    nominal : pandas.Series
+        The nominal posture's row of the posture sweep (frictionless).
+    options : dict
+        The options of the run (quick, optimize, speed, foot_angle).
     """
 
+    robot: Robot
     table: pd.DataFrame
     summary: dict
-    files: dict = field(default_factory=dict)
+    axes: tuple = ()
+    nominal: pd.Series | None = None
+    options: dict = field(default_factory=dict)
+
+    @property
+    def optimum(self) -> dict | None:
+        """The optimiser's results (None without ``optimize``)."""
+        return self.summary.get("optimum")
+
+
+def _real(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InputError(f"{name} = {value!r}: must be a number, not "
+                         f"{type(value).__name__}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise InputError(f"{name} = {value!r}: must be finite")
+    return v
+
+
+def check_study_options(speed=1.0, foot_angle=np.pi / 4) -> tuple[float, float]:
+    """(speed, foot_angle) as floats, or a one-line InputError naming what is allowed."""
+    v = _real("speed", speed)
+    if not 0 < v <= MAX_SPEED:
+        what = "too large" if v > MAX_SPEED else "must be > 0"
+        raise InputError(f"speed = {speed!r} m/s: {what}; the nominal touchdown speed must be "
+                         f"in (0, {MAX_SPEED:g}] m/s")
+    f = _real("foot_angle", foot_angle)
+    if not 0 < f < np.pi:
+        raise InputError(f"foot_angle = {foot_angle!r}: must be in (0, pi) rad")
+    return v, f
 
 
 def posture_grid(robot: Robot, n_foot: int, n_joint: int, max_postures: int = 30000,
@@ -156,36 +200,33 @@ def _nearest_valid(df: pd.DataFrame, robot: Robot, foot_angle: float) -> pd.Seri
     return df.loc[d.idxmin()]
 
 
-def run_study(robot: Robot, out_dir, quick: bool = False, optimize: bool = False,
+def run_study(robot: Robot | str, *, quick: bool = False, optimize: bool = False,
               speed: float = 1.0, foot_angle: float = np.pi / 4,
               progress: Callable[[str], None] | None = print) -> StudyResult:
-    """Run the shock study and write its table, figures and summary into ``out_dir``.
+    """Run the shock study and return its table and summary (it writes nothing).
+
+    Write the result with :func:`jumpbot.viz.shock_plots.write_study`.
 
     Parameters
     ----------
-    robot : Robot
-    out_dir : path
-        Created if missing.
+    robot : Robot or str
+        A robot or a built-in name / TOML file.
     quick : bool
         A coarse grid (seconds).
     optimize : bool
         Also run :func:`jumpbot.landing.best_landing_posture` at the nominal touchdown
         (both objectives; foot angle free and fixed) and compare with the grid.
     speed : float, m/s
-        Nominal vertical touchdown speed (> 0).
+        Nominal vertical touchdown speed, in (0, :data:`MAX_SPEED`].
     foot_angle : float, rad
         Nominal foot angle theta_1 in (0, pi) (the grid value nearest it is used).
     progress : callable or None
         Called with one line per stage.
     """
-    if not (np.isfinite(speed) and speed > 0):
-        raise InputError(f"speed = {speed!r}: must be a finite touchdown speed > 0 (m/s)")
-    if not (np.isfinite(foot_angle) and 0 < foot_angle < np.pi):
-        raise InputError(f"foot_angle = {foot_angle!r}: must be in (0, pi) rad")
+    speed, foot_angle = check_study_options(speed, foot_angle)
+    robot = load_robot(robot)
     say = progress or (lambda s: None)
     t0 = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     n = robot.n
     n_foot, n_joint = (7, 11) if quick else (13, 41)
     n_line = 12 if quick else 40
@@ -196,7 +237,8 @@ def run_study(robot: Robot, out_dir, quick: bool = False, optimize: bool = False
     tables, dropped = [], {}
 
     def add(name, *a, **kw):
-        df, nd = case_table(robot, name, *a, **kw)
+        with np.errstate(all="ignore"):  # an overflow is reported by _check_finite, once
+            df, nd = case_table(robot, name, *a, **kw)
         tables.append(df)
         dropped[f"{name}/{a[0]}"] = dropped.get(f"{name}/{a[0]}", 0) + nd
         return df
@@ -255,22 +297,31 @@ def run_study(robot: Robot, out_dir, quick: bool = False, optimize: bool = False
     cols.insert(2, cols.pop(cols.index("posture")))
     table = table[cols]
 
-    files = {"csv": out / "shock_cases.csv", "parquet": out / "shock_cases.parquet"}
-    table.to_csv(files["csv"], index=False)
-    table.to_parquet(files["parquet"], index=False)
-    say(f"[shock] {len(table)} cases -> {files['csv']}")
+    _check_finite(robot, table, speed)
+    say(f"[shock] {len(table)} cases")
 
     summary = _summarise(robot, table, picks, speed, fa, dropped)
     if optimize:
         say("[shock] optimising the touchdown posture (differential evolution)")
-        summary["optimum"] = _optimise(robot, table, v0, fa, out, files)
-    files.update(_figures(robot, table, axes, fa, nominal, out))
-    files["summary_json"] = out / "summary.json"
-    files["summary_json"].write_text(json.dumps(summary, indent=2))
-    files["summary_md"] = out / "summary.md"
-    files["summary_md"].write_text(_markdown(robot, summary))
-    say(f"[shock] done in {time.perf_counter() - t0:.1f} s: {out}")
-    return StudyResult(table=table, summary=summary, files=files)
+        summary["optimum"] = _optimise(robot, table, v0, fa)
+    say(f"[shock] computed in {time.perf_counter() - t0:.1f} s")
+    options = {"robot": robot.name, "quick": bool(quick), "optimize": bool(optimize),
+               "speed": speed, "foot_angle": foot_angle}
+    return StudyResult(robot=robot, table=table, summary=summary, axes=tuple(axes),
+                       nominal=nominal, options=options)
+
+
+_FINITE = ("impulse_t", "impulse_n", "effective_mass", "kinetic_energy_before",
+           "kinetic_energy_after", "peak_joint_impulse")
+
+
+def _check_finite(robot, table, speed) -> None:
+    """Every impulse and energy finite, else a one-line error (not a table of nan)."""
+    bad = [c for c in _FINITE if c in table and not np.isfinite(table[c].to_numpy(float)).all()]
+    if bad:
+        raise InputError(f"robot {robot.name}, speed {speed:g} m/s: the impacts give non-finite "
+                         f"{', '.join(bad)}; the numbers are too large for floating point "
+                         "(check the robot's masses and inertias and the speed)")
 
 
 def _posture_dict(robot, row) -> dict:
@@ -368,7 +419,7 @@ def _summarise(robot, table, picks, speed, fa, dropped) -> dict:
     return s
 
 
-def _optimise(robot, table, v0, fa, out, files) -> dict:
+def _optimise(robot, table, v0, fa) -> dict:
     post = table[(table.sweep == "posture") & (table.model == "frictionless")]
     res = {}
     for objective, col in (("impulse", "impulse_norm"), ("joint_impulse", "peak_joint_impulse")):
@@ -381,173 +432,4 @@ def _optimise(robot, table, v0, fa, out, files) -> dict:
                 "theta": r.theta.tolist(), "joint_angles": r.joint_angles.tolist(),
                 "impulse": r.impulse.tolist(), "objective_value": r.objective_value,
                 "grid_minimum": float(grid[col].min()), "nfev": r.nfev}
-    files["optimum"] = out / "optimum.json"
-    files["optimum"].write_text(json.dumps(res, indent=2))
     return res
-
-
-def _figures(robot, table, axes, fa, nominal, out) -> dict:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    files = {}
-    n = robot.n
-    post = table[(table.sweep == "posture") & (table.model == "frictionless")].copy()
-    # heat maps over two posture axes, the others at their nominal grid values
-    names = ["foot_angle"] + [f"q_{j + 1}" for j in range(n - 1)]
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
-    if n == 1:
-        g = post.sort_values("foot_angle")
-        for ax, col, lab in zip(axs, ("impulse_norm", "effective_mass"),
-                                ("impulse (N s)", "effective mass (kg)"), strict=True):
-            ax.plot(g["foot_angle"], g[col], "o-")
-            ax.set_xlabel("foot angle theta_1 (rad)")
-            ax.set_ylabel(lab)
-    else:
-        xa, ya = (names[1], names[2]) if n >= 3 else (names[0], names[1])
-        sel = post
-        for c in names:
-            if c not in (xa, ya):
-                sel = sel[np.isclose(sel[c], nominal[c])]
-        xs = axes[names.index(xa)]
-        ys = axes[names.index(ya)]
-        for ax, col, lab in zip(axs, ("impulse_norm", "peak_joint_impulse"),
-                                ("ground impulse |F| (N s)", "peak joint impulse (N s)"),
-                                strict=True):
-            Z = np.full((len(ys), len(xs)), np.nan)
-            ix = np.searchsorted(xs, sel[xa].to_numpy() - 1e-12)
-            iy = np.searchsorted(ys, sel[ya].to_numpy() - 1e-12)
-            Z[iy, ix] = sel[col].to_numpy()
-            im = ax.pcolormesh(xs, ys, np.ma.masked_invalid(Z), shading="nearest",
-                               cmap="viridis")
-            ax.set_facecolor("0.85")
-            fig.colorbar(im, ax=ax, label=lab)
-            ax.set_xlabel(f"{xa} (rad)")
-            ax.set_ylabel(f"{ya} (rad)")
-            ax.set_title(lab.split(" (")[0] + (f", foot angle {fa:.2f} rad" if n >= 3 else ""))
-        fig.suptitle(f"{robot.name}: touchdown at {-post['com_vy'].iloc[0]:.2f} m/s, joints "
-                     "still, e = 0, frictionless (grey: not foot first, a joint within the clearance)")
-    files["fig_posture"] = out / "shock_posture.png"
-    fig.savefig(files["fig_posture"], dpi=110)
-    plt.close(fig)
-
-    fig, axs = plt.subplots(1, 3, figsize=(14, 4.2), constrained_layout=True)
-    sp = table[table.sweep == "speed"]
-    for (label, model), g in sp.groupby(["posture", "model"]):
-        g = g.sort_values("com_vy", ascending=False)
-        axs[0].plot(-g["com_vy"], g["impulse_norm"], "-" if model == "frictionless" else "--",
-                    label=f"{label}, {model}")
-    axs[0].set_xlabel("touchdown speed (m/s)")
-    axs[0].set_ylabel("ground impulse |F| (N s)")
-    axs[0].legend(fontsize=7)
-    for model, g in table[table.sweep == "horizontal"].groupby("model"):
-        g = g.sort_values("com_vx")
-        axs[1].plot(g["com_vx"], g["impulse_norm"], label=f"|F|, {model}")
-        if model == "sticking":
-            ax2 = axs[1].twinx()
-            ax2.plot(g["com_vx"], g["required_friction"], "k:", label="|F_t|/F_n (sticking)")
-            ax2.set_ylabel("required friction |F_t|/F_n")
-            ax2.legend(fontsize=7, loc="upper right")
-    axs[1].set_xlabel("horizontal COM velocity (m/s), nominal posture")
-    axs[1].set_ylabel("ground impulse |F| (N s)")
-    axs[1].legend(fontsize=7, loc="upper left")
-    for model, g in table[table.sweep == "spin"].groupby("model"):
-        g = g.sort_values("angular_momentum")
-        axs[2].plot(g["angular_momentum"], g["impulse_norm"], label=model)
-        axs[2].plot(g["angular_momentum"], g["peak_joint_impulse"], ":",
-                    label=f"peak joint, {model}")
-    axs[2].set_xlabel("angular momentum about the COM (kg m^2/s)")
-    axs[2].set_ylabel("impulse (N s)")
-    axs[2].legend(fontsize=7)
-    files["fig_touchdown"] = out / "shock_touchdown.png"
-    fig.savefig(files["fig_touchdown"], dpi=110)
-    plt.close(fig)
-
-    fig, axs = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    for label, g in table[table.sweep == "restitution"].groupby("posture"):
-        g = g.sort_values("restitution")
-        axs[0].plot(g["restitution"], g["impulse_norm"], "o-", label=f"|F|, {label}")
-        axs[0].plot(g["restitution"], g["peak_joint_impulse"], "x:", label=f"peak joint, {label}")
-        axs[1].plot(g["restitution"], g["energy_loss_fraction"], "o-", label=label)
-    axs[0].set_xlabel("restitution e")
-    axs[0].set_ylabel("impulse (N s)")
-    axs[0].legend(fontsize=7)
-    axs[1].set_xlabel("restitution e")
-    axs[1].set_ylabel("fraction of kinetic energy lost")
-    axs[1].legend(fontsize=7)
-    files["fig_restitution"] = out / "shock_restitution.png"
-    fig.savefig(files["fig_restitution"], dpi=110)
-    plt.close(fig)
-    return files
-
-
-def _markdown(robot, s) -> str:
-    p = s["posture"]
-    L = [f"# Shock study: {robot.name}", "",
-         f"Touchdown with the joints still, COM velocity (0, -{s['nominal_speed']:.3g}) m/s, "
-         "no spin, "
-         f"unless varied; {s['cases']} cases (shock_cases.csv). Total mass "
-         f"{s['total_mass']:.4g} kg. Impulses in N s.", "",
-         "## Posture matters, through D_f and J", "",
-         f"- Over {p['postures']} grid postures that land foot first (every joint at least "
-         f"{p.get('clearance', 0):.4g} m above the foot tip; frictionless, e = 0) "
-         f"the ground impulse ranges from {p['impulse_min']:.4g} to {p['impulse_max']:.4g} "
-         f"(x{p['impulse_ratio']:.3g}); the peak joint impulse from "
-         f"{p['peak_joint_impulse_min']:.4g} to {p['peak_joint_impulse_max']:.4g}.",
-         f"- The impulse is (1+e) m_eff |v_n| with m_eff = 1/(n^T J D_f^-1 J^T n) to "
-         f"{p['effective_mass_identity_error']:.1e} (relative): the posture acts only through "
-         f"D_f and J. m_eff ranges {p['effective_mass_min']:.4g}..{p['effective_mass_max']:.4g} "
-         f"kg (vs the total mass {s['total_mass']:.4g} kg).",
-         f"- At the nominal joint angles, the foot angle alone moves the impulse from "
-         f"{p['foot_angle_impulse_min']:.4g} to {p['foot_angle_impulse_max']:.4g} (J only; "
-         "D_f does not depend on the foot angle).",
-         f"- Softest grid posture: {_fmt(p['softest'])}; hardest: {_fmt(p['hardest'])}; "
-         f"nominal {_fmt(p['nominal'])} gives {p['nominal_impulse']:.4g}.",
-         f"- Sticking: feasible (F_n >= 0) in {100 * (p['sticking_feasible_fraction'] or 0):.1f}%"
-         " of the postures; largest required |F_t|/F_n "
-         f"{_num(p['sticking_required_friction_max'])}.",
-         "", "## Less speed, less impulse", ""]
-    for k, d in s["speed"].items():
-        L.append(f"- {k}: {d['impulse_at_min']:.4g} at {d['speed_min']:.3g} m/s to "
-                 f"{d['impulse_at_max']:.4g} at {d['speed_max']:.3g} m/s; impulse = "
-                 f"{d['slope']:.4g} x speed to {d['linearity_error']:.1e}; monotone: "
-                 f"{d['monotone']}; peak joint impulse {d['peak_joint_impulse_at_min']:.4g} -> "
-                 f"{d['peak_joint_impulse_at_max']:.4g}.")
-    L += ["", "## More e, more impulse", ""]
-    for k, d in s["restitution"].items():
-        L.append(f"- {k}: {d['impulse_at_e0']:.4g} at e = 0 to {d['impulse_at_e1']:.4g} at "
-                 f"e = 1 (x{d['ratio_e1_e0']:.4g}; impulse/(1+e) constant to "
-                 f"{d['proportional_error']:.1e}); monotone: {d['monotone']}; energy lost "
-                 f"{100 * d['energy_loss_at_e0']:.1f}% at e = 0, "
-                 f"{100 * d['energy_loss_at_e1']:.2g}% at e = 1.")
-    L += ["", "## Touchdown velocity direction and spin", ""]
-    for m, d in s["horizontal"].items():
-        L.append(f"- horizontal velocity, {m}: impulse {d['impulse_min']:.4g}.."
-                 f"{d['impulse_max']:.4g}, required friction up to "
-                 f"{_num(d['required_friction_max'])} where F_n > 0; sticking possible in "
-                 f"{100 * d['feasible_fraction']:.0f}% of the cases.")
-    for m, d in s["spin"].items():
-        L.append(f"- angular momentum {d['angular_momentum_min']:.3g}.."
-                 f"{d['angular_momentum_max']:.3g} kg m^2/s, {m}: impulse "
-                 f"{d['impulse_min']:.4g}..{d['impulse_max']:.4g}.")
-    if "optimum" in s:
-        L += ["", "## Optimised posture (differential evolution)", ""]
-        for k, d in s["optimum"].items():
-            L.append(f"- {k}: {d['objective_value']:.5g} (grid minimum "
-                     f"{d['grid_minimum']:.5g}) at theta = "
-                     f"{', '.join(f'{t:.3f}' for t in d['theta'])} rad.")
-    if any(s["dropped"].values()):
-        L += ["", "Dropped (not foot first: a joint within the clearance of the ground; or the foot "
-              "not moving into the "
-              "ground): " + ", ".join(f"{k} {v}" for k, v in s["dropped"].items() if v) + "."]
-    return "\n".join(L) + "\n"
-
-
-def _num(x) -> str:
-    return "-" if x is None else f"{x:.3g}"
-
-
-def _fmt(d: dict) -> str:
-    return "(" + ", ".join(f"{k} {v:.3f}" for k, v in d.items()) + ")"
