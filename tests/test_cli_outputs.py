@@ -51,9 +51,11 @@ def test_metrics_json_is_strict_json_for_a_robot_without_servos(tmp_path):
         j.pop("actuator")
     bare = jumpbot.robot_from_dict(data)
     from jumpbot.paper_case import run_paper_case
+    from jumpbot.viz.paper_report import write_paper_case
 
-    run_paper_case(bare, out=tmp_path, duration=1.0, progress=False, sweep=False)
-    text = (tmp_path / "metrics.json").read_text()
+    res = run_paper_case(bare, duration=1.0, progress=False, sweep=False)
+    write_paper_case(res, tmp_path / "p")
+    text = (tmp_path / "p" / "metrics.json").read_text()
     assert "Infinity" not in text and "NaN" not in text
     assert json.loads(text)["torque_limit"] is None
 

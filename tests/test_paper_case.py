@@ -8,7 +8,10 @@ import numpy as np
 import pytest
 
 from jumpbot.cli import main
+from jumpbot.outputs import verify
 from jumpbot.paper_case import PRINTED_P, run_paper_case
+from jumpbot.viz.paper_report import CAPTIONS, paper_figures, write_paper_case
+from jumpbot.viz.stamp import provenance
 
 REQUIRED = ("ct_exact", "ct_uncertain", "hybrid_uncertain")
 FIELDS = ("rms_error", "final_error", "max_abs_torque")  # per joint; time_saturated: s
@@ -16,11 +19,61 @@ FIGS = ("fig2_ct_exact", "fig3_ct_uncertain", "fig4_hybrid_uncertain", "fig5_tor
         "fig_errors")
 
 
+class Run:
+    def __init__(self, result, files, out):
+        self.result, self.files, self.out, self.report = result, files, out, files["report"]
+
+
 @pytest.fixture(scope="module")
 def paper_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper")
+    out = tmp_path_factory.mktemp("paper") / "p"
     # 4 s keeps the test short; the figures and the metrics' structure do not depend on it
-    return run_paper_case(out=out, duration=4.0, progress=False, sweep=False)
+    res = run_paper_case(duration=4.0, progress=False, sweep=False)
+    return Run(res, write_paper_case(res, out), out)
+
+
+def test_the_study_computes_and_writes_nothing(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    res = run_paper_case(duration=0.5, progress=False, sweep=False)
+    assert list(tmp_path.iterdir()) == []
+    assert set(res.trajectories) == {"ct_exact", "ct_uncertain", "hybrid_uncertain",
+                                     "hybrid_unlimited"}
+    assert res.metrics["duration"] == 0.5 and len(res.claims) == 5
+    with pytest.raises(TypeError):
+        run_paper_case(out=tmp_path, duration=0.5)  # the writer is separate now
+
+
+def test_the_folder_is_complete_with_its_manifest(paper_run):
+    man = json.loads((paper_run.out / "manifest.json").read_text())
+    assert verify(paper_run.out) == []
+    assert man["command"] == "paper" and man["options"]["duration"] == 4.0
+    assert {f["name"] for f in man["files"]} == {
+        "metrics.json", "report.html", *(f"{s}.{e}" for s in FIGS for e in ("png", "svg"))}
+
+
+def test_hybrid_unlimited_is_not_a_duplicate_row_when_no_limit_binds(paper_run):
+    m = json.loads((paper_run.out / "metrics.json").read_text())
+    tr = paper_run.result.trajectories
+    assert np.array_equal(tr["hybrid_uncertain"].q, tr["hybrid_unlimited"].q)
+    assert m["servo_limits_bind"] is False and "hybrid_unlimited" not in m["cases"]
+    assert any("hybrid_unlimited" in n and "never bind" in n for n in m["notes"])
+    text = paper_run.report.read_text()
+    assert "<td>hybrid_unlimited</td>" not in text and "no row of its own" in text
+
+
+def test_figures_have_captions_and_a_version_stamp(paper_run):
+    import matplotlib.pyplot as plt
+
+    text = paper_run.report.read_text()
+    for stem in FIGS:
+        assert f"<figcaption>{CAPTIONS[stem]}" in text.replace("&#x27;", "'"), stem
+        assert f"<figcaption>{stem}</figcaption>" not in text
+    assert text.count(provenance()) >= 2 and "jumpbot 0.1" in provenance()
+    figs = paper_figures(paper_run.result)
+    assert set(figs) == set(FIGS)
+    for stem, fig in figs.items():
+        assert any(provenance() in t.get_text() for t in fig.texts), stem
+        plt.close(fig)
 
 
 def test_metrics_json_has_exactly_the_promised_structure(paper_run):
@@ -60,12 +113,12 @@ def test_report_is_self_contained_and_states_claims_and_errata(paper_run):
         assert needle in text, needle
 
 
-def test_cli_paper_writes_the_report_and_prints_where(tmp_path, capsys):
-    rc = main(["paper", "--out", str(tmp_path / "p"), "--duration", "1", "--no-sweep",
-               "--quiet"])
+def test_cli_paper_writes_the_report_and_prints_where_once(tmp_path, capsys):
+    rc = main(["paper", "--out", str(tmp_path / "p"), "--duration", "1", "--no-sweep"])
     assert rc == 0
-    out = capsys.readouterr().out
+    out, err = capsys.readouterr()
     assert "report.html" in out and (tmp_path / "p" / "report.html").exists()
+    assert (out + err).count("report.html") == 1  # printed once, not on stderr too
 
 
 @pytest.mark.parametrize("argv", [

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..errors import InputError
 from ..model import load_robot
+from ..outputs import OutputFolder
 from ._common import add_robot_argument, finite_float
 
 
@@ -12,10 +13,12 @@ def register(sub) -> None:
         "paper", help="reproduce the paper's Section 4 (tracking control) with a report",
         description="Run the paper's four tracking cases (computed torque on the exact and on "
         "an uncertain model, the hybrid adaptive fuzzy controller, its torques against the "
-        "servo limit) and write PNG/SVG figures, metrics.json and a self-contained report.html.")
+        "servo limit) and write PNG/SVG figures, metrics.json, a self-contained report.html "
+        "and manifest.json. The folder is built aside and swapped in at the end: it holds "
+        "the previous run or this one, never a mix; a second run on it is refused.")
     add_robot_argument(p)
     p.add_argument("--out", default="out/paper", metavar="DIR",
-                   help="output folder (default out/paper)")
+                   help="output folder, replaced as a whole (default out/paper)")
     p.add_argument("--duration", type=finite_float, default=20.0, metavar="S",
                    help="simulated time per run, s (default 20)")
     p.add_argument("--uncertainty", default="default", metavar="SPEC",
@@ -30,13 +33,23 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import sys
+
     from ..paper_case import run_paper_case
+    from ..viz.paper_report import OLD_FILES, write_paper_case
 
     if args.duration <= 0:
         raise InputError(f"--duration {args.duration:g}: must be > 0 s")
     robot = load_robot(args.robot)
-    res = run_paper_case(robot, out=args.out, duration=args.duration,
-                         uncertainty=args.uncertainty, progress=not args.quiet,
-                         sweep=not args.no_sweep)
-    print(f"report: {res.report.resolve()}")
+    options = {"robot": args.robot, "duration": args.duration,
+               "uncertainty": args.uncertainty, "sweep": not args.no_sweep}
+    # the folder (and its lock) first: a second run on it is refused before any work
+    with OutputFolder(args.out, command="paper", options=options, replaces=OLD_FILES) as out:
+        res = run_paper_case(robot, duration=args.duration, uncertainty=args.uncertainty,
+                             progress=not args.quiet, sweep=not args.no_sweep)
+        if not args.quiet:
+            print(f"[jumpbot paper] writing figures and the report into {args.out}",
+                  file=sys.stderr, flush=True)
+        files = write_paper_case(res, folder=out)
+    print(f"report: {files['report'].resolve()}")
     return 0

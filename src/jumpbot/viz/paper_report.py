@@ -1,0 +1,312 @@
+"""The files of ``jumpbot paper``: figures, ``metrics.json`` and a self-contained report.
+
+:func:`write_paper_case` writes a :class:`jumpbot.paper_case.PaperCaseResult` into a folder
+through :class:`jumpbot.outputs.OutputFolder` (built aside and swapped in, with
+``manifest.json``). :func:`paper_figures` returns the matplotlib figures and
+:func:`report_html` the report's text; neither writes. Every figure and the report carry
+the jumpbot version and git commit (:func:`jumpbot.viz.stamp.provenance`); the report gives
+each figure a caption (:data:`CAPTIONS`).
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import html
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ..outputs import OutputFolder
+from ..paper_case import JOINT_NAMES, PaperCaseResult
+from ..servo import servo_limits
+from .stamp import provenance, stamp_figure
+
+__all__ = ["write_paper_case", "paper_figures", "report_html", "CAPTIONS", "OLD_FILES"]
+
+OLD_FILES = ("fig*.png", "fig*.svg", "metrics.json", "report.html")
+"""What jumpbot 0.1 wrote (before manifests): such a folder may be replaced."""
+
+CAPTIONS = {
+    "fig2_ct_exact":
+        "Fig. 2 (paper): computed torque with the controller's model equal to the plant. Top: "
+        "ankle and knee angles against the reference q_d = (sin(t/10), cos(t/10)); bottom: "
+        "the tracking error |e| on a log scale, which follows e'' + K_v e' + K_p e = 0 and "
+        "decays as exp(-t/2).",
+    "fig3_ct_uncertain":
+        "Fig. 3 (paper): computed torque on the plant with model uncertainty (the controller "
+        "keeps the nominal model). Top: angles against the reference; bottom: |e| on a log "
+        "scale. The error no longer decays: it settles at an offset set by the unmodelled "
+        "weight and friction.",
+    "fig4_hybrid_uncertain":
+        "Fig. 4 (paper): the hybrid controller (computed torque plus the adaptive fuzzy "
+        "compensator) on the same uncertain plant. Top: angles against the reference; "
+        "bottom: |e| on a log scale, to compare with Fig. 3.",
+    "fig5_torques":
+        "Fig. 5 (paper): joint torques of the hybrid run, commanded (solid) and delivered "
+        "(dashed), against the MG995 servo limits: the torque-speed line (dotted) and the "
+        "stall torque (red).",
+    "fig_errors":
+        "The tracking errors |e1| (ankle) and |e2| (knee) of the three runs on one log "
+        "scale: computed torque on the exact and on the uncertain model, and the hybrid "
+        "controller on the uncertain model.",
+    "fig_sweep":
+        "RMS tracking error |e| over the run against the size of the uncertainty (every "
+        "deviation of the default multiplied by the factor), for computed torque and the "
+        "hybrid controller.",
+}
+"""The report's caption of each figure."""
+
+ORDER = ("fig2_ct_exact", "fig3_ct_uncertain", "fig4_hybrid_uncertain", "fig5_torques",
+         "fig_errors")
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def write_paper_case(result: PaperCaseResult, out=None, *, folder: OutputFolder | None = None,
+                     command: str = "paper") -> dict[str, Path]:
+    """Write figures (PNG and SVG), ``metrics.json`` and ``report.html``; returns {key: path}.
+
+    Give either ``out`` (a folder path, built aside and swapped in, see
+    :mod:`jumpbot.outputs`) or ``folder``, an :class:`~jumpbot.outputs.OutputFolder`
+    already entered (its files are swapped in when its ``with`` block ends). The key
+    ``"report"`` is the report.
+    """
+    if folder is None:
+        if out is None:
+            raise TypeError("write_paper_case: give out (a folder) or folder (an OutputFolder)")
+        with OutputFolder(out, command=command, options=result.options,
+                          replaces=OLD_FILES) as f:
+            return write_paper_case(result, folder=f)
+    plt = _pyplot()
+    files: dict[str, Path] = {}
+    # strict JSON: an unlimited servo's torque_limit (inf) is written as null
+    files["metrics"] = folder.write_json("metrics.json", result.metrics)
+    pngs = {}
+    for stem, fig in paper_figures(result).items():
+        for ext in ("png", "svg"):
+            buf = io.BytesIO()
+            fig.savefig(buf, format=ext, dpi=110)
+            if ext == "png":
+                pngs[stem] = buf.getvalue()
+            files[f"{stem}_{ext}"] = folder.write_bytes(f"{stem}.{ext}", buf.getvalue())
+        plt.close(fig)
+    files["report"] = folder.write_text("report.html", report_html(result, pngs,
+                                                                   folder.final("")))
+    return files
+
+
+def paper_figures(result: PaperCaseResult) -> dict:
+    """{stem: matplotlib Figure} of Figs. 2-5, the errors and (with the sweep) the sweep."""
+    plt = _pyplot()
+    trs, robot = result.trajectories, result.robot
+    limit = result.metrics["torque_limit"]
+    limit = float("inf") if limit is None else limit
+    made = {}
+    stamp = f"robot {robot.name}, {result.duration:g} s per run"
+
+    def save(fig, stem):
+        stamp_figure(fig, stamp)
+        fig.tight_layout(rect=(0, 0.03, 1, 1))
+        made[stem] = fig
+
+    titles = {"ct_exact": ("fig2_ct_exact", "Fig. 2: computed torque, exact model"),
+              "ct_uncertain": ("fig3_ct_uncertain",
+                               "Fig. 3: computed torque, model with uncertainty"),
+              "hybrid_uncertain": ("fig4_hybrid_uncertain",
+                                   "Fig. 4: hybrid (computed torque + adaptive fuzzy), "
+                                   "uncertainty")}
+    for name, (stem, title) in titles.items():
+        tr = trs[name]
+        fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+        for j in range(2):
+            ax[0, j].plot(tr.t, tr.q[:, j], "-", lw=1.8, label="actual")
+            ax[0, j].plot(tr.t, tr.q_d[:, j], "--", lw=1.4, label="reference")
+            ax[0, j].set_ylabel(f"{JOINT_NAMES[j]} angle q{j + 1} (rad)")
+            ax[0, j].set_title(f"({'ab'[j]}) {JOINT_NAMES[j]} joint")
+            ax[0, j].legend(loc="best", fontsize=8)
+            ax[0, j].grid(alpha=0.3)
+            ax[1, j].semilogy(tr.t, np.maximum(np.abs(tr.error[:, j]), 1e-16), lw=1.2)
+            ax[1, j].set_ylabel(f"|e{j + 1}| (rad)")
+            ax[1, j].set_xlabel("t (s)")
+            ax[1, j].grid(alpha=0.3, which="both")
+        fig.suptitle(title)
+        save(fig, stem)
+
+    tr = trs["hybrid_uncertain"]
+    lim = servo_limits(robot)
+    lower, upper = lim.bounds(tr.qd)
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
+    for j in range(2):
+        ax[j].plot(tr.t, tr.tau_command[:, j], lw=1.6, label="commanded")
+        ax[j].plot(tr.t, tr.tau[:, j], "--", lw=1.0, label="delivered")
+        ax[j].plot(tr.t, upper[:, j], ":", color="k", lw=1.0,
+                   label="servo limit (torque-speed line)")
+        ax[j].plot(tr.t, lower[:, j], ":", color="k", lw=1.0)
+        ax[j].axhline(limit, color="r", lw=0.8, label=f"stall torque {limit:.4f} N m")
+        ax[j].axhline(-limit, color="r", lw=0.8)
+        ax[j].set_title(f"({'ab'[j]}) {JOINT_NAMES[j]} torque")
+        ax[j].set_xlabel("t (s)")
+        ax[j].set_ylabel("tau (N m)")
+        ax[j].grid(alpha=0.3)
+    ax[0].legend(fontsize=7, loc="lower right")
+    fig.suptitle("Fig. 5: torques under the hybrid controller (uncertain model)")
+    save(fig, "fig5_torques")
+
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
+    for name, lab in (("ct_exact", "CT, exact"), ("ct_uncertain", "CT, uncertain"),
+                      ("hybrid_uncertain", "hybrid, uncertain")):
+        for j in range(2):
+            ax[j].semilogy(trs[name].t, np.maximum(np.abs(trs[name].error[:, j]), 1e-16),
+                           lw=1.2, label=lab)
+    for j in range(2):
+        ax[j].set_title(f"tracking error |e{j + 1}|, {JOINT_NAMES[j]}")
+        ax[j].set_xlabel("t (s)")
+        ax[j].set_ylabel("rad")
+        ax[j].grid(alpha=0.3, which="both")
+    ax[0].legend(fontsize=8)
+    fig.suptitle("Tracking errors of the three runs (log scale)")
+    save(fig, "fig_errors")
+
+    sweep_rows = result.sweep
+    if sweep_rows:
+        fig, ax = plt.subplots(figsize=(6, 3.8))
+        k = [r["scale"] for r in sweep_rows]
+        ax.plot(k, [r["computed_torque"] for r in sweep_rows], "o-", label="computed torque")
+        ax.plot(k, [r["hybrid"] for r in sweep_rows], "s-", label="hybrid")
+        ax.set_xlabel("size of the uncertainty (x default)")
+        ax.set_ylabel("RMS tracking error |e| over the run (rad)")
+        ax.grid(alpha=0.3)
+        ax.legend()
+        ax.set_title("RMS tracking error against the size of the uncertainty", fontsize=10)
+        save(fig, "fig_sweep")
+    return made
+
+
+def _img(png: bytes, alt: str) -> str:
+    data = base64.b64encode(png).decode("ascii")
+    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}" />'
+
+
+def _figure(stem: str, pngs: dict) -> str:
+    if stem not in pngs:
+        return ""
+    caption = CAPTIONS.get(stem, stem)
+    return (f"<figure>{_img(pngs[stem], caption)}<figcaption>{html.escape(caption)} "
+            f"<small>({html.escape(stem)}.png, .svg)</small></figcaption></figure>")
+
+
+def report_html(result: PaperCaseResult, pngs: dict, out: Path | str = "") -> str:
+    """The self-contained report: claims, metrics, captioned figures (``pngs``: stem -> PNG)."""
+    metrics, claims, robot = result.metrics, result.claims, result.robot
+    unc, printed_msg, duration = result.uncertainty, result.printed_riccati, result.duration
+    esc = html.escape
+    stamp = esc(provenance())
+    when = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    rows = []
+    for name, c in metrics["cases"].items():
+        f = lambda v: ", ".join(f"{x:.4g}" for x in v)  # noqa: E731
+        rows.append(f"<tr><td>{esc(name)}</td><td>{f(c['rms_error'])}</td>"
+                    f"<td>{f(c['rms_error_second_half'])}</td><td>{f(c['final_error'])}</td>"
+                    f"<td>{f(c['max_abs_torque'])}</td><td>{f(c['max_abs_torque_command'])}</td>"
+                    f"<td>{c['time_saturated']:.4g}</td>"
+                    f"<td>{'yes' if c['servo_limits_applied'] else 'no'}</td></tr>")
+    claim_rows = "".join(
+        f"<tr class='{'met' if ok else 'notmet'}'><td>{esc(a)}</td><td>{esc(b)}</td>"
+        f"<td><b>{'met' if ok else 'not met'}</b> &mdash; {esc(d)}</td></tr>"
+        for a, b, ok, d in claims)
+    P = np.asarray(metrics["P"])
+    Ptxt = "\n".join("  ".join(f"{x:8.4f}" for x in row) for row in P)
+    sweep = ""
+    if metrics["sweep"]:
+        srows = "".join(
+            f"<tr><td>{r['scale']:g}</td><td>{r['computed_torque']:.4f}</td>"
+            f"<td>{r['hybrid']:.4f}</td><td>{r['computed_torque_late']:.4f}</td>"
+            f"<td>{r['hybrid_late']:.4f}</td></tr>" for r in metrics["sweep"])
+        sweep = (
+            "<h2>How the result depends on the size of the uncertainty</h2>"
+            "<p>The paper does not say how large its uncertainty was. Every deviation of the "
+            "default (mass and inertia factors minus 1, payload, friction) multiplied by the "
+            "factor below; |e| is the norm over both joints of the per-joint RMS error.</p>"
+            "<table><tr><th>factor</th><th>CT RMS |e| (rad)</th><th>hybrid RMS |e|</th>"
+            "<th>CT, second half</th><th>hybrid, second half</th></tr>"
+            f"{srows}</table>{_figure('fig_sweep', pngs)}")
+    figs_html = "".join(_figure(k, pngs) for k in ORDER)
+    if metrics.get("servo_limits_bind", True):
+        unlimited = ("<p>The servo limits bind in the hybrid run: <code>hybrid_unlimited</code> "
+                     "(the same controller without them) shows what they change.</p>")
+    else:
+        unlimited = (
+            "<p><code>hybrid_unlimited</code>, the hybrid controller without the servo "
+            "limits, is the same run as <code>hybrid_uncertain</code>: the limits never bind "
+            f"(max |q difference| {metrics['hybrid_unlimited_max_abs_q_difference']:.1e} rad), "
+            "so it has no row of its own.</p>")
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>jumpbot: paper Section 4 reproduced</title>
+<style>
+body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; line-height: 1.4; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+td, th {{ border: 1px solid #bbb; padding: 4px 8px; vertical-align: top; font-size: 0.9em; }}
+tr.met td:last-child {{ background: #e6f6e6; }} tr.notmet td:last-child {{ background: #fbe3e3; }}
+img {{ max-width: 100%; }} figure {{ margin: 1em 0; }}
+pre {{ background: #f4f4f4; padding: 0.5em; }}
+figcaption {{ font-size: 0.9em; color: #333; }} p.stamp {{ color: #666; font-size: 0.85em; }}
+</style></head><body>
+<h1>Trajectory tracking of the jumping robot: paper Section 4 reproduced</h1>
+<p class="stamp">{stamp}; {when}</p>
+<p>Robot <code>{esc(robot.name)}</code> (Table 1), foot held flat, joints ankle and knee.
+Reference q_d = (sin(t/10), cos(t/10)), q(0) = (1, 0), q'(0) = 0, K_p = 2 I, K_v = I,
+Q = 10 I, &Gamma; = 8 I, {duration:g} s per run (the paper does not give the time span),
+MG995 servo limits applied in the plant (box |&tau;| &le; {metrics['torque_limit']:.4f} N m and
+the torque-speed line to 8.055 rad/s). Uncertainty (plant vs the controller's model):
+{esc(unc.describe())}.</p>
+<h2>The paper's claims beside the results</h2>
+<table><tr><th>claim (paper)</th><th>result here</th><th>verdict</th></tr>{claim_rows}</table>
+<h2>Metrics</h2>
+<table><tr><th>case</th><th>RMS error (rad)</th><th>RMS, second half</th><th>final error</th>
+<th>max |&tau;| delivered (N m)</th><th>max |&tau;| commanded</th><th>time saturated (s)</th>
+<th>servo limits</th></tr>{''.join(rows)}</table>
+{unlimited}
+<p>P (standard Riccati equation):</p><pre>{Ptxt}</pre>
+<h2>Figures</h2>{figs_html}
+{sweep}
+<h2>Errata and choices that matter</h2>
+<ul>
+<li><b>Riccati sign (eq. 35).</b> The printed P solves the standard equation
+A<sup>T</sup>P + PA + Q &minus; PBB<sup>T</sup>P = 0 (max deviation
+{metrics['max_abs_P_minus_printed']:.1e}). As printed, with a plus sign: {esc(printed_msg)}.
+Consequence: with the standard P, A<sup>T</sup>P + PA = &minus;Q + PBB<sup>T</sup>P is not
+negative definite for these numbers, so the paper's proof does not cover its own design;
+the H-infinity form (riccati="hinf", robust term &minus;(1/r)B<sup>T</sup>Px) restores the bound
+dV/dt &le; &minus;x<sup>T</sup>Qx + &rho;<sup>2</sup>|&epsilon;|<sup>2</sup>.</li>
+<li><b>Missing adaptive law.</b> The text says "Selected an adaptive control law" and gives none.
+Used: dW/dt = &Gamma;<sup>&minus;1</sup>B<sup>T</sup>Px &zeta;(x)<sup>T</sup>, which cancels the
+cross term of dV/dt for V = x<sup>T</sup>Px + Tr(W&#771;<sup>T</sup>&Gamma;W&#771;), with a smooth
+projection keeping ||W|| &le; 50.</li>
+<li><b>Signs of eq. 27-33.</b> Closed loop e'' + K_v e' + K_p e = &rho; (not minus signs),
+&rho; = M_a<sup>&minus;1</sup>[(M_a &minus; M)q'' + (H_a &minus; H)], compensator
+&tau;_c = &minus;M_a W&zeta;; a flipped sign makes tracking worse than computed torque alone
+(tested).</li>
+<li><b>Membership functions.</b> Gaussians read with their squares, sigmoids with F1 covering
+large negative and F7 large positive inputs; 7 rules over the 4 inputs (e1, e2, e1', e2'),
+rule j uses set j on every input; W is 2 x 7.</li>
+<li><b>Size of the uncertainty</b> is not given in the paper; the default is chosen and
+explained in jumpbot.uncertainty (small, because with K_p = 2 computed torque cannot hold this
+light robot against a gravity error of more than a few percent), and the sweep above shows the
+dependence.</li>
+<li><b>Adaptation speed.</b> &Gamma;<sup>&minus;1</sup> = 1/8 makes the compensator learn on a
+time scale of tens of seconds, comparable with the run; its basis depends on the error only,
+so it acts much like a slow integral term.</li>
+</ul>
+<p>Generated by <code>jumpbot paper</code> ({stamp}) on {when}; files in
+{esc(str(out))}; <code>manifest.json</code> lists them with their sha256.</p>
+</body></html>
+"""
