@@ -52,7 +52,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..kernels import closed_loop as _kernels
-from .base import Controller, JointSpaceModel
+from .base import CompiledLaw, JointSpaceModel
 from .fuzzy import FuzzyBasis
 from .riccati import RiccatiSolution, as_gain_matrix, solve_riccati
 
@@ -72,7 +72,7 @@ def projected_rate(W: np.ndarray, W_dot: np.ndarray, Gamma_inv: np.ndarray, W_ma
 
 
 @dataclass(frozen=True, eq=False)
-class HybridFuzzy(Controller):
+class HybridFuzzy(CompiledLaw):
     """Computed torque (eq. 26) + adaptive fuzzy compensator tau_c = -M_a W zeta(x).
 
     Attributes
@@ -154,37 +154,9 @@ class HybridFuzzy(Controller):
     def initial_state(self) -> np.ndarray:
         return np.asarray(self.W0, dtype=float).ravel().copy()
 
-    def _parts(self, q, qd, reference, state):
-        m, R = self.model.n_joints, self.basis.size
-        q_d, qd_d, qdd_d = reference
-        e, ed = q - q_d, qd - qd_d
-        x = np.concatenate([e, ed])
-        zeta = self.basis(x)
-        W = np.asarray(state, dtype=float).reshape(m, R)
-        yB = self.P[m:, :] @ x                                   # B^T P x
-        rho_hat = W @ zeta                                       # eq. 30
-        a_c = -self.compensator_sign * (rho_hat + self.riccati.robust_gain * yB)
-        v = qdd_d - self.Kv @ ed - self.Kp @ e
-        return W, zeta, yB, rho_hat, a_c, v
-
-    def output(self, t, q, qd, reference, state, base=None):
-        W, zeta, yB, rho_hat, a_c, v = self._parts(q, qd, reference, state)
-        Mq, bq = self.model.terms(q, qd, base)
-        tau = Mq @ (v + a_c) + bq                                # tau_a + tau_c, eq. 29
-        if not self.adapt:
-            return tau, np.zeros(W.size)
-        Gi = np.linalg.inv(self.Gamma)
-        W_dot = np.outer(Gi @ yB, zeta)                          # Gamma^-1 B^T P x zeta^T
-        W_dot = projected_rate(W, W_dot, Gi, self.W_max, self.W_band)
-        return tau, W_dot.ravel()
-
     def compiled_law(self) -> dict:
         b = self.basis
         return dict(law=_kernels.HYBRID, Kp=self.Kp, Kv=self.Kv, P=self.P,
                     Gamma_inv=np.linalg.inv(self.Gamma), basis=(b.kinds, b.centers, b.slopes),
                     W_max=self.W_max, W_band=self.W_band, compensator_sign=self.compensator_sign,
                     robust_gain=self.riccati.robust_gain, adapt=self.adapt)
-
-    def diagnostics(self, t, q, qd, reference, state, base=None):
-        _, _, _, rho_hat, a_c, _ = self._parts(q, qd, reference, state)
-        return {"rho_hat": rho_hat, "a_c": a_c}

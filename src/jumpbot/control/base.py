@@ -24,6 +24,7 @@ M_q q'' + b_q = tau holds exactly (collocated partial feedback linearisation).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -31,8 +32,9 @@ from .._checks import as_vector
 from ..errors import InputError
 from ..model import Robot
 from ..kernels import closed_loop as _kernels
+from ..kernels import references as _refs
 
-__all__ = ["PLANTS", "JointSpaceModel", "Controller", "Reference"]
+__all__ = ["PLANTS", "JointSpaceModel", "Controller", "CompiledLaw", "Reference"]
 
 PLANTS = ("flat", "stance", "flight")
 
@@ -193,6 +195,44 @@ class Controller:
         """Extra signals for the trajectory: ``rho_hat`` and ``a_c`` (m,), zeros by default."""
         m = np.asarray(q).shape[-1]
         return {"rho_hat": np.zeros(m), "a_c": np.zeros(m)}
+
+
+@dataclass(frozen=True, eq=False)
+class CompiledLaw(Controller):
+    """A built-in controller: its law is the compiled one of :mod:`jumpbot.kernels.closed_loop`
+    (the one definition), evaluated here from Python for the SciPy path and the tests.
+
+    A subclass has a ``model`` (:class:`JointSpaceModel`) and implements
+    :meth:`compiled_law`.
+    """
+
+    @cached_property
+    def law_pack(self):
+        """The closed-loop pack holding this law (the controller's model as the plant)."""
+        K = self.model.arrays()
+        m = self.model.n_joints
+        return _kernels.pack(plant=K, model=K, lo=self.model.lo, visc=np.zeros(m),
+                             coul=np.zeros(m), coulomb_velocity=1.0, stall=np.full(m, np.inf),
+                             no_load_speed=np.full(m, np.inf), servo=False,
+                             foot_angle=self.model.foot_angle,
+                             reference=_refs.pack(m, [(_refs.PAPER, np.zeros(3))], []),
+                             **self.compiled_law())
+
+    def evaluate_law(self, q, qd, reference, state, base=None):
+        """(tau (m,), W_dot (m, R), rho_hat (m,), a_c (m,)) at one state."""
+        _, S, SD = self.model._s(q, qd, base)
+        if S.shape[0] != 1:
+            raise InputError("a controller's output takes one state (q, qd of shape (m,))")
+        q_d, qd_d, qdd_d = (np.asarray(r, dtype=float).reshape(-1) for r in reference)
+        return _kernels.control_output(self.law_pack, S[0], SD[0], state, q_d, qd_d, qdd_d)
+
+    def output(self, t, q, qd, reference, state, base=None):
+        tau, W_dot, _, _ = self.evaluate_law(q, qd, reference, state, base)
+        return tau, W_dot.ravel()
+
+    def diagnostics(self, t, q, qd, reference, state, base=None):
+        _, _, rho_hat, a_c = self.evaluate_law(q, qd, reference, state, base)
+        return {"rho_hat": rho_hat, "a_c": a_c}
 
 
 def static_law(code: int, Kp: np.ndarray, Kv: np.ndarray) -> dict:

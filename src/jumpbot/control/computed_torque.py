@@ -19,14 +19,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels import closed_loop as _kernels
-from .base import Controller, JointSpaceModel, static_law
+from .base import CompiledLaw, JointSpaceModel, static_law
 from .riccati import as_gain_matrix
 
 __all__ = ["ComputedTorque"]
 
 
 @dataclass(frozen=True, eq=False)
-class ComputedTorque(Controller):
+class ComputedTorque(CompiledLaw):
     """Computed-torque control, eq. 26.
 
     Attributes
@@ -45,15 +45,6 @@ class ComputedTorque(Controller):
         m = self.model.n_joints
         object.__setattr__(self, "Kp", as_gain_matrix("Kp", self.Kp, m))
         object.__setattr__(self, "Kv", as_gain_matrix("Kv", self.Kv, m))
-
-    def servo_acceleration(self, q, qd, reference) -> np.ndarray:
-        """v = qdd_d - K_v e' - K_p e, (m,) rad/s^2."""
-        q_d, qd_d, qdd_d = reference
-        return qdd_d - self.Kv @ (qd - qd_d) - self.Kp @ (q - q_d)
-
-    def output(self, t, q, qd, reference, state, base=None):
-        Mq, bq = self.model.terms(q, qd, base)
-        return Mq @ self.servo_acceleration(q, qd, reference) + bq, np.zeros(0)
 
     def compiled_law(self) -> dict:
         return static_law(_kernels.COMPUTED_TORQUE, self.Kp, self.Kv)

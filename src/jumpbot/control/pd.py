@@ -16,14 +16,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels import closed_loop as _kernels
-from .base import Controller, JointSpaceModel, static_law
+from .base import CompiledLaw, JointSpaceModel, static_law
 from .riccati import as_gain_matrix
 
 __all__ = ["PDGravity"]
 
 
 @dataclass(frozen=True, eq=False)
-class PDGravity(Controller):
+class PDGravity(CompiledLaw):
     """PD + gravity compensation.
 
     Attributes
@@ -42,12 +42,6 @@ class PDGravity(Controller):
         m = self.model.n_joints
         object.__setattr__(self, "Kp", as_gain_matrix("Kp", self.Kp, m))
         object.__setattr__(self, "Kv", as_gain_matrix("Kv", self.Kv, m))
-
-    def output(self, t, q, qd, reference, state, base=None):
-        q_d, qd_d, _ = reference
-        e, ed = q - q_d, qd - qd_d
-        tau = self.model.gravity(q, base) - self.Kp @ e - self.Kv @ ed
-        return tau, np.zeros(0)
 
     def compiled_law(self) -> dict:
         return static_law(_kernels.PD, self.Kp, self.Kv)

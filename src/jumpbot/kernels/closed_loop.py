@@ -167,42 +167,31 @@ def servo_clip(tau, w, stall, w0):
 
 
 @nb.njit(**_JIT)
-def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
-    """Right-hand side dy = f(t, y) and aux = (tau_cmd, tau, qdd, rho_hat, a_c, q_d, qd_d,
-    qdd_d), each (m,); the reference program (R, Ri, sw) of :mod:`.references`.
+def control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, ws, tau_cmd, dW, rho_hat, a_c):
+    """The built-in control laws, on the controller's own model (the one definition).
 
-    ``ws`` is scratch space of length workspace_size(n, R) (nothing is allocated here).
+    s, sd (n,): (theta_1, q) and rates; W (m, R): adaptive weights (R = 0 without);
+    qr, vr, ar (m,): the reference. Fills tau_cmd, dW (m, R), rho_hat, a_c (m,).
+    ``ws``: scratch of length workspace_size(n, R).
     """
     n = ints[0]
     lo = ints[1]
     ckind = ints[2]
     R_ = ints[5]
     m = n - 1
-    Kpl, Kmo, Kp, Kv, P, Ginv = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5]
-    Ipl, gbpl, Imo, gbmo = vecs[0], vecs[1], vecs[2], vecs[3]
-    visc, coul, stall, w0 = vecs[4], vecs[5], vecs[6], vecs[7]
+    Kmo, Kp, Kv, P, Ginv = mats[1], mats[2], mats[3], mats[4], mats[5]
+    Imo, gbmo = vecs[2], vecs[3]
     sc = vecs[8]
-    # carve the scratch array
     o = 0
-    s, o = _take(ws, o, n)
-    sd, o = _take(ws, o, n)
-    qr, o = _take(ws, o, m)
-    vr, o = _take(ws, o, m)
-    ar, o = _take(ws, o, m)
     e, o = _take(ws, o, m)
     ed, o = _take(ws, o, m)
     v, o = _take(ws, o, m)
     tmp, o = _take(ws, o, m)
-    rho_hat, o = _take(ws, o, m)
-    a_c, o = _take(ws, o, m)
-    tau_cmd, o = _take(ws, o, m)
-    tau, o = _take(ws, o, m)
-    tnet, o = _take(ws, o, m)
     yB, o = _take(ws, o, m)
     gy, o = _take(ws, o, m)
     bq, o = _take(ws, o, m)
     bs, o = _take(ws, o, n)
-    sdd, o = _take(ws, o, n)
+    z0, o = _take(ws, o, n)
     x, o = _take(ws, o, 2 * m)
     zeta, o = _take(ws, o, R_)
     GW, o = _take(ws, o, m * R_)
@@ -212,85 +201,115 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     Ms, o = _take(ws, o, n * n)
     Ms = Ms.reshape((n, n))
     wt = ws[o:]
+    for i in range(m):
+        e[i] = s[1 + i] - qr[i]
+        ed[i] = sd[1 + i] - vr[i]
+        rho_hat[i] = 0.0
+        a_c[i] = 0.0
+    if ckind == PD:
+        # PD + gravity compensation: tau = G_q(q) - Kp e - Kv e'
+        for i in range(n):
+            z0[i] = 0.0
+        _terms_ws(s, z0, Kmo, Imo, gbmo, lo, Mq, bq, Ms, bs, wt)
+        _mv_into(Kp, e, v)
+        _mv_into(Kv, ed, tmp)
+        for i in range(m):
+            tau_cmd[i] = bq[i] - v[i] - tmp[i]
+        return
+    _terms_ws(s, sd, Kmo, Imo, gbmo, lo, Mq, bq, Ms, bs, wt)
+    _mv_into(Kv, ed, v)
+    _mv_into(Kp, e, tmp)
+    for i in range(m):
+        v[i] = ar[i] - v[i] - tmp[i]                  # eq. 26 bracket
+    if ckind == HYBRID:
+        for i in range(m):
+            x[i] = e[i]
+            x[m + i] = ed[i]
+        fuzzy_basis(x, vecs[9], vecs[10], vecs[11], zeta)
+        _mv_into(P, x, yB, m)                         # B^T P x
+        for i in range(m):
+            acc = 0.0
+            for j in range(R_):
+                acc += W[i, j] * zeta[j]
+            rho_hat[i] = acc                          # eq. 30
+            a_c[i] = -sc[4] * (acc + sc[5] * yB[i])   # tau_c = -M rho_hat (eq. 29)
+            v[i] += a_c[i]
+        # adaptive law dW/dt = Gamma^-1 B^T P x zeta^T with a smooth projection
+        if ints[4] == 1:
+            _mv_into(Ginv, yB, gy)
+            nW2 = 0.0
+            inner = 0.0
+            for i in range(m):
+                for j in range(R_):
+                    dW[i, j] = gy[i] * zeta[j]
+                    nW2 += W[i, j] * W[i, j]
+                    inner += W[i, j] * dW[i, j]
+            Wmax, band = sc[2], sc[3]
+            if inner > 0.0 and nW2 > band * band:
+                c = min(1.0, (nW2 - band * band) / (Wmax * Wmax - band * band))
+                den = 0.0
+                for i in range(m):
+                    for j in range(R_):
+                        acc = 0.0
+                        for k in range(m):
+                            acc += Ginv[i, k] * W[k, j]
+                        GW[i, j] = acc
+                        den += W[i, j] * acc
+                f = c * inner / den
+                for i in range(m):
+                    for j in range(R_):
+                        dW[i, j] -= f * GW[i, j]
+        else:
+            for i in range(m):
+                for j in range(R_):
+                    dW[i, j] = 0.0
+    _mv_into(Mq, v, tau_cmd)
+    for i in range(m):
+        tau_cmd[i] += bq[i]
+
+
+@nb.njit(**_JIT)
+def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
+    """Right-hand side dy = f(t, y) and aux = (tau_cmd, tau, qdd, rho_hat, a_c, q_d, qd_d,
+    qdd_d), each (m,); the reference program (R, Ri, sw) of :mod:`.references`.
+
+    ``ws`` is scratch space of length workspace_size(n, R) (nothing is allocated here).
+    """
+    n = ints[0]
+    lo = ints[1]
+    R_ = ints[5]
+    m = n - 1
+    Kpl = mats[0]
+    Ipl, gbpl = vecs[0], vecs[1]
+    visc, coul, stall, w0 = vecs[4], vecs[5], vecs[6], vecs[7]
+    sc = vecs[8]
+    # carve the scratch array; the control law and then the plant use what is left
+    o = 0
+    s, o = _take(ws, o, n)
+    sd, o = _take(ws, o, n)
+    qr, o = _take(ws, o, m)
+    vr, o = _take(ws, o, m)
+    ar, o = _take(ws, o, m)
+    rho_hat, o = _take(ws, o, m)
+    a_c, o = _take(ws, o, m)
+    tau_cmd, o = _take(ws, o, m)
+    tau, o = _take(ws, o, m)
+    tnet, o = _take(ws, o, m)
+    sdd, o = _take(ws, o, n)
+    rest = ws[o:]
     for i in range(n):
         s[i] = y[i]
         sd[i] = y[n + i]
     if lo == 1:
         s[0] = sc[0]
         sd[0] = 0.0
-    q = s[1:]
     qdot = sd[1:]
     refs.evaluate(R, Ri, sw, t, qr, vr, ar)
-    for i in range(m):
-        e[i] = q[i] - qr[i]
-        ed[i] = qdot[i] - vr[i]
-        rho_hat[i] = 0.0
-        a_c[i] = 0.0
     # ---- controller (its own model) ----
-    nz = 0
-    if ckind == PD:
-        # PD + gravity compensation: tau = G_q(q) - Kp e - Kv e'
-        for i in range(n):
-            sdd[i] = 0.0
-        _terms_ws(s, sdd, Kmo, Imo, gbmo, lo, Mq, bq, Ms, bs, wt)
-        _mv_into(Kp, e, v)
-        _mv_into(Kv, ed, tmp)
-        for i in range(m):
-            tau_cmd[i] = bq[i] - v[i] - tmp[i]
-    else:
-        _terms_ws(s, sd, Kmo, Imo, gbmo, lo, Mq, bq, Ms, bs, wt)
-        _mv_into(Kv, ed, v)
-        _mv_into(Kp, e, tmp)
-        for i in range(m):
-            v[i] = ar[i] - v[i] - tmp[i]                  # eq. 26 bracket
-        if ckind == HYBRID:
-            for i in range(m):
-                x[i] = e[i]
-                x[m + i] = ed[i]
-            fuzzy_basis(x, vecs[9], vecs[10], vecs[11], zeta)
-            W = y[2 * n:2 * n + m * R_].reshape((m, R_))
-            _mv_into(P, x, yB, m)                         # B^T P x
-            for i in range(m):
-                acc = 0.0
-                for j in range(R_):
-                    acc += W[i, j] * zeta[j]
-                rho_hat[i] = acc                          # eq. 30
-                a_c[i] = -sc[4] * (acc + sc[5] * yB[i])   # tau_c = -M rho_hat (eq. 29)
-                v[i] += a_c[i]
-            # adaptive law dW/dt = Gamma^-1 B^T P x zeta^T with a smooth projection
-            dW = dy[2 * n:2 * n + m * R_].reshape((m, R_))
-            if ints[4] == 1:
-                _mv_into(Ginv, yB, gy)
-                nW2 = 0.0
-                inner = 0.0
-                for i in range(m):
-                    for j in range(R_):
-                        dW[i, j] = gy[i] * zeta[j]
-                        nW2 += W[i, j] * W[i, j]
-                        inner += W[i, j] * dW[i, j]
-                Wmax, band = sc[2], sc[3]
-                if inner > 0.0 and nW2 > band * band:
-                    c = min(1.0, (nW2 - band * band) / (Wmax * Wmax - band * band))
-                    den = 0.0
-                    for i in range(m):
-                        for j in range(R_):
-                            acc = 0.0
-                            for k in range(m):
-                                acc += Ginv[i, k] * W[k, j]
-                            GW[i, j] = acc
-                            den += W[i, j] * acc
-                    f = c * inner / den
-                    for i in range(m):
-                        for j in range(R_):
-                            dW[i, j] -= f * GW[i, j]
-            else:
-                for i in range(m):
-                    for j in range(R_):
-                        dW[i, j] = 0.0
-            nz = m * R_
-        _mv_into(Mq, v, tau_cmd)
-        for i in range(m):
-            tau_cmd[i] += bq[i]
+    nz = m * R_
+    W = y[2 * n:2 * n + nz].reshape((m, R_))
+    dW = dy[2 * n:2 * n + nz].reshape((m, R_))
+    control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, rest, tau_cmd, dW, rho_hat, a_c)
     # ---- servo and friction (plant side) ----
     eps = sc[1]
     for i in range(m):
@@ -299,7 +318,14 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
             tau[i] = servo_clip(tau_cmd[i], qdot[i], stall[i], w0[i])
         tnet[i] = tau[i] - visc[i] * qdot[i] - coul[i] * np.tanh(qdot[i] / eps)
     # ---- plant ----
-    _terms_ws(s, sd, Kpl, Ipl, gbpl, lo, Mq, bq, Ms, bs, wt)
+    o = 0
+    bq, o = _take(rest, o, m)
+    bs, o = _take(rest, o, n)
+    Mq, o = _take(rest, o, m * m)
+    Mq = Mq.reshape((m, m))
+    Ms, o = _take(rest, o, n * n)
+    Ms = Ms.reshape((n, n))
+    _terms_ws(s, sd, Kpl, Ipl, gbpl, lo, Mq, bq, Ms, bs, rest[o:])
     if lo == 1:
         for i in range(m):
             sdd[i + 1] = tnet[i] - bq[i]
@@ -376,7 +402,7 @@ def pack(*, plant, model, lo, law, Kp, Kv, P, Gamma_inv, basis, W_max, W_band,
     Kpl, Ipl, gbpl = plant
     Kmo, Imo, gbmo = model
     n = Kpl.shape[0]
-    R = 0 if law != HYBRID else len(basis[0])
+    R = 0 if (law != HYBRID or not basis) else len(basis[0])
     kinds, centers, slopes = basis if R else (np.zeros(1), np.zeros(1), np.ones(1))
     stall = np.where(np.isfinite(stall), stall, 1e300)
     w0 = np.where(np.isfinite(no_load_speed), no_load_speed, 1e300)
@@ -448,3 +474,24 @@ def reference_samples(reference, t, m):
     for k, tk in enumerate(np.asarray(t, dtype=float)):
         refs.evaluate(R, Ri, sw, tk, out[0, k], out[1, k], out[2, k])
     return out[0], out[1], out[2]
+
+
+@nb.njit(**_JIT)
+def _control_output(s, sd, W, qr, vr, ar, P, tau, dW, rho_hat, a_c):
+    control_law(s, sd, W, qr, vr, ar, P[0], P[1], P[2], P[3], tau, dW, rho_hat, a_c)
+
+
+def control_output(P, s, sd, W, q_d, qd_d, qdd_d):
+    """The control law of the pack ``P`` at one state, from Python (the SciPy path).
+
+    Returns (tau (m,), W_dot (m, R), rho_hat (m,), a_c (m,)).
+    """
+    m = len(s) - 1
+    R = int(P[2][5])
+    c = np.ascontiguousarray
+    out = np.zeros((3, m)), np.zeros((m, R))
+    W = c(np.asarray(W, dtype=float).reshape(m, R))
+    _control_output(c(s, dtype=float), c(sd, dtype=float), W, c(q_d, dtype=float),
+                    c(qd_d, dtype=float), c(qdd_d, dtype=float), P, out[0][0], out[1],
+                    out[0][1], out[0][2])
+    return out[0][0], out[1], out[0][1], out[0][2]

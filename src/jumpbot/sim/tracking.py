@@ -300,7 +300,7 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
                        visc=visc, coul=coul, coulomb_velocity=unc.coulomb_velocity,
                        stall=limits.stall_torque, no_load_speed=limits.no_load_speed,
                        servo=servo, foot_angle=plant.foot_angle, reference=ref.pack(m),
-                       **_law(ctrl))
+                       **ctrl.compiled_law())
         (Y, n_saved, status, t_last, _, ev_t, ev_i, ev_y, _, n_ev, nfev, nacc,
          nrej) = _loop.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
                              solver.max_events)
@@ -342,15 +342,6 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         raise SimulationError(f"tracking case {case!r} failed at t = {t_fail:.6g} s: "
                               f"{status_msg}", t=t_fail, partial=traj)
     return traj
-
-
-def _law(ctrl) -> dict:
-    law = dict(ctrl.compiled_law())
-    m = ctrl.model.n_joints
-    if law["basis"] is None:
-        law["basis"] = ()
-    law.setdefault("P", np.zeros((2 * m, 2 * m)))
-    return law
 
 
 def _output_times(t_eval, duration):
