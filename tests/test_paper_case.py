@@ -61,6 +61,15 @@ def test_hybrid_unlimited_is_not_a_duplicate_row_when_no_limit_binds(paper_run):
     assert "<td>hybrid_unlimited</td>" not in text and "no row of its own" in text
 
 
+def test_hybrid_unlimited_is_a_case_of_its_own_when_the_limits_bind():
+    res = run_paper_case(duration=1.0, uncertainty="default,payload=0.2", progress=False,
+                         sweep=False)
+    m = res.metrics
+    assert m["servo_limits_bind"] is True and m["notes"] == []
+    assert m["cases"]["hybrid_uncertain"]["time_saturated"] > 0
+    assert m["cases"]["hybrid_unlimited"]["servo_limits_applied"] is False
+
+
 def test_figures_have_captions_and_a_version_stamp(paper_run):
     import matplotlib.pyplot as plt
 

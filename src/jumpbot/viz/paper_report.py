@@ -37,8 +37,8 @@ CAPTIONS = {
     "fig3_ct_uncertain":
         "Fig. 3 (paper): computed torque on the plant with model uncertainty (the controller "
         "keeps the nominal model). Top: angles against the reference; bottom: |e| on a log "
-        "scale. The error no longer decays: it settles at an offset set by the unmodelled "
-        "weight and friction.",
+        "scale, to compare with Fig. 2 (the claims table says whether it is an offset or a "
+        "fluctuation).",
     "fig4_hybrid_uncertain":
         "Fig. 4 (paper): the hybrid controller (computed torque plus the adaptive fuzzy "
         "compensator) on the same uncertain plant. Top: angles against the reference; "
