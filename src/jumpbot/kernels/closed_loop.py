@@ -4,10 +4,11 @@ Everything a built-in tracking run needs inside the integration loop lives here,
 one step costs no Python: the joint-space terms of the plant and of the controller's
 model (built on :func:`.chain.chain_terms`), the fuzzy basis, the three built-in control
 laws, the reference program (:mod:`.references`), friction, the servo limits and an embedded
-Dormand-Prince 5(4) integrator with events (:mod:`.dopri`). The Python classes in
-:mod:`jumpbot.control` and :mod:`jumpbot.tracking` compute the same quantities with NumPy;
-tests/test_tracking.py checks this integrator against ``scipy.integrate.solve_ivp``
-(DOP853) on the Python right-hand side.
+Dormand-Prince 5(4) integrator with events (:mod:`.dopri`). The control laws are written
+only here (:func:`control_law`); the Python controllers of :mod:`jumpbot.control` call it
+for the SciPy path, whose plant is :class:`jumpbot.control.JointSpaceModel` (checked against
+Pinocchio); tests/test_tracking.py checks this integrator against ``scipy.integrate.solve_ivp``
+(DOP853) on that Python right-hand side.
 
 Coordinates. s = (theta_1, q_1, ..., q_{n-1}) with theta = E s, E the n x n lower-triangular
 matrix of ones (theta_i = theta_1 + q_1 + ... + q_{i-1}). In s the absolute-angle equations

@@ -23,6 +23,7 @@ from ..kernels import dopri
 from ..kernels import flight as _system
 from ..kinematics import foot_from_com, foot_velocity
 from ..model import Robot
+from ..state import FlightState, s_to_theta, theta_to_s
 from .stepping import RhsFailure, solve_ivp_stepwise
 from .trajectory import Event, Trajectory
 
@@ -120,9 +121,7 @@ def simulate_flight(
             raise InputError(f"the foot tip starts at y = {y_foot:.6g} m, below the ground: "
                              "raise the COM, or ignore the ground (stop_at_touchdown=False; "
                              "on the command line --ignore-ground)")
-    s0 = np.r_[theta[0], np.diff(theta)]
-    sd0 = np.r_[omega[0], np.diff(omega)]
-    y0 = np.concatenate([s0, com_pos, sd0, com_vel])  # jumpbot.state.FlightState's order
+    y0 = FlightState.from_absolute(robot, theta, omega, com_pos, com_vel).to_vector()
     t_eval = np.linspace(0.0, duration, samples)
     wall = time.perf_counter()
     compiled = tau_const is not None and method in ("auto", "compiled")
@@ -172,18 +171,18 @@ def _scipy(robot, y0, t_eval, torque, tau_const, method, rtol, atol, max_steps, 
     n = robot.n
 
     def rhs(t, y):
-        th, om = np.cumsum(y[:n]), np.cumsum(y[n + 2:2 * n + 2])
+        th, om = s_to_theta(y[:n]), s_to_theta(y[n + 2:2 * n + 2])
         tau = tau_const if tau_const is not None else torque(t, th, om)
         tau = np.asarray(tau, dtype=float).reshape(-1)
         if tau.shape != (n - 1,) or not np.all(np.isfinite(tau)):
             raise RhsFailure(f"torque(t, theta, omega) at t = {t:.6g} s returned "
                              f"{tau.tolist()}: expected {n - 1} finite numbers", t)
         alpha, a = flight.accelerations(robot, th, om, tau)
-        sdd = np.r_[alpha[0], np.diff(alpha)]
+        sdd = theta_to_s(alpha)
         return np.concatenate([y[n + 2:], sdd, a])
 
     def touchdown(t, y):
-        return float(foot_from_com(robot, np.cumsum(y[:n]), y[n:n + 2])[1])
+        return float(foot_from_com(robot, s_to_theta(y[:n]), y[n:n + 2])[1])
 
     T, Y, nfev, steps, message, t_fail, t_td = solve_ivp_stepwise(
         rhs, y0, t_eval, method, rtol, atol, max_steps, guard=touchdown if stop else None)
@@ -200,7 +199,7 @@ def _trajectory(robot, t, Y, tau_of, t_td, stopped, info) -> Trajectory:
     n = robot.n
     s, r = Y[:, :n], Y[:, n:n + 2]
     sd, v = Y[:, n + 2:2 * n + 2], Y[:, 2 * n + 2:]
-    theta, omega = np.cumsum(s, axis=1), np.cumsum(sd, axis=1)
+    theta, omega = s_to_theta(s), s_to_theta(sd)
     tau = np.array([tau_of(ti, th, om) for ti, th, om in zip(t, theta, omega)]).reshape(
         len(t), n - 1)
     alpha = flight.accelerations(robot, theta, omega, tau)[0] if len(t) else theta
@@ -212,7 +211,7 @@ def _trajectory(robot, t, Y, tau_of, t_td, stopped, info) -> Trajectory:
     return Trajectory(
         t=t, phase="flight", theta=theta, omega=omega, com_pos=r, com_vel=v,
         foot_pos=foot_from_com(robot, theta, r), foot_vel=foot_velocity(robot, theta, omega, v),
-        q=s[:, 1:], qd=sd[:, 1:], qdd=np.diff(alpha, axis=1), tau_command=tau, tau=tau,
+        q=s[:, 1:], qd=sd[:, 1:], qdd=theta_to_s(alpha)[:, 1:], tau_command=tau, tau=tau,
         ground_force=np.zeros((len(t), 2)), center_of_pressure=np.full(len(t), np.nan),
         kinetic_energy=flight.kinetic_energy(robot, theta, omega, v),
         potential_energy=flight.potential_energy(robot, r),

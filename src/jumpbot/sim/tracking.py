@@ -40,6 +40,7 @@ from ..kinematics import com_position, com_velocity
 from ..model import Robot, load_robot
 from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
 from ..references import Program, evaluate, is_compiled, make_reference
+from ..state import s_to_theta
 from ..uncertainty import Uncertainty
 from .stepping import RhsFailure, solve_ivp_stepwise
 from .trajectory import Event, Trajectory
@@ -414,7 +415,7 @@ def _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case
               W_star, Q, events) -> Trajectory:
     N = T.size
     s, sd = Y[:, :n], Y[:, n:2 * n]
-    theta, omega = np.cumsum(s, axis=1), np.cumsum(sd, axis=1)
+    theta, omega = s_to_theta(s), s_to_theta(sd)
     q, qd = s[:, 1:], sd[:, 1:]
     tau_cmd, tau, qdd = aux[:, :m], aux[:, m:2 * m], aux[:, 2 * m:3 * m]
     rho_hat, a_c = aux[:, 3 * m:4 * m], aux[:, 4 * m:5 * m]
