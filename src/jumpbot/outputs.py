@@ -11,7 +11,9 @@ Two tools; every command that writes goes through one of them.
     temporary file is removed and an :class:`OSError` is raised as a one-line
     :class:`~jumpbot.errors.InputError` ("cannot write PATH: No space left on device;
     PATH is unchanged"). ``atomic_write_text(path, text)`` and
-    ``atomic_write_bytes(path, data)`` are the two common cases.
+    ``atomic_write_bytes(path, data)`` are the two common cases. A kill between the write
+    and the rename leaves ``path`` as it was and a stray ``.NAME.tmp-*`` beside it (safe to
+    delete).
 
 ``OutputFolder(path, command=..., options=...)`` -- a whole folder, as a context manager::
 
