@@ -97,8 +97,11 @@ def run(args) -> int:
                                                                     if not np.any(tau_arr) else "")),
         ("angular momentum about COM", L[0], "kg m^2/s"),
         ("max |momentum drift|", summary["angular_momentum_com_max_drift"], "kg m^2/s"),
-        ("foot touches down at", traj.touchdown_time, "s (the run stops there)"
-         if traj.touchdown_time is not None and not args.ignore_ground else "s"),
     ])
+    if traj.touchdown_time is None:
+        print(f"the foot does not touch down within the {traj.t[-1]:.3g} s simulated")
+    else:
+        print(f"the foot touches down at {traj.touchdown_time:.6g} s"
+              + ("" if args.ignore_ground else " (the run stops there)"))
     print(f"wrote {png}, {out / 'flight.json'}, {out / 'flight.npz'}")
     return 0

@@ -158,6 +158,9 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
         if t + hs >= t_next - hmin:
             hs = t_next - t
             last = True
+        elif hs < hmin:  # the motion needs steps below round-off (an exploding state)
+            return (Y, it, COLLAPSED, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev,
+                    naccept, nreject)
         for st in range(1, 7):
             for i in range(ny):
                 acc = 0.0

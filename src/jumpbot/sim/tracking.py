@@ -49,7 +49,7 @@ __all__ = ["track", "Plant", "ControllerSettings", "Solver", "CONTROLLERS", "MET
 
 CONTROLLERS = ("pd", "computed_torque", "hybrid")
 METHODS = ("auto", "compiled", "RK45", "DOP853", "Radau", "LSODA", "BDF", "RK23")
-_MAX_DEFAULT_SAMPLES = 10_000_000  # 100 samples/s for up to about 28 hours
+_MAX_DEFAULT_SAMPLES = 1_000_000  # 100 samples/s for up to about 2.8 hours (~100 MB of states)
 
 
 # --------------------------------------------------------------------------------------
