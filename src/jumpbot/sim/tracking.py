@@ -351,8 +351,8 @@ def _output_times(t_eval, duration):
         if samples > _MAX_DEFAULT_SAMPLES:
             raise InputError(f"duration = {duration!r} s: the default output grid (100 samples "
                              f"per second) would hold {samples:.3g} samples, more than "
-                             f"{_MAX_DEFAULT_SAMPLES:,}; choose a shorter duration or coarser "
-                             "output times (Solver(t_eval=...))")
+                             f"{_MAX_DEFAULT_SAMPLES:,}; choose a shorter duration (from Python, coarser "
+                             "output times: Solver(t_eval=...))")
         return np.linspace(0.0, duration, max(samples, 2))
     t_eval = np.asarray(t_eval, dtype=float)
     if (t_eval.ndim != 1 or t_eval.size < 2 or not np.all(np.isfinite(t_eval))
