@@ -2,12 +2,16 @@
 
 Two measurements in one run, all from Python (issue 2's speed targets):
 
-1. one state: ``jumpbot.dynamics.flight.accelerations`` and the top-level
-   ``jumpbot.forward_dynamics(robot, "flight", ...)`` against ``pin.aba(model, data, q, v,
-   tau)`` and ``mujoco.mj_forward(model, data)`` (state written beforehand; qacc is the
-   result). timeit, best of REPEAT runs (the contenders' runs interleaved, calls per run
-   calibrated to >= 0.2 s), in microseconds per call.
-   Target: jumpbot / Pinocchio <= 1.0.
+1. one state, every documented call form against its Pinocchio equivalent:
+   ``jumpbot.dynamics.flight.accelerations`` and ``jumpbot.forward_dynamics(robot, "flight",
+   ...)`` with and without ``com_vel`` against ``pin.aba(model, data, q, v, tau)`` (and
+   ``mujoco.mj_forward(model, data)``, state written beforehand, for scale); the pinned
+   stance against ``pin.forwardDynamics(model, data, q, v, tau, J, gamma)``, Pinocchio's
+   contact solve with the foot tip's 2-row Jacobian handed to it (constant for this model,
+   whose base is at the foot tip; drift gamma = 0); the flat foot against ``pin.aba`` of a
+   fixed-base model of links 2..n (link 1 welded to the ground). timeit, best of REPEAT
+   runs (the contenders' runs interleaved, calls per run calibrated to >= 0.2 s), in
+   microseconds per call. Target: jumpbot / Pinocchio <= 1.0 on every line.
 2. a batch of 100,000 random states: one jumpbot batch call against a Python loop of
    ``pin.aba`` over the same states (q, v, tau prepared beforehand, outside the timing),
    and a loop of ``mj_forward`` for scale; the accelerations of jumpbot and Pinocchio are
@@ -39,7 +43,7 @@ from jumpbot.dynamics import flight  # noqa: E402
 from tests.reference import mujoco_model as mm  # noqa: E402
 from tests.reference import pinocchio_model as pm  # noqa: E402
 
-REPEAT = 7  # timing runs; the best is kept
+REPEAT = 9  # timing runs; the best is kept
 BATCH_REPEAT = 5
 BATCH = 100_000
 SINGLE_TARGET = 1.0  # jumpbot / Pinocchio, at most
@@ -67,6 +71,24 @@ def verdict(ok: bool) -> str:
     return "PASS" if ok else "FAIL"
 
 
+def fixed_base_model(robot, theta1):
+    """Pinocchio fixed-base model of links 2..n: an RZ joint at the ankle, link 1 welded at
+    theta1 (the flat foot); q = (q_1, .., q_{n-1}) as in the full model's joint block."""
+    model = pin.Model()
+    l1 = robot.links[0].length
+    placement = pin.SE3(pin.utils.rotate("z", theta1),
+                        np.array([l1 * np.cos(theta1), l1 * np.sin(theta1), 0.0]))
+    jid = 0
+    for i, link in enumerate(robot.links[1:], start=1):
+        jid = model.addJoint(jid, pin.JointModelRZ(), placement, f"rz_{i}")
+        model.appendBodyToJoint(jid, pin.Inertia(
+            link.mass, np.array([link.com_ratio * link.length, 0.0, 0.0]),
+            np.diag([link.inertia] * 3)), pin.SE3.Identity())
+        placement = pin.SE3(np.eye(3), np.array([link.length, 0.0, 0.0]))
+    model.gravity.linear = np.array([0.0, -robot.gravity, 0.0])
+    return model, model.createData()
+
+
 def main() -> int:
     robot = jumpbot.load_robot("paper")
     n = robot.n
@@ -91,13 +113,39 @@ def main() -> int:
     single_diff = max(np.max(np.abs(alpha - alpha_pin)), np.max(np.abs(alpha_top - alpha_pin)),
                       np.max(np.abs(alpha_mj - alpha_pin)))
 
+    # pinned stance: the foot tip held (J = [I_2 0], constant here; no drift)
+    com_vel = np.array([0.3, -0.4])
+    J2 = np.zeros((2, n + 2))
+    J2[0, 0] = J2[1, 1] = 1.0
+    gamma = np.zeros(2)
+    qs, vs = pm.to_pinocchio(theta, omega)
+    st = jumpbot.forward_dynamics(robot, "stance", theta, omega, tau)
+    a_st = pin.forwardDynamics(pmodel, pdata, qs, vs, tau_pin, J2, gamma)
+    stance_diff = max(np.max(np.abs(st.alpha - pm.absolute_rates(a_st))),
+                      np.max(np.abs(st.ground_force - pdata.lambda_c)))
+    # flat foot: links 2..n on a fixed base
+    th_f, om_f = theta.copy(), omega.copy()
+    th_f[0] = om_f[0] = 0.0
+    fmodel, fdata = fixed_base_model(robot, 0.0)
+    qf = np.ascontiguousarray(np.diff(th_f))
+    vf = np.ascontiguousarray(np.diff(om_f))
+    fl = jumpbot.forward_dynamics(robot, "flat", th_f, om_f, tau)
+    flat_diff = np.max(np.abs(fl.alpha[1:] - np.cumsum(pin.aba(fmodel, fdata, qf, vf, tau))))
+    fd = jumpbot.forward_dynamics
+    fd(robot, "flight", theta, omega, tau, com_vel=com_vel)
+
     times, numbers = interleaved_best([
         lambda: flight.accelerations(robot, theta, omega, tau),
-        lambda: jumpbot.forward_dynamics(robot, "flight", theta, omega, tau),
+        lambda: fd(robot, "flight", theta, omega, tau),
+        lambda: fd(robot, "flight", theta, omega, tau, com_vel=com_vel),
         lambda: pin.aba(pmodel, pdata, q, v, tau_pin),
         lambda: mujoco.mj_forward(mmodel, mdata),
+        lambda: fd(robot, "stance", theta, omega, tau),
+        lambda: pin.forwardDynamics(pmodel, pdata, qs, vs, tau_pin, J2, gamma),
+        lambda: fd(robot, "flat", th_f, om_f, tau),
+        lambda: pin.aba(fmodel, fdata, qf, vf, tau),
     ])
-    t_jb, t_top, t_pin, t_mj = (1e6 * t for t in times)
+    t_jb, t_top, t_topv, t_pin, t_mj, t_st, t_pst, t_fl, t_pfl = (1e6 * t for t in times)
 
     # -- 2. a batch ---------------------------------------------------------------------------
     TH = rng.uniform(-np.pi, np.pi, (BATCH, n))
@@ -134,28 +182,40 @@ def main() -> int:
     batch_rel = batch_diff / float(np.max(np.abs(alpha_b_pin)))
 
     # -- report -------------------------------------------------------------------------------
-    r_jb, r_top = t_jb / t_pin, t_top / t_pin
+    r_jb, r_top, r_topv = t_jb / t_pin, t_top / t_pin, t_topv / t_pin
+    r_st, r_fl = t_st / t_pst, t_fl / t_pfl
     speedup = tb_pin / tb_jb
-    ok_single = r_jb <= SINGLE_TARGET
+    singles = {"flight.accelerations": r_jb, "forward_dynamics flight": r_top,
+               "flight with com_vel": r_topv, "stance": r_st, "flat": r_fl}
+    ok_single = all(r <= SINGLE_TARGET for r in singles.values())
     ok_batch = speedup >= BATCH_TARGET and batch_rel < 1e-9
     print(f"robot paper (n = {n}); numba threads {numba.get_num_threads()}; "
           f"cpus {os.cpu_count()}; Python {platform.python_version()}; "
           f"Pinocchio {pin.__version__}; MuJoCo {mujoco.__version__}; numba {numba.__version__}")
     print()
-    print(f"1. one flight forward-dynamics call (best of {REPEAT} interleaved runs of "
+    print(f"1. one forward-dynamics call per phase (best of {REPEAT} interleaved runs of "
           f"{min(numbers):,}..{max(numbers):,} calls)")
-    print(f"   {'call':<52} {'us/call':>9} {'/ pin.aba':>10}  target")
+    print(f"   {'call':<60} {'us/call':>9} {'ratio':>7}  target")
+
+    def tgt(r):
+        return f"<= {SINGLE_TARGET:.1f}  {verdict(r <= SINGLE_TARGET)}"
+
     rows = [
-        ("jumpbot.dynamics.flight.accelerations", t_jb, f"{r_jb:10.2f}",
-         f"<= {SINGLE_TARGET:.1f}  {verdict(ok_single)}"),
-        ('jumpbot.forward_dynamics(robot, "flight", ...)', t_top, f"{r_top:10.2f}",
-         f"<= {SINGLE_TARGET:.1f}  {verdict(r_top <= SINGLE_TARGET)}"),
-        ("pinocchio.aba(model, data, q, v, tau)", t_pin, f"{1.0:10.2f}", ""),
-        ("mujoco.mj_forward(model, data)  (state preset)", t_mj, f"{t_mj / t_pin:10.2f}", ""),
+        ("flight: jumpbot.dynamics.flight.accelerations", t_jb, r_jb, tgt(r_jb)),
+        ('flight: jumpbot.forward_dynamics(robot, "flight", ...)', t_top, r_top, tgt(r_top)),
+        ('flight: forward_dynamics(..., com_vel=v)', t_topv, r_topv, tgt(r_topv)),
+        ("flight: pinocchio.aba(model, data, q, v, tau)", t_pin, 1.0, ""),
+        ("flight: mujoco.mj_forward(model, data)  (state preset)", t_mj, t_mj / t_pin, ""),
+        ('stance: forward_dynamics(robot, "stance", ...)', t_st, r_st, tgt(r_st)),
+        ("stance: pin.forwardDynamics(model, data, q, v, tau, J, 0)", t_pst, 1.0, ""),
+        ('flat:   forward_dynamics(robot, "flat", ...)', t_fl, r_fl, tgt(r_fl)),
+        ("flat:   pin.aba of the fixed-base model of links 2..n", t_pfl, 1.0, ""),
     ]
-    for name, t, r, tgt in rows:
-        print(f"   {name:<52} {t:9.3f} {r}  {tgt}")
-    print(f"   max |alpha - alpha_pin| over the calls above: {single_diff:.2e} rad/s^2")
+    for name, t, r, tg in rows:
+        print(f"   {name:<60} {t:9.3f} {r:7.2f}  {tg}")
+    print(f"   (ratios: flight / pin.aba, stance / pin.forwardDynamics, flat / fixed-base aba)")
+    print(f"   max |alpha - alpha_pin| flight {single_diff:.2e}, stance {stance_diff:.2e} "
+          f"(alpha and ground force), flat {flat_diff:.2e}")
     print()
     print(f"2. a batch of {BATCH:,} random states (best of {BATCH_REPEAT}, interleaved)")
     print(f"   {'call':<52} {'s':>9} {'speed-up':>10}  target")
@@ -169,8 +229,14 @@ def main() -> int:
     print(f"   max |alpha_jumpbot - alpha_pin| = {batch_diff:.2e} rad/s^2 "
           f"(relative to max |alpha|: {batch_rel:.1e})")
     print()
-    print(f"   single-state target {verdict(ok_single)}: jumpbot / Pinocchio = {r_jb:.2f} "
-          f"(top-level API {r_top:.2f}); batch target {verdict(ok_batch)}: {speedup:.0f}x")
+    print(f"   single-state target {verdict(ok_single)}: jumpbot / Pinocchio = "
+          + ", ".join(f"{k} {r:.2f}" for k, r in singles.items())
+          + f"; batch target {verdict(ok_batch)}: {speedup:.0f}x")
+    for k, r in singles.items():
+        if r > SINGLE_TARGET:
+            print(f"   FAIL: {k} single call {r:.2f} x its Pinocchio equivalent "
+                  f"(target <= {SINGLE_TARGET:.1f})")
+    ok_single = ok_single and max(stance_diff, flat_diff) < 1e-9
     strict = os.environ.get("JUMPBOT_BENCH_STRICT", "") == "1"
     return 1 if strict and not (ok_single and ok_batch) else 0
 

@@ -16,6 +16,7 @@ from .._checks import as_vector
 from ..errors import InputError
 from ..model import Robot
 from ..kernels import chain as _kernels
+from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
 from . import flat, flight, generalized, stance
 
@@ -84,9 +85,20 @@ class InverseDynamics(NamedTuple):
 
 
 def _phase(phase: str) -> str:
-    if phase not in PHASES:
-        raise InputError(f"phase = {phase!r}: must be one of {', '.join(PHASES)}")
+    if not isinstance(phase, str) or phase not in PHASES:
+        text = " ".join(repr(phase).split())  # one line, whatever was given
+        if len(text) > 60:
+            text = text[:57] + "..."
+        kind = "" if isinstance(phase, str) else f" (a {type(phase).__name__}, not a string)"
+        raise InputError(f"phase = {text}{kind}: must be one of {', '.join(PHASES)}")
     return phase
+
+
+_CODES = {"flight": 0, "stance": 1, "flat": 2}
+_empty = np.empty
+_flight_into = _kernels.flight_alpha_into
+_flight_v_into = _kernels.flight_alpha_v_into
+_stance_into = _kernels.stance_into
 
 
 def forward_dynamics(robot: Robot, phase: str, theta, omega, tau, com_vel=None) -> ForwardDynamics:
@@ -111,21 +123,42 @@ def forward_dynamics(robot: Robot, phase: str, theta, omega, tau, com_vel=None) 
         Unknown phase, wrong lengths, non-finite values, a flat-phase state with the foot
         off the ground, a one-link robot in the flat phase.
     """
-    if phase == "flight" and com_vel is None:
-        try:
-            # single float64 state: the compiled call and the result, nothing else
-            if theta.ndim == 1 and omega.ndim == 1 and tau.ndim == 1:
-                return _new_result(ForwardDynamics, (
-                    _kernels.flight_alpha_checked(theta, omega, tau, packs(robot).flight_KI),
-                    robot.free_fall_acceleration, None, None, None))
-        except (AttributeError, TypeError, ValueError):
-            pass  # the checked path below names whatever is wrong
+    try:
+        # One float64 state: one compiled call that checks sizes, finiteness (and the foot
+        # in the flat phase), and the result; anything else (lists, batches, other dtypes,
+        # bad values, an unknown or unhashable phase) takes the checked path below, which
+        # names the problem. theta.ndim first: numba takes ~50 us to refuse a batch.
+        if theta.ndim == 1:
+            code = _CODES[phase]
+            r, p = _LAST[0]
+            if r is not robot:
+                p = packs(robot)
+            n = p.n
+            if code == 0:
+                out = _empty(n)
+                if com_vel is None:
+                    _flight_into(theta, omega, tau, p.flight_KI, out)
+                else:
+                    _flight_v_into(theta, omega, tau, com_vel, p.flight_KI, out)
+                return _new_result(ForwardDynamics, (out, robot.free_fall_acceleration,
+                                                     None, None, None))
+            if com_vel is None:
+                out = _empty(n + 6)
+                if code == 1:
+                    _stance_into(theta, omega, tau, p.stance_CS, 0, out)
+                    return _new_result(ForwardDynamics, (out[:n], out[n:n + 2],
+                                                         out[n + 3:n + 5], None, out[n + 2]))
+                _stance_into(theta, omega, tau, p.stance_CS, 1, out)
+                return _new_result(ForwardDynamics, (out[:n], out[n:n + 2], out[n + 3:n + 5],
+                                                     out[n + 5], out[n + 2]))
+    except (AttributeError, TypeError, ValueError, KeyError):
+        pass
+    _phase(phase)
     if com_vel is not None:
         as_vector("com_vel", com_vel, 2)
     if phase == "flight":
         alpha, com_acc = flight.accelerations(robot, theta, omega, tau)
         return ForwardDynamics(alpha, com_acc)
-    _phase(phase)
     if phase == "stance":
         alpha, com_acc, force, torque = stance._solve(robot, theta, omega, tau, lo=0)
         return ForwardDynamics(alpha=alpha, com_acc=com_acc, ground_force=force,

@@ -9,6 +9,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
+
+
+def batch_shape(**arrays: np.ndarray) -> tuple[int, ...]:
+    """The broadcast of the arrays' leading (batch) axes, or an InputError naming the shapes."""
+    try:
+        return np.broadcast_shapes(*(a.shape[:-1] for a in arrays.values()))
+    except ValueError:
+        raise InputError("batch shapes do not match: "
+                         + ", ".join(f"{k} {a.shape}" for k, a in arrays.items())
+                         + " (the axes before the last must broadcast)") from None
+
 
 def diff(theta: np.ndarray) -> np.ndarray:
     """theta_j - theta_k, (..., n, n)."""

@@ -13,6 +13,9 @@ import numpy as np
 from .._checks import as_vector
 from ..errors import InputError
 from ..model import Robot
+from ..kernels import chain as _kernels
+from ..kernels.packs import LAST as _LAST
+from ..kernels.packs import packs
 from . import _chain
 from .stance import _gb, _solve
 from .stance import inverse_dynamics as stance_inverse
@@ -26,7 +29,9 @@ __all__ = [
     "inverse_dynamics",
 ]
 
-_FOOT_TOL = 1e-9
+_FOOT_TOL = _kernels.FOOT_TOL
+_empty = np.empty
+_stance_into = _kernels.stance_into
 
 
 def check_state(robot: Robot, theta, omega) -> tuple[np.ndarray, np.ndarray]:
@@ -80,15 +85,17 @@ def accelerations(robot: Robot, theta, omega, tau):
     ground_torque : (...,) N m, the torque of the ground on the foot about the foot tip
     """
     try:
-        # single state with the foot visibly flat: skip the array checks (the kernel
-        # checks sizes and finiteness; anything else takes the checked path below)
-        if (robot.n >= 2 and theta.ndim == 1 and abs(omega[0]) <= _FOOT_TOL
-                and abs((theta[0] + _FOOT_TOL) % np.pi - _FOOT_TOL) <= _FOOT_TOL):
-            alpha, com_acc, force, ground_torque = _solve(robot, theta, omega, tau, lo=1)
-            fn = force[1]
-            cop = np.float64(ground_torque / fn) if fn > 0 else np.float64(np.nan)
-            return alpha, com_acc, force, cop, ground_torque
-    except (AttributeError, TypeError, IndexError):
+        # single float64 state: one compiled call that checks sizes, finiteness and the
+        # foot (anything else, or anything wrong, takes the checked path below)
+        if theta.ndim == 1:
+            r, p = _LAST[0]
+            if r is not robot:
+                p = packs(robot)
+            n = p.n
+            out = _empty(n + 6)
+            _stance_into(theta, omega, tau, p.stance_CS, 1, out)
+            return out[:n], out[n:n + 2], out[n + 3:n + 5], out[n + 5], out[n + 2]
+    except (AttributeError, TypeError, ValueError):
         pass
     theta, omega = check_state(robot, theta, omega)
     alpha, com_acc, force, ground_torque = _solve(robot, theta, omega, tau, lo=1)
@@ -106,6 +113,8 @@ def inverse_dynamics(robot: Robot, theta, omega, alpha):
     on the robot (..., 2) N.
     """
     theta, omega = check_state(robot, theta, omega)
-    alpha = as_vector("alpha", alpha, robot.n).copy()
+    alpha = as_vector("alpha", alpha, robot.n)
+    _chain.batch_shape(theta=theta, omega=omega, alpha=alpha)
+    alpha = alpha.copy()
     alpha[..., 0] = 0.0
     return stance_inverse(robot, theta, omega, alpha)

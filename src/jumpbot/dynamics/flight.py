@@ -14,8 +14,12 @@ from .._checks import as_vector, broadcast_batch
 from ..errors import InputError
 from ..model import Robot
 from ..kernels import chain as _kernels
+from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
 from . import _chain
+
+_empty = np.empty
+_flight_into = _kernels.flight_alpha_into
 
 __all__ = [
     "mass_matrix",
@@ -64,9 +68,14 @@ def accelerations(robot: Robot, theta, omega, tau) -> tuple[np.ndarray, np.ndarr
     """
     try:
         # single float64 state: one compiled call that also checks sizes and finiteness
-        if theta.ndim == 1 and omega.ndim == 1 and tau.ndim == 1:
-            return (_kernels.flight_alpha_checked(theta, omega, tau, packs(robot).flight_KI),
-                    robot.free_fall_acceleration)
+        # (theta.ndim first: a batch would cost numba ~50 us to refuse)
+        if theta.ndim == 1:
+            r, p = _LAST[0]
+            if r is not robot:
+                p = packs(robot)
+            out = _empty(p.n)
+            _flight_into(theta, omega, tau, p.flight_KI, out)
+            return out, robot.free_fall_acceleration
     except (AttributeError, TypeError, ValueError):
         pass  # lists, other dtypes, bad values: the general path below checks and names them
     n = robot.n
@@ -96,13 +105,19 @@ def inverse_dynamics(robot: Robot, theta, omega, alpha, com_acc=None):
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
     alpha = as_vector("alpha", alpha, robot.n)
+    if com_acc is None:
+        _chain.batch_shape(theta=theta, omega=omega, alpha=alpha)
+    else:
+        com_acc = as_vector("com_acc", com_acc, 2)
+        _chain.batch_shape(theta=theta, omega=omega, alpha=alpha, com_acc=com_acc)
     K, I = robot.flight_inertia_coeffs, robot.inertias
     Q = np.einsum("...jk,...k->...j", _chain.mass_matrix(K, I, theta), alpha)
     Q = Q + _chain.velocity_terms(K, theta, omega)
     tau, residual = _chain.link_to_joint_torques(Q)
-    a = np.array([0.0, -robot.gravity]) if com_acc is None else as_vector("com_acc", com_acc, 2)
+    a = np.array([0.0, -robot.gravity]) if com_acc is None else com_acc
     force = robot.total_mass * (a + np.array([0.0, robot.gravity]))
-    force = np.broadcast_to(force, residual.shape + (2,)).copy()
+    force = np.broadcast_to(force, np.broadcast_shapes(residual.shape, force.shape[:-1])
+                            + (2,)).copy()
     return tau, residual, force
 
 

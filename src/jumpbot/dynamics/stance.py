@@ -15,8 +15,12 @@ from .._checks import as_vector, broadcast_batch
 from ..errors import InputError
 from ..model import Robot
 from ..kernels import chain as _kernels
+from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
 from . import _chain
+
+_empty = np.empty
+_stance_into = _kernels.stance_into
 
 __all__ = [
     "mass_matrix",
@@ -93,17 +97,16 @@ def _solve(robot: Robot, theta, omega, tau, lo: int):
     """(alpha, com_acc, ground_force, ground torque on link 1); ``lo`` = 1 locks link 1."""
     try:
         # single float64 state: one compiled call that checks sizes and finiteness itself
-        if theta.ndim == 1 and omega.ndim == 1 and tau.ndim == 1:
-            if lo == 0 and robot.stance_pivot == "actuated":
-                tau_j, tau_g = tau[1:], float(tau[0])
-            else:
-                tau_j, tau_g = tau, 0.0
-            out = _kernels.stance_out_checked(theta, omega, tau_j, tau_g,
-                                              packs(robot).stance_C, robot.total_mass,
-                                              robot.gravity, lo)
-            n = robot.n
-            return out[:n], out[n:n + 2], out[n + 3:], out[n + 2]
-    except (AttributeError, TypeError, ValueError, IndexError):
+        # (theta.ndim first: a batch would cost numba ~50 us to refuse)
+        if theta.ndim == 1:
+            r, p = _LAST[0]
+            if r is not robot:
+                p = packs(robot)
+            n = p.n
+            out = _empty(n + 6)
+            _stance_into(theta, omega, tau, p.stance_CS, lo, out)
+            return out[:n], out[n:n + 2], out[n + 3:n + 5], out[n + 2]
+    except (AttributeError, TypeError, ValueError):
         pass  # lists, other dtypes, bad values: the general path below checks and names them
     n = robot.n
     theta = as_vector("theta", theta, n)
@@ -143,6 +146,7 @@ def inverse_dynamics(robot: Robot, theta, omega, alpha):
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
     alpha = as_vector("alpha", alpha, robot.n)
+    _chain.batch_shape(theta=theta, omega=omega, alpha=alpha)
     K, I = robot.stance_inertia_coeffs, robot.inertias
     Q = np.einsum("...jk,...k->...j", _chain.mass_matrix(K, I, theta), alpha)
     Q = Q + _chain.velocity_terms(K, theta, omega) + _chain.gravity_torques(_gb(robot), theta)

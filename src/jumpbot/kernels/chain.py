@@ -2,7 +2,7 @@
 
 Why by hand: Pinocchio and MuJoCo compute these for any tree, but from Python every call
 pays their binding overhead and they have no batch entry point; a serial planar chain
-collapses into a few constant matrices per robot (model.Robot's cached properties), so a
+collapses into a few constant matrices per robot (kernels.packs), so a
 compiled loop over a batch is both simpler and faster. Every result here is checked
 against Pinocchio, MuJoCo and a SymPy derivation in tests/.
 
@@ -97,39 +97,66 @@ def _check_single(theta, omega, tau, n):
             raise ValueError("non-finite torque")
 
 
-_f8_1d = nb.types.Array(nb.float64, 1, "A")
+_f8_1d = nb.types.Array(nb.float64, 1, "A", readonly=True)  # inputs: writable ones convert
+_f8_1d_c = nb.types.Array(nb.float64, 1, "C")
 _f8_2d_ro = nb.types.Array(nb.float64, 2, "C", readonly=True)
 
+# The single-state fast paths below write into an ``out`` array the caller allocates:
+# numba boxes an array it allocated itself into a new NumPy array at about 0.4 us a call,
+# where an array passed in costs about 0.04 us more in the dispatch and the caller's
+# np.empty about 0.1 us.
 
-@nb.njit(_f8_1d(_f8_1d, _f8_1d, _f8_1d, _f8_2d_ro), **_JIT)
-def flight_alpha_checked(theta, omega, tau, KI):
-    """Flight accelerations of one float64 state (eq. 5); K and I packed as KI = [K | I] (n, n+1).
+
+@nb.njit(**_JIT)
+def _flight_into(theta, omega, tau, KI, out):
+    n = KI.shape[0]
+    _check_single(theta, omega, tau, n)
+    if out.shape[0] != n:
+        raise ValueError("wrong output size")
+    W = np.empty(n * n + 3 * n)  # one allocation (about 40 ns each) for all the scratch
+    M = W[:n * n].reshape((n, n))
+    z = W[n * n:n * n + n]
+    z[:] = 0.0
+    chain_terms_into(theta, omega, tau, 0.0, KI[:, :n], KI[:, n], z, M, out,
+                     W[n * n + n:n * n + 2 * n], W[n * n + 2 * n:])
+    cholesky_solve(M, out, 0)
+    for j in range(n):
+        if not np.isfinite(out[j]):
+            raise ValueError("non-finite result")
+
+
+@nb.njit(nb.void(_f8_1d, _f8_1d, _f8_1d, _f8_2d_ro, _f8_1d_c), **_JIT)
+def flight_alpha_into(theta, omega, tau, KI, out):
+    """Flight accelerations of one float64 state (eq. 5) into ``out`` (n,); KI = [K | I].
 
     The single-state fast path: sizes and finiteness are checked here (a ValueError with
     a fixed message; the Python caller re-checks to name the field), so the Python side
     does no per-call work beyond the dispatch.
     """
-    n = KI.shape[0]
-    _check_single(theta, omega, tau, n)
-    M = np.empty((n, n))
-    r = np.empty(n)
-    chain_terms(theta, omega, tau, 0.0, KI[:, :n], KI[:, n], np.zeros(n), 0, M, r)
-    cholesky_solve(M, r, 0)
-    for j in range(n):
-        if not np.isfinite(r[j]):
-            raise ValueError("non-finite result")
-    return r
+    _flight_into(theta, omega, tau, KI, out)
+
+
+@nb.njit(nb.void(_f8_1d, _f8_1d, _f8_1d, _f8_1d, _f8_2d_ro, _f8_1d_c), **_JIT)
+def flight_alpha_v_into(theta, omega, tau, com_vel, KI, out):
+    """:func:`flight_alpha_into` that also checks a COM velocity (2,) (finite; unused)."""
+    if com_vel.shape[0] != 2:
+        raise ValueError("wrong com_vel size")
+    if not (np.isfinite(com_vel[0]) and np.isfinite(com_vel[1])):
+        raise ValueError("non-finite com_vel")
+    _flight_into(theta, omega, tau, KI, out)
 
 
 @nb.njit(**_JIT)
-def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out):
-    # out: alpha (n), com_acc (2), ground torque on link 1 (1)
+def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, W):
+    # out: alpha (n), com_acc (2), ground torque on link 1 (1); W: scratch, n * n + 4 n
     n = theta.shape[0]
-    M = np.empty((n, n))
-    r = np.empty(n)
-    chain_terms(theta, omega, tau, tau_ground, K, I, gb, lo, M, r)
+    M = W[:n * n].reshape((n, n))
+    r = W[n * n:n * n + n]
+    M0 = W[n * n + n:n * n + 2 * n]
+    cs = W[n * n + 2 * n:n * n + 3 * n]
+    sn = W[n * n + 3 * n:n * n + 4 * n]
+    chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, cs, sn)
     r0 = r[0]
-    M0 = np.empty(n)
     for k in range(n):
         M0[k] = M[0, k]
     cholesky_solve(M, r, lo)
@@ -138,11 +165,9 @@ def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out):
     ax = 0.0
     ay = 0.0
     for j in range(n):
-        c = np.cos(theta[j])
-        s = np.sin(theta[j])
         w2 = omega[j] * omega[j]
-        ax += b[j] * (-s * r[j] - c * w2)
-        ay += b[j] * (c * r[j] - s * w2)
+        ax += b[j] * (-sn[j] * r[j] - cs[j] * w2)
+        ay += b[j] * (cs[j] * r[j] - sn[j] * w2)
         out[j] = r[j]
     out[n] = ax
     out[n + 1] = ay
@@ -156,26 +181,50 @@ def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out):
     out[n + 2] = res
 
 
-@nb.njit(_f8_1d(_f8_1d, _f8_1d, _f8_1d, nb.float64, _f8_2d_ro, nb.float64, nb.float64,
-                nb.int64), **_JIT)
-def stance_out_checked(theta, omega, tau, tau_ground, C, m, g, lo):
-    """One stance state, checked like :func:`flight_alpha_checked`; C = [K^s | I | gb | b].
+FOOT_TOL = 1e-9  # the flat phase's foot: |theta_1 mod pi| and |omega_1| at most this
 
-    Returns (n + 5,): alpha (n), com_acc (2), ground torque on link 1, ground force (2).
+
+@nb.njit(nb.void(_f8_1d, _f8_1d, _f8_1d, _f8_2d_ro, nb.int64, _f8_1d_c), **_JIT)
+def stance_into(theta, omega, tau, CS, lo, out):
+    """One pinned (lo = 0) or flat-foot (lo = 1) stance state, checked, into ``out`` (n + 6).
+
+    CS (n + 1, n + 3) is [K^s | I | gb | b] with a last row (m, g, actuated pivot 1/0):
+    :attr:`jumpbot.kernels.packs.RobotPacks.stance_CS`. With an actuated pivot the pinned
+    stance's ``tau`` has n entries, the ground torque first. ``out``: alpha (n), com_acc
+    (2), ground torque on link 1, ground force (2), centre of pressure (flat; nan when the
+    normal force is not positive, and in pinned stance). Sizes, finiteness and (lo = 1)
+    the foot held flat are checked: a ValueError with a fixed message, and the Python
+    caller's checked path names the problem.
     """
-    n = C.shape[0]
-    _check_single(theta, omega, tau, n)
-    if not np.isfinite(tau_ground):
+    n = CS.shape[0] - 1
+    m = CS[n, 0]
+    g = CS[n, 1]
+    act = lo == 0 and CS[n, 2] != 0.0
+    nt = n if act else n - 1
+    if tau.shape[0] != nt or out.shape[0] != n + 6:
+        raise ValueError("wrong torque size")
+    if act:
+        tau_g = tau[0]
+        _check_single(theta, omega, tau[1:], n)
+    else:
+        tau_g = 0.0
+        _check_single(theta, omega, tau, n)
+    if not np.isfinite(tau_g):
         raise ValueError("non-finite torque")
-    out = np.empty(n + 5)
-    _stance_one(theta, omega, tau, tau_ground, C[:, :n], C[:, n], C[:, n + 1], C[:, n + 2],
-                lo, out)
+    if lo == 1:
+        t1 = (theta[0] + FOOT_TOL) % np.pi - FOOT_TOL
+        if n < 2 or not (abs(t1) <= FOOT_TOL and abs(omega[0]) <= FOOT_TOL):
+            raise ValueError("foot not flat")
+    C = CS[:n]
+    _stance_one(theta, omega, tau[1:] if act else tau, tau_g, C[:, :n], C[:, n], C[:, n + 1],
+                C[:, n + 2], lo, out, np.empty(n * n + 4 * n))
     out[n + 3] = m * out[n]
     out[n + 4] = m * (out[n + 1] + g)
     for j in range(n + 5):
         if not np.isfinite(out[j]):
             raise ValueError("non-finite result")
-    return out
+    fn = out[n + 4]
+    out[n + 5] = out[n + 2] / fn if lo == 1 and fn > 0.0 else np.nan
 
 
 @nb.njit(**_JIT)
@@ -183,7 +232,7 @@ def stance_out(theta, omega, tau, tau_ground, K, I, gb, b, lo):
     """One pinned (lo=0) or flat-foot (lo=1) stance state: (alpha, com_acc, ground torque)."""
     n = theta.shape[0]
     out = np.empty(n + 3)
-    _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out)
+    _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, np.empty(n * n + 4 * n))
     return out
 
 
@@ -207,9 +256,10 @@ def _flight_chunk(theta, omega, tau, K, I, out, c):
 
 @nb.njit(**_JIT)
 def _stance_chunk(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, c):
-    B = theta.shape[0]
+    B, n = theta.shape
+    W = np.empty(n * n + 4 * n)
     for i in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
-        _stance_one(theta[i], omega[i], tau[i], tau_ground[i], K, I, gb, b, lo, out[i])
+        _stance_one(theta[i], omega[i], tau[i], tau_ground[i], K, I, gb, b, lo, out[i], W)
 
 
 # Two builds of each batch loop, serial and threaded, as separate functions: numba's disk

@@ -5,6 +5,12 @@ their own layouts (several matrices packed in one array, with scratch space for 
 state impact kernel). :func:`packs` builds them on first use and keeps the most recent
 robots' packs in a small identity-keyed table (the robot object is held with its packs, so
 an ``id`` is never reused while its entry lives).
+
+The single-state fast paths first read ``LAST[0]``, the (robot, packs) pair of the latest
+:func:`packs` call, and call :func:`packs` only when their robot is another one: one ``is``
+test when the same robot is used call after call (the common case), instead of about
+80 ns for the function call and the table look-up. ``LAST[0]`` is replaced as a whole
+(one tuple), so a reader on another thread always sees a matching pair.
 """
 
 from __future__ import annotations
@@ -15,23 +21,29 @@ import numpy as np
 
 from . import impact as _impact
 
-__all__ = ["RobotPacks", "packs"]
+__all__ = ["LAST", "RobotPacks", "packs"]
 
 _MAX_ROBOTS = 256  # robots whose packs are kept (a study may make one robot per sample)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class RobotPacks:
     """The kernels' constants of one robot.
 
+    n : number of links
     flight_KI : (n, n+1) [K | I] of the flight kernel
-    stance_C : (n, n+3) [K^s | I | m g b | b] of the stance kernel
+    stance_C : (n, n+3) [K^s | I | m g b | b] of the stance kernels
+    stance_CS : (n+1, n+3) stance_C with a last row (m, g, actuated pivot 1/0, 0...): the
+        single-state stance kernel (:func:`jumpbot.kernels.chain.stance_into`) reads all
+        it needs from this one array
     impact : the impact kernels' pack (:func:`jumpbot.kernels.impact.build_pack`)
     impact_size : length of one impact result row
     """
 
+    n: int
     flight_KI: np.ndarray
     stance_C: np.ndarray
+    stance_CS: np.ndarray
     impact: np.ndarray
     impact_size: int
 
@@ -43,27 +55,34 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 
 
 def _build(robot) -> RobotPacks:
+    n = robot.n
     K, Ks = robot.flight_inertia_coeffs, robot.stance_inertia_coeffs
     I, b = robot.inertias, robot.barycentric_offsets
+    C = np.column_stack([Ks, I, robot.gravity_torque_coeffs, b])
+    last = np.zeros((1, n + 3))
+    last[0, :3] = robot.total_mass, robot.gravity, robot.stance_pivot == "actuated"
     return RobotPacks(
+        n=n,
         flight_KI=_readonly(np.column_stack([K, I])),
-        stance_C=_readonly(np.column_stack([Ks, I, robot.gravity_torque_coeffs, b])),
-        impact=_impact.build_pack(robot.n, robot.total_mass, I, b, K, robot.com_offsets,
+        stance_C=_readonly(C),
+        stance_CS=_readonly(np.vstack([C, last])),
+        impact=_impact.build_pack(n, robot.total_mass, I, b, K, robot.com_offsets,
                                   robot.masses),
-        impact_size=_impact.result_size(robot.n),
+        impact_size=_impact.result_size(n),
     )
 
 
 _TABLE: dict[int, tuple[object, RobotPacks]] = {}
+LAST: list[tuple[object, RobotPacks | None]] = [(None, None)]
 
 
 def packs(robot, _get=_TABLE.get) -> RobotPacks:
     """The kernels' constants of ``robot``, built on first use."""
     entry = _get(id(robot))
-    if entry is not None and entry[0] is robot:
-        return entry[1]
-    p = _build(robot)
-    if len(_TABLE) >= _MAX_ROBOTS:
-        del _TABLE[next(iter(_TABLE))]  # the oldest entry
-    _TABLE[id(robot)] = (robot, p)
-    return p
+    if entry is None or entry[0] is not robot:
+        entry = (robot, _build(robot))
+        if len(_TABLE) >= _MAX_ROBOTS:
+            del _TABLE[next(iter(_TABLE))]  # the oldest entry
+        _TABLE[id(robot)] = entry
+    LAST[0] = entry
+    return entry[1]
