@@ -1,4 +1,4 @@
-"""The compiled Dormand-Prince integrator's events against scipy.integrate.solve_ivp and closed forms.
+"""The compiled Dormand-Prince integrator's events vs scipy.integrate.solve_ivp and closed forms.
 
 Three guards: a bouncing ball (a reset at every bounce, many events), a pendulum crossing
 zero (no reset, both directions), and the flight of a robot down to touchdown; plus two

@@ -9,6 +9,7 @@ from __future__ import annotations
 from . import coordinates as coordinates
 from . import dynamics as dynamics
 from . import kinematics as kinematics
+from . import references as references
 from .dynamics import ForwardDynamics as ForwardDynamics
 from .dynamics import InverseDynamics as InverseDynamics
 from .dynamics import forward_dynamics as forward_dynamics
@@ -17,7 +18,6 @@ from .errors import InputError as InputError
 from .errors import JumpbotError as JumpbotError
 from .errors import RobotFileError as RobotFileError
 from .errors import SimulationError as SimulationError
-from .sim.flight import simulate_flight as simulate_flight
 from .impact_map import Impact as Impact
 from .impact_map import impact as impact
 from .landing import LandingPosture as LandingPosture
@@ -32,7 +32,7 @@ from .model import robot_from_dict as robot_from_dict
 from .quantities import angular_momentum_com as angular_momentum_com
 from .quantities import kinetic_energy as kinetic_energy
 from .quantities import potential_energy as potential_energy
-from . import references as references
+from .sim.flight import simulate_flight as simulate_flight
 from .sim.tracking import ControllerSettings as ControllerSettings
 from .sim.tracking import Plant as Plant
 from .sim.tracking import Solver as Solver

@@ -1,4 +1,4 @@
-"""Reference trajectories for the joints: presets, tabulated samples, and programs switched at events.
+"""Joint reference trajectories: presets, tabulated samples, programs switched at events.
 
 Every reference is data: its numbers are packed for the compiled law of
 :mod:`jumpbot.kernels.references` (the one definition of each law), and calling it from

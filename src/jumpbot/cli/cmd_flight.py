@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
-from ..sim.flight import simulate_flight
 from ..kinematics import com_position, joint_positions
 from ..model import load_robot
+from ..outputs import OutputFolder
+from ..sim.flight import simulate_flight
 from ._common import (
     add_robot_argument,
     check_length,
@@ -24,8 +24,9 @@ from ._common import (
 def register(sub) -> None:
     p = sub.add_parser(
         "flight", help="simulate a zero-torque (or constant-torque) flight",
-        description="Integrate the flight phase (eq. 5) from one state with SciPy DOP853, "
-        "print the energy and angular-momentum drift, and save a plot and the samples. "
+        description="Integrate the flight phase (eq. 5) from one state (compiled Dormand-Prince "
+        "5(4) with the touchdown event), print the energy and angular-momentum drift, and "
+        "save a plot, the samples (.npz) and the trajectory (Parquet) into --out. "
         "Defaults: the robot thrown up at 1.5 m/s with its links turning at 2 rad/s.")
     add_robot_argument(p)
     p.add_argument("--theta", type=float_list, metavar="A,B,...",
@@ -71,11 +72,8 @@ def run(args) -> int:
     traj = simulate_flight(robot, theta, omega, com_pos, args.com_vel, args.duration,
                            torque=tau_arr,
                            stop_at_touchdown=not args.ignore_ground)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     from ..viz.flight_plot import plot_flight
 
-    png = plot_flight(robot, traj, out / "flight.png")
     e, L = traj.energy, traj.angular_momentum_com
     summary = {
         "robot": robot.name,
@@ -85,10 +83,20 @@ def run(args) -> int:
         "angular_momentum_com_initial": L[0],
         "angular_momentum_com_max_drift": np.max(np.abs(L - L[0])),
         "touchdown_time": traj.touchdown_time,
+        "method": traj.info["method"],
     }
-    (out / "flight.json").write_text(json.dumps(to_jsonable(summary), indent=2))
-    np.savez(out / "flight.npz", t=traj.t, theta=traj.theta, omega=traj.omega,
-             com_pos=traj.com_pos, com_vel=traj.com_vel, foot_pos=traj.foot_pos)
+    options = {k: getattr(args, k) for k in ("robot", "theta", "omega", "com_pos", "com_vel",
+                                               "tau", "duration", "ignore_ground")}
+    with OutputFolder(args.out, command="flight", options=options,
+                      replaces=("flight.png", "flight.json", "flight.npz")) as folder:
+        plot_flight(robot, traj, folder.path("flight.png"))
+        folder.write_json("flight.json", to_jsonable(summary))
+        folder.write("flight.npz", lambda tmp: np.savez(
+            tmp, t=traj.t, theta=traj.theta, omega=traj.omega, com_pos=traj.com_pos,
+            com_vel=traj.com_vel, foot_pos=traj.foot_pos))
+        folder.write("trajectory.parquet", traj.to_parquet)
+    out = Path(args.out)
+    png = out / "flight.png"
     print(f"flight of {robot.name} for {traj.t[-1]:.3g} s (torques {tau}), "
           f"{traj.info['method']} rtol 1e-10")
     print_table([
@@ -103,5 +111,6 @@ def run(args) -> int:
     else:
         print(f"the foot touches down at {traj.touchdown_time:.6g} s"
               + ("" if args.ignore_ground else " (the run stops there)"))
-    print(f"wrote {png}, {out / 'flight.json'}, {out / 'flight.npz'}")
+    print(f"wrote {png}, {out / 'flight.json'}, {out / 'flight.npz'}, "
+          f"{out / 'trajectory.parquet'} (with manifest.json)")
     return 0

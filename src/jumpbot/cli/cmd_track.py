@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import load_robot
+from ..outputs import atomic_write
 from ..references import REFERENCES
 from ..sim.tracking import CONTROLLERS, ControllerSettings
 from ._common import add_robot_argument, finite_float, float_list, print_json, print_table
@@ -75,8 +76,9 @@ def run(args) -> int:
                q0=args.q0, qd0=args.qd0, uncertainty=args.uncertainty, servo=args.servo)
     m = tr.metrics()
     if save is not None:
-        np.savez(save, **{k: getattr(tr, k) for k in (
-            "t", "q", "qd", "q_d", "error", "tau", "tau_command", "saturated", "W", "V", "V_x")})
+        arrays = {k: getattr(tr, k) for k in (
+            "t", "q", "qd", "q_d", "error", "tau", "tau_command", "saturated", "W", "V", "V_x")}
+        atomic_write(save, lambda tmp: np.savez(tmp, **arrays))
     if args.json:
         print_json({**m, "info": tr.info})
         return 0

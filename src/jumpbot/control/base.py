@@ -30,9 +30,9 @@ import numpy as np
 
 from .._checks import as_vector
 from ..errors import InputError
-from ..model import Robot
 from ..kernels import closed_loop as _kernels
 from ..kernels import references as _refs
+from ..model import Robot
 
 __all__ = ["PLANTS", "JointSpaceModel", "Controller", "CompiledLaw", "Reference"]
 
@@ -187,8 +187,8 @@ class Controller:
         raise NotImplementedError
 
     def compiled_law(self) -> dict | None:
-        """The law's numbers for the compiled closed loop (:func:`jumpbot.kernels.closed_loop.pack`),
-        or None for a controller that runs in Python only (the default)."""
+        """The law's numbers for the compiled closed loop (``kernels.closed_loop.pack``), or
+        None for a controller that runs in Python only (the default)."""
         return None
 
     def diagnostics(self, t, q, qd, reference, state, base=None) -> dict[str, np.ndarray]:

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
-
 from numba import types
 
 from . import dopri

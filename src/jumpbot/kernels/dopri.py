@@ -23,7 +23,8 @@ refined by the Illinois method to :data:`EVENT_TOL` seconds. A guard *crosses* i
 returned is the bracket's end past the crossing, so a run restarted there does not find
 the same crossing again, and the guards' start values there are taken a 1e-6 step past
 it, so a guard left at zero by a reset counts with the sign it moves to. Terminal guards
-stop the run; others call ``reset`` and restart the integration at the event. At most ``max_events`` events are taken.
+stop the run; others call ``reset`` and restart the integration at the event. At most
+``max_events`` events are taken.
 
 Output: the state at every ``t_eval`` (the steps land on each of them, as SciPy's
 ``t_eval`` does not: a sample is never interpolated) and every event's time, guard, and

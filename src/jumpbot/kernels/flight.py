@@ -1,4 +1,6 @@
-"""The free flight of the chain as a compiled system for :mod:`.dopri` (eq. 5, constant joint torques).
+"""The free flight of the chain as a compiled system for :mod:`.dopri` (eq. 5).
+
+Constant joint torques.
 
 State y = (s, com_pos, sd, com_vel) with s = (theta_1, q_1..q_{n-1}) (jumpbot.state's
 FlightState layout); guard 0 is the foot tip's height (the touchdown guard).

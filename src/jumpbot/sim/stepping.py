@@ -1,4 +1,5 @@
-"""SciPy's integrators stepped by hand: what solve_ivp does, with a step cap, guards, and the part computed before a failure kept.
+"""SciPy's integrators stepped by hand: solve_ivp with a step cap, a guard, and what was
+computed before a failure kept.
 
 Used by the simulations' Python path (a Python controller, reference or torque function);
 the compiled path is :mod:`jumpbot.kernels.dopri`.
@@ -52,8 +53,8 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps, guard=Non
             if guard is not None:
                 g_new = guard(solver.t, solver.y)
                 if g_old > 0.0 and g_new <= 0.0:
-                    t_hit = brentq(lambda s: guard(s, dense(s)), t_old, solver.t, xtol=1e-14,
-                                   rtol=4 * np.finfo(float).eps)
+                    t_hit = brentq(lambda s, d=dense: guard(s, d(s)), t_old, solver.t,
+                                   xtol=1e-14, rtol=4 * np.finfo(float).eps)
                 g_old = g_new
             t_end = solver.t if t_hit is None else t_hit
             while k < len(t_eval) and t_eval[k] <= t_end:

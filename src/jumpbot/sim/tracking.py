@@ -290,7 +290,8 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         raise InputError("method = 'compiled' needs a built-in controller (pd, computed_torque, "
                          "hybrid) on a model of the same plant and a reference object (not a "
                          "Python function)")
-    use_compiled = method == "compiled" or (method == "auto" and _compiled_ok(ctrl, ref, plant.kind))
+    use_compiled = method == "compiled" or (method == "auto"
+                                            and _compiled_ok(ctrl, ref, plant.kind))
     if isinstance(ref, Program) and not use_compiled:
         raise InputError("a reference Program (switched at events) runs on the compiled path "
                          "only: use a built-in controller and method 'auto' or 'compiled'")
@@ -351,8 +352,8 @@ def _output_times(t_eval, duration):
         if samples > _MAX_DEFAULT_SAMPLES:
             raise InputError(f"duration = {duration!r} s: the default output grid (100 samples "
                              f"per second) would hold {samples:.3g} samples, more than "
-                             f"{_MAX_DEFAULT_SAMPLES:,}; choose a shorter duration (from Python, coarser "
-                             "output times: Solver(t_eval=...))")
+                             f"{_MAX_DEFAULT_SAMPLES:,}; choose a shorter duration (from Python, "
+                             "coarser output times: Solver(t_eval=...))")
         return np.linspace(0.0, duration, max(samples, 2))
     t_eval = np.asarray(t_eval, dtype=float)
     if (t_eval.ndim != 1 or t_eval.size < 2 or not np.all(np.isfinite(t_eval))

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sim.trajectory import Trajectory
 from ..model import Robot
+from ..sim.trajectory import Trajectory
 
 
 def plot_flight(robot: Robot, traj: Trajectory, path: str | Path, snapshots: int = 8) -> Path:

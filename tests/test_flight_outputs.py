@@ -1,0 +1,29 @@
+"""jumpbot flight and track --save write through jumpbot.outputs: a manifest, nothing mixed."""
+
+import numpy as np
+
+from jumpbot.cli import main
+from jumpbot.outputs import read_manifest, verify
+from jumpbot.sim.trajectory import Trajectory
+
+
+def test_flight_folder_has_a_manifest_and_a_trajectory_that_reads_back(tmp_path, capsys):
+    out = tmp_path / "f"
+    assert main(["flight", "--duration", "0.5", "--out", str(out)]) == 0
+    capsys.readouterr()
+    man = read_manifest(out)
+    assert man["command"] == "flight" and verify(out) == []
+    names = {f["name"] if isinstance(f, dict) else f for f in man["files"]}
+    assert {"flight.png", "flight.json", "flight.npz", "trajectory.parquet"} <= names
+    tr = Trajectory.from_parquet(out / "trajectory.parquet")
+    data = np.load(out / "flight.npz")
+    np.testing.assert_array_equal(tr.theta, data["theta"])
+    assert tr.events and tr.events[0].kind == "touchdown"
+    # a second run with other options replaces the folder whole
+    assert main(["flight", "--duration", "0.2", "--ignore-ground", "--out", str(out)]) == 0
+    assert read_manifest(out)["options"]["ignore_ground"] is True and verify(out) == []
+
+
+def test_track_save_leaves_no_temporary_file(tmp_path, capsys):
+    assert main(["track", "--duration", "0.3", "--save", str(tmp_path / "run")]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
