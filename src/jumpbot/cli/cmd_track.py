@@ -10,7 +10,8 @@ from ..errors import InputError
 from ..model import load_robot
 from ..outputs import atomic_write
 from ..references import REFERENCES
-from ..sim.tracking import CONTROLLERS, ControllerSettings
+from ..sim import validity
+from ..sim.tracking import CONTROLLERS, ControllerSettings, Plant
 from ._common import add_robot_argument, finite_float, float_list, print_json, print_table
 
 
@@ -19,15 +20,30 @@ def register(sub) -> None:
         "track", help="simulate one tracking-control run",
         description="Simulate joint-space tracking control (PD + gravity, computed torque or "
         "the hybrid adaptive fuzzy controller) of a plant (flat foot, pinned stance, flight) "
-        "and print the RMS/final errors and peak torques. Angles are joint angles (rad).")
+        "and print the RMS/final errors, peak torques and one line on what the motion "
+        "violates (ground, contact force, centre of pressure, joint limits). Angles are joint "
+        "angles (rad).")
     add_robot_argument(p)
-    p.add_argument("--controller", default="computed_torque", choices=CONTROLLERS)
+    p.add_argument("--controller", default="computed_torque", choices=CONTROLLERS,
+                   help="pd: PD + gravity compensation; computed_torque: eq. 26; hybrid: "
+                        "computed torque + the adaptive fuzzy compensator (default "
+                        "computed_torque)")
     p.add_argument("--reference", default="paper", choices=REFERENCES,
                    help="paper: (sin(t/10), cos(t/10)); step: +0.5 rad from q0; squat: fast squat")
-    p.add_argument("--plant", default="flat", choices=("flat", "stance", "flight"))
-    p.add_argument("--duration", type=finite_float, default=20.0, metavar="S")
-    p.add_argument("--q0", type=float_list, metavar="Q1,...", help="initial joint angles, rad")
-    p.add_argument("--qd0", type=float_list, metavar="W1,...", help="initial joint rates, rad/s")
+    p.add_argument("--plant", default="flat", choices=("flat", "stance", "flight"),
+                   help="flat: link 1 held on the ground (paper Section 4); stance: foot tip "
+                        "pinned, link 1 a passive pivot; flight: the free chain (default flat)")
+    p.add_argument("--foot-angle", type=finite_float, default=0.0, metavar="A",
+                   help="flat plant: theta_1, 0 (foot along +x) or pi, rad (default 0)")
+    p.add_argument("--base0", type=float_list, default=None, metavar="TH1,W1",
+                   help="stance and flight plants: link 1's angle (rad) and rate (rad/s) at "
+                        "t = 0 (default: pi/2, 0, the foot upright)")
+    p.add_argument("--duration", type=finite_float, default=20.0, metavar="S",
+                   help="simulated time, s (default 20)")
+    p.add_argument("--q0", type=float_list, metavar="Q1,...",
+                   help="initial joint angles, rad (default 1,0,...)")
+    p.add_argument("--qd0", type=float_list, metavar="W1,...",
+                   help="initial joint rates, rad/s (default 0)")
     p.add_argument("--kp", type=float_list, default=[2.0], metavar="K[,...]",
                    help="Kp (one number or one per joint; default 2)")
     p.add_argument("--kv", type=float_list, default=[1.0], metavar="K[,...]",
@@ -36,7 +52,10 @@ def register(sub) -> None:
                    help="hybrid: diagonal of Q (one number or 2(n-1); default 10)")
     p.add_argument("--gamma", type=float_list, default=[8.0], metavar="G[,...]",
                    help="hybrid: diagonal of Gamma (default 8)")
-    p.add_argument("--riccati", default="care", choices=("care", "hinf", "printed"))
+    p.add_argument("--riccati", default="care", choices=("care", "hinf", "printed"),
+                   help="hybrid: the Riccati equation for P: care (standard, reproduces the "
+                        "printed P), hinf (H-infinity form, needs --attenuation), printed "
+                        "(the paper's sign; has no solution) (default care)")
     p.add_argument("--attenuation", type=finite_float, help="hybrid, riccati=hinf: rho")
     p.add_argument("--uncertainty", default="none", metavar="SPEC",
                    help="'none' (default), 'default' or key=value,... (see jumpbot paper -h)")
@@ -72,15 +91,22 @@ def run(args) -> int:
     settings = ControllerSettings(args.controller, Kp=_gain("kp", args.kp),
                                   Kv=_gain("kv", args.kv), Q=Q, Gamma=_gain("gamma", args.gamma),
                                   riccati=args.riccati, attenuation=args.attenuation)
-    tr = track(robot, settings, args.reference, args.duration, args.plant,
+    base0 = (np.pi / 2, 0.0) if args.base0 is None else tuple(args.base0)
+    if len(base0) != 2:
+        raise InputError(f"--base0 {args.base0}: expected two numbers, theta_1 (rad) and "
+                         "omega_1 (rad/s)")
+    plant = Plant(args.plant, foot_angle=args.foot_angle, base0=base0)
+    tr = track(robot, settings, args.reference, args.duration, plant,
                q0=args.q0, qd0=args.qd0, uncertainty=args.uncertainty, servo=args.servo)
     m = tr.metrics()
     if save is not None:
         arrays = {k: getattr(tr, k) for k in (
             "t", "q", "qd", "q_d", "error", "tau", "tau_command", "saturated", "W", "V", "V_x")}
         atomic_write(save, lambda tmp: np.savez(tmp, **arrays))
+    found = validity.check(robot, tr)
     if args.json:
-        print_json({**m, "info": tr.info})
+        print_json({**m, "info": tr.info,
+                    "validity": [dict(v.__dict__) for v in found]})
         return 0
     print(f"robot {robot.name}, {tr.controller} on the {tr.plant} plant, "
           f"{args.duration:g} s ({tr.info['method']}, {tr.info.get('nfev', '?')} evaluations)")
@@ -90,6 +116,7 @@ def run(args) -> int:
         ("max_abs_torque", m["max_abs_torque"], "N m"),
         ("time_saturated", m["time_saturated"], "s"),
     ])
+    print(validity.summary_line(found))
     if save is not None:
         print(f"saved: {save}")
     return 0

@@ -1,0 +1,105 @@
+"""Is the motion of a Trajectory physically possible? What it violates, and for how long.
+
+Reads a :class:`~jumpbot.sim.trajectory.Trajectory` and the robot's geometry only. Checks:
+
+* ``below_ground`` — a point of the chain (a joint or the top end; the foot tip too in
+  flight) lower than ``tol`` below y = 0;
+* ``pulling_ground`` — in contact (flat, stance) the normal force is negative: the ground
+  would have to pull;
+* ``cop_outside_foot`` — flat foot: the centre of pressure is off the foot (or undefined
+  because the normal force is not positive);
+* ``friction`` — in contact, |F_t| > mu F_n (only with ``mu`` given);
+* ``joint_limits`` — a joint angle outside the robot file's limits;
+* ``servo_saturated`` — the command clipped by the servo limits (not a violation of
+  physics, reported because a user wants to know).
+
+Each result has the fraction of samples and the time spent (trapezoid over the grid).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..kinematics import joint_positions
+from .trajectory import Trajectory
+
+__all__ = ["Violation", "check", "summary_line"]
+
+TOL = 1e-9  # m and N: below this a number counts as zero
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One kind of violation: ``kind``, the fraction of samples, the time (s), the worst value."""
+
+    kind: str
+    fraction: float
+    time: float
+    worst: float
+    unit: str
+
+    def describe(self) -> str:
+        return (f"{self.kind.replace('_', ' ')}: {100 * self.fraction:.3g} % of the samples "
+                f"({self.time:.3g} s), worst {self.worst:.3g} {self.unit}")
+
+
+def _time(t: np.ndarray, flag: np.ndarray) -> float:
+    if t.size < 2:
+        return 0.0
+    f = flag.astype(float)
+    return float(np.sum(0.5 * (f[:-1] + f[1:]) * np.diff(t)))
+
+
+def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) -> list[Violation]:
+    """Every violation found in ``traj`` (an empty list for a possible motion)."""
+    t = traj.t
+    out = []
+
+    def add(kind, flag, worst, unit):
+        if flag.any():
+            out.append(Violation(kind, float(flag.mean()), _time(t, flag), float(worst), unit))
+
+    contact = np.isin(traj.phase, ("flat", "stance", "slide"))
+    foot = np.where(np.isfinite(traj.foot_pos), traj.foot_pos, 0.0)
+    known = np.all(np.isfinite(traj.foot_pos), axis=1)
+    pts = joint_positions(robot, traj.theta, foot)                       # (N, n+1, 2)
+    first = np.where(contact, 1, 0)  # the foot tip is on the ground in contact
+    y = pts[..., 1]
+    mask = np.arange(robot.n + 1)[None, :] >= first[:, None]
+    depth = np.where(mask, -y, -np.inf).max(axis=1)
+    below = known & (depth > tol)
+    add("below_ground", below, depth[below].max() if below.any() else 0.0, "m")
+    Fn = traj.ground_force[:, 1]
+    pull = contact & (Fn < -tol)
+    add("pulling_ground", pull, -Fn[pull].min() if pull.any() else 0.0, "N")
+    flat = traj.phase == "flat"
+    if flat.any():
+        l1 = robot.lengths[0]
+        x = traj.center_of_pressure * np.cos(traj.theta[:, 0])  # along the foot from its tip
+        off = flat & ~((x >= -tol) & (x <= l1 + tol))
+        dist = np.where(np.isfinite(x), np.maximum(-x, x - l1), np.inf)
+        add("cop_outside_foot", off, np.nanmax(np.where(off, dist, np.nan)) if off.any()
+            else 0.0, "m")
+    if mu is not None:
+        Ft = np.abs(traj.ground_force[:, 0])
+        slip = contact & (Ft > mu * np.maximum(Fn, 0.0) + tol)
+        add("friction", slip, (Ft - mu * Fn)[slip].max() if slip.any() else 0.0, "N")
+    lo, hi = np.asarray(traj.joint_lower), np.asarray(traj.joint_upper)
+    over = np.maximum(lo - traj.q, traj.q - hi).max(axis=1) if traj.q.shape[1] else \
+        np.zeros(t.size)
+    add("joint_limits", over > tol, over.max() if t.size else 0.0, "rad")
+    if traj.saturated is not None:
+        sat = traj.saturated.any(axis=1)
+        add("servo_saturated", sat, float(np.abs(traj.tau_command - traj.tau).max())
+            if sat.any() else 0.0, "N m")
+    return out
+
+
+def summary_line(violations: list[Violation]) -> str:
+    """One line for the end of a command-line run."""
+    if not violations:
+        return "validity: the motion is physically possible (ground, contact force, centre " \
+               "of pressure, joint limits)"
+    return "validity: " + "; ".join(v.describe() for v in violations)
