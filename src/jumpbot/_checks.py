@@ -10,11 +10,25 @@ __all__ = ["as_vector", "broadcast_batch"]
 
 
 def as_vector(name: str, value: object, size: int, *, finite: bool = True) -> np.ndarray:
-    """``value`` as a float array of shape (..., size), or an :class:`InputError` naming ``name``."""
+    """``value`` as a float array of shape (..., size), or an :class:`InputError` naming ``name``.
+
+    Complex numbers are refused, whether they come as an ndarray or as a list (NumPy would
+    cast the first to real with only a warning and refuse the second).
+    """
     try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} = {value!r}: must be numbers, shape (..., {size})") from None
+        # a list of NumPy complex scalars is cast to real with only a warning, as an ndarray
+        # is: look at the dtype first (for a list this is the one conversion it needs anyway)
+        b = value if isinstance(value, np.ndarray) else np.asarray(value)
+        if b.dtype.kind == "c":
+            raise _complex(name, value, size)
+        a = np.asarray(b, dtype=float)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        if _is_complex(value):
+            raise _complex(name, value, size) from None
+        raise InputError(f"{name} = {_short(value)}: must be numbers, "
+                         f"shape (..., {size})") from None
     if a.ndim == 0 or a.shape[-1] != size:
         shape = a.shape if a.ndim else "a scalar"
         raise InputError(f"{name} has shape {shape}: expected (..., {size}) "
@@ -24,6 +38,25 @@ def as_vector(name: str, value: object, size: int, *, finite: bool = True) -> np
         index = ", ".join(str(i) for i in bad)
         raise InputError(f"{name}[{index}] = {a[bad]}: must be a finite number")
     return a
+
+
+def _short(value: object) -> str:
+    text = " ".join(repr(value).split())
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _is_complex(value: object) -> bool:
+    if isinstance(value, (complex, np.complexfloating)):
+        return True
+    try:
+        return np.asarray(value).dtype.kind == "c"
+    except (TypeError, ValueError):
+        return False
+
+
+def _complex(name: str, value: object, size: int) -> InputError:
+    return InputError(f"{name} = {_short(value)}: must be real numbers, shape (..., {size}), "
+                      "not complex")
 
 
 def broadcast_batch(**arrays: np.ndarray) -> tuple[tuple[int, ...], list[np.ndarray]]:

@@ -54,6 +54,33 @@ def resolve_clearance(robot: Robot, clearance) -> float:
         raise InputError(f"clearance = {clearance!r}: must be a finite number >= 0 (m)")
     return value
 
+def _positive_int(name: str, value) -> int:
+    """An int >= 1 (a float such as 2.0 is not an int: it is refused, not truncated)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+            or value < 1:
+        raise InputError(f"{name} = {value!r}: must be an integer >= 1")
+    return int(value)
+
+
+def _tolerance(value) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)) \
+            or isinstance(value, complex) or not (np.isfinite(value) and value >= 0):
+        raise InputError(f"tol = {value!r}: must be a finite number >= 0 (the relative "
+                         "convergence tolerance of differential evolution; 0: run maxiter "
+                         "generations)")
+    return float(value)
+
+
+def _seed(value):
+    if value is None or isinstance(value, (np.random.Generator, np.random.RandomState)):
+        return value
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+            or not 0 <= value < 2**32:
+        raise InputError(f"seed = {value!r}: must be None, an integer in [0, 2^32) or a "
+                         "numpy.random.Generator")
+    return int(value)
+
+
 OBJECTIVES = ("impulse", "joint_impulse")
 _PENALTY = 1e6  # added to the objective (N s) of an infeasible posture
 
@@ -178,7 +205,9 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         instant (on ``paper`` with the foot free: lying flat, theta = (pi, pi, pi)), which
         is not the single foot-tip impact this computes.
     seed, popsize, maxiter, tol
-        Passed to :func:`scipy.optimize.differential_evolution`.
+        Passed to :func:`scipy.optimize.differential_evolution`: ``seed`` None, an integer
+        in [0, 2^32) or a Generator; ``popsize`` and ``maxiter`` integers >= 1; ``tol`` a
+        finite number >= 0.
 
     Returns
     -------
@@ -192,6 +221,10 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         Bad input, or no posture in the limits lets the foot tip touch first while moving
         into the ground.
     """
+    popsize = _positive_int("popsize", popsize)
+    maxiter = _positive_int("maxiter", maxiter)
+    tol = _tolerance(tol)
+    seed = _seed(seed)
     code = _model(model)
     e = _restitution(restitution)
     if code == 1 and e != 0:

@@ -40,11 +40,17 @@ class ServoLimits:
     no_load_speed: np.ndarray
 
     def __post_init__(self) -> None:
-        s = np.asarray(self.stall_torque, dtype=float)
-        w = np.asarray(self.no_load_speed, dtype=float)
-        if s.shape != w.shape or s.ndim != 1 or np.any(s <= 0) or np.any(w <= 0):
-            raise InputError("servo limits: stall_torque and no_load_speed must be equal-length "
-                             "vectors of positive numbers")
+        try:
+            s = np.asarray(self.stall_torque, dtype=float)
+            w = np.asarray(self.no_load_speed, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"servo limits: stall_torque = {self.stall_torque!r}, no_load_speed "
+                             f"= {self.no_load_speed!r}: must be vectors of numbers") from None
+        # (not (x > 0) also refuses nan, which would silently disable the clipping)
+        if s.shape != w.shape or s.ndim != 1 or not np.all(s > 0) or not np.all(w > 0):
+            raise InputError(f"servo limits: stall_torque = {s.tolist()}, no_load_speed = "
+                             f"{w.tolist()}: must be equal-length vectors of numbers > 0 "
+                             "(inf: no limit)")
         object.__setattr__(self, "stall_torque", s)
         object.__setattr__(self, "no_load_speed", w)
 

@@ -186,28 +186,50 @@ DEFAULT_UNCERTAINTY = Uncertainty(mass=1.02, inertia=1.02, length=1.0, com=1.0, 
 
 
 def parse_uncertainty(text: str | None) -> Uncertainty:
-    """'default', 'none' or 'key=value,...' (keys: see :class:`Uncertainty`) -> Uncertainty.
+    """Read an uncertainty spec: ``'default'``, ``'none'`` or ``'[default|none,]key=value,...'``.
 
-    Keys not given keep the default's value; per-link values are separated by ':'
-    (``mass=1.1:1.2:1.3``). Example: ``"default,payload=0.05"`` or ``"mass=1.2,coulomb=0"``.
+    - ``None``, ``""`` or ``"default"``: :data:`DEFAULT_UNCERTAINTY`.
+    - ``"none"`` (or ``"exact"``): the exact model, ``Uncertainty()``.
+    - ``"key=value,..."``: these keys on top of the *exact* model; every key not given is
+      exact (factor 1, no payload, no friction). So ``"mass=1.5"`` is masses x1.5 and
+      nothing else. To change the default instead, put ``default`` first:
+      ``"default,mass=1.5"`` keeps the default payload, inertia and friction.
+
+    Keys: see :class:`Uncertainty` (``com_ratio`` is an alias of ``com``); per-link values
+    are separated by ':' (``mass=1.1:1.2:1.3``). ``default`` or ``none`` may appear only
+    first, and each key once.
+
+    Raises
+    ------
+    InputError
+        On an unknown key, a value that is not a number, a repeated key, or ``default`` /
+        ``none`` after a key=value item; the one-line message names the item.
     """
     if text is None:
         return DEFAULT_UNCERTAINTY
+    if not isinstance(text, str):
+        raise InputError(f"uncertainty = {text!r}: must be a string such as 'default', 'none' "
+                         "or 'default,mass=1.1'")
     text = text.strip()
     if text in ("", "default"):
         return DEFAULT_UNCERTAINTY
     if text in ("none", "exact"):
         return Uncertainty()
-    base = DEFAULT_UNCERTAINTY
+    items = [t.strip() for t in text.split(",")]
+    base = Uncertainty()  # key=value items start from the exact model ...
+    if items[0] == "default":  # ... unless 'default' comes first
+        base, items = DEFAULT_UNCERTAINTY, items[1:]
+    elif items[0] in ("none", "exact"):
+        items = items[1:]
     kw: dict[str, object] = {}
     names = {f.name for f in dataclasses.fields(Uncertainty)}
     aliases = {"com_ratio": "com"}
-    for item in (t.strip() for t in text.split(",")):
-        if not item or item == "default":
+    for item in items:
+        if not item:
             continue
-        if item in ("none", "exact"):
-            base = Uncertainty()
-            continue
+        if item in ("default", "none", "exact"):
+            raise InputError(f"uncertainty {text!r}: {item!r} must come first (it is the base "
+                             "that the key=value items change), e.g. 'default,mass=1.1'")
         if "=" not in item:
             raise InputError(f"uncertainty {item!r}: expected key=value (keys: {_FIELDS_HELP}), "
                              "'default' or 'none'")
@@ -215,9 +237,12 @@ def parse_uncertainty(text: str | None) -> Uncertainty:
         key = aliases.get(key, key)
         if key not in names:
             raise InputError(f"uncertainty key {key!r}: unknown; allowed: {_FIELDS_HELP}")
+        if key in kw:
+            raise InputError(f"uncertainty {text!r}: key {key!r} given twice")
         try:
             vals = tuple(float(v) for v in val.split(":"))
         except ValueError:
-            raise InputError(f"uncertainty {key} = {val!r}: not a number") from None
+            raise InputError(f"uncertainty {key} = {val!r}: not a number (per-link values: "
+                             "a:b:c)") from None
         kw[key] = vals[0] if len(vals) == 1 else vals
     return dataclasses.replace(base, **kw)

@@ -15,14 +15,21 @@ __all__ = ["float_list", "add_robot_argument", "to_jsonable", "print_json", "pri
 
 
 def float_list(text: str) -> list[float]:
-    """argparse type: 'a,b,c' -> [a, b, c]; finite numbers only."""
+    """argparse type: 'a,b,c' -> [a, b, c]; finite numbers only, no empty entry ('1,,2')."""
+    items = [t.strip() for t in text.split(",")]
+    if items and items[-1] == "" and len(items) > 1:  # one trailing comma ('1,2,') is fine
+        items = items[:-1]
+    if not any(items):
+        raise argparse.ArgumentTypeError("empty list: give comma-separated numbers")
+    if "" in items:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} has an empty entry (number {items.index('') + 1}): give one number "
+            "between each pair of commas")
     try:
-        values = [float(t) for t in text.split(",") if t.strip() != ""]
+        values = [float(t) for t in items]
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"{text!r} is not a comma-separated list of numbers") from None
-    if not values:
-        raise argparse.ArgumentTypeError("empty list: give comma-separated numbers")
     if not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"{text!r}: every number must be finite")
     return values
