@@ -195,30 +195,36 @@ def test_landing_state_rates():
     assert_allclose(omega[0], 0.01 / M.sum())
 
 
-def test_kernel_sincos_matches_numpy():
-    """The kernels' own sin/cos (fdlibm's reduction and polynomials) to 1 ulp of NumPy's."""
-    import numba as nb
-
-    from jumpbot.kernels.impact import sincos as _sincos
-
-    @nb.njit
-    def both(x, s, c):
-        for i in range(x.size):
-            s[i], c[i] = _sincos(x[i])
-
-    rng = np.random.default_rng(0)
-    x = np.concatenate([rng.uniform(-10, 10, 200_000), rng.uniform(-1e5, 1e5, 20_000),
-                        np.arange(-64, 65) * np.pi / 4, [0.0, -0.0, 1e-300]])
-    s, c = np.empty_like(x), np.empty_like(x)
-    both(x, s, c)
-    assert_allclose(s, np.sin(x), rtol=0, atol=4.5e-16)
-    assert_allclose(c, np.cos(x), rtol=0, atol=4.5e-16)
-
-
 def test_huge_angles_and_block_fallback():
-    """Angles beyond the fast range and a bad state inside a batch block take the exact path."""
+    """Huge angles give the same impact as their posture; a batch block's first state equals
+    the single-state kernel's."""
     th = np.tile(THETA, (40, 1))
     th[5] += 2 * np.pi * 1e6  # same posture, a huge angle
     r = impact(PAPER, th, np.tile(OMEGA, (40, 1)), V)
     assert_allclose(r.impulse[5], r.impulse[4], rtol=1e-8)
     assert_allclose(r.data[0], impact(PAPER, THETA, OMEGA, V).data, rtol=1e-14, atol=1e-15)
+
+
+@pytest.mark.parametrize("model", ["frictionless", "sticking"])
+def test_overflowing_result_is_an_error_single(model):
+    """Finite inputs so large that the energies overflow: a one-line error, not inf/nan."""
+    for v in ([0.0, -1e300], [0.0, -1e155]):
+        with pytest.raises(InputError, match="overflowed") as err:
+            impact(PAPER, THETA, OMEGA, np.array(v), model=model)
+        assert "\n" not in str(err.value)
+    with pytest.raises(InputError, match="overflowed"):  # the checked path (lists) too
+        impact(PAPER, THETA.tolist(), OMEGA.tolist(), [0.0, -1e300], model=model)
+    ok = impact(PAPER, THETA, OMEGA, np.array([1e150, -1.0]), model=model)  # large, finite
+    assert np.isfinite(ok.kinetic_energy_before) and np.isfinite(ok.kinetic_energy_after)
+
+
+@pytest.mark.parametrize("bad", [3, 13, 39])  # before, inside and after the 8-state blocks
+def test_overflowing_result_is_an_error_batch_names_first_index(bad):
+    th = np.tile(THETA, (2, 40, 1))
+    v = np.tile(V, (2, 40, 1))
+    v[1, bad] = [0.0, -1e300]
+    v[1, min(bad + 1, 39)] = [0.0, -1e300]  # a second one after it: the first is named
+    with pytest.raises(InputError, match=rf"state \[1, {bad}\] overflowed") as err:
+        impact(PAPER, th, OMEGA, v)
+    assert "\n" not in str(err.value)
+

@@ -23,7 +23,8 @@ through it, ``R_j = sum_{i > j} m_i (v_i+ - v_i-)``.
 
 Everything is computed by compiled kernels (numba): one state by a lean scalar kernel
 (a single call costs about as much as Pinocchio's impulseDynamics from Python); a batch in
-parallel, in blocks of states computed lane by lane (bench/bench_impact.py).
+parallel, in blocks of states computed lane by lane (bench/bench_impact.py). Results are
+checked finite: numbers so large that the impact overflows are an InputError.
 :func:`impact_flight_coordinates` is the same map written literally in the paper's q_f
 coordinates with :mod:`jumpbot.dynamics.generalized`'s D_f and J (a cross-check).
 """
@@ -37,6 +38,7 @@ import numpy as np
 from ._checks import as_vector, broadcast_batch
 from .errors import InputError
 from .kernels import impact as _k
+from .kernels.packs import LAST as _LAST
 from .kernels.packs import packs
 from .model import Robot
 
@@ -253,8 +255,13 @@ def _impact_general(robot, theta, omega, com_vel, restitution, model, mu) -> Imp
     if bad.size:
         i = int(bad[0])
         idx = [int(k) for k in np.unravel_index(i, batch)] if batch else ""
+        where = f" {idx}" if batch else ""
         if status[i] == _k.SEPARATING:
-            raise _separating_error(float(out[i, n + 5]), f" {idx}" if batch else "")
+            raise _separating_error(float(out[i, n + 5]), where)
+        if status[i] == _k.OVERFLOW:
+            raise InputError(f"the impact{' of state' if batch else ''}{where} overflowed (a "
+                             "non-finite result from finite inputs): the state's numbers are "
+                             "too large")
         raise InputError(f"state {idx}: the impact could not be computed (status {status[i]})")
     return _make(out.reshape(batch + (_k.result_size(n),)))
 
@@ -336,7 +343,7 @@ def _lean_impact():
     # which names the problem.
     empty, new, setter = np.empty, object.__new__, Impact.data.__set__
     one_f, one_s = _k.impact_one_frictionless, _k.impact_one_sticking
-    packs_of = packs
+    packs_of, last = packs, _LAST
     general, separating = _impact_general, _separating_error
     FR, ST = "frictionless", "sticking"
 
@@ -378,7 +385,9 @@ def _lean_impact():
         """
         status = -1
         try:
-            p = packs_of(robot)
+            r, p = last[0]  # the latest robot's packs: one `is` test in the common case
+            if r is not robot:
+                p = packs_of(robot)
             pack, size = p.impact, p.impact_size
             out = empty(size)
             if (model is FR or model == FR) and mu is None:

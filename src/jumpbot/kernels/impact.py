@@ -13,8 +13,10 @@ import numpy as np
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
-# status codes of the kernel
-OK, NONFINITE, SEPARATING, SHAPE = 0, 1, 2, 3
+# status codes of the kernel: a plain touchdown, a non-finite input, the foot not moving into
+# the ground, wrong sizes, a restitution outside [0, 1] (single-state kernel), a non-finite
+# result from finite inputs (numbers so large that the impact overflows)
+OK, NONFINITE, SEPARATING, SHAPE, RESTITUTION, OVERFLOW = 0, 1, 2, 3, 4, 5
 
 
 # -- layout of one result row (size 3n + 12) ----------------------------------------------
@@ -27,34 +29,15 @@ def result_size(n: int) -> int:
 
 
 # -- compiled kernels ----------------------------------------------------------------------
-# sin and cos for the kernels: numba's np.sin/np.cos call the scalar C library (about
-# 10 ns each) and keep a loop over states from vectorising. This is fdlibm's method:
-# reduction by pi/2 in three parts (exact for |x| < 2^20 pi/2) and its minimax kernels on
-# [-pi/4, pi/4]; within 1 ulp of np.sin/np.cos for |x| <= 1e5 (tests/test_impact.py),
-# and the kernels hand larger angles to np.sin/np.cos.
-_INVPIO2 = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e+00
-_PIO2_2 = 6.07710050630396597660e-11
-_PIO2_3 = 2.02226624871116645580e-21
-_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
-_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
-_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
-_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+# sin and cos: numba's np.sin/np.cos. A hand-written branch-free fdlibm sincos was tried
+# here and removed: on the 100,000-state batch (bench/bench_impact.py's states, paper,
+# 2-core machine, best of 10-25 interleaved runs) it bought 1.0-1.06x on the lane-blocked
+# path (2 threads 17.4 vs 18.4 ms, 1 thread 14.8 vs 15.8 ms) and 1.0x on the per-state one,
+# under the 1.3x that would pay for its 40 lines. The lane-blocked batch path
+# (_impact_block) stays: 1.6-1.9x over a plain loop of _impact_core (2 threads 17.4 vs
+# 33.2 ms; 1 thread 14.8 vs 24.1 ms). Its Cholesky is written lane by lane (8 states at
+# once), so it cannot be kernels.chain.cholesky_solve, which factors one matrix.
 _FAST = {"contract", "arcp", "nsz"}  # FMA contraction and reciprocals; never assumes no-NaN
-
-
-@nb.njit(inline="always", cache=True, fastmath=_FAST)
-def sincos(x):
-    """(sin x, cos x) for |x| <= 1e5, branch-free (vectorises in a loop)."""
-    k = np.floor(x * _INVPIO2 + 0.5)
-    r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
-    z = r * r
-    s = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-    c = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-    q = k - 4.0 * np.floor(0.25 * k)
-    sn = s if q == 0.0 else (c if q == 1.0 else (-s if q == 2.0 else -c))
-    cs = c if q == 0.0 else (-s if q == 1.0 else (-c if q == 2.0 else s))
-    return sn, cs
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -83,12 +66,8 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
     for j in range(n):
         t = TH[tr + j]
         fin += t + OM[tr + j]
-        if abs(t) <= 1e5:
-            sn, cs = sincos(t)
-        else:
-            sn, cs = np.sin(t), np.cos(t)
-        P[oc + j] = cs
-        P[os + j] = sn
+        P[oc + j] = np.cos(t)
+        P[os + j] = np.sin(t)
     if not np.isfinite(fin):
         return 1
     # foot-tip velocity before: v_cm - J_cm omega, J_cm columns b_j u'(theta_j) (eq. 12)
@@ -213,7 +192,21 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
         ry += P[om + i] * P[os + i]
         OUT[orow + n + 12 + 2 * i] = rx
         OUT[orow + n + 13 + 2 * i] = ry
-    return 0
+    return _row_status(OUT, orow, n)
+
+
+@nb.njit(inline="always", cache=True, error_model="numpy")
+def _row_status(OUT, orow, n):
+    """OK, or OVERFLOW where a result of the row is not finite (the required friction may be
+    inf: it is, where the sticking impulse's normal part is not positive)."""
+    acc = 0.0
+    for j in range(n + 11):
+        acc += OUT[orow + j] * 0.0  # nan for any inf or nan
+    for j in range(n + 12, 3 * n + 12):
+        acc += OUT[orow + j] * 0.0
+    if OUT[orow + n + 11] != np.inf:
+        acc += OUT[orow + n + 11] * 0.0
+    return 0 if acc == 0.0 else 5
 
 
 _SIG1 = nb.int64(nb.float64[::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
@@ -230,7 +223,7 @@ def impact_one_frictionless(theta, omega, v, pack, e, out):
             or out.shape[0] != 3 * n + 12:
         return 3
     if not (0.0 <= e <= 1.0):
-        return 4
+        return 4  # RESTITUTION
     return _impact_core(theta, omega, v, 0, pack, e, -1.0, 0, out)
 
 
@@ -280,12 +273,13 @@ def _impact_block(TH, OM, VV, r0, P, S, E, MU, code, OUT):
         for w in range(_W):
             t = TH[(r0 + w) * n + j]
             wj = OM[(r0 + w) * n + j]
-            s, c = sincos(t)
+            s = np.sin(t)
+            c = np.cos(t)
             S[rc + j, w] = c
             S[rs + j, w] = s
             S[q + 0, w] += bj * s * wj
             S[q + 1, w] -= bj * c * wj
-            S[q + 8, w] += t + wj + (0.0 if abs(t) <= 1e5 else np.nan)
+            S[q + 8, w] += t + wj
     ok = True
     for w in range(_W):
         if not (np.isfinite(S[q + 8, w]) and S[q + 1, w] < 0.0):
@@ -387,12 +381,17 @@ def _impact_block(TH, OM, VV, r0, P, S, E, MU, code, OUT):
                 okf = False
             OUT[o + n + 12] = 1.0 if okf else 0.0
         OUT[o + n + 13] = code
+        # row q + 8 now checks the results: 0 while they are finite, nan otherwise (the
+        # required friction may be inf: then F_n <= 0, and F is checked)
+        S[q + 8, w] = (Fx + Fy + vpx + vpy + S[q + 2, w] + OUT[o + n + 9] + OUT[o + n + 10]
+                       + a00 + a01) * 0.0
     # omega+, and u'(theta_k) domega_k into X's rows (as in _impact_core)
     for j in range(n):
         for w in range(_W):
             dw = S[rX + 2 * j + 1, w] * S[q + 7, w]
             if code != 0:
                 dw += S[rX + 2 * j, w] * S[q + 6, w]
+            S[q + 8, w] += dw * 0.0
             OUT[(r0 + w) * size + j] = OM[(r0 + w) * n + j] - dw
             S[rX + 2 * j, w] = S[rs + j, w] * dw  # = -sin * domega (domega = -dw)
             S[rX + 2 * j + 1, w] = -S[rc + j, w] * dw
@@ -425,6 +424,7 @@ def _impact_block(TH, OM, VV, r0, P, S, E, MU, code, OUT):
         for w in range(_W):
             S[q + 6, w] += mi * S[rc + i, w]
             S[q + 7, w] += mi * S[rs + i, w]
+            S[q + 8, w] += (S[q + 6, w] + S[q + 7, w]) * 0.0
             o = (r0 + w) * size
             OUT[o + n + 12 + 2 * i] = S[q + 6, w]
             OUT[o + n + 13 + 2 * i] = S[q + 7, w]
@@ -449,8 +449,8 @@ def _impact_batch(theta, omega, v, pack, e, mu, code, out, status, nchunk):
         i = lo
         while i + _W <= hi:
             if _impact_block(TH, OM, VV, i, P, S, e, mu, code, OUT):
-                for k in range(i, i + _W):
-                    status[k] = 0
+                for k in range(i, i + _W):  # the block's check row: 0 where all is finite
+                    status[k] = OK if S[4 * n + n * n + 8, k - i] == 0.0 else OVERFLOW
             else:
                 for k in range(i, i + _W):
                     status[k] = _impact_core(TH, OM, VV, k, P, e[k], mu[k], code, OUT)
