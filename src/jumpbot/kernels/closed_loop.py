@@ -166,7 +166,7 @@ def servo_clip(tau, w, stall, w0):
     return min(max(tau, lower), upper)
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, ws, tau_cmd, dW, rho_hat, a_c):
     """The built-in control laws, on the controller's own model (the one definition).
 
@@ -268,7 +268,7 @@ def control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, ws, tau_cmd, dW, rho_hat
         tau_cmd[i] += bq[i]
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     """Right-hand side dy = f(t, y) and aux = (tau_cmd, tau, qdd, rho_hat, a_c, q_d, qd_d,
     qdd_d), each (m,); the reference program (R, Ri, sw) of :mod:`.references`.
@@ -301,7 +301,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
         s[i] = y[i]
         sd[i] = y[n + i]
     if lo == 1:
-        s[0] = sc[0]
+        s[0] = 0.0  # MUTANT
         sd[0] = 0.0
     qdot = sd[1:]
     refs.evaluate(R, Ri, sw, t, qr, vr, ar)
