@@ -369,8 +369,10 @@ PY_ERRORS = [
     ("flight-com-pos-nan", _flight(com_pos=[0.0, float("nan")]), ("com_pos",)),
     ("flight-theta-complex", _flight(theta=CPLX), ("theta", "complex")),
     # the impact map
-    pytest.param("impact-com-vel-1e300", lambda: jumpbot.impact(PAPER, TH, OM, [0.0, -1e300]),
-                 ("com_vel",), marks=_core("impact_map.py (finiteness of the results)")),
+    ("impact-com-vel-1e300", lambda: jumpbot.impact(PAPER, TH, OM, [0.0, -1e300]),
+     ("overflow",)),
+    ("impact-omega-1e200", lambda: jumpbot.impact(PAPER, TH, [1e200] * 3, [0.0, -1.0]),
+     ("overflow",)),
     ("impact-restitution-high", lambda: jumpbot.impact(PAPER, TH, OM, [0, -1], 1.5),
      ("restitution", "[0, 1]")),
     ("impact-restitution-nan", lambda: jumpbot.impact(PAPER, TH, OM, [0, -1], float("nan")),
