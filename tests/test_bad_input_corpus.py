@@ -21,7 +21,6 @@ from __future__ import annotations
 import dataclasses
 import subprocess
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -265,8 +264,7 @@ def _servo(s, w):
 def _study(**kw):
     from jumpbot import shock
 
-    out = Path(tempfile.gettempdir()) / "jumpbot-corpus-study"  # never reached: refused first
-    return lambda: shock.run_study(PAPER, out, quick=True, progress=None, **kw)
+    return lambda: shock.run_study(PAPER, quick=True, progress=None, **kw)
 
 
 CPLX = np.array(TH, dtype=complex)
@@ -435,8 +433,8 @@ PY_ERRORS = [
     ("servo-lengths", _servo([1.0], [1.0, 2.0]), ("equal-length",)),
     ("servo-strings", _servo(["x"], [1.0]), ("numbers",)),
     # the shock study's options
-    pytest.param("study-speed-string", _study(speed="1"), ("speed",), marks=_core("shock.py")),
-    pytest.param("study-speed-none", _study(speed=None), ("speed",), marks=_core("shock.py")),
+    ("study-speed-string", _study(speed="1"), ("speed",)),
+    ("study-speed-none", _study(speed=None), ("speed",)),
 ]
 
 
