@@ -34,10 +34,6 @@ PAPER = jumpbot.load_robot("paper")
 TH, OM, TAU = [0.2, 1.2, 2.0], [0.0, 0.1, -0.2], [0.1, -0.1]
 
 
-def _core(file: str):
-    return pytest.mark.xfail(strict=True, reason=f"fixed by the simulation-core work: {file}")
-
-
 # --------------------------------------------------------------------------------------
 # robot files
 # --------------------------------------------------------------------------------------
