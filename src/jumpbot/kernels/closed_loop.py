@@ -301,7 +301,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
         s[i] = y[i]
         sd[i] = y[n + i]
     if lo == 1:
-        s[0] = 0.0  # MUTANT
+        s[0] = sc[0]
         sd[0] = 0.0
     qdot = sd[1:]
     refs.evaluate(R, Ri, sw, t, qr, vr, ar)
