@@ -346,11 +346,11 @@ def test_compile_notice_when_the_numba_cache_is_missing(monkeypatch, tmp_path, c
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))  # an empty cache
     assert cli._numba_cache_present() is False
     monkeypatch.setattr(cli, "_notice_checked", False)
-    cli._early_compile_notice(["robots"])  # compiles nothing: no word
-    cli._early_compile_notice(["dynamics", "--help"])
+    cli.early_compile_notice(["robots"])  # compiles nothing: no word
+    cli.early_compile_notice(["dynamics", "--help"])
     assert capsys.readouterr().err == ""
     monkeypatch.setattr(cli, "_notice_checked", False)
-    cli._early_compile_notice(["impact", "--theta", "0,1,2"])
+    cli.early_compile_notice(["impact", "--theta", "0,1,2"])
     assert capsys.readouterr().err == cli.COMPILE_NOTICE + "\n"
     cli._compile_notice("impact")  # once per process
     assert capsys.readouterr().err == ""

@@ -42,7 +42,7 @@ class SimulationError(JumpbotError):
 # The one thing done at import: on the ``jumpbot`` command line only, say that numba is
 # about to compile (about 30 s of silence on a first run). This module is the first that
 # ``import jumpbot`` loads, before the kernels compile, so it is the place that can say it
-# in time; the check itself is ``jumpbot.cli._compile_notice`` (a few folder listings).
+# in time; the check itself is ``jumpbot.cli.early_compile_notice`` (a few folder listings).
 # --------------------------------------------------------------------------------------
 
 def _command_line_args() -> list[str] | None:
@@ -69,9 +69,9 @@ def _announce_compiling() -> None:
         args = _command_line_args()
         if args is None:
             return
-        from .cli import _early_compile_notice
+        from .cli import early_compile_notice
 
-        _early_compile_notice(args)
+        early_compile_notice(args)
     except Exception:  # pragma: no cover - a notice must never stop the command
         return
 

@@ -182,7 +182,7 @@ def _make(out: np.ndarray) -> Impact:
 
 
 # -- public entry point -------------------------------------------------------------------------
-def _restitution(value) -> float:
+def check_restitution(value) -> float:
     try:
         e = float(value)
     except (TypeError, ValueError):
@@ -206,7 +206,7 @@ def _mu(value) -> float:
     return mu
 
 
-def _model(model) -> int:
+def model_code(model) -> int:
     code = _CODES.get(model) if isinstance(model, str) else None
     if code is None:
         raise InputError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
@@ -221,12 +221,12 @@ def _separating_error(vfy, where: str = "") -> InputError:
 
 def _impact_general(robot, theta, omega, com_vel, restitution, model, mu) -> Impact:
     n = robot.n
-    code = _model(model)
+    code = model_code(model)
     theta = as_vector("theta", theta, n)
     omega = as_vector("omega", omega, n)
     com_vel = as_vector("com_vel", com_vel, 2)
     if np.ndim(restitution) == 0:
-        e = np.asarray(_restitution(restitution))
+        e = np.asarray(check_restitution(restitution))
     else:
         e = as_vector("restitution", np.asarray(restitution, float)[..., None], 1)[..., 0]
         if not ((e >= 0) & (e <= 1)).all():
@@ -288,8 +288,8 @@ def impact_flight_coordinates(robot: Robot, q_f, qd_f, restitution=0.0, model="f
     """
     from .dynamics.generalized import flight_mass_matrix, foot_jacobian
 
-    code = _model(model)
-    e = _restitution(restitution)
+    code = model_code(model)
+    e = check_restitution(restitution)
     if code == 1 and e != 0:
         raise InputError(f"restitution = {e!r} with model='sticking': the sticking model is "
                          "plastic (restitution 0)")
@@ -313,15 +313,15 @@ def impact_flight_coordinates(robot: Robot, q_f, qd_f, restitution=0.0, model="f
 
 
 
-def _evaluate(robot: Robot, theta: np.ndarray, omega: np.ndarray, com_vel: np.ndarray,
-              restitution: np.ndarray, model: str, mu: float | None = None):
+def evaluate_batch(robot: Robot, theta: np.ndarray, omega: np.ndarray, com_vel: np.ndarray,
+                   restitution: np.ndarray, model: str, mu: float | None = None):
     """Batch impact without raising on separating states (for sweeps and optimisers).
 
     ``theta``, ``omega`` (B, n), ``com_vel`` (B, 2), ``restitution`` (B,), already checked.
     Returns (Impact of the B rows, status (B,)): status 0 is a valid impact, 2 a foot tip
     not moving into the ground (that row's outputs other than foot_vel_minus are garbage).
     """
-    code = _model(model)
+    code = model_code(model)
     th = np.ascontiguousarray(theta, dtype=float)
     B = th.shape[0]
     om = np.ascontiguousarray(np.broadcast_to(omega, th.shape), dtype=float)

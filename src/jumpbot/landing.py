@@ -23,7 +23,7 @@ from scipy.optimize import differential_evolution, minimize
 from ._checks import as_vector
 from .dynamics import flight
 from .errors import InputError
-from .impact_map import Impact, _evaluate, _model, _restitution, impact
+from .impact_map import Impact, check_restitution, evaluate_batch, impact, model_code
 from .model import Robot
 
 __all__ = ["OBJECTIVES", "CLEARANCE_RATIO", "LandingPosture", "best_landing_posture",
@@ -225,8 +225,8 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
     maxiter = _positive_int("maxiter", maxiter)
     tol = _tolerance(tol)
     seed = _seed(seed)
-    code = _model(model)
-    e = _restitution(restitution)
+    code = model_code(model)
+    e = check_restitution(restitution)
     if code == 1 and e != 0:
         raise InputError(f"restitution = {e!r} with model='sticking': the sticking model is "
                          "plastic (restitution 0)")
@@ -261,7 +261,7 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         nfev += Z.shape[0]
         q, f = split(Z)
         theta, omega = landing_state(robot, q, f, L)
-        res, status = _evaluate(robot, theta, omega, v, np.full(Z.shape[0], e), model)
+        res, status = evaluate_batch(robot, theta, omega, v, np.full(Z.shape[0], e), model)
         val = _objective_values(res, objective)
         margin = _lowest_margin(robot, theta) - clearance
         vfn = res.foot_vel_minus[:, 1]

@@ -99,7 +99,7 @@ _notice_checked = False
 def _compile_notice(command: str) -> None:
     """One line on stderr when the kernels are about to compile (about 30 s of silence).
 
-    Checked once per process: by :func:`_early_compile_notice` while ``import jumpbot``
+    Checked once per process: by :func:`early_compile_notice` while ``import jumpbot``
     starts (some kernels compile at import), else by :func:`main`.
     """
     global _notice_checked
@@ -116,7 +116,7 @@ def _compile_notice(command: str) -> None:
         print(COMPILE_NOTICE, file=sys.stderr, flush=True)
 
 
-def _early_compile_notice(args: list[str]) -> None:
+def early_compile_notice(args: list[str]) -> None:
     """The notice for the command line ``jumpbot ARGS``, called from :mod:`jumpbot.errors`
     before the rest of the package (and its kernels) is imported."""
     if any(a in ("-h", "--help", "--version") for a in args):

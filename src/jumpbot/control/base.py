@@ -89,7 +89,9 @@ class JointSpaceModel:
         return (np.ascontiguousarray(r.stance_inertia_coeffs), np.ascontiguousarray(r.inertias),
                 np.ascontiguousarray(gb))
 
-    def _s(self, q, qd, base):
+    def joint_vectors(self, q, qd, base):
+        """(batch shape, s (B, n), sd (B, n)): s = (theta_1, q) for this plant (theta_1 =
+        foot_angle when flat), flattened over the batch."""
         m = self.n_joints
         q = as_vector("q", q, m)
         qd = as_vector("qd", qd, m)
@@ -111,7 +113,7 @@ class JointSpaceModel:
 
     def full_terms(self, q, qd, base=None):
         """M_s (..., n, n), b_s (..., n) in s = (theta_1, q); M_q (..., m, m), b_q (..., m)."""
-        lead, S, SD = self._s(q, qd, base)
+        lead, S, SD = self.joint_vectors(q, qd, base)
         K, I, gb = self.arrays()
         n, m = self.robot.n, self.n_joints
         B = S.shape[0]
@@ -220,7 +222,7 @@ class CompiledLaw(Controller):
 
     def evaluate_law(self, q, qd, reference, state, base=None):
         """(tau (m,), W_dot (m, R), rho_hat (m,), a_c (m,)) at one state."""
-        _, S, SD = self.model._s(q, qd, base)
+        _, S, SD = self.model.joint_vectors(q, qd, base)
         if S.shape[0] != 1:
             raise InputError("a controller's output takes one state (q, qd of shape (m,))")
         q_d, qd_d, qdd_d = (np.asarray(r, dtype=float).reshape(-1) for r in reference)

@@ -14,10 +14,10 @@ import numpy as np
 
 from .._checks import as_vector
 from ..errors import InputError
-from ..model import Robot
 from ..kernels import chain as _kernels
 from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
+from ..model import Robot
 from . import flat, flight, generalized, stance
 
 __all__ = [
@@ -160,7 +160,7 @@ def forward_dynamics(robot: Robot, phase: str, theta, omega, tau, com_vel=None) 
         alpha, com_acc = flight.accelerations(robot, theta, omega, tau)
         return ForwardDynamics(alpha, com_acc)
     if phase == "stance":
-        alpha, com_acc, force, torque = stance._solve(robot, theta, omega, tau, lo=0)
+        alpha, com_acc, force, torque = stance.solve_contact(robot, theta, omega, tau, lo=0)
         return ForwardDynamics(alpha=alpha, com_acc=com_acc, ground_force=force,
                                ground_torque=torque)
     alpha, com_acc, force, cop, torque = flat.accelerations(robot, theta, omega, tau)

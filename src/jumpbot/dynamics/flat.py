@@ -12,13 +12,13 @@ import numpy as np
 
 from .._checks import as_vector
 from ..errors import InputError
-from ..model import Robot
 from ..kernels import chain as _kernels
 from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
-from . import _chain
-from .stance import _gb, _solve
+from ..model import Robot
+from . import terms as _terms
 from .stance import inverse_dynamics as stance_inverse
+from .stance import solve_contact
 
 __all__ = [
     "check_state",
@@ -56,19 +56,19 @@ def mass_matrix(robot: Robot, theta) -> np.ndarray:
     """Fixed-base mass matrix of links 2..n about the ankle, (..., n-1, n-1), kg m^2."""
     theta = as_vector("theta", theta, robot.n)
     K, I = robot.stance_inertia_coeffs, robot.inertias
-    return _chain.mass_matrix(K[1:, 1:], I[1:], theta[..., 1:])
+    return _terms.mass_matrix(K[1:, 1:], I[1:], theta[..., 1:])
 
 
 def velocity_terms(robot: Robot, theta, omega) -> np.ndarray:
     """Centrifugal terms of links 2..n, (..., n-1), N m."""
     theta, omega = check_state(robot, theta, omega)
-    return _chain.velocity_terms(robot.stance_inertia_coeffs, theta, omega)[..., 1:]
+    return _terms.velocity_terms(robot.stance_inertia_coeffs, theta, omega)[..., 1:]
 
 
 def gravity_torques(robot: Robot, theta) -> np.ndarray:
     """Gravity torques on links 2..n, (..., n-1), N m."""
     theta = as_vector("theta", theta, robot.n)
-    return _chain.gravity_torques(_gb(robot), theta)[..., 1:]
+    return _terms.gravity_torques(robot.gravity_torque_coeffs, theta)[..., 1:]
 
 
 def accelerations(robot: Robot, theta, omega, tau):
@@ -98,7 +98,7 @@ def accelerations(robot: Robot, theta, omega, tau):
     except (AttributeError, TypeError, ValueError):
         pass
     theta, omega = check_state(robot, theta, omega)
-    alpha, com_acc, force, ground_torque = _solve(robot, theta, omega, tau, lo=1)
+    alpha, com_acc, force, ground_torque = solve_contact(robot, theta, omega, tau, lo=1)
     fn = force[..., 1]
     with np.errstate(divide="ignore", invalid="ignore"):
         cop = np.where(fn > 0, ground_torque / np.where(fn > 0, fn, 1.0), np.nan)
@@ -114,7 +114,7 @@ def inverse_dynamics(robot: Robot, theta, omega, alpha):
     """
     theta, omega = check_state(robot, theta, omega)
     alpha = as_vector("alpha", alpha, robot.n)
-    _chain.batch_shape(theta=theta, omega=omega, alpha=alpha)
+    _terms.batch_shape(theta=theta, omega=omega, alpha=alpha)
     alpha = alpha.copy()
     alpha[..., 0] = 0.0
     return stance_inverse(robot, theta, omega, alpha)

@@ -12,11 +12,11 @@ import numpy as np
 
 from .._checks import as_vector, broadcast_batch
 from ..errors import InputError
-from ..model import Robot
 from ..kernels import chain as _kernels
 from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
-from . import _chain
+from ..model import Robot
+from . import terms as _terms
 
 _empty = np.empty
 _flight_into = _kernels.flight_alpha_into
@@ -36,21 +36,21 @@ __all__ = [
 def mass_matrix(robot: Robot, theta) -> np.ndarray:
     """Rotational mass matrix about the COM, (..., n, n), kg m^2 (eq. 2's M in absolute angles)."""
     theta = as_vector("theta", theta, robot.n)
-    return _chain.mass_matrix(robot.flight_inertia_coeffs, robot.inertias, theta)
+    return _terms.mass_matrix(robot.flight_inertia_coeffs, robot.inertias, theta)
 
 
 def velocity_terms(robot: Robot, theta, omega) -> np.ndarray:
     """Centrifugal terms h(theta, omega), (..., n), N m (eq. 5's H_f qd_f)."""
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
-    return _chain.velocity_terms(robot.flight_inertia_coeffs, theta, omega)
+    return _terms.velocity_terms(robot.flight_inertia_coeffs, theta, omega)
 
 
 def coriolis_matrix(robot: Robot, theta, omega) -> np.ndarray:
     """C(theta, omega) with C omega = h and dM/dt - 2C skew-symmetric, (..., n, n)."""
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
-    return _chain.coriolis_matrix(robot.flight_inertia_coeffs, theta, omega)
+    return _terms.coriolis_matrix(robot.flight_inertia_coeffs, theta, omega)
 
 
 def accelerations(robot: Robot, theta, omega, tau) -> tuple[np.ndarray, np.ndarray]:
@@ -106,14 +106,14 @@ def inverse_dynamics(robot: Robot, theta, omega, alpha, com_acc=None):
     omega = as_vector("omega", omega, robot.n)
     alpha = as_vector("alpha", alpha, robot.n)
     if com_acc is None:
-        _chain.batch_shape(theta=theta, omega=omega, alpha=alpha)
+        _terms.batch_shape(theta=theta, omega=omega, alpha=alpha)
     else:
         com_acc = as_vector("com_acc", com_acc, 2)
-        _chain.batch_shape(theta=theta, omega=omega, alpha=alpha, com_acc=com_acc)
+        _terms.batch_shape(theta=theta, omega=omega, alpha=alpha, com_acc=com_acc)
     K, I = robot.flight_inertia_coeffs, robot.inertias
-    Q = np.einsum("...jk,...k->...j", _chain.mass_matrix(K, I, theta), alpha)
-    Q = Q + _chain.velocity_terms(K, theta, omega)
-    tau, residual = _chain.link_to_joint_torques(Q)
+    Q = np.einsum("...jk,...k->...j", _terms.mass_matrix(K, I, theta), alpha)
+    Q = Q + _terms.velocity_terms(K, theta, omega)
+    tau, residual = _terms.link_to_joint_torques(Q)
     a = np.array([0.0, -robot.gravity]) if com_acc is None else com_acc
     force = robot.total_mass * (a + np.array([0.0, robot.gravity]))
     force = np.broadcast_to(force, np.broadcast_shapes(residual.shape, force.shape[:-1])

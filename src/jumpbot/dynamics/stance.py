@@ -13,11 +13,11 @@ import numpy as np
 
 from .._checks import as_vector, broadcast_batch
 from ..errors import InputError
-from ..model import Robot
 from ..kernels import chain as _kernels
 from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
-from . import _chain
+from ..model import Robot
+from . import terms as _terms
 
 _empty = np.empty
 _stance_into = _kernels.stance_into
@@ -35,34 +35,30 @@ __all__ = [
 ]
 
 
-def _gb(robot: Robot) -> np.ndarray:
-    return robot.gravity_torque_coeffs
-
-
 def mass_matrix(robot: Robot, theta) -> np.ndarray:
     """Mass matrix about the foot tip, (..., n, n), kg m^2 (eq. 9's D_s in absolute angles)."""
     theta = as_vector("theta", theta, robot.n)
-    return _chain.mass_matrix(robot.stance_inertia_coeffs, robot.inertias, theta)
+    return _terms.mass_matrix(robot.stance_inertia_coeffs, robot.inertias, theta)
 
 
 def velocity_terms(robot: Robot, theta, omega) -> np.ndarray:
     """Centrifugal terms h_s, (..., n), N m (eq. 10's H_s qd_s)."""
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
-    return _chain.velocity_terms(robot.stance_inertia_coeffs, theta, omega)
+    return _terms.velocity_terms(robot.stance_inertia_coeffs, theta, omega)
 
 
 def coriolis_matrix(robot: Robot, theta, omega) -> np.ndarray:
     """C_s with C_s omega = h_s and dM_s/dt - 2 C_s skew-symmetric, (..., n, n)."""
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
-    return _chain.coriolis_matrix(robot.stance_inertia_coeffs, theta, omega)
+    return _terms.coriolis_matrix(robot.stance_inertia_coeffs, theta, omega)
 
 
 def gravity_torques(robot: Robot, theta) -> np.ndarray:
     """G_s = d(m g y_cm)/d theta = m g b_j cos(theta_j), (..., n), N m (eq. 10)."""
     theta = as_vector("theta", theta, robot.n)
-    return _chain.gravity_torques(_gb(robot), theta)
+    return _terms.gravity_torques(robot.gravity_torque_coeffs, theta)
 
 
 def split_torques(robot: Robot, tau) -> tuple[np.ndarray, np.ndarray]:
@@ -89,11 +85,11 @@ def accelerations(robot: Robot, theta, omega, tau, *, _lo: int = 0):
     com_acc : (..., 2) m/s^2
     ground_force : (..., 2) N, the force of the ground on the robot at the foot tip
     """
-    alpha, com_acc, force, _ = _solve(robot, theta, omega, tau, lo=0)
+    alpha, com_acc, force, _ = solve_contact(robot, theta, omega, tau, lo=0)
     return alpha, com_acc, force
 
 
-def _solve(robot: Robot, theta, omega, tau, lo: int):
+def solve_contact(robot: Robot, theta, omega, tau, lo: int):
     """(alpha, com_acc, ground_force, ground torque on link 1); ``lo`` = 1 locks link 1."""
     try:
         # single float64 state: one compiled call that checks sizes and finiteness itself
@@ -118,7 +114,7 @@ def _solve(robot: Robot, theta, omega, tau, lo: int):
         tau_j, tau_g = split_torques(robot, tau)
     batch, (th, om, ta, tg) = broadcast_batch(theta=theta, omega=omega, tau=tau_j,
                                               tau_ground=tau_g[..., None])
-    args = (robot.stance_inertia_coeffs, robot.inertias, _gb(robot), robot.barycentric_offsets, lo)
+    args = (robot.stance_inertia_coeffs, robot.inertias, robot.gravity_torque_coeffs, robot.barycentric_offsets, lo)
     if th.shape[0] == 1 and not batch:
         out = _kernels.stance_out(th[0], om[0], ta[0], float(tg[0, 0]), *args)[None]
     else:
@@ -146,11 +142,11 @@ def inverse_dynamics(robot: Robot, theta, omega, alpha):
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
     alpha = as_vector("alpha", alpha, robot.n)
-    _chain.batch_shape(theta=theta, omega=omega, alpha=alpha)
+    _terms.batch_shape(theta=theta, omega=omega, alpha=alpha)
     K, I = robot.stance_inertia_coeffs, robot.inertias
-    Q = np.einsum("...jk,...k->...j", _chain.mass_matrix(K, I, theta), alpha)
-    Q = Q + _chain.velocity_terms(K, theta, omega) + _chain.gravity_torques(_gb(robot), theta)
-    tau, ground_torque = _chain.link_to_joint_torques(Q)
+    Q = np.einsum("...jk,...k->...j", _terms.mass_matrix(K, I, theta), alpha)
+    Q = Q + _terms.velocity_terms(K, theta, omega) + _terms.gravity_torques(robot.gravity_torque_coeffs, theta)
+    tau, ground_torque = _terms.link_to_joint_torques(Q)
     b = robot.barycentric_offsets
     c, s = np.cos(theta), np.sin(theta)
     w2 = omega**2
