@@ -46,10 +46,10 @@ def finite_float(text: str) -> float:
     return v
 
 
-def add_robot_argument(parser: argparse.ArgumentParser) -> None:
+def add_robot_argument(parser: argparse.ArgumentParser, note: str = "") -> None:
     parser.add_argument("--robot", default="paper", metavar="NAME_OR_FILE",
                         help="built-in robot name (see 'jumpbot robots') or a TOML file "
-                             "(default: paper)")
+                             f"{note}(default: paper)")
 
 
 def check_length(name: str, values: list[float] | None, size: int) -> None:

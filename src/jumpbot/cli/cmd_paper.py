@@ -16,16 +16,18 @@ def register(sub) -> None:
         "servo limit) and write PNG/SVG figures, metrics.json, a self-contained report.html "
         "and manifest.json. The folder is built aside and swapped in at the end: it holds "
         "the previous run or this one, never a mix; a second run on it is refused.")
-    add_robot_argument(p)
+    add_robot_argument(p, note="of a three-link (two-joint) robot, as the paper's ")
     p.add_argument("--out", default="out/paper", metavar="DIR",
                    help="output folder, replaced as a whole (default out/paper)")
     p.add_argument("--duration", type=finite_float, default=20.0, metavar="S",
                    help="simulated time per run, s (default 20)")
     p.add_argument("--uncertainty", default="default", metavar="SPEC",
-                   help="'default', 'none' or key=value,... with keys mass, inertia, length, "
-                        "com (scale factors; per link as a:b:c), payload (kg), payload_at, "
-                        "viscous (N m s/rad), coulomb (N m), coulomb_velocity (rad/s); "
-                        "e.g. 'default,payload=0.01'")
+                   help="'default' (masses and inertias +2 %%, a 5 g payload, joint friction), 'none' (the "
+                        "exact model) or key=value,... starting from the exact model; put "
+                        "'default,' first to change the default instead (e.g. "
+                        "'default,payload=0.01'). Keys: mass, inertia, length, com (scale "
+                        "factors; per link a:b:c), payload (kg), payload_at, viscous "
+                        "(N m s/rad), coulomb (N m), coulomb_velocity (rad/s) (default default)")
     p.add_argument("--no-sweep", action="store_true",
                    help="skip the sweep over the size of the uncertainty")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")

@@ -58,7 +58,12 @@ def register(sub) -> None:
                         "(the paper's sign; has no solution) (default care)")
     p.add_argument("--attenuation", type=finite_float, help="hybrid, riccati=hinf: rho")
     p.add_argument("--uncertainty", default="none", metavar="SPEC",
-                   help="'none' (default), 'default' or key=value,... (see jumpbot paper -h)")
+                   help="'default' (masses and inertias +2 %%, a 5 g payload, joint friction), 'none' (the "
+                        "exact model) or key=value,... starting from the exact model; put "
+                        "'default,' first to change the default instead (e.g. "
+                        "'default,payload=0.01'). Keys: mass, inertia, length, com (scale "
+                        "factors; per link a:b:c), payload (kg), payload_at, viscous "
+                        "(N m s/rad), coulomb (N m), coulomb_velocity (rad/s) (default none)")
     p.add_argument("--servo", action="store_true", help="apply the servo limits in the plant")
     p.add_argument("--save", metavar="FILE.npz", help="save the trajectory arrays")
     p.add_argument("--json", action="store_true", help="print one JSON object")
