@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .kernels import servo as _k
 from .model import Robot
 
 __all__ = ["ServoLimits", "servo_limits"]
@@ -58,12 +59,7 @@ class ServoLimits:
         """(lower, upper) torque bounds (..., m) N m at joint rates qd (..., m) rad/s."""
         qd = np.asarray(qd, dtype=float)
         s, w0 = self.stall_torque, self.no_load_speed
-        with np.errstate(invalid="ignore"):
-            line = s * np.clip(1.0 - np.abs(qd) / w0, 0.0, 1.0)
-        line = np.where(np.isinf(s), np.inf, line)
-        upper = np.where(qd > 0, line, s)
-        lower = np.where(qd < 0, -line, -s)
-        return lower, upper
+        return _k.lower(qd, s, w0), _k.upper(qd, s, w0)
 
     def apply(self, tau, qd) -> np.ndarray:
         """The torque the servo delivers for a command ``tau`` (..., m) at rates ``qd``."""

@@ -32,6 +32,7 @@ from numba import types
 
 from . import dopri
 from . import references as refs
+from . import servo as _servo
 from .chain import chain_terms, cholesky_solve
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
@@ -156,14 +157,8 @@ def fuzzy_basis(x, kind, center, a, out):
 
 @nb.njit(**_JIT)
 def servo_clip(tau, w, stall, w0):
-    """Box |tau| <= stall and, while driving (tau w > 0), |tau| <= stall (1 - |w| / w0)."""
-    upper = stall
-    lower = -stall
-    if w > 0:
-        upper = stall * max(0.0, 1.0 - w / w0)
-    elif w < 0:
-        lower = -stall * max(0.0, 1.0 + w / w0)
-    return min(max(tau, lower), upper)
+    """The delivered torque: the command clipped to the servo's limits (:mod:`.servo`)."""
+    return min(max(tau, _servo.lower(w, stall, w0)), _servo.upper(w, stall, w0))
 
 
 @nb.njit(inline="always", **_JIT)
