@@ -211,7 +211,9 @@ def _analytic(t, e0, ed0, kp=2.0, kv=1.0):
 def test_computed_torque_exact_model_follows_the_linear_error_ode():
     tr = track(ROBOT, "computed_torque", "paper", 20.0, "flat", q0=[1.0, 0.0], Kp=2, Kv=1)
     e_an = _analytic(tr.t, tr.error[0], tr.error_rate[0])
-    assert_allclose(tr.error, e_an, rtol=0, atol=1e-6)
+    # measured max |e - e_an| 1.5e-13 at the default rtol 1e-9 (the other references and
+    # both integration paths: tests/test_mutation_guards.py)
+    assert_allclose(tr.error, e_an, rtol=0, atol=2e-12)
 
 
 def test_computed_torque_exact_on_the_pinned_stance_plant():
@@ -219,7 +221,7 @@ def test_computed_torque_exact_on_the_pinned_stance_plant():
     tr = track(ROBOT, "computed_torque", "paper", 1.0, "stance", q0=[1.0, 0.0],
                base0=(1.2, 0.0))
     e_an = _analytic(tr.t, tr.error[0], tr.error_rate[0])
-    assert_allclose(tr.error, e_an, rtol=0, atol=1e-6)
+    assert_allclose(tr.error, e_an, rtol=0, atol=2e-12)  # measured 1.3e-13
     assert np.ptp(tr.base[:, 0]) > 0.01  # the passive foot pivot did move
 
 
@@ -235,7 +237,10 @@ def test_hybrid_without_adaptation_is_computed_torque():
 # Under the default uncertainty over the paper's 20 s, the hybrid's RMS tracking error
 # (norm over both joints) must be at least 1.3 times smaller than computed torque's. The
 # measured factor is about 1.45; with the compensator's sign flipped the hybrid is worse
-# than computed torque (factor < 1), so this claim cannot pass with a wrong sign.
+# than computed torque (factor < 1). This is the paper's claim, not the guard of the signs:
+# the adaptive law's sign, the compensator's sign, the B^T P x block and friction are
+# checked through the Lyapunov function and the energy balance over several uncertainty
+# cases in tests/test_mutation_guards.py.
 FACTOR = 1.3
 
 
@@ -257,7 +262,6 @@ def test_flipped_compensator_sign_fails_the_claim(uncertain_runs):
     ct = np.linalg.norm(uncertain_runs["ct"].rms_error())
     fl = np.linalg.norm(uncertain_runs["flipped"].rms_error())
     assert ct / fl < 1.0, (ct, fl)
-    assert ct / fl < FACTOR
 
 
 def test_hybrid_torques_within_the_servo_limit_in_the_paper_case(uncertain_runs):

@@ -37,13 +37,30 @@ def test_compiled_integrator_matches_solve_ivp_dop853(controller, plant, referen
     a = track(ROBOT, controller, method="compiled", rtol=1e-10, atol=1e-12, **kw)
     b = track(ROBOT, controller, method="DOP853", rtol=1e-10, atol=1e-12, **kw)
     assert a.info["method"].startswith("compiled") and "DOP853" in b.info["method"]
-    # both at rtol 1e-10: they must agree far below the physics (1e-6 rad)
-    assert_allclose(a.q, b.q, rtol=0, atol=1e-6)
-    assert_allclose(a.qd, b.qd, rtol=0, atol=1e-5)
-    assert_allclose(a.tau, b.tau, rtol=0, atol=1e-6)
-    assert_allclose(a.W, b.W, rtol=0, atol=1e-6)
-    assert_allclose(a.base, b.base, rtol=0, atol=1e-6)
-    assert np.array_equal(a.saturated, b.saturated) or servo
+    # both at rtol 1e-10. Measured max differences over the four cases: q 3.4e-12, qd
+    # 3.8e-10, tau 1.9e-11, W 8.3e-12, base 3.5e-10 (rad, rad/s, N m); tolerances ~10x.
+    assert_allclose(a.q, b.q, rtol=0, atol=3e-11)
+    assert_allclose(a.qd, b.qd, rtol=0, atol=4e-9)
+    assert_allclose(a.tau, b.tau, rtol=0, atol=2e-10)
+    assert_allclose(a.W, b.W, rtol=0, atol=1e-10)
+    assert_allclose(a.base, b.base, rtol=0, atol=4e-9)
+    assert np.array_equal(a.saturated, b.saturated)
+
+
+def test_compiled_matches_solve_ivp_through_servo_saturation():
+    # the cases above never reach the servo line; this fast squat does (40 of 101 samples)
+    kw = dict(Kp=400.0, Kv=40.0, q0=[1.2, 0.0], servo=True, t_eval=np.linspace(0, 0.5, 101),
+              rtol=1e-10, atol=1e-12)
+    ref = SquatReference(period=0.25)
+    a = track(ROBOT, "computed_torque", ref, 0.5, method="compiled", **kw)
+    b = track(ROBOT, "computed_torque", ref, 0.5, method="DOP853", **kw)
+    assert a.saturated.sum() >= 20
+    assert np.array_equal(a.saturated, b.saturated)
+    # measured: q 4.1e-9, qd 1.4e-7, tau 4.5e-9 (the clipped right-hand side is only
+    # continuous, so both integrators lose accuracy at the kinks); tolerances ~10x
+    assert_allclose(a.q, b.q, rtol=0, atol=5e-8)
+    assert_allclose(a.qd, b.qd, rtol=0, atol=2e-6)
+    assert_allclose(a.tau, b.tau, rtol=0, atol=5e-8)
 
 
 def test_compiled_hinf_hybrid_matches_solve_ivp():
@@ -51,9 +68,10 @@ def test_compiled_hinf_hybrid_matches_solve_ivp():
               attenuation=1.5, t_eval=np.linspace(0, 1, 51), rtol=1e-10, atol=1e-12)
     a = track(ROBOT, "hybrid", method="compiled", **kw)
     b = track(ROBOT, "hybrid", method="DOP853", **kw)
-    assert_allclose(a.q, b.q, rtol=0, atol=1e-7)
-    assert_allclose(a.W, b.W, rtol=0, atol=1e-7)
-    assert_allclose(a.rho_hat, b.rho_hat, rtol=0, atol=1e-6)
+    # measured: q 2.4e-13, W 8.3e-14, rho_hat 5.5e-13; tolerances ~10x
+    assert_allclose(a.q, b.q, rtol=0, atol=3e-12)
+    assert_allclose(a.W, b.W, rtol=0, atol=1e-12)
+    assert_allclose(a.rho_hat, b.rho_hat, rtol=0, atol=6e-12)
 
 
 def test_custom_reference_and_controller_take_the_python_path():
@@ -65,7 +83,7 @@ def test_custom_reference_and_controller_take_the_python_path():
     a = track(ROBOT, "computed_torque", fn, 3.0)
     b = track(ROBOT, "computed_torque", "paper", 3.0)
     assert "solve_ivp" in a.info["method"]
-    assert_allclose(a.q, b.q, rtol=0, atol=1e-7)
+    assert_allclose(a.q, b.q, rtol=0, atol=1e-8)  # measured 8.5e-10 (rtol 1e-9)
 
     @dataclasses.dataclass(frozen=True, eq=False)
     class Hold(Controller):
@@ -88,7 +106,7 @@ def test_controller_model_may_differ_from_the_plant():
     ctrl = ComputedTorque(JointSpaceModel(unc.apply(ROBOT)), Kp=2, Kv=1)
     tr = track(ROBOT, ctrl, "paper", 10.0, uncertainty=unc)
     ct = track(ROBOT, "computed_torque", "paper", 10.0)
-    assert_allclose(tr.error, ct.error, atol=1e-7)
+    assert_allclose(tr.error, ct.error, rtol=0, atol=1e-12)  # measured 7.8e-16
     assert true.total_mass > ROBOT.total_mass
 
 
@@ -232,5 +250,5 @@ def test_trajectory_fields_and_metrics():
 def test_step_reference_switches_at_t_step():
     ref = StepReference(target=(0.5, 0.2), t_step=1.0, initial=(1.0, 0.0))
     tr = track(ROBOT, "computed_torque", ref, 6.0, q0=[1.0, 0.0], Kp=4.0, Kv=4.0)
-    assert_allclose(tr.error[tr.t < 1.0], 0.0, atol=1e-8)
+    assert_allclose(tr.error[tr.t < 1.0], 0.0, atol=1e-13)  # measured 0: it starts at rest
     assert_allclose(tr.q[-1], [0.5, 0.2], atol=1e-3)
