@@ -59,7 +59,9 @@ class ServoLimits:
         """(lower, upper) torque bounds (..., m) N m at joint rates qd (..., m) rad/s."""
         qd = np.asarray(qd, dtype=float)
         s, w0 = self.stall_torque, self.no_load_speed
-        return _k.lower(qd, s, w0), _k.upper(qd, s, w0)
+        # the ufuncs' SIMD loops raise spurious floating-point flags on their padding lanes
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return _k.lower(qd, s, w0), _k.upper(qd, s, w0)
 
     def apply(self, tau, qd) -> np.ndarray:
         """The torque the servo delivers for a command ``tau`` (..., m) at rates ``qd``."""
