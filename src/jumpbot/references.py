@@ -45,7 +45,8 @@ class _Law:
     def __call__(self, t: float, m: int = 2):
         kind, p = self.segment(m)
         out = np.empty((3, m))
-        _k.law(kind, np.ascontiguousarray(p, dtype=float), float(t), m, out[0], out[1], out[2])
+        _k.law(kind, np.ascontiguousarray(p, dtype=float), 0, float(t), m, out[0], out[1],
+               out[2])
         return out[0], out[1], out[2]
 
 

@@ -69,29 +69,31 @@ def new_switch_state() -> np.ndarray:
 
 
 @nb.njit(**_JIT)
-def _table(p, t, m, qd, vd, ad):
-    N = int(p[0])
-    ts = p[1:1 + N]
-    Q = p[1 + N:1 + N + N * m]
-    V = p[1 + N + N * m:1 + N + 2 * N * m]
-    A = p[1 + N + 2 * N * m:1 + N + 3 * N * m]
-    if t <= ts[0] or t >= ts[N - 1]:
-        k = 0 if t <= ts[0] else N - 1
+def _table(p, o, t, m, qd, vd, ad):
+    # p[o:]: N, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m); indexed, not sliced (no
+    # array views in the inner loop)
+    N = int(p[o])
+    ot = o + 1
+    oq = ot + N
+    ov = oq + N * m
+    oa = ov + N * m
+    if t <= p[ot] or t >= p[ot + N - 1]:
+        k = 0 if t <= p[ot] else N - 1
         for i in range(m):
-            qd[i] = Q[k * m + i]
-            vd[i] = V[k * m + i] if t == ts[k] else 0.0
-            ad[i] = A[k * m + i] if t == ts[k] else 0.0
+            qd[i] = p[oq + k * m + i]
+            vd[i] = p[ov + k * m + i] if t == p[ot + k] else 0.0
+            ad[i] = p[oa + k * m + i] if t == p[ot + k] else 0.0
         return
     lo = 0
     hi = N - 1
-    while hi - lo > 1:  # ts[lo] <= t < ts[hi]
+    while hi - lo > 1:  # times[lo] <= t < times[hi]
         mid = (lo + hi) // 2
-        if ts[mid] <= t:
+        if p[ot + mid] <= t:
             lo = mid
         else:
             hi = mid
-    h = ts[hi] - ts[lo]
-    s = (t - ts[lo]) / h
+    h = p[ot + hi] - p[ot + lo]
+    s = (t - p[ot + lo]) / h
     s2 = s * s
     s3 = s2 * s
     s4 = s3 * s
@@ -107,12 +109,12 @@ def _table(p, t, m, qd, vd, ad):
            1 - 9 * s + 18 * s2 - 10 * s3, 60 * s - 180 * s2 + 120 * s3,
            -24 * s + 84 * s2 - 60 * s3, 3 * s - 12 * s2 + 10 * s3)
     for i in range(m):
-        c0 = Q[lo * m + i]
-        c1 = h * V[lo * m + i]
-        c2 = h * h * A[lo * m + i]
-        c3 = Q[hi * m + i]
-        c4 = h * V[hi * m + i]
-        c5 = h * h * A[hi * m + i]
+        c0 = p[oq + lo * m + i]
+        c1 = h * p[ov + lo * m + i]
+        c2 = h * h * p[oa + lo * m + i]
+        c3 = p[oq + hi * m + i]
+        c4 = h * p[ov + hi * m + i]
+        c5 = h * h * p[oa + hi * m + i]
         qd[i] = c0 * H[0] + c1 * H[1] + c2 * H[2] + c3 * H[3] + c4 * H[4] + c5 * H[5]
         vd[i] = (c0 * dH[0] + c1 * dH[1] + c2 * dH[2] + c3 * dH[3] + c4 * dH[4]
                  + c5 * dH[5]) / h
@@ -120,46 +122,41 @@ def _table(p, t, m, qd, vd, ad):
                  + c5 * ddH[5]) / (h * h)
 
 
-@nb.njit(**_JIT)
-def law(kind, p, t, m, qd, vd, ad):
-    """One reference law at time t: fill q_d, qd_d, qdd_d (m,)."""
+@nb.njit(inline="always", **_JIT)
+def law(kind, p, o, t, m, qd, vd, ad):
+    """One reference law at time t, its parameters at p[o:]: fill q_d, qd_d, qdd_d (m,)."""
     if kind == PAPER:
-        A, w, ph = p[0], p[1], p[2]
+        A, w, ph = p[o], p[o + 1], p[o + 2]
         for i in range(m):
             arg = w * t + i * ph
             qd[i] = A * np.sin(arg)
             vd[i] = A * w * np.cos(arg)
             ad[i] = -A * w * w * np.sin(arg)
     elif kind == STEP:
-        after = t >= p[0]
+        after = t >= p[o]
         for i in range(m):
-            qd[i] = p[1 + m + i] if after else p[1 + i]
+            qd[i] = p[o + 1 + m + i] if after else p[o + 1 + i]
             vd[i] = 0.0
             ad[i] = 0.0
     elif kind == SQUAT:
-        w = 2.0 * np.pi / p[0]
+        w = 2.0 * np.pi / p[o]
         sv = 0.5 * (1.0 - np.cos(w * t))
         sdv = 0.5 * w * np.sin(w * t)
         sddv = 0.5 * w * w * np.cos(w * t)
         for i in range(m):
-            d = p[1 + m + i] - p[1 + i]
-            qd[i] = p[1 + i] + d * sv
+            d = p[o + 1 + m + i] - p[o + 1 + i]
+            qd[i] = p[o + 1 + i] + d * sv
             vd[i] = d * sdv
             ad[i] = d * sddv
     else:
-        _table(p, t, m, qd, vd, ad)
+        _table(p, o, t, m, qd, vd, ad)
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def evaluate(R, Ri, sw, t, qd, vd, ad):
     """The program's active segment at time t (local time t - its start)."""
-    m = Ri[1]
-    k = int(sw[0])
-    o = _HEAD + _ROW * k
-    end = R.shape[0] - (Ri[0] - 1)
-    if k + 1 < Ri[0]:
-        end = Ri[o + _ROW + 1]
-    law(Ri[o], R[Ri[o + 1]:end], t - sw[1], m, qd, vd, ad)
+    o = _HEAD + _ROW * int(sw[0])
+    law(Ri[o], R, Ri[o + 1], t - sw[1], Ri[1], qd, vd, ad)
 
 
 @nb.njit(**_JIT)
