@@ -50,7 +50,7 @@ def pack(m: int, segments, triggers) -> tuple[np.ndarray, np.ndarray]:
     off = 0
     params = [np.asarray(p, dtype=float).ravel() for _, p in segments]
     total = sum(p.size for p in params)
-    for k, ((kind, _), p) in enumerate(zip(segments, params)):
+    for k, ((kind, _), p) in enumerate(zip(segments, params, strict=True)):
         R.append(p)
         if k == 0:
             tk, tj, td, tv = TRIGGER_TIME, 0, 0, 0.0
