@@ -71,24 +71,6 @@ def verdict(ok: bool) -> str:
     return "PASS" if ok else "FAIL"
 
 
-def fixed_base_model(robot, theta1):
-    """Pinocchio fixed-base model of links 2..n: an RZ joint at the ankle, link 1 welded at
-    theta1 (the flat foot); q = (q_1, .., q_{n-1}) as in the full model's joint block."""
-    model = pin.Model()
-    l1 = robot.links[0].length
-    placement = pin.SE3(pin.utils.rotate("z", theta1),
-                        np.array([l1 * np.cos(theta1), l1 * np.sin(theta1), 0.0]))
-    jid = 0
-    for i, link in enumerate(robot.links[1:], start=1):
-        jid = model.addJoint(jid, pin.JointModelRZ(), placement, f"rz_{i}")
-        model.appendBodyToJoint(jid, pin.Inertia(
-            link.mass, np.array([link.com_ratio * link.length, 0.0, 0.0]),
-            np.diag([link.inertia] * 3)), pin.SE3.Identity())
-        placement = pin.SE3(np.eye(3), np.array([link.length, 0.0, 0.0]))
-    model.gravity.linear = np.array([0.0, -robot.gravity, 0.0])
-    return model, model.createData()
-
-
 def main() -> int:
     robot = jumpbot.load_robot("paper")
     n = robot.n
@@ -126,7 +108,7 @@ def main() -> int:
     # flat foot: links 2..n on a fixed base
     th_f, om_f = theta.copy(), omega.copy()
     th_f[0] = om_f[0] = 0.0
-    fmodel, fdata = fixed_base_model(robot, 0.0)
+    fmodel, fdata = pm.fixed_base_model(robot, 0.0)
     qf = np.ascontiguousarray(np.diff(th_f))
     vf = np.ascontiguousarray(np.diff(om_f))
     fl = jumpbot.forward_dynamics(robot, "flat", th_f, om_f, tau)
@@ -213,7 +195,7 @@ def main() -> int:
     ]
     for name, t, r, tg in rows:
         print(f"   {name:<60} {t:9.3f} {r:7.2f}  {tg}")
-    print(f"   (ratios: flight / pin.aba, stance / pin.forwardDynamics, flat / fixed-base aba)")
+    print("   (ratios: flight / pin.aba, stance / pin.forwardDynamics, flat / fixed-base aba)")
     print(f"   max |alpha - alpha_pin| flight {single_diff:.2e}, stance {stance_diff:.2e} "
           f"(alpha and ground force), flat {flat_diff:.2e}")
     print()

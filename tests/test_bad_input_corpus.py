@@ -38,30 +38,7 @@ TH, OM, TAU = [0.2, 1.2, 2.0], [0.0, 0.1, -0.2], [0.1, -0.1]
 # robot files
 # --------------------------------------------------------------------------------------
 
-GOOD = """\
-name = "two"
-gravity = 9.81
-
-[[links]]
-name = "foot"
-length = 0.1
-com_ratio = 0.5
-mass = 0.2
-inertia = 1e-4
-
-[[links]]
-name = "leg"
-length = 0.3
-com_ratio = 0.4
-mass = 0.5
-inertia = 2e-3
-
-[[joints]]
-name = "ankle"
-lower = -1.0
-upper = 1.0
-actuator = { stall_torque = 1.0787, no_load_speed = 8.055 }
-"""
+from tests.test_robot_files import GOOD  # noqa: E402  (the same valid two-link file)
 
 
 def _sub(old: str, new: str) -> str:

@@ -104,26 +104,11 @@ def test_the_squat_table_samples_the_squat_law():
 # ------------------------------------------------------- the foot at pi vs Pinocchio
 
 def _pinocchio_flat_chain(robot, theta1):
-    """Pinocchio fixed-base chain of links 2..n, link 1 held at the angle ``theta1``.
-
-    The foot tip is at the origin, so the ankle is at l_1 (cos theta1, sin theta1) and the
-    first joint's zero points along link 1: the absolute angle of link 2 is theta1 + q_1.
-    """
+    """Pinocchio fixed-base chain of links 2..n, link 1 held at ``theta1`` (tests/reference)."""
     pin = pytest.importorskip("pinocchio")
-    model = pin.Model()
-    l1 = robot.lengths[0]
-    placement = pin.SE3(pin.utils.rotate("z", theta1),
-                        np.array([l1 * np.cos(theta1), l1 * np.sin(theta1), 0.0]))
-    jid = 0
-    for i in range(1, robot.n):
-        lk = robot.links[i]
-        jid = model.addJoint(jid, pin.JointModelRZ(), placement, f"rz_{i}")
-        model.appendBodyToJoint(
-            jid, pin.Inertia(lk.mass, np.array([lk.com_ratio * lk.length, 0.0, 0.0]),
-                             np.diag([lk.inertia] * 3)), pin.SE3.Identity())
-        placement = pin.SE3(np.eye(3), np.array([lk.length, 0.0, 0.0]))
-    model.gravity.linear = np.array([0.0, -robot.gravity, 0.0])
-    return pin, model
+    from tests.reference.pinocchio_model import fixed_base_model
+
+    return pin, fixed_base_model(robot, theta1)[0]
 
 
 FOOT_PI_CASES = {

@@ -243,33 +243,11 @@ def test_pinned_stance_actuated_pivot(robot):
 
 # -- (d) flat foot ----------------------------------------------------------------------------
 
-def fixed_base_model(robot, theta1):
-    """Pinocchio fixed-base model of links 2..n: an RZ joint at the ankle, link 1 welded at theta1.
-
-    Joint 1's frame is turned by theta1 about z, so its coordinate is q_1 = theta_2 - theta_1
-    and the model's q = (q_1, .., q_{n-1}), as in the full model's joint block.
-    """
-    model = pin.Model()
-    l1 = robot.links[0].length
-    ankle = pin.SE3(pin.utils.rotate("z", theta1), np.array([l1 * np.cos(theta1),
-                                                             l1 * np.sin(theta1), 0.0]))
-    jid = 0
-    placement = ankle
-    for i, link in enumerate(robot.links[1:], start=1):
-        jid = model.addJoint(jid, pin.JointModelRZ(), placement, f"rz_{i}")
-        model.appendBodyToJoint(jid, pin.Inertia(
-            link.mass, np.array([link.com_ratio * link.length, 0.0, 0.0]),
-            np.diag([link.inertia] * 3)), pin.SE3.Identity())
-        placement = pin.SE3(np.eye(3), np.array([link.length, 0.0, 0.0]))
-    model.gravity.linear = np.array([0.0, -robot.gravity, 0.0])
-    return model, model.createData()
-
-
 def flat_reference(robot, model, data, theta, omega, tau):
     """Pinocchio with the foot held: fixed-base model (M, b, aba) and full model (wrench)."""
     n = robot.n
     q, v = pm.to_pinocchio(theta, omega)
-    fixed, fdata = fixed_base_model(robot, float(theta[0]))
+    fixed, fdata = pm.fixed_base_model(robot, float(theta[0]))
     qr, vr = q[3:], v[3:]
     Mr = crba(fixed, fdata, qr)
     br = pin.nonLinearEffects(fixed, fdata, qr, vr).copy()

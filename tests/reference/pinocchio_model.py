@@ -33,6 +33,28 @@ def build_model(robot):
     return model, model.createData()
 
 
+def fixed_base_model(robot, theta1):
+    """(model, data) of Pinocchio for links 2..n on a fixed base, link 1 welded at theta1.
+
+    The flat foot: the foot tip at the origin, the ankle at l_1 (cos theta1, sin theta1) and
+    joint 1's frame turned by theta1 about z, so its coordinate is q_1 = theta_2 - theta_1
+    and the model's q = (q_1, .., q_{n-1}), as in the full model's joint block.
+    """
+    model = pin.Model()
+    l1 = robot.links[0].length
+    placement = pin.SE3(pin.utils.rotate("z", theta1),
+                        np.array([l1 * np.cos(theta1), l1 * np.sin(theta1), 0.0]))
+    jid = 0
+    for i, link in enumerate(robot.links[1:], start=1):
+        jid = model.addJoint(jid, pin.JointModelRZ(), placement, f"rz_{i}")
+        model.appendBodyToJoint(jid, pin.Inertia(
+            link.mass, np.array([link.com_ratio * link.length, 0.0, 0.0]),
+            np.diag([link.inertia] * 3)), pin.SE3.Identity())
+        placement = pin.SE3(np.eye(3), np.array([link.length, 0.0, 0.0]))
+    model.gravity.linear = np.array([0.0, -robot.gravity, 0.0])
+    return model, model.createData()
+
+
 def to_pinocchio(theta, omega, foot=(0.0, 0.0), foot_vel=(0.0, 0.0)):
     """(q, v) of the Pinocchio model from absolute angles/rates and the foot tip's motion."""
     theta = np.asarray(theta, float)
