@@ -58,26 +58,51 @@ def chain_terms(theta, omega, tau, tau_ground, K, I, gb, lo, M, r):
     chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, np.empty(n), np.empty(n))
 
 
+@nb.njit(inline="always", **_JIT)
+def cholesky_factor(A, o, n, lo):
+    """The one Cholesky factorisation of jumpbot's kernels, in place on a flat array.
+
+    A[o + i n + j] is the n x n symmetric positive definite matrix, row-major; only its
+    lower triangle is read, from row and column ``lo`` on. Afterwards the lower triangle
+    holds L (M = L L^T) with 1 / L_jj on the diagonal (a multiply per use instead of a
+    divide). Offsets instead of views: no array is created in the caller's inner loop.
+    """
+    for j in range(lo, n):
+        d = A[o + j * n + j]
+        for k in range(lo, j):
+            d -= A[o + j * n + k] * A[o + j * n + k]
+        d = 1.0 / np.sqrt(d)
+        A[o + j * n + j] = d
+        for i in range(j + 1, n):
+            x = A[o + i * n + j]
+            for k in range(lo, j):
+                x -= A[o + i * n + k] * A[o + j * n + k]
+            A[o + i * n + j] = x * d
+
+
+@nb.njit(inline="always", **_JIT)
+def cholesky_substitute(A, o, n, x, ox, sx, lo):
+    """Solve L L^T y = b in place for b = x[ox + i sx], i = lo..n-1 (A from cholesky_factor)."""
+    for i in range(lo, n):
+        v = x[ox + i * sx]
+        for k in range(lo, i):
+            v -= A[o + i * n + k] * x[ox + k * sx]
+        x[ox + i * sx] = v * A[o + i * n + i]
+    for i in range(n - 1, lo - 1, -1):
+        v = x[ox + i * sx]
+        for k in range(i + 1, n):
+            v -= A[o + k * n + i] * x[ox + k * sx]
+        x[ox + i * sx] = v * A[o + i * n + i]
+
+
 @nb.njit(**_JIT)
 def cholesky_solve(M, r, lo):
-    """Solve M[lo:, lo:] x = r[lo:] in place (x left in r[lo:]); M symmetric positive definite."""
+    """Solve M[lo:, lo:] x = r[lo:] in place (x left in r[lo:]); M (n, n) C-contiguous,
+    symmetric positive definite, overwritten by its factor."""
     n = r.shape[0]
-    for j in range(lo, n):
-        for k in range(lo, j):
-            M[j, j] -= M[j, k] * M[j, k]
-        M[j, j] = np.sqrt(M[j, j])
-        for i in range(j + 1, n):
-            for k in range(lo, j):
-                M[i, j] -= M[i, k] * M[j, k]
-            M[i, j] /= M[j, j]
-    for i in range(lo, n):
-        for k in range(lo, i):
-            r[i] -= M[i, k] * r[k]
-        r[i] /= M[i, i]
-    for i in range(n - 1, lo - 1, -1):
-        for k in range(i + 1, n):
-            r[i] -= M[k, i] * r[k]
-        r[i] /= M[i, i]
+    A = M.reshape(n * n)
+    cholesky_factor(A, 0, n, lo)
+    cholesky_substitute(A, 0, n, r, 0, 1, lo)
 
 
 @nb.njit(**_JIT)

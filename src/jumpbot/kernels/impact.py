@@ -11,6 +11,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .chain import cholesky_factor, cholesky_substitute
+
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 # status codes of the kernel: a plain touchdown, a non-finite input, the foot not moving into
@@ -93,30 +95,13 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
         Mjj = P[oK + j * n + j] + P[oI + j]
         P[oM + j * n + j] = Mjj
         ke += wj * s + 0.5 * Mjj * wj * wj
-    # Cholesky M = L L^T in place (lower triangle)
-    for j in range(n):
-        djj = P[oM + j * n + j]
-        for k in range(j):
-            djj -= P[oM + j * n + k] * P[oM + j * n + k]
-        djj = 1.0 / np.sqrt(djj)
-        P[oM + j * n + j] = djj  # the diagonal holds 1 / L_jj
-        for i in range(j + 1, n):
-            x = P[oM + i * n + j]
-            for k in range(j):
-                x -= P[oM + i * n + k] * P[oM + j * n + k]
-            P[oM + i * n + j] = x * djj
-    # X = M^-1 J_cm^T; the frictionless impulse is normal, so only X's normal column
+    # X = M^-1 J_cm^T (Cholesky, kernels/chain.py); the frictionless impulse is normal, so
+    # only X's normal column (X is stored interleaved: column c at oX + c, stride 2)
+    cholesky_factor(P, oM, n, 0)
     for c in range(1 if code == 0 else 0, 2):
         for i in range(n):
-            x = P[ob + i] * (P[oc + i] if c == 1 else -P[os + i])
-            for k in range(i):
-                x -= P[oM + i * n + k] * P[oX + 2 * k + c]
-            P[oX + 2 * i + c] = x * P[oM + i * n + i]
-        for i in range(n - 1, -1, -1):
-            x = P[oX + 2 * i + c]
-            for k in range(i + 1, n):
-                x -= P[oM + k * n + i] * P[oX + 2 * k + c]
-            P[oX + 2 * i + c] = x * P[oM + i * n + i]
+            P[oX + 2 * i + c] = P[ob + i] * (P[oc + i] if c == 1 else -P[os + i])
+        cholesky_substitute(P, oM, n, P, oX + c, 2, 0)
     # A = J D^-1 J^T = I_2 / m + J_cm X (eq. 21's n^T J D^-1 J^T n in its 2 x 2 form)
     a00 = 1.0 / m
     a01 = 0.0
