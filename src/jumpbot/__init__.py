@@ -40,4 +40,4 @@ from .sim.tracking import track as track
 from .sim.trajectory import Event as Event
 from .sim.trajectory import Trajectory as Trajectory
 
-__version__ = "0.1.0"
+__version__ = "0.2.0.dev0"
