@@ -23,7 +23,6 @@ from jumpbot.control import (
     HybridFuzzy,
     JointSpaceModel,
     error_dynamics,
-    projected_rate,
     solve_riccati,
 )
 from jumpbot.errors import InputError
@@ -289,15 +288,26 @@ def test_projection_keeps_W_bounded():
 @settings(max_examples=30, deadline=None)
 @given(st.integers(0, 10_000))
 def test_projected_rate_never_points_out_of_the_ball(seed):
+    """The compiled adaptive law on the boundary ||W|| = W_max never points outward, and
+    leaves an inward rate as it is (the projection of jumpbot.control.adaptive)."""
     rng = np.random.default_rng(seed)
+    model = JointSpaceModel(ROBOT)
     W = rng.normal(size=(2, 7))
     W *= 1.0 / np.linalg.norm(W)  # on the boundary, W_max = 1
-    Wd = rng.normal(size=(2, 7))
-    Gi = np.diag(rng.uniform(0.1, 2, 2))
-    out = projected_rate(W, Wd, Gi, 1.0, 0.9)
+    Gamma = np.diag(rng.uniform(0.5, 10.0, 2))
+    q, qd = rng.normal(size=2), rng.normal(size=2)
+    ref = (rng.normal(size=2), rng.normal(size=2), np.zeros(2))
+
+    def rate(W_max):
+        c = HybridFuzzy.paper(model, Gamma=Gamma, W_max=W_max, W_band=0.9 * W_max)
+        return c.evaluate_law(q, qd, ref, W.ravel())[1]
+
+    raw, out = rate(1e6), rate(1.0)  # the projection idle / on the boundary
     assert np.sum(W * out) <= 1e-12
-    if np.sum(W * Wd) <= 0:
-        assert_allclose(out, Wd)
+    if np.sum(W * raw) <= 0:
+        assert_allclose(out, raw, rtol=1e-15, atol=1e-15)
+    else:
+        assert not np.allclose(out, raw)
 
 
 def test_hinf_design_lyapunov_function_decreases_on_the_exact_model():

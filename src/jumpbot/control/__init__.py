@@ -14,7 +14,6 @@ Add a controller by subclassing :class:`Controller` (see :mod:`.base`).
 from __future__ import annotations
 
 from .adaptive import HybridFuzzy as HybridFuzzy
-from .adaptive import projected_rate as projected_rate
 from .base import PLANTS as PLANTS
 from .base import Controller as Controller
 from .base import JointSpaceModel as JointSpaceModel

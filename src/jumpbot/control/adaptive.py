@@ -56,19 +56,7 @@ from .base import CompiledLaw, JointSpaceModel
 from .fuzzy import FuzzyBasis
 from .riccati import RiccatiSolution, as_gain_matrix, solve_riccati
 
-__all__ = ["HybridFuzzy", "projected_rate"]
-
-
-def projected_rate(W: np.ndarray, W_dot: np.ndarray, Gamma_inv: np.ndarray, W_max: float,
-                   W_band: float) -> np.ndarray:
-    """The smooth projection of the adaptive law that keeps ||W||_F <= W_max (see above)."""
-    nW2 = float(np.sum(W * W))
-    inner = float(np.sum(W * W_dot))
-    if inner <= 0.0 or nW2 <= W_band**2:
-        return W_dot
-    c = min(1.0, (nW2 - W_band**2) / (W_max**2 - W_band**2))
-    GW = Gamma_inv @ W
-    return W_dot - c * inner / float(np.sum(W * GW)) * GW
+__all__ = ["HybridFuzzy"]
 
 
 @dataclass(frozen=True, eq=False)
