@@ -26,9 +26,9 @@ from jumpbot.control import (
     solve_riccati,
 )
 from jumpbot.errors import InputError
+from jumpbot.uncertainty import DEFAULT_UNCERTAINTY
 
 from .tracking_helpers import track
-from jumpbot.uncertainty import DEFAULT_UNCERTAINTY
 
 ROBOT = jumpbot.load_robot("paper")
 PRINTED_P = np.array([[12.2396, 0.0, 1.7417, 0.0], [0.0, 12.2396, 0.0, 1.7417],

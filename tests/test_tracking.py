@@ -11,11 +11,11 @@ from numpy.testing import assert_allclose
 import jumpbot
 from jumpbot.control import ComputedTorque, Controller, JointSpaceModel
 from jumpbot.errors import InputError, SimulationError
-from jumpbot.servo import ServoLimits, servo_limits
 from jumpbot.references import PaperReference, SquatReference, StepReference
+from jumpbot.servo import ServoLimits, servo_limits
+from jumpbot.uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
 
 from .tracking_helpers import track
-from jumpbot.uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
 
 ROBOT = jumpbot.load_robot("paper")
 
