@@ -246,3 +246,60 @@ def test_not_a_robot():
         to_mjcf("paper")
     with pytest.raises(jumpbot.errors.RobotFileError, match="must be a jumpbot.Robot"):
         to_urdf(None)
+
+
+def test_robot_methods():
+    robot = jumpbot.load_robot("humanoid4")
+    assert robot.to_mjcf() == to_mjcf(robot)
+    assert robot.to_urdf() == to_urdf(robot)
+
+
+# -- the command line -----------------------------------------------------------------------
+
+def cli(capsys, *argv):
+    from jumpbot.cli import main
+
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("fmt", ["mjcf", "urdf"])
+def test_cli_export_stdout(capsys, fmt):
+    code, out, err = cli(capsys, "export", "--robot", "paper", "--format", fmt)
+    assert code == 0, err
+    robot = jumpbot.load_robot("paper")
+    assert out == (to_mjcf(robot) if fmt == "mjcf" else to_urdf(robot))
+
+
+def test_cli_export_file(capsys, tmp_path):
+    path = tmp_path / "paper.xml"
+    code, out, err = cli(capsys, "export", "--robot", "humanoid4", "--format", "mjcf",
+                         "--out", str(path))
+    assert code == 0, err
+    assert str(path) in out
+    model = mujoco.MjModel.from_xml_path(str(path))
+    assert model.nq == 6
+    path = tmp_path / "h.urdf"
+    code, out, err = cli(capsys, "export", "--robot", "humanoid4", "--format", "urdf",
+                         "--out", str(path))
+    assert code == 0, err
+    assert pin.buildModelFromUrdf(str(path)).nv == 6
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--format", "sdf"], ["invalid choice", "mjcf", "urdf"]),
+    ([], ["--format"]),
+    (["--format", "urdf", "--robot", "nope"], ["nope", "built-in"]),
+    (["--format", "urdf", "--out", "/nonexistent-dir/x.urdf"], ["does not exist"]),
+])
+def test_cli_export_errors(capsys, argv, words):
+    code, out, err = cli(capsys, "export", *argv)
+    assert code == 2
+    assert out == ""
+    assert len(err.strip().splitlines()) == 1
+    for w in words:
+        assert w in err

@@ -242,6 +242,20 @@ class Robot:
         """Upper joint limits, rad, shape (n-1,); +inf where none is given."""
         return _readonly(np.array([np.inf if j.upper is None else j.upper for j in self.joints]))
 
+    def to_mjcf(self) -> str:
+        """The robot as MJCF text for MuJoCo (planar root, limits, motors): see
+        :func:`jumpbot.robot_files.to_mjcf`."""
+        from .robot_files import to_mjcf
+
+        return to_mjcf(self)
+
+    def to_urdf(self) -> str:
+        """The robot as URDF text for Pinocchio/ROS (planar root joint, limits, effort and
+        velocity); URDF has no gravity: see :func:`jumpbot.robot_files.to_urdf`."""
+        from .robot_files import to_urdf
+
+        return to_urdf(self)
+
     def to_dict(self) -> dict[str, Any]:
         """The description as plain data, in the TOML file's layout."""
         joints = []
