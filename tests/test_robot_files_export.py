@@ -303,3 +303,136 @@ def test_cli_export_errors(capsys, argv, words):
     assert len(err.strip().splitlines()) == 1
     for w in words:
         assert w in err
+
+
+# -- import: load_robot("x.xml") through mujoco.MjSpec, load_robot("x.urdf") through Pinocchio --
+
+def same_robot(a, b, tol=1e-12, skip_top_length=False):
+    """``a`` and ``b`` equal to ``tol`` (relative) in every number, names and flags exact."""
+    def near(x, y):
+        return abs(x - y) <= tol * max(1.0, abs(x))
+
+    assert a.name == b.name and a.stance_pivot == b.stance_pivot and a.n == b.n
+    assert near(a.gravity, b.gravity)
+    for k, (x, y) in enumerate(zip(a.links, b.links, strict=True)):
+        assert x.name == y.name
+        assert near(x.mass, y.mass) and near(x.inertia, y.inertia), (x, y)
+        if skip_top_length and k == a.n - 1:
+            assert near(x.com_ratio * x.length, y.com_ratio * y.length), (x, y)
+        else:
+            assert near(x.length, y.length) and near(x.com_ratio, y.com_ratio), (x, y)
+    for x, y in zip(a.joints, b.joints, strict=True):
+        assert x.name == y.name
+        for side in ("lower", "upper"):
+            u, v = getattr(x, side), getattr(y, side)
+            assert (u is None and v is None) or near(u, v), (x, y)
+        assert (x.actuator is None) == (y.actuator is None), (x, y)
+        if x.actuator is not None:
+            assert near(x.actuator.stall_torque, y.actuator.stall_torque)
+            assert near(x.actuator.no_load_speed, y.actuator.no_load_speed)
+
+
+@pytest.mark.parametrize("robot", ROBOT_LIST, ids=IDS)
+def test_round_trip_mjcf_and_urdf(robot, tmp_path):
+    path = tmp_path / "leg.xml"
+    path.write_text(to_mjcf(robot))
+    back = jumpbot.load_robot(path)
+    assert back.source == str(path)
+    same_robot(robot, back)
+    path = tmp_path / "leg.urdf"
+    path.write_text(to_urdf(robot))
+    # URDF carries no gravity: it reads back as 9.81 m/s^2
+    same_robot(dataclasses.replace(robot, gravity=9.81), jumpbot.load_robot(str(path)))
+
+
+@pytest.mark.parametrize("base", ["free", "pinned"])
+def test_import_mujoco_layout(base, tmp_path):
+    """The reference models' own layout: the x-z plane, hinges about -y, gravity along -z."""
+    from tests.reference import mujoco_model as mm
+
+    for _, robot in reference_robots()[2:]:
+        path = tmp_path / "leg.xml"
+        path.write_text(mm.mjcf(robot, base))
+        back = jumpbot.load_robot(path)
+        # the file names its bodies link1.., and has no end point for the top link
+        names = [dataclasses.replace(lk, name=f"link{i + 1}") for i, lk in enumerate(robot.links)]
+        want = dataclasses.replace(robot, links=tuple(names))
+        same_robot(want, back, skip_top_length=True)
+
+
+def _mjcf(body2: str, root='<joint type="hinge" axis="0 0 1"/>', extra: str = "") -> str:
+    return ('<mujoco model="bad"><compiler angle="radian"/><worldbody>'
+            f'<body name="foot">{root}<inertial pos="0.1 0 0" mass="1" diaginertia="1 1 1"/>'
+            f'{body2}</body>{extra}</worldbody></mujoco>')
+
+
+_B2 = '<inertial pos="0.1 0 0" mass="1" diaginertia="1 1 1"/>'
+
+
+@pytest.mark.parametrize("text, words", [
+    (_mjcf(f'<body name="shin" pos="0.2 0 0"><joint name="kneeslide" type="slide"/>{_B2}</body>'),
+     ["shin", "kneeslide", "one hinge"]),
+    (_mjcf(f'<body name="shin" pos="0.2 0 0"><joint name="k" axis="1 0 0"/>{_B2}</body>'),
+     ["'k'", "not parallel"]),
+    (_mjcf(f'<body name="a" pos="0.2 0 0"><joint/>{_B2}</body>'
+           f'<body name="b" pos="0.2 0 0"><joint/>{_B2}</body>'),
+     ["foot", "2 child bodies", "serial chain"]),
+    (_mjcf('<body name="shin" pos="0.2 0 0"><joint name="k" axis="0 0 1"/></body>'),
+     ["shin", "no mass", "inertial"]),
+])
+def test_mjcf_refusals(tmp_path, text, words):
+    path = tmp_path / "bad.xml"
+    path.write_text(text)
+    with pytest.raises(jumpbot.errors.RobotFileError) as exc:
+        jumpbot.load_robot(path)
+    msg = str(exc.value)
+    assert "\n" not in msg and msg.startswith(str(path))
+    for w in words:
+        assert w in msg, msg
+
+
+_INERTIAL = ('<inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="1" ixy="0" '
+             'ixz="0" iyy="1" iyz="0" izz="1"/></inertial>')
+
+
+def _urdf(joints: str, links: str) -> str:
+    return (f'<robot name="bad"><link name="world"/><joint name="root" type="planar">'
+            f'<parent link="world"/><child link="foot"/><axis xyz="0 0 1"/></joint>'
+            f'<link name="foot">{_INERTIAL}</link>{links}{joints}</robot>')
+
+
+def _uj(name, kind, parent, child, extra='<limit lower="-1" upper="1" effort="1" velocity="1"/>'):
+    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="0.2 0 0"/><axis xyz="0 0 1"/>{extra}</joint>')
+
+
+@pytest.mark.parametrize("text, words", [
+    (_urdf(_uj("slider", "prismatic", "foot", "shin"), f'<link name="shin">{_INERTIAL}</link>'),
+     ["slider", "revolute"]),
+    (_urdf(_uj("a", "revolute", "foot", "l1") + _uj("b", "revolute", "foot", "l2"),
+           f'<link name="l1">{_INERTIAL}</link><link name="l2">{_INERTIAL}</link>'),
+     ["foot", "branches", "serial chain"]),
+    (_urdf(_uj("knee", "revolute", "foot", "shin"), '<link name="shin"/>'),
+     ["shin", "no mass"]),
+])
+def test_urdf_refusals(tmp_path, text, words):
+    path = tmp_path / "bad.urdf"
+    path.write_text(text)
+    with pytest.raises(jumpbot.errors.RobotFileError) as exc:
+        jumpbot.load_robot(str(path))
+    msg = str(exc.value)
+    assert "\n" not in msg and msg.startswith(str(path))
+    for w in words:
+        assert w in msg, msg
+
+
+def test_cli_reads_exported_files(capsys, tmp_path):
+    path = tmp_path / "p.urdf"
+    assert cli(capsys, "export", "--format", "urdf", "--out", str(path))[0] == 0
+    code, out, err = cli(capsys, "robots", str(path))
+    assert code == 0, err
+    assert '"crus"' in out
+    bad = tmp_path / "bad.xml"
+    bad.write_text("<mujoco><worldbody><body/></worldbody>")
+    code, out, err = cli(capsys, "robots", str(bad))
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "bad.xml" in err

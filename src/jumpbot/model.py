@@ -604,7 +604,9 @@ def _parse_toml(content: str, source: str) -> dict:
 
 
 def load_robot(name_or_path: str | Path | Robot) -> Robot:
-    """Load a robot: a built-in name (see :func:`builtin_robots`) or a path to a TOML file.
+    """Load a robot: a built-in name (see :func:`builtin_robots`) or a path to a TOML file,
+    an MJCF file (``.xml``/``.mjcf``, :func:`jumpbot.robot_files.from_mjcf`) or a URDF file
+    (``.urdf``, :func:`jumpbot.robot_files.from_urdf`, gravity 9.81 m/s^2).
 
     A :class:`Robot` passed in is returned unchanged. The file is read as UTF-8; a UTF-8
     byte-order mark at its start is allowed.
@@ -637,6 +639,12 @@ def load_robot(name_or_path: str | Path | Robot) -> Robot:
                 f"(built-ins: {', '.join(builtins)})"
             )
         source = str(path)
+        suffix = path.suffix.lower()
+        if suffix in (".xml", ".mjcf", ".urdf"):  # MuJoCo's or Pinocchio's own parser
+            from . import robot_files
+
+            reader = robot_files.from_urdf if suffix == ".urdf" else robot_files.from_mjcf
+            return reader(path, source)
         try:
             raw = path.read_bytes()
         except OSError as exc:
