@@ -436,3 +436,83 @@ def test_cli_reads_exported_files(capsys, tmp_path):
     bad.write_text("<mujoco><worldbody><body/></worldbody>")
     code, out, err = cli(capsys, "robots", str(bad))
     assert code == 2 and len(err.strip().splitlines()) == 1 and "bad.xml" in err
+
+
+# A hand-written URDF in the ROS layout: the chain in the x-z plane, gravity along -z, a
+# prismatic-prismatic-revolute root, links that hang along their frames' -z axes, turned
+# origins and one joint about the opposite axis (its angle and limits flip sign).
+_ROS_URDF = """<robot name="ros_leg">
+  <link name="world"/>
+  <link name="rail_x"/><link name="rail_z"/>
+  <joint name="px" type="prismatic"><parent link="world"/><child link="rail_x"/>
+    <axis xyz="1 0 0"/><limit lower="-10" upper="10" effort="100" velocity="10"/></joint>
+  <joint name="pz" type="prismatic"><parent link="rail_x"/><child link="rail_z"/>
+    <axis xyz="0 0 1"/><limit lower="-10" upper="10" effort="100" velocity="10"/></joint>
+  <joint name="pitch" type="continuous"><parent link="rail_z"/><child link="foot"/>
+    <origin xyz="0 0 0" rpy="0 0.3 0"/><axis xyz="0 1 0"/></joint>
+  <link name="foot"><inertial><origin xyz="0 0 -0.04"/><mass value="0.3"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="ankle" type="revolute"><parent link="foot"/><child link="shin"/>
+    <origin xyz="0 0 -0.1" rpy="0 -0.2 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1.0" upper="0.5" effort="3" velocity="7"/></joint>
+  <link name="shin"><inertial><origin xyz="0 0 -0.15" rpy="0.1 0.2 0.3"/><mass value="1.2"/>
+    <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.011" iyz="0" izz="0.02"/></inertial></link>
+  <joint name="knee" type="revolute"><parent link="shin"/><child link="thigh"/>
+    <origin xyz="0 0 -0.3" rpy="0 0.5 0"/><axis xyz="0 -1 0"/>
+    <limit lower="-0.2" upper="1.9" effort="5" velocity="9"/></joint>
+  <link name="thigh"><inertial><origin xyz="0 0 -0.1"/><mass value="2.5"/>
+    <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.05"/></inertial></link>
+  <joint name="thigh_tip_joint" type="fixed"><parent link="thigh"/><child link="thigh:tip"/>
+    <origin xyz="0 0 -0.35"/></joint>
+  <link name="thigh:tip"/>
+</robot>
+"""
+
+
+def test_import_ros_layout_agrees_with_pinocchio(tmp_path):
+    path = tmp_path / "ros_leg.urdf"
+    path.write_text(_ROS_URDF)
+    robot = jumpbot.load_robot(path)
+    assert [lk.name for lk in robot.links] == ["foot", "shin", "thigh"]
+    assert [j.name for j in robot.joints] == ["ankle", "knee"]
+    close([lk.length for lk in robot.links], [0.1, 0.3, 0.35])
+    close([lk.com_ratio * lk.length for lk in robot.links], [0.04, 0.15, 0.1])
+    close([lk.mass for lk in robot.links], [0.3, 1.2, 2.5])
+    close(robot.inertias[[0, 2]], [0.002, 0.03])
+    assert robot.gravity == 9.81
+    # joint angles: a positive hinge about +y turns x towards -z; the plane's normal is the
+    # root hinge's axis (+y), so ankle keeps its sign and knee (axis -y) flips it; the
+    # origins' pitch (-0.2, +0.5) is the angle between the links at the file's zero
+    close([robot.joints[0].lower, robot.joints[0].upper], [-1.2, 0.3])
+    close([robot.joints[1].lower, robot.joints[1].upper], [0.5 - 1.9, 0.5 + 0.2])
+    assert robot.joints[1].actuator == jumpbot.Actuator(5.0, 9.0)
+
+    model = pin.buildModelFromUrdf(str(path))
+    model.gravity.linear = np.array([0.0, 0.0, -9.81])
+    data = model.createData()
+    # jumpbot's plane seen from the file: y = up = +z, normal = +y, x = y x normal = -x
+    ex, ey, nz = np.array([-1.0, 0, 0]), np.array([0, 0, 1.0]), np.array([0, 1.0, 0])
+    rng = np.random.default_rng(7)
+    tip = model.getFrameId("thigh:tip")
+    for _ in range(6):
+        q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+        q[model.joints[3].idx_q:model.joints[3].idx_q + 2] = (
+            lambda a: (math.cos(a), math.sin(a)))(rng.uniform(-np.pi, np.pi))
+        v = rng.uniform(-3, 3, model.nv)
+        a = pin.aba(model, data, q, v, np.zeros(model.nv))
+        pin.forwardKinematics(model, data, q, v, a)
+        pin.updateFramePlacements(model, data)
+        ends = [data.oMi[j].translation for j in (3, 4, 5)] + [data.oMf[tip].translation]
+        theta = np.array([math.atan2((e1 - e0) @ ey, (e1 - e0) @ ex)
+                          for e0, e1 in zip(ends[:-1], ends[1:], strict=True)])
+        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        omega = np.array([pin.getVelocity(model, data, j, lwa).angular @ nz for j in (3, 4, 5)])
+        alpha = np.array([pin.getClassicalAcceleration(model, data, j, lwa).angular @ nz
+                          for j in (3, 4, 5)])
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        pin.centerOfMass(model, data, q, v)
+        v_cm = np.array([data.vcom[0] @ ex, data.vcom[0] @ ey])
+        close(jumpbot.kinetic_energy(robot, theta, omega, v_cm), 0.5 * v @ M @ v)
+        res = jumpbot.forward_dynamics(robot, "flight", theta, omega, np.zeros(2))
+        close(res.alpha, alpha, floor=1.0)
