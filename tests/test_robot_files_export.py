@@ -516,3 +516,21 @@ def test_import_ros_layout_agrees_with_pinocchio(tmp_path):
         close(jumpbot.kinetic_energy(robot, theta, omega, v_cm), 0.5 * v @ M @ v)
         res = jumpbot.forward_dynamics(robot, "flight", theta, omega, np.zeros(2))
         close(res.alpha, alpha, floor=1.0)
+
+
+@pytest.mark.parametrize("name", ["paper", "humanoid4"])
+def test_import_free_root(name, tmp_path):
+    """A free (6-D floating) root instead of the planar one reads back the same robot."""
+    robot = jumpbot.load_robot(name)
+    text = to_mjcf(robot)
+    root = ('<joint name="root_x" type="slide" axis="1 0 0"/><joint name="root_y" '
+            'type="slide" axis="0 1 0"/><joint name="root_z" type="hinge" axis="0 0 1"/>')
+    assert root in text
+    (tmp_path / "f.xml").write_text(text.replace(root, '<freejoint name="root"/>'))
+    same_robot(robot, jumpbot.load_robot(tmp_path / "f.xml"))
+    text = to_urdf(robot)
+    assert 'type="planar"' in text
+    (tmp_path / "f.urdf").write_text(text.replace('type="planar"', 'type="floating"'))
+    assert pin.buildModelFromUrdf(str(tmp_path / "f.urdf")).joints[1].shortname() == \
+        "JointModelFreeFlyer"
+    same_robot(dataclasses.replace(robot, gravity=9.81), jumpbot.load_robot(tmp_path / "f.urdf"))
