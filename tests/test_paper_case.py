@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+import jumpbot
 from jumpbot.cli import main
 from jumpbot.outputs import verify
 from jumpbot.paper_case import PRINTED_P, run_paper_case
@@ -77,7 +78,7 @@ def test_figures_have_captions_and_a_version_stamp(paper_run):
     for stem in FIGS:
         assert f"<figcaption>{CAPTIONS[stem]}" in text.replace("&#x27;", "'"), stem
         assert f"<figcaption>{stem}</figcaption>" not in text
-    assert text.count(provenance()) >= 2 and "jumpbot 0.1" in provenance()
+    assert text.count(provenance()) >= 2 and f"jumpbot {jumpbot.__version__}" in provenance()
     figs = paper_figures(paper_run.result)
     assert set(figs) == set(FIGS)
     for stem, fig in figs.items():

@@ -48,8 +48,8 @@ def finite_float(text: str) -> float:
 
 def add_robot_argument(parser: argparse.ArgumentParser, note: str = "") -> None:
     parser.add_argument("--robot", default="paper", metavar="NAME_OR_FILE",
-                        help="built-in robot name (see 'jumpbot robots') or a TOML file "
-                             f"{note}(default: paper)")
+                        help="built-in robot name (see 'jumpbot robots') or a robot file: "
+                             f"TOML, MJCF (.xml) or URDF (.urdf) {note}(default: paper)")
 
 
 def check_length(name: str, values: list[float] | None, size: int) -> None:
