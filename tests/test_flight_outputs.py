@@ -27,3 +27,22 @@ def test_flight_folder_has_a_manifest_and_a_trajectory_that_reads_back(tmp_path,
 def test_track_save_leaves_no_temporary_file(tmp_path, capsys):
     assert main(["track", "--duration", "0.3", "--save", str(tmp_path / "run")]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
+
+
+def test_flight_through_the_ground_says_so(tmp_path, capsys):
+    assert main(["flight", "--duration", "1.0", "--ignore-ground", "--out",
+                 str(tmp_path / "f")]) == 0
+    out = capsys.readouterr().out
+    assert "validity: below ground" in out
+
+
+def test_the_scipy_path_reports_the_same_touchdown_when_it_flies_on():
+    import jumpbot
+
+    robot = jumpbot.load_robot("paper")
+    theta, omega = np.array([1.2, 1.9, 1.4]), np.array([0.5, -1.0, 0.3])
+    com = jumpbot.kinematics.com_position(robot, theta) + [0.0, 0.1]
+    fast = jumpbot.simulate_flight(robot, theta, omega, com, [0.2, 0.5], 1.0)
+    slow = jumpbot.simulate_flight(robot, theta, omega, com, [0.2, 0.5], 1.0, method="DOP853")
+    assert fast.touchdown_time is not None and slow.t[-1] == 1.0
+    assert abs(fast.touchdown_time - slow.touchdown_time) < 1e-9

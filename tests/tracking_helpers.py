@@ -21,7 +21,7 @@ def track(robot, controller="computed_torque", reference="paper", duration=20.0,
     ck = {k: kw.pop(k) for k in _CONTROLLER if k in kw}
     pk = {k: kw.pop(k) for k in _PLANT if k in kw}
     sk = {k: kw.pop(k) for k in _SOLVER if k in kw}
-    if isinstance(controller, str) and (ck or True):
+    if isinstance(controller, str):
         controller = ControllerSettings(controller, **ck)
     elif ck:
         raise TypeError("gains go with a controller name")

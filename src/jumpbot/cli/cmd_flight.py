@@ -10,6 +10,7 @@ from ..errors import InputError
 from ..kinematics import com_position, joint_positions
 from ..model import load_robot
 from ..outputs import OutputFolder
+from ..sim import validity
 from ..sim.flight import simulate_flight
 from ._common import (
     add_robot_argument,
@@ -111,6 +112,7 @@ def run(args) -> int:
     else:
         print(f"the foot touches down at {traj.touchdown_time:.6g} s"
               + ("" if args.ignore_ground else " (the run stops there)"))
+    print(validity.summary_line(validity.check(robot, traj)))
     print(f"wrote {png}, {out / 'flight.json'}, {out / 'flight.npz'}, "
           f"{out / 'trajectory.parquet'} (with manifest.json)")
     return 0

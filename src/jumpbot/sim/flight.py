@@ -185,12 +185,7 @@ def _scipy(robot, y0, t_eval, torque, tau_const, method, rtol, atol, max_steps, 
         return float(foot_from_com(robot, s_to_theta(y[:n]), y[n:n + 2])[1])
 
     T, Y, nfev, steps, message, t_fail, t_td = solve_ivp_stepwise(
-        rhs, y0, t_eval, method, rtol, atol, max_steps, guard=touchdown if stop else None)
-    if not stop:  # the touchdown time is still reported: the first downward crossing
-        g = np.array([touchdown(t, y) for t, y in zip(T, Y)])
-        k = np.flatnonzero((g[:-1] > 0) & (g[1:] <= 0))
-        t_td = None if not k.size else float(T[k[0]] - g[k[0]] * (T[k[0] + 1] - T[k[0]])
-                                             / (g[k[0] + 1] - g[k[0]]))
+        rhs, y0, t_eval, method, rtol, atol, max_steps, guard=touchdown, terminal=stop)
     return T, Y, t_td, message, t_fail, {"method": f"scipy solve_ivp {method}", "nfev": nfev,
                                          "steps": steps}
 

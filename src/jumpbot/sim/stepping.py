@@ -22,11 +22,13 @@ class RhsFailure(Exception):
         self.t = t
 
 
-def solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps, guard=None):
+def solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps, guard=None,
+                       terminal=True):
     """Step a SciPy OdeSolver from t_eval[0] to t_eval[-1], sampling its dense output at t_eval.
 
-    ``guard(t, y) -> float``, optional: a terminal event where it crosses zero downwards,
-    located with Brent's method on the step's dense output; the run stops there.
+    ``guard(t, y) -> float``, optional: an event where it crosses zero downwards, located
+    with Brent's method on the step's dense output; with ``terminal`` the run stops there,
+    else the run goes on and the first such time is returned.
     Returns (T, Y, nfev, steps, message or None, t_fail, t_event or None); on a terminal
     event the last sample is the event.
     """
@@ -34,6 +36,7 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps, guard=Non
     T, Y = [float(t_eval[0])], [np.array(y0, dtype=float)]
     k, steps, solver = 1, 0, None
     g_old = guard(t_eval[0], y0) if guard is not None else None
+    t_first = None
     try:
         solver = cls(rhs, float(t_eval[0]), y0, float(t_eval[-1]), rtol=rtol, atol=atol)
         while solver.status == "running":
@@ -56,6 +59,9 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps, guard=Non
                     t_hit = brentq(lambda s, d=dense: guard(s, d(s)), t_old, solver.t,
                                    xtol=1e-14, rtol=4 * np.finfo(float).eps)
                 g_old = g_new
+            if t_hit is not None and not terminal:
+                t_first = t_hit if t_first is None else t_first
+                t_hit = None
             t_end = solver.t if t_hit is None else t_hit
             while k < len(t_eval) and t_eval[k] <= t_end:
                 T.append(float(t_eval[k]))
@@ -69,4 +75,4 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, rtol, atol, max_steps, guard=Non
     except RhsFailure as exc:
         return (np.array(T), np.array(Y), getattr(solver, "nfev", 0), steps, str(exc), exc.t,
                 None)
-    return np.array(T), np.array(Y), solver.nfev, steps, None, None, None
+    return np.array(T), np.array(Y), solver.nfev, steps, None, None, t_first
