@@ -98,6 +98,11 @@ _SAMPLES = (
     ("V_x", (), float, False),
     ("rho", ("m",), float, False),
     ("rho_hat", ("m",), float, False),
+    ("work_servo", ("m",), float, False),
+    ("loss_friction", (), float, False),
+    ("loss_impact", (), float, False),
+    ("loss_stops", (), float, False),
+    ("stop_energy", (), float, False),
 )
 
 # the fixed arrays (not per sample), stored in the metadata
@@ -226,6 +231,13 @@ class Trajectory:
         Lyapunov function and its tracking part x^T P x (nan where unknown).
     rho, rho_hat : (N, m) rad/s^2, optional
         Lumped uncertainty seen by the loop and the compensator's estimate.
+    work_servo : (N, m) J, optional
+        Work done by each servo on its joint since the start, integral of tau qd dt.
+    loss_friction, loss_impact, loss_stops : (N,) J, optional
+        Energy lost since the start to joint friction, to impacts (touchdowns, heel
+        strikes) and to the joint stops' dampers.
+    stop_energy : (N,) J, optional
+        Elastic energy held in the joint stops (springs) at each sample.
     torque_limit : (m,) N m, optional
         Stall torques (inf where none).
     P : (2m, 2m), optional
@@ -271,6 +283,11 @@ class Trajectory:
     V_x: np.ndarray | None = None
     rho: np.ndarray | None = None
     rho_hat: np.ndarray | None = None
+    work_servo: np.ndarray | None = None
+    loss_friction: np.ndarray | None = None
+    loss_impact: np.ndarray | None = None
+    loss_stops: np.ndarray | None = None
+    stop_energy: np.ndarray | None = None
     torque_limit: np.ndarray | None = None
     P: np.ndarray | None = None
     Gamma: np.ndarray | None = None
@@ -376,6 +393,17 @@ class Trajectory:
     def energy(self) -> np.ndarray:
         """Total mechanical energy, kinetic + potential, (N,) J."""
         return self.kinetic_energy + self.potential_energy
+
+    @property
+    def energy_balance(self) -> np.ndarray | None:
+        """E(t) - E(0) - (W_servo - losses), (N,) J: zero along an exact run (None without the
+        bookkeeping fields). E includes the elastic energy of the joint stops."""
+        if self.work_servo is None:
+            return None
+        E = self.energy + (0.0 if self.stop_energy is None else self.stop_energy)
+        losses = sum(0.0 if a is None else a
+                     for a in (self.loss_friction, self.loss_impact, self.loss_stops))
+        return (E - E[0]) - (self.work_servo.sum(axis=1) - losses)
 
     @property
     def error(self) -> np.ndarray | None:
