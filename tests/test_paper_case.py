@@ -9,8 +9,11 @@ import pytest
 
 import jumpbot
 from jumpbot.cli import main
+from jumpbot.errors import InputError
+from jumpbot.kinematics import joint_positions
 from jumpbot.outputs import verify
-from jumpbot.paper_case import PRINTED_P, run_paper_case
+from jumpbot.paper_case import ANGLE_ZEROS, CASES, DEFAULT_MU, PRINTED_P, run_paper_case
+from jumpbot.sim.validity import TOL, Violation
 from jumpbot.viz.paper_report import CAPTIONS, paper_figures, write_paper_case
 from jumpbot.viz.stamp import provenance
 
@@ -129,12 +132,122 @@ def test_cli_paper_writes_the_report_and_prints_where_once(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert "report.html" in out and (tmp_path / "p" / "report.html").exists()
     assert (out + err).count("report.html") == 1  # printed once, not on stderr too
+    # at the end: one validity line per run (the figures' reading), then one overall line
+    lines = out.strip().splitlines()
+    assert lines[0].startswith("report: ")
+    assert [ln.split(" (")[0] for ln in lines[1:5]] == [f"validity {c}" for c in CASES]
+    assert all("(angles read as 'foot'):" in ln for ln in lines[1:5])
+    assert "cop outside foot" in lines[1]  # ct_exact in 1 s: the COM beyond the ankle
+    assert len(lines) == 6 and lines[5].startswith("validity overall (mu = 0.8): ")
+    assert "'foot' (the figures' reading)" in lines[5] and "'upright'" in lines[5]
+    assert "validity" not in err
+
+
+# --------------------------------------------------------------------------------------
+# physical validity under both readings of the paper's angles
+# --------------------------------------------------------------------------------------
+
+def _depth(robot, tr):
+    """How far the lowest joint or the top end goes below y = 0 (m), computed here."""
+    return float(-joint_positions(robot, tr.theta)[:, 1:, 1].min())
+
+
+def _kinds(vs):
+    return {v.kind for v in vs}
+
+
+def test_every_run_has_its_violations_under_both_readings(paper_run):
+    res = paper_run.result
+    assert res.angle_zero == "foot" and res.mu == DEFAULT_MU == 0.8
+    assert set(res.validity) == set(res.reading_trajectories) == set(ANGLE_ZEROS)
+    assert res.reading_trajectories["foot"] is res.trajectories
+    m = json.loads((paper_run.out / "metrics.json").read_text())["validity"]
+    assert m["mu"] == 0.8 and m["figures_reading"] == "foot"
+    for reading in ANGLE_ZEROS:
+        assert list(res.validity[reading]) == list(CASES)
+        assert all(isinstance(v, Violation) for vs in res.validity[reading].values()
+                   for v in vs)
+        cases = m["readings"][reading]["cases"]
+        assert {c: [r["kind"] for r in cases[c]] for c in CASES} == {
+            c: [v.kind for v in res.validity[reading][c]] for c in CASES}
+
+
+def test_the_current_reading_reports_what_the_trajectory_shows(paper_run):
+    robot = paper_run.result.robot
+    l1 = robot.lengths[0]
+    for case, tr in paper_run.result.trajectories.items():
+        found = {v.kind: v for v in paper_run.result.validity["foot"][case]}
+        # pulling_ground iff the normal force goes negative
+        assert ("pulling_ground" in found) == (tr.ground_force[:, 1].min() < -TOL), case
+        # below_ground iff a chain point is below the floor, by as much as computed here
+        depth = _depth(robot, tr)
+        assert ("below_ground" in found) == (depth > TOL), case
+        if depth > TOL:
+            assert found["below_ground"].worst == pytest.approx(depth, rel=1e-12)
+        x = tr.center_of_pressure * np.cos(tr.theta[:, 0])
+        assert ("cop_outside_foot" in found) == bool(np.any((x < 0) | (x > l1))), case
+    # known: q(0) = (1, 0) towards q_d(0) = (0, 1) swings the shank through the floor; the
+    # knee (the shank's upper end) is the lowest point, about 9 mm down
+    tr = paper_run.result.trajectories["ct_exact"]
+    pts = joint_positions(robot, tr.theta)
+    assert 5e-3 < _depth(robot, tr) < 2e-2 and -pts[:, 2, 1].max() < 0 < -pts[:, 2, 1].min()
+    rec = json.loads((paper_run.out / "metrics.json").read_text())[
+        "validity"]["readings"]["foot"]["cases"]["ct_exact"][0]
+    assert rec["kind"] == "below_ground" and rec["unit"] == "m" and "knee" in rec["where"]
+
+
+def test_the_upright_reading_keeps_the_tracked_chain_above_the_floor(paper_run):
+    res = paper_run.result
+    robot = res.robot
+    up = res.reading_trajectories["upright"]
+    for case, tr in up.items():
+        # the reading: jumpbot's q = the paper's q + (pi/2, 0), the reference shifted exactly
+        np.testing.assert_allclose(tr.q[0], [1.0 + np.pi / 2, 0.0], atol=1e-12)
+        np.testing.assert_allclose(tr.q_d, np.c_[np.pi / 2 + np.sin(tr.t / 10),
+                                                 np.cos(tr.t / 10)], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(tr.theta[:, 1], tr.theta[:, 0] + tr.q[:, 0], atol=1e-12)
+        depth = _depth(robot, tr)
+        assert ("below_ground" in _kinds(res.validity["upright"][case])) == (depth > TOL), case
+    for case in ("ct_exact", "hybrid_uncertain"):
+        assert _depth(robot, up[case]) <= TOL, case  # no point of the chain below y = 0
+        assert not _kinds(res.validity["upright"][case]) & {"below_ground", "pulling_ground",
+                                                            "joint_limits"}, case
+    # computed torque on the exact model: the same error whatever the zero of the angles
+    np.testing.assert_allclose(up["ct_exact"].error, res.trajectories["ct_exact"].error,
+                               rtol=0, atol=1e-8)
+
+
+def test_the_report_states_the_violations_per_run_and_reading(paper_run):
+    text = paper_run.report.read_text()
+    section = text[text.index("<h2>Physical validity"):text.index("<h2>Metrics")]
+    assert "&mu; = 0.8" in section and "them as <b>foot</b>" in section
+    assert "mm through the floor" in section and "leaves the 6 cm foot" in section
+    assert "<th>angles read as <b>foot</b> (figures)</th><th>angles read as <b>upright</b>" \
+        in section
+    table = section[section.index("<table>"):]
+    assert all(f"<tr><td><code>{c}</code></td>" in table for c in CASES)
+    assert table.count("<tr>") == 1 + len(CASES)
+
+
+def test_the_angle_zero_option():
+    res = run_paper_case(duration=0.5, progress=False, sweep=False, angle_zero="upright",
+                         compare_readings=False, mu=0.5)
+    assert res.angle_zero == "upright" and set(res.validity) == {"upright"}
+    assert res.metrics["validity"]["mu"] == 0.5
+    np.testing.assert_allclose(res.trajectories["ct_exact"].q[0], [1 + np.pi / 2, 0])
+    np.testing.assert_allclose(res.trajectories["ct_exact"].joint_upper,
+                               [np.pi, np.pi / 2])  # the servo's travel about the paper's zero
+    for bad in ({"angle_zero": "sideways"}, {"mu": 0.0}, {"mu": float("nan")}):
+        with pytest.raises(InputError):
+            run_paper_case(duration=0.5, progress=False, sweep=False, **bad)
 
 
 @pytest.mark.parametrize("argv", [
     ["paper", "--duration", "0"],
     ["paper", "--duration", "-3"],
     ["paper", "--uncertainty", "mass=heavy"],
+    ["paper", "--mu", "0"],
+    ["paper", "--angle-zero", "sideways"],
     ["track", "--controller", "lqr"],
     ["track", "--reference", "moonwalk"],
     ["track", "--kp", "-2"],

@@ -24,10 +24,34 @@ against the size of the uncertainty), each as PNG and SVG; ``metrics.json``;
 keys are extras. ``servo_limits_bind`` says whether the servo limits changed the hybrid run;
 when they do not, ``hybrid_unlimited`` is the same run as ``hybrid_uncertain`` and is not
 listed under ``cases`` (``notes`` says so).
+
+Physical validity. Every run is checked with :func:`jumpbot.sim.validity.check` (the chain
+below the floor, a ground that would have to pull, the centre of pressure off the foot,
+friction at ``mu`` = :data:`DEFAULT_MU` unless given, joint limits, servo saturation), under
+both readings of the paper's angles (:data:`ANGLE_ZEROS`):
+
+- ``"foot"`` (the default, the figures' reading so far): q = 0 puts the shank along the foot.
+  With the foot flat (theta_1 = 0, foot tip at the origin, ankle at x = l_1), theta_2 = q_1
+  and theta_3 = q_1 + q_2: jumpbot's joint angles are the paper's numbers as printed.
+- ``"upright"``: q = 0 puts the shank upright, theta_2 = pi/2 + q_1, theta_3 = theta_2 + q_2:
+  jumpbot's q = the paper's q + (pi/2, 0). The initial posture is (1 + pi/2, 0), the
+  reference (pi/2 + sin(t/10), cos(t/10)) (a :class:`~jumpbot.references.TabulatedReference`
+  of its exact values, rates and accelerations every :data:`REFERENCE_STEP` s), and the
+  robot file's joint limits (the servo's travel) are taken about the paper's zero, so they
+  move with it.
+
+``angle_zero`` picks the reading of the figures and metrics; the other reading's four runs are
+computed for the validity table only (``compare_readings``). ``metrics["validity"]`` holds
+both: {"mu", "tolerance", "figures_reading", "readings": {reading: {"description",
+"cases": {run: [violation, ...]}, "rms_error": {run: [rad]}, "servo_limits_bind"}}}, each
+violation {"kind", "fraction", "time" (s), "worst", "unit", ...} with extras: ``where`` (the
+lowest chain point) for ``below_ground``, ``joint`` for ``joint_limits``, ``foot_length``
+(m) and ``side`` for ``cop_outside_foot``. :func:`validity_lines` gives the command line's lines.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass, field
@@ -38,12 +62,15 @@ import scipy.linalg
 from .control.riccati import solve_riccati
 from .errors import InputError, SimulationError
 from .model import Robot, load_robot
+from .references import PaperReference, TabulatedReference
 from .servo import servo_limits
+from .sim import validity
 from .sim.tracking import ControllerSettings, track
 from .sim.trajectory import Trajectory
 from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
 
-__all__ = ["run_paper_case", "PaperCaseResult", "PRINTED_P", "CASES", "analytic_error"]
+__all__ = ["run_paper_case", "PaperCaseResult", "PRINTED_P", "CASES", "analytic_error",
+           "ANGLE_ZEROS", "DEFAULT_ANGLE_ZERO", "DEFAULT_MU", "angle_offset", "validity_lines"]
 
 PRINTED_P = np.array([[12.2396, 0.0, 1.7417, 0.0],
                       [0.0, 12.2396, 0.0, 1.7417],
@@ -55,6 +82,64 @@ CASES = ("ct_exact", "ct_uncertain", "hybrid_uncertain", "hybrid_unlimited")
 SWEEP = (0.0, 0.5, 1.0, 1.5, 2.0, 3.0)
 KP, KV, Q, GAMMA = 2.0, 1.0, 10.0, 8.0
 JOINT_NAMES = ("ankle", "knee")
+
+ANGLE_ZEROS = {
+    "foot": "q = 0 puts the shank along the foot (theta_2 = theta_1 + q_1 = q_1 with the foot "
+            "flat): jumpbot's joint angles are the paper's numbers as printed",
+    "upright": "q = 0 puts the shank upright (theta_2 = pi/2 + q_1): jumpbot's q = the paper's "
+               "q + (pi/2, 0), the joint limits moved with it",
+}
+"""The two readings of the zero of the paper's Section 4 angles (theta counter-clockwise from
++x, the foot flat along +x from its tip at the origin)."""
+
+DEFAULT_ANGLE_ZERO = "foot"
+"""The reading of the figures and metrics unless ``angle_zero`` says otherwise (as before)."""
+
+DEFAULT_MU = 0.8
+"""Friction coefficient of the validity check (the paper gives none): a dry rubber sole on a
+hard floor; the foot slips where |F_t| > mu F_n."""
+
+REFERENCE_STEP = 0.05
+"""s between the samples of the shifted reference of the ``"upright"`` reading (exact values,
+rates and accelerations joined by the quintic Hermite interpolant: error far below 1e-9 rad)."""
+
+
+def angle_offset(angle_zero: str, m: int = 2) -> np.ndarray:
+    """jumpbot's q minus the paper's q under a reading of :data:`ANGLE_ZEROS`, (m,) rad."""
+    if angle_zero not in ANGLE_ZEROS:
+        raise InputError(f"angle_zero = {angle_zero!r}: must be one of "
+                         f"{', '.join(map(repr, ANGLE_ZEROS))}")
+    off = np.zeros(m)
+    if angle_zero == "upright":
+        off[0] = np.pi / 2
+    return off
+
+
+@dataclass(frozen=True)
+class _Reading:
+    """What one reading of the paper's angles hands to ``track``."""
+
+    name: str
+    robot: Robot          # the nominal robot, its joint limits about the paper's zero
+    reference: object     # "paper" or the shifted TabulatedReference
+    q0: np.ndarray        # jumpbot's q(0)
+    offset: np.ndarray    # jumpbot's q - the paper's q
+
+
+def _reading(robot: Robot, angle_zero: str, duration: float) -> _Reading:
+    off = angle_offset(angle_zero, robot.n - 1)
+    q0 = np.array([1.0, 0.0]) + off
+    if not off.any():
+        return _Reading(angle_zero, robot, "paper", q0, off)
+    joints = tuple(dataclasses.replace(
+        j, lower=None if j.lower is None else j.lower + o,
+        upper=None if j.upper is None else j.upper + o)
+        for j, o in zip(robot.joints, off, strict=True))
+    shifted = dataclasses.replace(robot, joints=joints, source=robot.source)
+    times = np.linspace(0.0, duration, max(int(np.ceil(duration / REFERENCE_STEP)), 1) + 1)
+    base = TabulatedReference.sample(PaperReference(), times, robot.n - 1)
+    ref = TabulatedReference(base.times, base.q_d + off, base.qd_d, base.qdd_d)
+    return _Reading(angle_zero, shifted, ref, q0, off)
 
 
 @dataclass(frozen=True)
@@ -77,6 +162,16 @@ class PaperCaseResult:
         What the printed (plus-sign) Riccati equation gives.
     options : dict
         The options of the run.
+    angle_zero : str
+        The reading of the paper's angles (:data:`ANGLE_ZEROS`) of ``trajectories``, the
+        figures and the metrics.
+    mu : float
+        The friction coefficient of the validity check.
+    validity : dict of reading -> {run: list of jumpbot.sim.validity.Violation}
+        Every run of ``trajectories`` (``hybrid_unlimited`` included) under ``angle_zero`` and,
+        with ``compare_readings``, under the other reading.
+    reading_trajectories : dict of reading -> {run: Trajectory}
+        The runs behind ``validity`` (``reading_trajectories[angle_zero] is trajectories``).
     """
 
     robot: Robot
@@ -87,6 +182,10 @@ class PaperCaseResult:
     claims: list = field(default_factory=list)
     printed_riccati: str = ""
     options: dict = field(default_factory=dict)
+    angle_zero: str = DEFAULT_ANGLE_ZERO
+    mu: float = DEFAULT_MU
+    validity: dict = field(default_factory=dict)
+    reading_trajectories: dict = field(default_factory=dict)
 
     @property
     def sweep(self) -> list:
@@ -109,13 +208,13 @@ def _log(msg: str, progress) -> None:
         print(f"[jumpbot paper] {msg}", file=sys.stderr, flush=True)
 
 
-def _run(robot, controller, duration, unc, servo, case, progress):
+def _run(reading, controller, duration, unc, servo, case, progress):
     """One tracking run of the paper's setup (the only call of ``track`` in this module)."""
     t0 = time.perf_counter()
     try:
         settings = ControllerSettings(controller, Kp=KP, Kv=KV, Q=Q, Gamma=GAMMA)
-        tr = track(robot, settings, "paper", duration, "flat", q0=[1.0, 0.0], qd0=[0.0, 0.0],
-                   uncertainty=unc, servo=servo, case=case)
+        tr = track(reading.robot, settings, reading.reference, duration, "flat", q0=reading.q0,
+                   qd0=[0.0, 0.0], uncertainty=unc, servo=servo, case=case)
     except SimulationError as exc:
         _log(f"{case}: FAILED: {exc}", progress)
         raise
@@ -124,9 +223,63 @@ def _run(robot, controller, duration, unc, servo, case, progress):
     return tr
 
 
+def _four_runs(reading, duration, unc, progress, tag=""):
+    """The four runs of Section 4 under one reading of the angles."""
+    specs = (("ct_exact", "computed_torque", None, True),
+             ("ct_uncertain", "computed_torque", unc, True),
+             ("hybrid_uncertain", "hybrid", unc, True),
+             ("hybrid_unlimited", "hybrid", unc, False))
+    return {name: _run(reading, c, duration, u, servo, name + tag, progress)
+            for name, c, u, servo in specs}
+
+
+def _binds(trs) -> tuple[bool, float]:
+    hu, hl = trs["hybrid_uncertain"], trs["hybrid_unlimited"]
+    diff = float(np.abs(hu.q - hl.q).max()) if hu.q.shape == hl.q.shape else float("inf")
+    return bool(hu.time_any_saturated() > 0 or diff > 1e-12), diff
+
+
+def _check_runs(reading, trs, unc, mu):
+    """{run: violations}: each run checked on the geometry of its own plant."""
+    true_robot = reading.robot if unc.is_exact else unc.apply(reading.robot)
+    return {name: validity.check(reading.robot if name == "ct_exact" else true_robot, tr,
+                                 mu=mu) for name, tr in trs.items()}
+
+
+def _record(v, robot, tr) -> dict:
+    """A Violation as JSON-able data, with where and which side for the ground and the foot."""
+    rec = {"kind": v.kind, "fraction": v.fraction, "time": v.time, "worst": v.worst,
+           "unit": v.unit}
+    if v.kind == "below_ground":
+        from .kinematics import joint_positions
+
+        y = joint_positions(robot, tr.theta, np.where(np.isfinite(tr.foot_pos), tr.foot_pos,
+                                                      0.0))[..., 1]
+        k = int(np.unravel_index(np.argmin(y), y.shape)[1])
+        rec["where"] = ("the foot tip" if k == 0 else
+                        f"the {robot.joints[k - 1].name} (the upper end of the "
+                        f"{robot.links[k - 1].name})" if k < robot.n else
+                        f"the upper end of the {robot.links[-1].name}")
+    elif v.kind == "joint_limits":
+        over = np.maximum(np.asarray(tr.joint_lower) - tr.q, tr.q - np.asarray(tr.joint_upper))
+        j = int(np.unravel_index(np.argmax(over), over.shape)[1])
+        rec["joint"] = robot.joints[j].name
+    elif v.kind == "cop_outside_foot":
+        l1 = float(robot.lengths[0])
+        x = tr.center_of_pressure * np.cos(tr.theta[:, 0])
+        tip, heel = bool(np.any(x < 0)), bool(np.any(x > l1))
+        rec["foot_length"] = l1
+        rec["side"] = ("beyond both ends" if tip and heel else "beyond the foot tip" if tip
+                       else "beyond the ankle end" if heel else "undefined (no positive "
+                       "normal force)")
+    return rec
+
+
 def run_paper_case(robot: Robot | str = "paper", *, duration: float = 20.0,
                    uncertainty: Uncertainty | str | None = None,
-                   progress: bool = True, sweep: bool = True) -> PaperCaseResult:
+                   progress: bool = True, sweep: bool = True,
+                   angle_zero: str = DEFAULT_ANGLE_ZERO, mu: float = DEFAULT_MU,
+                   compare_readings: bool = True) -> PaperCaseResult:
     """Run Section 4's cases and return their metrics and trajectories (it writes nothing).
 
     Write the result with :func:`jumpbot.viz.paper_report.write_paper_case`.
@@ -138,6 +291,12 @@ def run_paper_case(robot: Robot | str = "paper", *, duration: float = 20.0,
     uncertainty : default :data:`~jumpbot.uncertainty.DEFAULT_UNCERTAINTY`
     progress : print one line per step on stderr
     sweep : also run computed torque and hybrid at several sizes of the uncertainty
+    angle_zero : {"foot", "upright"}, the reading of the paper's angles (:data:`ANGLE_ZEROS`)
+        of the runs, figures and metrics; default "foot" (the numbers as printed are
+        jumpbot's joint angles)
+    mu : friction coefficient of the validity check (> 0; :data:`DEFAULT_MU`)
+    compare_readings : also run the four cases under the other reading, for the validity
+        table only
     """
     robot = load_robot(robot)
     if robot.n != 3:
@@ -150,7 +309,13 @@ def run_paper_case(robot: Robot | str = "paper", *, duration: float = 20.0,
     unc = DEFAULT_UNCERTAINTY if uncertainty is None else (
         parse_uncertainty(uncertainty) if isinstance(uncertainty, str) else uncertainty)
     duration = float(duration)
+    if isinstance(mu, bool) or not (isinstance(mu, (int, float, np.integer, np.floating))
+                                    and np.isfinite(mu) and mu > 0):
+        raise InputError(f"mu = {mu!r}: the friction coefficient must be a number > 0")
+    mu = float(mu)
+    reading = _reading(robot, angle_zero, duration)
     _log(f"robot {robot.name}, {duration:g} s per run", progress)
+    _log(f"angles read as {angle_zero!r}: {ANGLE_ZEROS[angle_zero]}", progress)
     _log(f"uncertainty: {unc.describe()}", progress)
 
     sol = solve_riccati(np.diag([KP, KP]), np.diag([KV, KV]), Q)
@@ -163,14 +328,14 @@ def run_paper_case(robot: Robot | str = "paper", *, duration: float = 20.0,
     _log(f"P from the standard Riccati equation; max |P - printed P| = "
          f"{np.abs(P - PRINTED_P).max():.2e}", progress)
 
-    trs: dict[str, Trajectory] = {}
-    trs["ct_exact"] = _run(robot, "computed_torque", duration, None, True, "ct_exact", progress)
-    trs["ct_uncertain"] = _run(robot, "computed_torque", duration, unc, True, "ct_uncertain",
-                               progress)
-    trs["hybrid_uncertain"] = _run(robot, "hybrid", duration, unc, True, "hybrid_uncertain",
-                                   progress)
-    trs["hybrid_unlimited"] = _run(robot, "hybrid", duration, unc, False, "hybrid_unlimited",
-                                   progress)
+    trs: dict[str, Trajectory] = _four_runs(reading, duration, unc, progress)
+    readings = {angle_zero: (reading, trs)}
+    if compare_readings:
+        for other in ANGLE_ZEROS:
+            if other != angle_zero:
+                r = _reading(robot, other, duration)
+                readings[other] = (r, _four_runs(r, duration, unc, progress,
+                                                 f" (angles read as {other!r})"))
 
     sweep_rows = []
     if sweep:
@@ -179,7 +344,7 @@ def run_paper_case(robot: Robot | str = "paper", *, duration: float = 20.0,
             row = {"scale": k}
             for c in ("computed_torque", "hybrid"):
                 try:
-                    tr = _run(robot, c, duration, u, True, f"sweep {c} x{k:g}", False)
+                    tr = _run(reading, c, duration, u, True, f"sweep {c} x{k:g}", False)
                     row[c] = float(np.linalg.norm(tr.rms_error()))
                     row[c + "_late"] = float(np.linalg.norm(tr.rms_error(duration / 2)))
                 except SimulationError:
@@ -203,10 +368,7 @@ def run_paper_case(robot: Robot | str = "paper", *, duration: float = 20.0,
         "duration": float(duration),
         "sweep": sweep_rows,
     }
-    hu, hl = trs["hybrid_uncertain"], trs["hybrid_unlimited"]
-    same_grid = hu.q.shape == hl.q.shape
-    diff = float(np.abs(hu.q - hl.q).max()) if same_grid else float("inf")
-    binds = bool(hu.time_any_saturated() > 0 or diff > 1e-12)
+    binds, diff = _binds(trs)
     metrics["servo_limits_bind"] = binds
     metrics["hybrid_unlimited_max_abs_q_difference"] = diff
     metrics["notes"] = [] if binds else [
@@ -222,12 +384,67 @@ def run_paper_case(robot: Robot | str = "paper", *, duration: float = 20.0,
         c["servo_limits_applied"] = bool(tr.info.get("servo_limits"))
         c["wall_time_s"] = tr.info.get("wall_time_s")
         metrics["cases"][name] = c
+    found, vmetrics = {}, {}
+    for name, (r, rtrs) in readings.items():
+        found[name] = _check_runs(r, rtrs, unc, mu)
+        true_robot = r.robot if unc.is_exact else unc.apply(r.robot)
+        vmetrics[name] = {
+            "description": ANGLE_ZEROS[name],
+            "angle_offset": r.offset.tolist(),
+            "cases": {case: [_record(v, r.robot if case == "ct_exact" else true_robot,
+                                     rtrs[case]) for v in vs]
+                      for case, vs in found[name].items()},
+            "rms_error": {case: tr.rms_error().tolist() for case, tr in rtrs.items()},
+            "servo_limits_bind": _binds(rtrs)[0]}
+    metrics["validity"] = {
+        "mu": mu, "tolerance": validity.TOL, "figures_reading": angle_zero,
+        "readings": vmetrics,
+        "note": "servo_saturated is not a violation of physics: the servo limits clipped the "
+                "command"}
     claims = _claims(trs, metrics, duration)
     options = {"robot": robot.name, "duration": duration, "uncertainty": unc.describe(),
-               "sweep": bool(sweep)}
+               "sweep": bool(sweep), "angle_zero": angle_zero, "mu": mu,
+               "compare_readings": bool(compare_readings)}
     return PaperCaseResult(robot=robot, duration=duration, uncertainty=unc, metrics=metrics,
                            trajectories=trs, claims=claims, printed_riccati=printed_msg,
-                           options=options)
+                           options=options, angle_zero=angle_zero, mu=mu, validity=found,
+                           reading_trajectories={k: v[1] for k, v in readings.items()})
+
+
+# --------------------------------------------------------------------------------------
+# validity lines
+# --------------------------------------------------------------------------------------
+
+PHYSICS = ("below_ground", "pulling_ground", "cop_outside_foot", "friction", "joint_limits")
+"""The kinds of :func:`jumpbot.sim.validity.check` that make a motion physically impossible
+(``servo_saturated`` only says that the servo limits clipped the command)."""
+
+
+def validity_lines(validity_by_reading, angle_zero: str = DEFAULT_ANGLE_ZERO,
+                   mu: float = DEFAULT_MU) -> list[str]:
+    """One line per run under ``angle_zero``, then one line over all readings.
+
+    ``validity_by_reading`` is :attr:`PaperCaseResult.validity` (or the result itself).
+    """
+    if isinstance(validity_by_reading, PaperCaseResult):
+        res = validity_by_reading
+        validity_by_reading, angle_zero, mu = res.validity, res.angle_zero, res.mu
+    lines = []
+    for case, vs in validity_by_reading[angle_zero].items():
+        text = validity.summary_line(vs)
+        text = text[len("validity: "):] if text.startswith("validity: ") else text
+        lines.append(f"validity {case} (angles read as {angle_zero!r}): {text}")
+    parts = []
+    for name, runs in validity_by_reading.items():
+        bad = {case: sorted({v.kind for v in vs} & set(PHYSICS)) for case, vs in runs.items()}
+        n_bad = sum(1 for k in bad.values() if k)
+        kinds = sorted({k for ks in bad.values() for k in ks}, key=PHYSICS.index)
+        counts = ", ".join(f"{k} in {sum(k in ks for ks in bad.values())}" for k in kinds)
+        tag = "the figures' reading" if name == angle_zero else "for comparison"
+        parts.append(f"angles read as {name!r} ({tag}): {n_bad} of {len(runs)} runs "
+                     f"physically impossible" + (f" ({counts})" if counts else ""))
+    lines.append(f"validity overall (mu = {mu:g}): " + "; ".join(parts))
+    return lines
 
 
 # --------------------------------------------------------------------------------------

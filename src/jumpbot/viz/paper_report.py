@@ -5,7 +5,10 @@ through :class:`jumpbot.outputs.OutputFolder` (built aside and swapped in, with
 ``manifest.json``). :func:`paper_figures` returns the matplotlib figures and
 :func:`report_html` the report's text; neither writes. Every figure and the report carry
 the jumpbot version and git commit (:func:`jumpbot.viz.stamp.provenance`); the report gives
-each figure a caption (:data:`CAPTIONS`).
+each figure a caption (:data:`CAPTIONS`). The report's "Physical validity" section says, per
+run, what :func:`jumpbot.sim.validity.check` finds (how long, how badly) under the figures'
+reading of the paper's angles and, side by side, under the other reading
+(``metrics["validity"]``, see :mod:`jumpbot.paper_case`).
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..outputs import OutputFolder
-from ..paper_case import JOINT_NAMES, PaperCaseResult
+from ..paper_case import ANGLE_ZEROS, JOINT_NAMES, PaperCaseResult, angle_offset
 from ..servo import servo_limits
 from .stamp import provenance, stamp_figure
 
@@ -124,12 +127,14 @@ def paper_figures(result: PaperCaseResult) -> dict:
               "hybrid_uncertain": ("fig4_hybrid_uncertain",
                                    "Fig. 4: hybrid (computed torque + adaptive fuzzy), "
                                    "uncertainty")}
+    # the paper's angles: jumpbot's q less the offset of the reading (zero for "foot")
+    off = angle_offset(result.angle_zero, 2)
     for name, (stem, title) in titles.items():
         tr = trs[name]
         fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
         for j in range(2):
-            ax[0, j].plot(tr.t, tr.q[:, j], "-", lw=1.8, label="actual")
-            ax[0, j].plot(tr.t, tr.q_d[:, j], "--", lw=1.4, label="reference")
+            ax[0, j].plot(tr.t, tr.q[:, j] - off[j], "-", lw=1.8, label="actual")
+            ax[0, j].plot(tr.t, tr.q_d[:, j] - off[j], "--", lw=1.4, label="reference")
             ax[0, j].set_ylabel(f"{JOINT_NAMES[j]} angle q{j + 1} (rad)")
             ax[0, j].set_title(f"({'ab'[j]}) {JOINT_NAMES[j]} joint")
             ax[0, j].legend(loc="best", fontsize=8)
@@ -204,6 +209,122 @@ def _figure(stem: str, pngs: dict) -> str:
             f"<small>({html.escape(stem)}.png, .svg)</small></figcaption></figure>")
 
 
+_LABELS = {"below_ground": "below the floor", "pulling_ground": "ground pulls",
+           "cop_outside_foot": "CoP off the foot", "friction": "foot slips",
+           "joint_limits": "joint limit passed", "servo_saturated": "servo clips (not physics)"}
+
+
+def _worst(rec) -> str:
+    w, k = rec["worst"], rec["kind"]
+    if w is None or not np.isfinite(w):
+        return "undefined"
+    if k == "below_ground":
+        return f"{1000 * w:.3g} mm"
+    if k == "cop_outside_foot":
+        return f"{100 * w:.3g} cm"
+    if k == "pulling_ground":
+        return f"F_n down to {-w:.3g} N"
+    if k == "joint_limits":
+        return f"{w:.3g} rad ({np.degrees(w):.3g}&deg;)"
+    return f"{w:.3g} {rec['unit'].replace(' ', '&nbsp;')}"
+
+
+def _how_long(rec, what="of the run") -> str:
+    return f"{100 * rec['fraction']:.3g} % {what} ({rec['time']:.3g} s)"
+
+
+def _sentence(rec, mu: float) -> str:
+    """One violation in plain words (HTML-escaped)."""
+    esc = html.escape
+    k, w = rec["kind"], rec["worst"]
+    finite = w is not None and np.isfinite(w)
+    if k == "below_ground":
+        return (f"{esc(rec.get('where', 'a point of the chain'))} passes up to "
+                f"{1000 * w:.3g} mm through the floor, {_how_long(rec)}")
+    if k == "pulling_ground":
+        return (f"the ground would have to pull (normal force down to {-w:.3g} N), "
+                f"{_how_long(rec)}")
+    if k == "cop_outside_foot":
+        far = (f"up to {100 * w:.3g} cm {esc(rec.get('side', 'beyond it'))}" if finite else
+               "where the normal force is not positive it is undefined")
+        return (f"the centre of pressure leaves the {100 * rec.get('foot_length', 0):g} cm "
+                f"foot {_how_long(rec, 'of the time')}, {far}")
+    if k == "friction":
+        return (f"the foot would slip at &mu; = {mu:g}: |F_t| exceeds &mu;F_n by up to "
+                f"{w:.3g} N, {_how_long(rec)}")
+    if k == "joint_limits":
+        return (f"the {esc(rec.get('joint', 'joint'))} passes its limit by up to {w:.3g} rad "
+                f"({np.degrees(w):.3g}&deg;), {_how_long(rec)}")
+    if k == "servo_saturated":
+        return (f"the servo limits clip the command (by up to {w:.3g} N m), {_how_long(rec)} "
+                "&mdash; not a violation of physics")
+    return f"{esc(k)}: worst {w!r} {esc(rec['unit'])}, {_how_long(rec)}"
+
+
+def _validity_html(result: PaperCaseResult) -> str:
+    """The "Physical validity" section: plain sentences per run, a run x reading table."""
+    v = result.metrics.get("validity")
+    if not v:
+        return ""
+    esc = html.escape
+    mu, fig_reading = v["mu"], v["figures_reading"]
+    readings = [fig_reading] + [r for r in v["readings"] if r != fig_reading]
+
+    def same_run_note(r, case):
+        if case == "hybrid_unlimited" and not v["readings"][r]["servo_limits_bind"]:
+            return " (the same run as hybrid_uncertain: the servo limits never bind)"
+        return ""
+
+    lists = []
+    for r in readings:
+        rd = v["readings"][r]
+        items = []
+        for case, recs in rd["cases"].items():
+            body = ("nothing: the motion is physically possible (chain above the floor, "
+                    "ground pushing, centre of pressure on the foot, no slip, joint limits "
+                    "kept)" if not recs else "; ".join(_sentence(x, mu) for x in recs))
+            items.append(f"<li><code>{esc(case)}</code>{esc(same_run_note(r, case))}: "
+                         f"{body}.</li>")
+        tag = ("the reading of the figures and metrics above" if r == fig_reading else
+               "for comparison; the four runs repeated, for this table only")
+        lists.append(f"<p>Angles read as <b>{esc(r)}</b> ({esc(tag)}): "
+                     f"{esc(rd['description'])}.</p><ul>{''.join(items)}</ul>")
+    head = "".join(f"<th>angles read as <b>{esc(r)}</b>"
+                   f"{' (figures)' if r == fig_reading else ''}</th>" for r in readings)
+    rows = []
+    for case in v["readings"][fig_reading]["cases"]:
+        cells = []
+        for r in readings:
+            rd = v["readings"][r]
+            recs = rd["cases"].get(case, [])
+            inner = "<br>".join(f"{_LABELS.get(x['kind'], esc(x['kind']))}: {_worst(x)}, "
+                                f"{100 * x['fraction']:.3g} % ({x['time']:.3g} s)"
+                                for x in recs) or "none"
+            rms = rd["rms_error"].get(case)
+            rms_txt = (f"<br><small>RMS error {', '.join(f'{e:.3g}' for e in rms)} rad"
+                       "</small>") if rms else ""
+            cls = "met" if not any(x["kind"] != "servo_saturated" for x in recs) else "notmet"
+            cells.append(f"<td class='{cls}'>{inner}{rms_txt}</td>")
+        rows.append(f"<tr><td><code>{esc(case)}</code></td>{''.join(cells)}</tr>")
+    return f"""<h2>Physical validity: is each motion possible?</h2>
+<p>Every run checked with <code>jumpbot.sim.validity.check</code>: a point of the chain below
+the floor, a ground that would have to pull (negative normal force), the centre of pressure
+off the {100 * float(result.robot.lengths[0]):g} cm foot, friction with &mu; = {mu:g} (the
+paper gives no friction coefficient; {mu:g} is the default of <code>run_paper_case</code>,
+a dry sole on a hard floor), the robot file's joint limits, and servo saturation (reported,
+not a violation of physics). Tolerance {v['tolerance']:g} m or N. Percentages are of the
+samples, times in s of the {result.duration:g} s run; the worst value of each is given.</p>
+<p><b>The paper's angles have an ambiguous zero.</b> Section 4 gives q(0) = (1, 0) and
+q_d = (sin(t/10), cos(t/10)) without saying where q = 0 is. jumpbot's angles: &theta;
+counter-clockwise from +x, the foot held flat (&theta;<sub>1</sub> = 0, tip at the origin,
+ankle at x = {float(result.robot.lengths[0]):g} m), q<sub>i</sub> =
+&theta;<sub>i+1</sub> &minus; &theta;<sub>i</sub>. The figures and metrics of this report read
+them as <b>{esc(fig_reading)}</b>: {esc(ANGLE_ZEROS[fig_reading])}.</p>
+{''.join(lists)}
+<table><tr><th>run</th>{head}</tr>{''.join(rows)}</table>
+"""
+
+
 def report_html(result: PaperCaseResult, pngs: dict, out: Path | str = "") -> str:
     """The self-contained report: claims, metrics, captioned figures (``pngs``: stem -> PNG)."""
     metrics, claims, robot = result.metrics, result.claims, result.robot
@@ -256,6 +377,7 @@ body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; line-heigh
 table {{ border-collapse: collapse; margin: 1em 0; }}
 td, th {{ border: 1px solid #bbb; padding: 4px 8px; vertical-align: top; font-size: 0.9em; }}
 tr.met td:last-child {{ background: #e6f6e6; }} tr.notmet td:last-child {{ background: #fbe3e3; }}
+td.met {{ background: #e6f6e6; }} td.notmet {{ background: #fbe3e3; }}
 img {{ max-width: 100%; }} figure {{ margin: 1em 0; }}
 pre {{ background: #f4f4f4; padding: 0.5em; }}
 figcaption {{ font-size: 0.9em; color: #333; }} p.stamp {{ color: #666; font-size: 0.85em; }}
@@ -267,9 +389,11 @@ Reference q_d = (sin(t/10), cos(t/10)), q(0) = (1, 0), q'(0) = 0, K_p = 2 I, K_v
 Q = 10 I, &Gamma; = 8 I, {duration:g} s per run (the paper does not give the time span),
 MG995 servo limits applied in the plant (box |&tau;| &le; {metrics['torque_limit']:.4f} N m and
 the torque-speed line to 8.055 rad/s). Uncertainty (plant vs the controller's model):
-{esc(unc.describe())}.</p>
+{esc(unc.describe())}. Angles read as <b>{esc(result.angle_zero)}</b>:
+{esc(ANGLE_ZEROS[result.angle_zero])} (see "Physical validity" for the other reading).</p>
 <h2>The paper's claims beside the results</h2>
 <table><tr><th>claim (paper)</th><th>result here</th><th>verdict</th></tr>{claim_rows}</table>
+{_validity_html(result)}
 <h2>Metrics</h2>
 <table><tr><th>case</th><th>RMS error (rad)</th><th>RMS, second half</th><th>final error</th>
 <th>max |&tau;| delivered (N m)</th><th>max |&tau;| commanded</th><th>time saturated (s)</th>
@@ -287,6 +411,10 @@ Consequence: with the standard P, A<sup>T</sup>P + PA = &minus;Q + PBB<sup>T</su
 negative definite for these numbers, so the paper's proof does not cover its own design;
 the H-infinity form (riccati="hinf", robust term &minus;(1/r)B<sup>T</sup>Px) restores the bound
 dV/dt &le; &minus;x<sup>T</sup>Qx + &rho;<sup>2</sup>|&epsilon;|<sup>2</sup>.</li>
+<li><b>Zero of the angles.</b> Section 4 does not say where q = 0 is. Read as
+<b>{esc(result.angle_zero)}</b> here ({esc(ANGLE_ZEROS[result.angle_zero])}); the
+"Physical validity" section shows what each reading makes physically impossible. Nothing is
+fitted to the paper.</li>
 <li><b>Missing adaptive law.</b> The text says "Selected an adaptive control law" and gives none.
 Used: dW/dt = &Gamma;<sup>&minus;1</sup>B<sup>T</sup>Px &zeta;(x)<sup>T</sup>, which cancels the
 cross term of dV/dt for V = x<sup>T</sup>Px + Tr(W&#771;<sup>T</sup>&Gamma;W&#771;), with a smooth
