@@ -4,13 +4,16 @@
 #
 # Each step says what it does before it starts: the installs take a minute or two on a
 # fresh machine (pip shows its progress), and the first run compiles the numba kernels
-# (about 30 s, announced on stderr).
+# (about 30 s, announced on stderr). `make test` also installs Chromium (Debian package
+# `chromium`, through apt-get) where it is missing, for the HTML viewer's browser test; a
+# machine where it cannot be installed (not root, no sudo, no apt) still runs the suite
+# and that one test is skipped, saying why.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench clean chromium
 
 $(BIN)/python:
 	@echo "==> creating the virtual environment $(VENV) with $(PYTHON)"
@@ -36,7 +39,21 @@ demo: $(VENV)/.installed
 	@echo "==> jumpbot paper: the paper's four tracking cases into $(OUT)/paper"
 	$(BIN)/jumpbot paper --out $(OUT)/paper
 
-test: $(VENV)/.installed-test
+# headless Chromium renders the viewer page in tests/test_viewer.py; never fatal
+chromium:
+	@if command -v chromium >/dev/null 2>&1; then \
+	  echo "==> chromium found ($$(command -v chromium)): the viewer's browser test will run"; \
+	else \
+	  echo "==> installing chromium with apt-get (headless Chromium for the viewer's browser test, tests/test_viewer.py; a minute or two)"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO="sudo -n"; fi; \
+	  if ( $$SUDO apt-get update && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium ) && command -v chromium >/dev/null 2>&1; then \
+	    echo "==> chromium installed ($$(command -v chromium))"; \
+	  else \
+	    echo "==> could not install chromium (needs root or passwordless sudo, and apt-get): the viewer's browser test will be SKIPPED; install the package 'chromium' to run it"; \
+	  fi; \
+	fi
+
+test: $(VENV)/.installed-test chromium
 	@echo "==> running the test suite (about a minute; longer on the first run, which compiles the kernels)"
 	$(BIN)/python -m pytest -n 2 -q
 
