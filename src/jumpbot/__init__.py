@@ -18,6 +18,12 @@ from .errors import InputError as InputError
 from .errors import JumpbotError as JumpbotError
 from .errors import RobotFileError as RobotFileError
 from .errors import SimulationError as SimulationError
+from .jumps import JumpProgram as JumpProgram
+from .jumps import Stage as Stage
+from .jumps import default_program as default_program
+from .jumps import jump as jump
+from .jumps import jump_many as jump_many
+from .jumps import load_program as load_program
 from .impact_map import Impact as Impact
 from .impact_map import impact as impact
 from .landing import LandingPosture as LandingPosture

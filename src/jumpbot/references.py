@@ -158,7 +158,9 @@ class TabulatedReference(_Law):
         return _k.TABLE, np.concatenate([[t.size], t, *arrays])
 
 
-_TRIGGERS = ("time", "joint")
+_TRIGGERS = ("time", "joint", "event")
+EVENTS = tuple(_k.EVENTS)
+"""The events a ``Switch("event", event=...)`` waits for (whole jumps only)."""
 
 
 @dataclass(frozen=True)
@@ -168,12 +170,16 @@ class Switch:
     ``Switch("time", value=T)``: T s after the current segment started.
     ``Switch("joint", joint=j, value=v, direction=d)``: when joint angle q_j (0-based)
     crosses v rad (d = -1 downwards, +1 upwards, 0 either way).
+    ``Switch("event", event=name)``: at an event of a whole jump (:func:`jumpbot.jump`):
+    ``"liftoff"``, ``"touchdown"`` (every touchdown of the foot tip), ``"landing"`` (stance
+    entered from flight) or ``"apex"`` (the COM's highest point in flight).
     """
 
     trigger: str = "time"
     value: float = 0.0
     joint: int = 0
     direction: int = 0
+    event: str | None = None
 
     def code(self, m: int) -> tuple[int, int, int, float]:
         if self.trigger not in _TRIGGERS:
@@ -185,6 +191,11 @@ class Switch:
             raise InputError(f"switch direction = {self.direction!r}: must be -1, 0 or +1")
         if self.trigger == "joint" and not 0 <= int(self.joint) < m:
             raise InputError(f"switch joint = {self.joint!r}: must be in 0..{m - 1}")
+        if self.trigger == "event":
+            if self.event not in _k.EVENTS:
+                raise InputError(f"switch event = {self.event!r}: must be one of "
+                                 f"{', '.join(_k.EVENTS)}")
+            return _k.TRIGGER_EVENT, _k.EVENTS[self.event], 0, 0.0
         kind = _k.TRIGGER_TIME if self.trigger == "time" else _k.TRIGGER_JOINT
         return kind, int(self.joint), int(self.direction), float(self.value)
 

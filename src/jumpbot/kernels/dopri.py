@@ -331,7 +331,8 @@ def solver(P):
     """
     s = _SOLVERS.get(P)
     if s is None:
-        s = _SOLVERS[P] = nb.njit(signature(P), **_JIT)(_solve)
+        # nogil: runs of different parameter objects can go on in parallel threads
+        s = _SOLVERS[P] = nb.njit(signature(P), nogil=True, **_JIT)(_solve)
     return s
 
 

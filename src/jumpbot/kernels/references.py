@@ -34,7 +34,11 @@ _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 PAPER, STEP, SQUAT, TABLE = 0, 1, 2, 3
 KINDS = {"paper": PAPER, "step": STEP, "squat": SQUAT, "table": TABLE}
-TRIGGER_TIME, TRIGGER_JOINT = 0, 1
+TRIGGER_TIME, TRIGGER_JOINT, TRIGGER_EVENT = 0, 1, 2
+EVENTS = {"liftoff": 0, "touchdown": 1, "landing": 2, "apex": 3}
+"""Events of a whole jump a segment may start at (TRIGGER_EVENT; the code in the joint field):
+the foot leaving the ground, the foot tip's every touchdown, the landing (stance entered from
+flight) and the COM's apex. Only the jump simulation (:mod:`.jump`) fires them."""
 _HEAD, _ROW = 2, 6  # Ri: (S, m), then 6 numbers per segment
 
 
@@ -172,7 +176,9 @@ def triggers(R, Ri, sw, t, q, g, g0):
             g[g0 + k - 1] = -1.0 if d > 0 else 1.0
             continue
         v = R[Ri[o + 5]]
-        if Ri[o + 2] == TRIGGER_TIME:
+        if Ri[o + 2] == TRIGGER_EVENT:  # fired by the jump's resets (fire_event), not a guard
+            g[g0 + k - 1] = -1.0 if d > 0 else 1.0
+        elif Ri[o + 2] == TRIGGER_TIME:
             g[g0 + k - 1] = (t - sw[1]) - v
         else:
             g[g0 + k - 1] = q[Ri[o + 3]] - v
@@ -184,6 +190,20 @@ def trigger_directions(Ri, out, g0):
     for k in range(1, Ri[0]):
         o = _HEAD + _ROW * k
         out[g0 + k - 1] = 1 if Ri[o + 2] == TRIGGER_TIME else Ri[o + 4]
+
+
+@nb.njit(**_JIT)
+def fire_event(Ri, sw, code, t):
+    """Event ``code`` (:data:`EVENTS`) happened at t: start the next segment if it waits for
+    it. Returns the new segment, or -1."""
+    k = int(sw[0]) + 1
+    if k >= Ri[0]:
+        return -1
+    o = _HEAD + _ROW * k
+    if Ri[o + 2] == TRIGGER_EVENT and Ri[o + 3] == code:
+        switch(sw, k, t)
+        return k
+    return -1
 
 
 @nb.njit(**_JIT)

@@ -6,8 +6,8 @@ Reads a :class:`~jumpbot.sim.trajectory.Trajectory` and the robot's geometry onl
   flight) lower than ``tol`` below y = 0;
 * ``pulling_ground`` — in contact (flat, stance) the normal force is negative: the ground
   would have to pull;
-* ``cop_outside_foot`` — flat foot: the centre of pressure is off the foot (or undefined
-  because the normal force is not positive);
+* ``cop_outside_foot`` — flat foot: the centre of pressure is off the foot (where the
+  normal force is positive; where it is not, ``pulling_ground`` speaks);
 * ``friction`` — in contact, |F_t| > mu F_n (only with ``mu`` given);
 * ``joint_limits`` — a joint angle outside the robot file's limits;
 * ``servo_saturated`` — the command clipped by the servo limits (not a violation of
@@ -78,7 +78,8 @@ def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) ->
     if flat.any():
         l1 = robot.lengths[0]
         x = traj.center_of_pressure * np.cos(traj.theta[:, 0])  # along the foot from its tip
-        off = flat & ~((x >= -tol) & (x <= l1 + tol))
+        # at an event's instant (a lift-off) F_n may be 0 and the CoP undefined: not counted
+        off = flat & (Fn > tol) & ~((x >= -tol) & (x <= l1 + tol))
         dist = np.where(np.isfinite(x), np.maximum(-x, x - l1), np.inf)
         add("cop_outside_foot", off, np.nanmax(np.where(off, dist, np.nan)) if off.any()
             else 0.0, "m")

@@ -1,0 +1,784 @@
+"""A whole jump as one hybrid system of the event-locating integrator (:mod:`.dopri`).
+
+Phases (``FLIGHT``, ``STANCE``, ``FLAT``) share one state vector and one right-hand side;
+the phase lives in the parameters and the resets switch it. Everything inside the loop is
+compiled: the contact dynamics of each phase (:func:`.chain.chain_terms`), the built-in
+control laws (:func:`.closed_loop.control_law`, the one definition) on the controller's
+own model of the phase, the reference program (:mod:`.references`) with its time, joint
+and event switches, the servo limits, joint friction, the joint stops, the touchdown impact
+(:mod:`.impact`) and the heel strike.
+
+State y (length 2n + m R + 4 + m + 3):
+
+``s`` (n)      theta_1, q_1..q_{n-1}  (the base-first order of :mod:`jumpbot.state`)
+``sd`` (n)     their rates
+``W`` (m R)    the hybrid controller's adaptive weights
+``X, Xd`` (4)  the phase's base point: the COM in flight, the foot tip in contact (fixed)
+``E`` (m + 3)  the energy bookkeeping: each servo's work (integral of tau qd), the joint
+               friction loss, the impact losses (added by the resets), the stops' damper loss
+
+Equations (the paper's eq. 5 in flight, eq. 10 in stance, in s coordinates as in
+:mod:`.closed_loop`): flight uses the inertia coefficients about the COM with no gravity
+term (the COM falls freely, X'' = (0, -g)); stance those about the foot tip with gravity,
+theta_1 free; flat the same with theta_1 held. In contact the ground force is
+F = m (c'' + g e_y) with c'' = sum_j b_j (alpha_j u'(theta_j) - omega_j^2 u(theta_j)), and
+the ground's torque on the flat foot about the tip is the residual of the theta_1 row,
+tau_ground = (M_s s'')_0 + b_s0; the centre of pressure lies tau_ground / F_y from the tip.
+
+Guards (all non-terminal; a reset that ends the run returns 1):
+
+=====  ==================================  =========  =========================================
+index  value                               phases     event
+=====  ==================================  =========  =========================================
+0      foot tip height                     flight     touchdown: impact, then bounce or stance
+1..n   height of the end of link j         all        j = 1 in stance: heel strike (-> flat);
+                                                      otherwise ``fell`` (terminal)
+n+1    normal force F_y                    contact    lift-off (-> flight)
+n+2    mu F_y - |F_x| (while F_y >=     contact    ``slip`` (terminal), with mu given
+       the slip floor)
+n+3    tau_ground cos(theta_1) (= xi F_y)  flat       the centre of pressure at the tip: the
+                                                      foot rolls onto its tip (-> stance)
+n+4    l_1 F_y - tau_ground cos(theta_1)   flat       ... at the far end: ``tipped`` (terminal)
+n+5    COM vertical velocity               flight     apex
+n+6..  the reference program's triggers    all        the next segment starts
+=====  ==================================  =========  =========================================
+
+Touchdown. ``contact`` STICKING: the sticking map (the foot's velocity stopped; with a
+restitution e > 0 the impulse is (1 + e) times the plastic one, Poisson's hypothesis, so the
+foot's velocity is -e times what it was and kinetic energy is never gained); if it needs
+more friction than mu the frictionless map with e is used instead and the log says so.
+FRICTIONLESS: the frictionless map with e. A foot that leaves with a normal speed above
+``zeno_speed`` bounces (flight); below it, if the free flight would bring it back (its
+normal acceleration is negative), the bounce sequence is taken to its end: the
+accumulation time t + 2 v / (|a_n| (1 - e)) of the geometric sequence is logged, the
+plastic sticking map is applied and stance starts at once. A foot that comes to rest stays
+only by sticking: a plastic sticking map beyond mu ends the run with ``slip``.
+
+Slip. Just before a contact opens both forces go to zero and their ratio is free, so the
+friction cone is left in almost every lift-off; this slip lasts an instant and moves the foot
+by nothing measurable. The slip guard is armed only while F_y is at least the *slip floor*
+(``sc[_SLIPFLOOR]``, a small fraction of the weight); below it the contact is taken as
+opening. :mod:`jumpbot.sim.validity` still reports every sample outside the cone. The
+centre-of-pressure guards are armed above the floor too (tau_ground and F_y vanish together
+at a flat lift-off, and their ratio is then free).
+
+Heel strike (stance, the far end of link 1 reaching the ground): an impulse at that end
+along the normal reverses its normal velocity times e (the pinned tip takes the rest);
+below ``zeno_speed`` (or e = 0) the foot is flat (theta_1 set to the nearest of 0 and pi).
+
+Joint stops (optional, ``stops`` = 1): beyond a limit a spring and damper,
+tau = -k delta - c qd, act on the joint (k, c per joint from :func:`pack`); the spring's
+energy is part of the mechanical energy, the damper's work a loss.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+from numba import types
+
+from . import dopri
+from . import references as refs
+from .closed_loop import _take, _terms_ws, control_law, servo_clip, workspace_size
+from .chain import cholesky_solve
+from .impact import impact_one_frictionless, impact_one_sticking, result_size
+
+_JIT = dict(cache=True, fastmath=False, error_model="numpy")
+
+FLIGHT, STANCE, FLAT = 0, 1, 2
+PHASES = ("flight", "stance", "flat")
+FRICTIONLESS, STICKING = 0, 1
+
+# event kinds of the log
+(EV_TOUCHDOWN, EV_BOUNCE, EV_ZENO, EV_LIFTOFF, EV_HEEL, EV_ROLL, EV_APEX, EV_FELL, EV_TIPPED,
+ EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED) = range(13)
+EVENT_KINDS = ("touchdown", "bounce", "zeno", "liftoff", "heel_strike", "roll", "apex", "fell",
+               "tipped", "slip", "program", "friction_fallback", "impact_failed")
+# the program's events (kernels/references.py EVENTS), as plain ints for the compiled code
+PE_LIFTOFF, PE_TOUCHDOWN, PE_LANDING, PE_APEX = (refs.EVENTS[k] for k in ("liftoff", "touchdown",
+                                                                      "landing", "apex"))
+GROUND_SKIN = 1e-10
+"""m: a point touches the ground when it is this far below it. A point leaves the ground
+with zero speed (at lift-off, at a roll onto the tip), so a guard of exactly its height
+would start at 0 with no sign: the skin gives it one, far below any tolerance of
+:mod:`jumpbot.sim.validity` (1e-9 m)."""
+LOG_WIDTH = 10  # t, kind, phase before, phase after, six numbers
+CTX_WIDTH = 5   # after each integrator event: phase, segment, its start, flat angle, bounces
+
+f8, i8 = dopri.f8, dopri.i8
+f8a, f8m, i8a = dopri.f8a, dopri.f8m, dopri.i8a
+_CM = types.UniTuple(f8m, 6)
+_CV = types.UniTuple(f8a, 12)
+PARAMS = types.Tuple((_CM, _CM, _CV, _CV, i8a, types.UniTuple(f8m, 4), types.UniTuple(f8a, 16),
+                      i8a, f8a, f8a, f8a, i8a, f8a, f8m, f8m, f8a))
+"""(controller mats flight, stance; controller vecs flight, stance; controller ints;
+plant mats; plant vecs; plant ints; ws; aux; R; Ri; sw; log; ctx; scratch): see :func:`pack`."""
+_SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
+
+# plant vecs (P[6]) and their scalars sc (P[6][8])
+(_I, _GB, _B, _L, _VISC, _COUL, _STALL, _W0, _SC, _LOWER, _UPPER, _KSTOP, _CSTOP, _IMP, _SEG,
+ _ZEROS) = range(16)
+_G, _MASS, _EPS, _E, _MU, _ZENO, _FLATANGLE, _SLIPFLOOR = range(8)
+# plant ints (P[7])
+_N, _PHASE, _SERVO, _CONTACT, _STOPS, _NLOG, _BOUNCES, _R, _NEV, _NG = range(10)
+N_PHYS_GUARDS_EXTRA = 6  # guards n+1 .. n+6 above the n+1 height guards
+
+
+def n_state(n, R):
+    return 2 * n + (n - 1) * R + 4 + (n - 1) + 3
+
+
+def aux_size(n):
+    """tau_cmd, tau, rho_hat, a_c, q_d, qd_d, qdd_d, tau_stop (m each), sdd (n), F (2),
+    tau_ground, stop energy."""
+    return 8 * (n - 1) + n + 4
+
+
+@nb.njit(inline="always", **_JIT)
+def _offsets(n, R):
+    m = n - 1
+    oW = 2 * n
+    oX = oW + m * R
+    oE = oX + 4
+    return oW, oX, oE
+
+
+@nb.njit(**_JIT)
+def evaluate(t, y, dy, P):
+    """dy = f(t, y) in the current phase, and P's aux (see :func:`aux_size`)."""
+    cmf, cms, cvf, cvs, cints, pm, pv, pints, ws, aux, R, Ri, sw = (
+        P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8], P[9], P[10], P[11], P[12])
+    n = pints[_N]
+    ph = pints[_PHASE]
+    m = n - 1
+    Rr = pints[_R]
+    sc = pv[_SC]
+    oW, oX, oE = _offsets(n, Rr)
+    o = 0
+    s, o = _take(ws, o, n)
+    sd, o = _take(ws, o, n)
+    qr, o = _take(ws, o, m)
+    vr, o = _take(ws, o, m)
+    ar, o = _take(ws, o, m)
+    rho_hat, o = _take(ws, o, m)
+    a_c, o = _take(ws, o, m)
+    tau_cmd, o = _take(ws, o, m)
+    tau, o = _take(ws, o, m)
+    tnet, o = _take(ws, o, m)
+    tstop, o = _take(ws, o, m)
+    sdd, o = _take(ws, o, n)
+    rest = ws[o:]
+    for i in range(n):
+        s[i] = y[i]
+        sd[i] = y[n + i]
+    if ph == FLAT:
+        s[0] = sc[_FLATANGLE]
+        sd[0] = 0.0
+    refs.evaluate(R, Ri, sw, t, qr, vr, ar)
+    nz = m * Rr
+    W = y[oW:oW + nz].reshape((m, Rr))
+    dW = dy[oW:oW + nz].reshape((m, Rr))
+    cints[1] = 1 if ph == FLAT else 0
+    if ph == FLIGHT:
+        control_law(s, sd, W, qr, vr, ar, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat, a_c)
+    else:
+        control_law(s, sd, W, qr, vr, ar, cms, cvs, cints, rest, tau_cmd, dW, rho_hat, a_c)
+    visc, coul, stall, w0 = pv[_VISC], pv[_COUL], pv[_STALL], pv[_W0]
+    lower, upper, kst, cst = pv[_LOWER], pv[_UPPER], pv[_KSTOP], pv[_CSTOP]
+    eps = sc[_EPS]
+    p_fric = 0.0
+    p_stop = 0.0
+    e_stop = 0.0
+    for i in range(m):
+        w = sd[1 + i]
+        tau[i] = tau_cmd[i]
+        if pints[_SERVO] == 1:
+            tau[i] = servo_clip(tau_cmd[i], w, stall[i], w0[i])
+        fr = visc[i] * w + coul[i] * np.tanh(w / eps)
+        ts = 0.0
+        if pints[_STOPS] == 1:
+            dhi = s[1 + i] - upper[i]
+            dlo = lower[i] - s[1 + i]
+            if dhi > 0.0:
+                ts = -kst[i] * dhi - cst[i] * w
+                e_stop += 0.5 * kst[i] * dhi * dhi
+                p_stop += cst[i] * w * w
+            elif dlo > 0.0:
+                ts = kst[i] * dlo - cst[i] * w
+                e_stop += 0.5 * kst[i] * dlo * dlo
+                p_stop += cst[i] * w * w
+        tstop[i] = ts
+        tnet[i] = tau[i] - fr + ts
+        dy[oE + i] = tau[i] * w          # the servo's power
+        p_fric += fr * w
+    # ---- the plant of the phase (eq. 5 in flight, eq. 10 in contact) ----
+    o = 0
+    bq, o = _take(rest, o, m)
+    bs, o = _take(rest, o, n)
+    Mq, o = _take(rest, o, m * m)
+    Mq = Mq.reshape((m, m))
+    Ms, o = _take(rest, o, n * n)
+    Ms = Ms.reshape((n, n))
+    lo = cints[1]
+    if ph == FLIGHT:
+        _terms_ws(s, sd, pm[0], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
+    else:
+        _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
+    tg = 0.0
+    if lo == 1:
+        for i in range(m):
+            sdd[i + 1] = tnet[i] - bq[i]
+        sdd[0] = 0.0
+        # the ground's torque on the foot: the theta_1 row's residual (before Ms is factored)
+        tg = bs[0]
+        cholesky_solve(Mq, sdd[1:], 0)
+        for j in range(n):
+            tg += Ms[0, j] * sdd[j]
+    else:
+        sdd[0] = -bs[0]
+        for i in range(m):
+            sdd[i + 1] = tnet[i] - bs[i + 1]
+        cholesky_solve(Ms, sdd, 0)
+    for i in range(n):
+        dy[i] = sd[i]
+        dy[n + i] = sdd[i]
+    if ph == FLAT:
+        dy[0] = 0.0
+        dy[n] = 0.0
+    # ---- the base point and the ground force ----
+    Fx = 0.0
+    Fy = 0.0
+    if ph == FLIGHT:
+        dy[oX] = y[oX + 2]
+        dy[oX + 1] = y[oX + 3]
+        dy[oX + 2] = 0.0
+        dy[oX + 3] = -sc[_G]
+    else:
+        for k in range(4):
+            dy[oX + k] = 0.0
+        b = pv[_B]
+        th = 0.0
+        om = 0.0
+        al = 0.0
+        ax = 0.0
+        ay = 0.0
+        for j in range(n):
+            th += s[j]
+            om += sd[j]
+            al += sdd[j]
+            c = np.cos(th)
+            sn = np.sin(th)
+            ax += b[j] * (-sn * al - c * om * om)
+            ay += b[j] * (c * al - sn * om * om)
+        Fx = sc[_MASS] * ax
+        Fy = sc[_MASS] * (ay + sc[_G])
+    dy[oE + m] = p_fric
+    dy[oE + m + 1] = 0.0
+    dy[oE + m + 2] = p_stop
+    for i in range(m):
+        aux[i] = tau_cmd[i]
+        aux[m + i] = tau[i]
+        aux[2 * m + i] = rho_hat[i]
+        aux[3 * m + i] = a_c[i]
+        aux[4 * m + i] = qr[i]
+        aux[5 * m + i] = vr[i]
+        aux[6 * m + i] = ar[i]
+        aux[7 * m + i] = tstop[i]
+    for i in range(n):
+        aux[8 * m + i] = sdd[i]
+    aux[8 * m + n] = Fx
+    aux[8 * m + n + 1] = Fy
+    aux[8 * m + n + 2] = tg
+    aux[8 * m + n + 3] = e_stop
+
+
+@nb.njit(_SIG, **_JIT)
+def rhs(t, y, dy, P):
+    evaluate(t, y, dy, P)
+
+
+@nb.njit(inline="always", **_JIT)
+def _angles(y, n, ph, flat_angle, th, om):
+    """Absolute angles and rates of the state (theta_1 held in flat)."""
+    th[0] = flat_angle if ph == FLAT else y[0]
+    om[0] = 0.0 if ph == FLAT else y[n]
+    for i in range(1, n):
+        th[i] = th[i - 1] + y[i]
+        om[i] = om[i - 1] + y[n + i]
+
+
+@nb.njit(**_JIT)
+def _tip(y, P, th, om, out):
+    """The foot tip's (x, y, vx, vy)."""
+    pv, pints = P[6], P[7]
+    n = pints[_N]
+    _, oX, _ = _offsets(n, pints[_R])
+    out[0] = y[oX]
+    out[1] = y[oX + 1]
+    out[2] = 0.0
+    out[3] = 0.0
+    if pints[_PHASE] == FLIGHT:
+        b = pv[_B]
+        out[2] = y[oX + 2]
+        out[3] = y[oX + 3]
+        for j in range(n):
+            c = np.cos(th[j])
+            sn = np.sin(th[j])
+            out[0] -= b[j] * c
+            out[1] -= b[j] * sn
+            out[2] += b[j] * sn * om[j]
+            out[3] -= b[j] * c * om[j]
+
+
+@nb.njit(_SIG, **_JIT)
+def guard(t, y, g, P):
+    """The guards of the module's table."""
+    pv, pints, aux, scr = P[6], P[7], P[9], P[15]
+    n = pints[_N]
+    m = n - 1
+    ph = pints[_PHASE]
+    sc = pv[_SC]
+    ny = y.shape[0]
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
+    _angles(y, n, ph, sc[_FLATANGLE], th, om)
+    _tip(y, P, th, om, tip)
+    _, oX, _ = _offsets(n, pints[_R])
+    g[0] = tip[1] + GROUND_SKIN if ph == FLIGHT else 1.0
+    L = pv[_L]
+    h = tip[1]
+    for j in range(n):
+        h += L[j] * np.sin(th[j])
+        g[1 + j] = 1.0 if (ph == FLAT and j == 0) else h + GROUND_SKIN
+    for k in range(n + 1, n + 6):
+        g[k] = 1.0
+    if ph != FLIGHT:
+        evaluate(t, y, scr[:ny], P)
+        Fx = aux[8 * m + n]
+        Fy = aux[8 * m + n + 1]
+        g[n + 1] = Fy
+        if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR]:
+            g[n + 2] = sc[_MU] * Fy - abs(Fx)
+        if ph == FLAT and Fy >= sc[_SLIPFLOOR]:   # tau_ground and F_y vanish together
+            xi = aux[8 * m + n + 2] * np.cos(th[0])
+            g[n + 3] = xi
+            g[n + 4] = L[0] * Fy - xi
+    else:
+        g[n + 5] = y[oX + 3]
+    refs.triggers(P[10], P[11], P[12], t, y[1:n], g, n + 6)
+
+
+@nb.njit(**_JIT)
+def _log(P, t, kind, before, after, a0, a1, a2, a3, a4, a5):
+    log, pints = P[13], P[7]
+    k = pints[_NLOG]
+    if k < log.shape[0]:
+        row = log[k]
+        row[0] = t
+        row[1] = kind
+        row[2] = before
+        row[3] = after
+        row[4] = a0
+        row[5] = a1
+        row[6] = a2
+        row[7] = a3
+        row[8] = a4
+        row[9] = a5
+        pints[_NLOG] = k + 1
+
+
+@nb.njit(**_JIT)
+def _segment_gains(P, k):
+    """Segment k's controller (law and gains) becomes the active one."""
+    cmf, cints, pm, pv = P[0], P[4], P[5], P[6]
+    m = cints[0] - 1
+    for i in range(m):
+        for j in range(m):
+            cmf[2][i, j] = pm[2][k, i * m + j]
+            cmf[3][i, j] = pm[3][k, i * m + j]
+    cints[2] = int(pv[_SEG][k])
+
+
+@nb.njit(**_JIT)
+def _fire(P, code, t, ph):
+    sw = P[12]
+    k = refs.fire_event(P[11], sw, code, t)
+    if k >= 0:
+        _segment_gains(P, k)
+        _log(P, t, EV_PROGRAM, ph, ph, k, code, 0.0, 0.0, 0.0, 0.0)
+
+
+@nb.njit(**_JIT)
+def _set_rates(y, n, om):
+    y[n] = om[0]
+    for i in range(1, n):
+        y[n + i] = om[i] - om[i - 1]
+
+
+@nb.njit(**_JIT)
+def _tip_normal_acc_flight(t, y, P, th, om):
+    """The foot tip's vertical acceleration if the chain flew freely from state y (flight)."""
+    pv, pints, aux, scr = P[6], P[7], P[9], P[15]
+    n = pints[_N]
+    m = n - 1
+    ny = y.shape[0]
+    keep = pints[_PHASE]
+    pints[_PHASE] = FLIGHT
+    evaluate(t, y, scr[ny:2 * ny], P)
+    pints[_PHASE] = keep
+    b = pv[_B]
+    a = -pv[_SC][_G]
+    al = 0.0
+    for j in range(n):
+        al += aux[8 * m + j]
+        a -= b[j] * (np.cos(th[j]) * al - np.sin(th[j]) * om[j] * om[j])
+    return a
+
+
+@nb.njit(**_JIT)
+def _touchdown(t, y, P):
+    """The touchdown of the foot tip (see the module's text). Returns the reset's action."""
+    pv, pints, scr = P[6], P[7], P[15]
+    n = pints[_N]
+    m = n - 1
+    ny = y.shape[0]
+    sc = pv[_SC]
+    e = sc[_E]
+    mu = sc[_MU]
+    _, oX, oE = _offsets(n, pints[_R])
+    o = 3 * ny
+    th = scr[o:o + n]
+    om = scr[o + n:o + 2 * n]
+    tip = scr[o + 2 * n:o + 2 * n + 4]
+    vc = scr[o + 2 * n + 4:o + 2 * n + 6]
+    rs = 3 * n + 12  # impact.result_size
+    out = scr[o + 2 * n + 6:o + 2 * n + 6 + rs]
+    out0 = scr[o + 2 * n + 6 + rs:o + 2 * n + 6 + 2 * rs]
+    _angles(y, n, FLIGHT, 0.0, th, om)
+    _tip(y, P, th, om, tip)
+    vc[0] = y[oX + 2]
+    vc[1] = y[oX + 3]
+    imp = pv[_IMP]
+    sticking = False
+    if pints[_CONTACT] == STICKING:
+        st = impact_one_sticking(th, om, vc, imp, mu, out)
+        if st == 0 and out[n + 12] == 1.0:
+            sticking = True
+        else:
+            _log(P, t, EV_FALLBACK, FLIGHT, FLIGHT, out[n + 11], mu, out[n + 2], out[n + 3],
+                 0.0, 0.0)
+    if not sticking:
+        st = impact_one_frictionless(th, om, vc, imp, e, out)
+    if st != 0:
+        _log(P, t, EV_FAILED, FLIGHT, FLIGHT, st, tip[3], 0.0, 0.0, 0.0, 0.0)
+        return 1
+    ke_before = out[n + 8]
+    ke_after = out[n + 9]
+    if sticking and e > 0.0:  # Poisson: (1 + e) times the plastic impulse
+        for j in range(n):
+            out[j] = om[j] + (1.0 + e) * (out[j] - om[j])
+        for k in range(2):
+            out[n + k] = vc[k] + (1.0 + e) * (out[n + k] - vc[k])
+            out[n + 2 + k] *= 1.0 + e
+            out[n + 6 + k] = -e * out[n + 4 + k]
+        ke_after = ke_before + (1.0 - e * e) * (ke_after - ke_before)
+    vn_minus = out[n + 5]
+    vn_plus = out[n + 7]
+    bounce = e > 0.0 and vn_plus > 0.0   # e = 0: a plastic touchdown (vn_plus is round-off)
+    zeno = False
+    t_acc = t
+    if bounce and vn_plus <= sc[_ZENO]:
+        # the free flight from the post-impact state: does the foot come straight back?
+        ytmp = scr[2 * ny:3 * ny]
+        for i in range(ny):
+            ytmp[i] = y[i]
+        _set_rates(ytmp, n, out[:n])
+        ytmp[oX + 2] = out[n]
+        ytmp[oX + 3] = out[n + 1]
+        a_n = _tip_normal_acc_flight(t, ytmp, P, th, out[:n])
+        if a_n < 0.0:
+            zeno = True
+            bounce = False
+            t_acc = t + 2.0 * vn_plus / (-a_n * (1.0 - e)) if e < 1.0 else np.inf
+    if bounce:
+        _set_rates(y, n, out[:n])
+        y[oX + 2] = out[n]
+        y[oX + 3] = out[n + 1]
+        y[oE + m + 1] += ke_before - ke_after
+        pints[_BOUNCES] += 1
+        _log(P, t, EV_BOUNCE, FLIGHT, FLIGHT, out[n + 2], out[n + 3], ke_before - ke_after,
+             vn_minus, vn_plus, pints[_BOUNCES])
+        _fire(P, PE_TOUCHDOWN, t, FLIGHT)
+        return 0
+    if zeno:
+        _log(P, t, EV_ZENO, FLIGHT, STANCE, pints[_BOUNCES], t_acc, vn_plus, 0.0, 0.0, 0.0)
+    # the foot comes to rest: it stays only by sticking (the plastic sticking map)
+    if not (sticking and e == 0.0):
+        st = impact_one_sticking(th, om, vc, imp, mu, out0)
+        if st != 0 or out0[n + 12] != 1.0:
+            # cannot stick: the state after the frictionless map, and the run ends
+            _set_rates(y, n, out[:n])
+            y[oX + 2] = out[n]
+            y[oX + 3] = out[n + 1]
+            y[oE + m + 1] += ke_before - ke_after
+            _log(P, t, EV_SLIP, FLIGHT, FLIGHT, out0[n + 2], out0[n + 3], out0[n + 11], mu,
+                 0.0, 0.0)
+            return 1
+        for i in range(rs):
+            out[i] = out0[i]
+        ke_after = out[n + 9]
+    _set_rates(y, n, out[:n])
+    y[oX] = tip[0]
+    y[oX + 1] = 0.0
+    y[oX + 2] = 0.0
+    y[oX + 3] = 0.0
+    y[oE + m + 1] += ke_before - ke_after
+    pints[_PHASE] = STANCE
+    _log(P, t, EV_TOUCHDOWN, FLIGHT, STANCE, out[n + 2], out[n + 3], ke_before - ke_after,
+         vn_minus, out[n + 7], out[n + 11])
+    pints[_BOUNCES] = 0
+    _fire(P, PE_TOUCHDOWN, t, STANCE)
+    _fire(P, PE_LANDING, t, STANCE)
+    return 0
+
+
+@nb.njit(**_JIT)
+def _heel_strike(t, y, P):
+    """Link 1's far end reaches the ground in stance: an impulse along the normal there."""
+    pm, pv, pints, scr = P[5], P[6], P[7], P[15]
+    n = pints[_N]
+    m = n - 1
+    ny = y.shape[0]
+    sc = pv[_SC]
+    e = sc[_E]
+    _, oX, oE = _offsets(n, pints[_R])
+    J = pv[_L][0] * np.cos(y[0])     # d(height of the far end)/d theta_1
+    vh = J * y[n]
+    if not vh < 0.0:
+        return 0
+    o = 3 * ny
+    s = scr[o:o + n]
+    sd = scr[o + n:o + 2 * n]
+    x = scr[o + 2 * n:o + 3 * n]
+    bq = scr[o + 3 * n:o + 4 * n - 1]
+    bs = scr[o + 4 * n:o + 5 * n]
+    Mq = scr[o + 5 * n:o + 5 * n + m * m].reshape((m, m))
+    o2 = o + 5 * n + m * m
+    Ms = scr[o2:o2 + n * n].reshape((n, n))
+    w = scr[o2 + n * n:]
+    for i in range(n):
+        s[i] = y[i]
+        sd[i] = y[n + i]
+        x[i] = 0.0
+    _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], 0, Mq, bq, Ms, bs, w)
+    x[0] = 1.0
+    cholesky_solve(Ms, x, 0)                 # x = Ms^-1 e_1
+    a = J * J * x[0]
+    rebound = e * abs(vh)
+    ee = e if rebound > sc[_ZENO] else 0.0
+    lam = -(1.0 + ee) * vh / a
+    for i in range(n):
+        y[n + i] += x[i] * J * lam
+    vh_plus = -ee * vh
+    dke = 0.5 * lam * (vh + vh_plus)     # the impulse's work (<= 0)
+    y[oE + m + 1] -= dke
+    if ee > 0.0:
+        _log(P, t, EV_HEEL, STANCE, STANCE, lam, -dke, vh, vh_plus, 0.0, 0.0)
+        return 0
+    flat = np.pi * np.floor(y[0] / np.pi + 0.5)
+    y[0] = flat
+    y[n] = 0.0
+    sc[_FLATANGLE] = flat
+    pints[_PHASE] = FLAT
+    _log(P, t, EV_HEEL, STANCE, FLAT, lam, -dke, vh, vh_plus, 0.0, 0.0)
+    return 0
+
+
+@nb.njit(**_JIT)
+def _liftoff(t, y, P):
+    """Contact -> flight: the base point becomes the COM, with its velocity."""
+    pv, pints, scr = P[6], P[7], P[15]
+    n = pints[_N]
+    ph = pints[_PHASE]
+    sc = pv[_SC]
+    _, oX, _ = _offsets(n, pints[_R])
+    ny = y.shape[0]
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    _angles(y, n, ph, sc[_FLATANGLE], th, om)
+    b = pv[_B]
+    cx = y[oX]
+    cy = y[oX + 1]
+    vx = 0.0
+    vy = 0.0
+    for j in range(n):
+        c = np.cos(th[j])
+        sn = np.sin(th[j])
+        cx += b[j] * c
+        cy += b[j] * sn
+        vx -= b[j] * sn * om[j]
+        vy += b[j] * c * om[j]
+    if ph == FLAT:
+        y[0] = sc[_FLATANGLE]
+        y[n] = 0.0
+    y[oX] = cx
+    y[oX + 1] = cy
+    y[oX + 2] = vx
+    y[oX + 3] = vy
+    pints[_PHASE] = FLIGHT
+    _log(P, t, EV_LIFTOFF, ph, FLIGHT, cx, cy, vx, vy, 0.0, 0.0)
+    _fire(P, PE_LIFTOFF, t, FLIGHT)
+
+
+@nb.njit(**_JIT)
+def _entry_check(t, y, P):
+    """A contact phase just entered (touchdown, heel strike, roll) may already be impossible:
+    a ground that would pull lifts off at once, a force outside the friction cone slips,
+    a centre of pressure off the flat foot rolls onto the tip or tips over. Returns the
+    reset's action."""
+    pv, pints, aux, scr = P[6], P[7], P[9], P[15]
+    n = pints[_N]
+    m = n - 1
+    sc = pv[_SC]
+    ny = y.shape[0]
+    for _ in range(3):
+        ph = pints[_PHASE]
+        if ph == FLIGHT:
+            return 0
+        evaluate(t, y, scr[:ny], P)
+        Fx = aux[8 * m + n]
+        Fy = aux[8 * m + n + 1]
+        if Fy < 0.0:
+            _liftoff(t, y, P)
+            return 0
+        if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] and abs(Fx) > sc[_MU] * Fy:
+            _log(P, t, EV_SLIP, ph, ph, Fx, Fy, sc[_MU], 0.0, 0.0, 0.0)
+            return 1
+        if ph != FLAT or Fy < sc[_SLIPFLOOR]:
+            return 0
+        xi = aux[8 * m + n + 2] * np.cos(y[0])
+        if xi < 0.0:
+            y[n] = 0.0
+            pints[_PHASE] = STANCE
+            _log(P, t, EV_ROLL, FLAT, STANCE, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
+            continue
+        if xi > pv[_L][0] * Fy:
+            _log(P, t, EV_TIPPED, FLAT, FLAT, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
+            return 1
+        return 0
+    return 0
+
+
+@nb.njit(_RESET_SIG, **_JIT)
+def reset(t, y, i, P):
+    """The event of guard i (the module's table)."""
+    pv, pints, ctx = P[6], P[7], P[14]
+    n = pints[_N]
+    ph = pints[_PHASE]
+    sc = pv[_SC]
+    _, oX, _ = _offsets(n, pints[_R])
+    scr = P[15]
+    ny = y.shape[0]
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
+    action = 0
+    if i == 0:
+        action = _touchdown(t, y, P)
+        if action == 0:
+            action = _entry_check(t, y, P)
+    elif i <= n:
+        if ph == STANCE and i == 1:
+            action = _heel_strike(t, y, P)
+            if action == 0:
+                action = _entry_check(t, y, P)
+        else:
+            _log(P, t, EV_FELL, ph, ph, i, 0.0, 0.0, 0.0, 0.0, 0.0)
+            action = 1
+    elif i == n + 1:    # lift-off
+        _liftoff(t, y, P)
+    elif i == n + 2:    # friction cone left
+        m = n - 1
+        aux = P[9]
+        _log(P, t, EV_SLIP, ph, ph, aux[8 * m + n], aux[8 * m + n + 1], sc[_MU], 0.0, 0.0, 0.0)
+        action = 1
+    elif i == n + 3:    # the centre of pressure at the tip: the foot rolls onto it
+        y[0] = sc[_FLATANGLE]
+        y[n] = 0.0
+        pints[_PHASE] = STANCE
+        _log(P, t, EV_ROLL, FLAT, STANCE, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        action = _entry_check(t, y, P)
+    elif i == n + 4:
+        _log(P, t, EV_TIPPED, FLAT, FLAT, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
+        action = 1
+    elif i == n + 5:
+        _log(P, t, EV_APEX, FLIGHT, FLIGHT, y[oX], y[oX + 1], 0.0, 0.0, 0.0, 0.0)
+        _fire(P, PE_APEX, t, FLIGHT)
+    else:
+        k = i - (n + 6) + 1
+        refs.switch(P[12], k, t)
+        _segment_gains(P, k)
+        _log(P, t, EV_PROGRAM, ph, ph, k, -1.0, 0.0, 0.0, 0.0, 0.0)
+    kev = pints[_NEV]
+    if kev < ctx.shape[0]:
+        ctx[kev, 0] = pints[_PHASE]
+        ctx[kev, 1] = P[12][0]
+        ctx[kev, 2] = P[12][1]
+        ctx[kev, 3] = sc[_FLATANGLE]
+        ctx[kev, 4] = pints[_BOUNCES]
+        pints[_NEV] = kev + 1
+    return action
+
+
+@nb.njit(**_JIT)
+def restore(P, phase, seg, seg_start, flat_angle):
+    """Put the run's context (phase, reference segment, flat angle) back, for replays."""
+    P[7][_PHASE] = phase
+    P[12][0] = seg
+    P[12][1] = seg_start
+    P[6][_SC][_FLATANGLE] = flat_angle
+    _segment_gains(P, int(seg))
+
+
+@nb.njit(**_JIT)
+def aux_series(T, Y, P, ctx_index, ctx):
+    """aux at every saved state; sample i in the context ctx[ctx_index[i]] (-1: the start's)."""
+    na = P[9].shape[0]
+    out = np.empty((T.shape[0], na))
+    dy = np.empty(Y.shape[1])
+    for i in range(T.shape[0]):
+        k = ctx_index[i]
+        if k >= 0:
+            restore(P, int(ctx[k, 0]), ctx[k, 1], ctx[k, 2], ctx[k, 3])
+        evaluate(T[i], Y[i], dy, P)
+        out[i] = P[9]
+    return out
+
+
+def scratch_size(n, R):
+    ny = n_state(n, R)
+    return 3 * ny + 2 * n + 6 + 2 * result_size(n) + 6 * n + n * n + (n + 1) ** 2 \
+        + workspace_size(n, 0) + 16
+
+
+def n_guards(P) -> int:
+    n = int(P[7][_N])
+    return n + 6 + int(P[11][0]) - 1
+
+
+def directions(P) -> np.ndarray:
+    n = int(P[7][_N])
+    G = n_guards(P)
+    out = np.full(G, -1, dtype=np.int64)
+    refs.trigger_directions(P[11], out, n + 6)
+    return out
+
+
+def solve(P, y0, t_eval, rtol, atol, max_steps, max_events):
+    """Integrate the jump (see :func:`jumpbot.kernels.dopri.solver`); P is changed (its
+    phase, program segment and logs are the run's)."""
+    G = n_guards(P)
+    return dopri.solver(PARAMS)(rhs, guard, reset, y0, t_eval, rtol, atol, 0.0,
+                                int(max_steps), directions(P), np.zeros(G, dtype=np.int64),
+                                int(max_events), P)
