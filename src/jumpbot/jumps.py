@@ -773,6 +773,7 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
     info["validity"] = [v.__dict__ for v in viol]
     info["validity_line"] = validity.summary_line(viol)
     info["jump"] = jump_summary(traj)
+    info["jump"]["peak_joint_impulse"] = _peak_joint_impulse(true_robot, traj, e, contact, mu)
     if status not in (dopri.OK, dopri.TERMINAL):
         extra = {dopri.STEP_LIMIT: f" ({solver.max_steps} steps)",
                  dopri.EVENT_CAP: f" ({solver.max_events} events)"}.get(int(status), "")
@@ -786,6 +787,39 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
                          f"never ended within the duration ({duration:g} s): its switch "
                          f"{_describe_switch(st.until)} did not fire")
     return traj
+
+
+def _peak_joint_impulse(robot, traj, e, contact, mu):
+    """The largest impulse through a joint at any touchdown (N s), from :func:`jumpbot.impact`
+    on the state just before it, with the impact map the simulation used (the sticking
+    impulse times 1 + e under Poisson's restitution)."""
+    from .impact_map import impact
+
+    if robot.n < 2:
+        return 0.0
+    peak = 0.0
+    fallback = {round(ev.t, 12) for ev in traj.events if ev.kind == "friction_fallback"}
+    zeno = {round(ev.t, 12) for ev in traj.events if ev.kind == "zeno"}
+    for ev in traj.events:
+        if ev.kind not in ("touchdown", "bounce"):
+            continue
+        i = int(np.searchsorted(traj.t, ev.t))
+        key = round(ev.t, 12)
+        sticking = contact == "sticking" and key not in fallback
+        if ev.kind == "touchdown" and (key in zeno or not sticking or e == 0.0):
+            model, ee, scale = "sticking", 0.0, 1.0
+            if sticking is False and ev.kind == "touchdown" and key not in zeno and e > 0:
+                model, ee = "frictionless", e
+        elif sticking:
+            model, ee, scale = "sticking", 0.0, 1.0 + e
+        else:
+            model, ee, scale = "frictionless", e, 1.0
+        try:
+            r = impact(robot, traj.theta[i], traj.omega[i], traj.com_vel[i], ee, model)
+        except InputError:
+            continue
+        peak = max(peak, scale * float(r.peak_joint_impulse))
+    return peak
 
 
 def _describe_switch(sw):

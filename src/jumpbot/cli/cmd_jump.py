@@ -1,0 +1,118 @@
+"""``jumpbot jump``: simulate a whole jump; write its trajectory, figures, a GIF and a viewer."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from ..errors import InputError
+from ..model import load_robot
+from ..outputs import OutputFolder
+from ._common import add_robot_argument, finite_float, print_table, to_jsonable
+
+FILES = ("trajectory.parquet", "summary.json", "jump.gif", "viewer.html", "phases.png",
+         "com_path.png", "joint_angles.png", "torques.png", "ground_force.png", "energy.png")
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "jump", help="simulate a whole jump: push-off, flight, touchdown, landing",
+        description="Simulate one jump from push-off to landing in one compiled hybrid "
+        "simulation (flat foot, pinned stance, flight; touchdown impacts, bounces and Zeno, "
+        "heel strike, lift-off; the servo limits in every phase) under a jump program, and "
+        "check that the motion is physically possible. Writes into --out: the trajectory "
+        "(Parquet), summary.json, figures (phases, COM path, joint angles, torques against "
+        "the servo envelope, ground force and centre of pressure, energy bookkeeping), "
+        "jump.gif and viewer.html (open it in a browser). Prints apex height, jump "
+        "distance, flight time, peak ground impulse and force, the events and the validity "
+        "line. A run that ends in fell, tipped or slip is a result (exit 0).")
+    add_robot_argument(p)
+    p.add_argument("--program", metavar="FILE",
+                   help="a jump program (TOML or JSON, see jumpbot.jumps.JumpProgram."
+                        "from_dict; default: jumpbot.default_program for the robot)")
+    p.add_argument("--duration", type=finite_float, default=1.5,
+                   help="simulated time, s (default 1.5)")
+    p.add_argument("--restitution", type=finite_float, default=0.0, metavar="E",
+                   help="restitution of every impact, in [0, 1] (default 0)")
+    p.add_argument("--mu", type=finite_float, default=0.8,
+                   help="ground friction coefficient, >= 0 (default 0.8)")
+    p.add_argument("--contact", choices=("sticking", "frictionless"), default="sticking",
+                   help="touchdown impact map (default sticking)")
+    p.add_argument("--no-servo", action="store_true",
+                   help="ignore the servo limits of the robot file")
+    p.add_argument("--no-stops", action="store_true",
+                   help="joint limits only checked, not stops in the plant")
+    p.add_argument("--uncertainty", default=None,
+                   help="plant vs model: 'default', 'none' or 'key=value,...' (as jumpbot track)")
+    p.add_argument("--no-gif", action="store_true", help="skip the GIF (the slowest output)")
+    p.add_argument("--out", default="out/jump", help="output folder (default out/jump)")
+    p.set_defaults(func=run)
+
+
+def _progress(msg: str) -> None:
+    print(f"jumpbot jump: {msg}", file=sys.stderr, flush=True)
+
+
+def run(args) -> int:
+    from .. import jumps
+    from ..viz import jump_plots, viewer
+
+    if not 0.0 <= args.restitution <= 1.0:
+        raise InputError(f"--restitution = {args.restitution}: must be in [0, 1]")
+    if args.mu < 0:
+        raise InputError(f"--mu = {args.mu}: must be >= 0")
+    if args.duration <= 0:
+        raise InputError(f"--duration = {args.duration}: must be > 0 (s)")
+    robot = load_robot(args.robot)
+    program = jumps.load_program(args.program) if args.program else None
+    t0 = time.perf_counter()
+    _progress(f"building the program and simulating {args.duration:g} s of {robot.name}...")
+    traj = jumps.jump(robot, program, args.duration, restitution=args.restitution, mu=args.mu,
+                      contact=args.contact, servo=not args.no_servo,
+                      uncertainty=args.uncertainty, joint_stops=not args.no_stops)
+    _progress(f"simulated in {time.perf_counter() - t0:.2f} s; writing the outputs...")
+    summary = dict(traj.info["jump"])
+    summary.update({"robot": robot.name, "status": traj.status,
+                    "program": traj.info["program"], "stages": traj.info["stages"],
+                    "validity": traj.info["validity"],
+                    "events": [{"t": e.t, "kind": e.kind, "phase_before": e.phase_before,
+                                "phase_after": e.phase_after, "data": e.data}
+                               for e in traj.events]})
+    options = {k: getattr(args, k) for k in ("robot", "program", "duration", "restitution", "mu",
+                                               "contact", "no_servo", "no_stops", "uncertainty")}
+    with OutputFolder(args.out, command="jump", options=options, replaces=FILES) as folder:
+        folder.write("trajectory.parquet", traj.to_parquet)
+        folder.write_json("summary.json", to_jsonable(summary))
+        _progress("figures...")
+        jump_plots.write_figures(traj, robot, folder)
+        folder.write("viewer.html", lambda tmp: viewer.write_viewer(
+            traj, robot, tmp, title=f"jumpbot jump: {robot.name}"))
+        if not args.no_gif:
+            _progress("GIF...")
+            folder.write("jump.gif", lambda tmp: jump_plots.write_gif(traj, robot, tmp))
+    j = traj.info["jump"]
+
+    def num(v, unit, scale=1.0):
+        return ("-", "") if v is None else (v * scale, unit)
+
+    print(f"jump of {robot.name} ({traj.info['program']} program, {traj.info['contact']} "
+          f"contact, e = {args.restitution:g}, mu = {args.mu:g}): {traj.status}")
+    print_table([
+        ("apex height (COM)", *num(j["apex_height"], "m")),
+        ("apex rise above the start", *num(j["apex_rise"], "mm", 1e3)),
+        ("jump distance (foot tip)", *num(j["jump_distance"], "mm", 1e3)),
+        ("flight time", *num(j["flight_time"], "ms", 1e3)),
+        ("peak ground impulse", j["peak_ground_impulse"], "N s"),
+        ("peak ground force", j["peak_ground_force"], "N"),
+        ("peak joint impulse", j["peak_joint_impulse"], "N s"),
+        ("bounces", j["bounces"], ""),
+    ])
+    shown = [e for e in traj.events if e.kind != "program"]
+    print("events: " + ("none" if not shown else ", ".join(
+        f"{e.kind} {e.t:.4g} s" for e in shown[:12]) + (" ..." if len(shown) > 12 else "")))
+    print(traj.info["validity_line"])
+    out = Path(args.out)
+    print(f"wrote {out}/: trajectory.parquet, summary.json, viewer.html"
+          + ("" if args.no_gif else ", jump.gif") + ", 6 figures (with manifest.json)")
+    return 0
