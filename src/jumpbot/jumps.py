@@ -154,7 +154,8 @@ class JumpProgram:
         period), ``table`` (times, q and optionally qd, qdd: rates default to a smooth
         quintic through the points with zero end rates). Triggers: ``time`` (value, s after
         the stage started), ``joint`` (joint 0-based, value rad, direction), ``event``
-        (event: liftoff, touchdown, landing, apex).
+        (event: liftoff, touchdown, landing, apex, flat), ``phase`` (the phase entered:
+        flight = lift-off, stance = landing from flight, flat = a heel strike).
         """
         if not isinstance(d, dict):
             raise InputError(f"{where}: must be a table (dict), got {type(d).__name__}")
@@ -170,7 +171,7 @@ class JumpProgram:
             w = f"{where}: stages[{k + 1}]"
             if not isinstance(sd, dict):
                 raise InputError(f"{w}: must be a table")
-            bad = set(sd) - {"name", "reference", "until", "controller", "phase"}
+            bad = set(sd) - {"name", "reference", "until", "controller"}
             if bad:
                 raise InputError(f"{w}: unknown key {sorted(bad)[0]!r}: allowed are name, "
                                  "reference, until, controller")
@@ -244,11 +245,16 @@ def _switch_from_dict(d, w):
         raise InputError(f"{w} = {d!r}: a table such as {{trigger = \"event\", event = "
                          "\"liftoff\"}")
     trig = d.get("trigger")
-    if trig not in ("time", "joint", "event"):
-        raise InputError(f"{w}.trigger = {trig!r}: must be one of time, joint, event")
-    bad = set(d) - {"trigger", "value", "joint", "direction", "event"}
+    if trig not in ("time", "joint", "event", "phase"):
+        raise InputError(f"{w}.trigger = {trig!r}: must be one of time, joint, event, phase")
+    bad = set(d) - {"trigger", "value", "joint", "direction", "event", "phase"}
     if bad:
         raise InputError(f"{w}: unknown key {sorted(bad)[0]!r}")
+    if trig == "phase":  # the phase entered: flight (lift-off), stance (landing), flat
+        ph = d.get("phase")
+        if ph not in _PHASE_EVENTS:
+            raise InputError(f"{w}.phase = {ph!r}: must be one of {', '.join(_PHASE_EVENTS)}")
+        return Switch("event", event=_PHASE_EVENTS[ph])
     if trig == "event":
         ev = d.get("event")
         if ev not in EVENTS:
@@ -258,6 +264,9 @@ def _switch_from_dict(d, w):
         raise InputError(f"{w}: a {trig} trigger needs a value")
     return Switch(trig, float(_floats(f"{w}.value", d["value"])), int(d.get("joint", 0)),
                   int(d.get("direction", 0)))
+
+
+_PHASE_EVENTS = {"flight": "liftoff", "stance": "landing", "flat": "flat"}
 
 
 def _controller_from_dict(d, w):

@@ -172,7 +172,8 @@ class Switch:
     crosses v rad (d = -1 downwards, +1 upwards, 0 either way).
     ``Switch("event", event=name)``: at an event of a whole jump (:func:`jumpbot.jump`):
     ``"liftoff"``, ``"touchdown"`` (every touchdown of the foot tip), ``"landing"`` (stance
-    entered from flight) or ``"apex"`` (the COM's highest point in flight).
+    entered from flight), ``"apex"`` (the COM's highest point in flight) or ``"flat"`` (the
+    foot comes down flat: a heel strike).
     """
 
     trigger: str = "time"

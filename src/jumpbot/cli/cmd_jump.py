@@ -94,7 +94,7 @@ def run(args) -> int:
     j = traj.info["jump"]
 
     def num(v, unit, scale=1.0):
-        return ("-", "") if v is None else (v * scale, unit)
+        return (None, "(no flight)") if v is None else (v * scale, unit)
 
     print(f"jump of {robot.name} ({traj.info['program']} program, {traj.info['contact']} "
           f"contact, e = {args.restitution:g}, mu = {args.mu:g}): {traj.status}")

@@ -95,8 +95,8 @@ FRICTIONLESS, STICKING = 0, 1
 EVENT_KINDS = ("touchdown", "bounce", "zeno", "liftoff", "heel_strike", "roll", "apex", "fell",
                "tipped", "slip", "program", "friction_fallback", "impact_failed")
 # the program's events (kernels/references.py EVENTS), as plain ints for the compiled code
-PE_LIFTOFF, PE_TOUCHDOWN, PE_LANDING, PE_APEX = (refs.EVENTS[k] for k in ("liftoff", "touchdown",
-                                                                      "landing", "apex"))
+PE_LIFTOFF, PE_TOUCHDOWN, PE_LANDING, PE_APEX, PE_FLAT = (
+    refs.EVENTS[k] for k in ("liftoff", "touchdown", "landing", "apex", "flat"))
 GROUND_SKIN = 1e-10
 """m: a point touches the ground when it is this far below it. A point leaves the ground
 with zero speed (at lift-off, at a roll onto the tip), so a guard of exactly its height
@@ -592,6 +592,7 @@ def _heel_strike(t, y, P):
     sc[_FLATANGLE] = flat
     pints[_PHASE] = FLAT
     _log(P, t, EV_HEEL, STANCE, FLAT, lam, -dke, vh, vh_plus, 0.0, 0.0)
+    _fire(P, PE_FLAT, t, FLAT)
     return 0
 
 
