@@ -34,6 +34,8 @@ $(VENV)/.installed-test: $(BIN)/python pyproject.toml
 	@echo "==> installed"
 
 demo: $(VENV)/.installed
+	@echo "==> jumpbot jump: a whole jump of the humanoid4 robot into $(OUT)/jump (open viewer.html)"
+	$(BIN)/jumpbot jump --robot humanoid4 --out $(OUT)/jump
 	@echo "==> jumpbot flight: one flight of the paper robot into $(OUT)/flight"
 	$(BIN)/jumpbot flight --robot paper --out $(OUT)/flight
 	@echo "==> jumpbot paper: the paper's four tracking cases into $(OUT)/paper"
