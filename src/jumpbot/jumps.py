@@ -20,6 +20,7 @@ Units: SI and radians throughout.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import time
@@ -470,6 +471,15 @@ def com_height_reference(robot: Robot, heights, durations, foot_angle: float = 0
 
 def default_program(robot: Robot | str, push_time: float | None = None,
                     extend_time: float | None = None, crouch: float = 0.8) -> JumpProgram:
+    """Squat, extend until lift-off, hold a landing posture in flight, absorb and stand
+    (built once per robot and arguments, then kept: it solves small optimisations).
+    See :func:`_default_program`."""
+    return _default_program(load_robot(robot), push_time, extend_time, crouch)
+
+
+@functools.lru_cache(maxsize=64)
+def _default_program(robot: Robot, push_time: float | None = None,
+                     extend_time: float | None = None, crouch: float = 0.8) -> JumpProgram:
     """Squat, extend until lift-off, hold a landing posture in flight, absorb and stand.
 
     Push-off (:func:`com_height_reference`): the COM goes straight down above the middle of
