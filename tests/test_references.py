@@ -101,3 +101,60 @@ def test_bad_references_are_one_line_errors():
     with pytest.raises(InputError, match="compiled path"):
         jumpbot.track(ROBOT, "computed_torque", Program(PaperReference()), 1.0,
                       solver=jumpbot.Solver(method="DOP853"))
+
+
+# -- CaptureReference: from the state at the switch to the target, at rest ----------------
+
+def _capture_eval(target, T, q0, v0, a0, t):
+    from jumpbot.kernels import references as kr
+    from jumpbot.references import CaptureReference
+
+    m = len(q0)
+    kind, p = CaptureReference(tuple(target), T).segment(m)
+    p = p.copy()
+    p[1 + m:1 + 2 * m], p[1 + 2 * m:1 + 3 * m], p[1 + 3 * m:1 + 4 * m] = q0, v0, a0
+    out = np.empty((3, m))
+    kr.law(kind, p, 0, float(t), m, out[0], out[1], out[2])
+    return out
+
+
+@pytest.mark.parametrize("T", [0.1, 0.6])
+def test_capture_reference_starts_on_the_state_and_ends_at_rest(T):
+    rng = np.random.default_rng(3)
+    q0, v0, a0, tg = (rng.normal(size=2) for _ in range(4))
+    start = _capture_eval(tg, T, q0, v0, a0, 0.0)
+    np.testing.assert_allclose(start, [q0, v0, a0], atol=1e-12)
+    end = _capture_eval(tg, T, q0, v0, a0, T)
+    np.testing.assert_allclose(end, [tg, np.zeros(2), np.zeros(2)], atol=1e-9)
+    after = _capture_eval(tg, T, q0, v0, a0, 2 * T)
+    np.testing.assert_allclose(after, [tg, np.zeros(2), np.zeros(2)], atol=1e-12)
+    # the rates are the derivatives of the values (central differences)
+    h = 1e-6
+    for t in (0.2 * T, 0.5 * T, 0.9 * T):
+        lo, mid, hi = (_capture_eval(tg, T, q0, v0, a0, t + d) for d in (-h, 0.0, h))
+        np.testing.assert_allclose((hi[0] - lo[0]) / (2 * h), mid[1], rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose((hi[1] - lo[1]) / (2 * h), mid[2], rtol=1e-6, atol=1e-6)
+
+
+def test_capture_reference_nan_target_returns_to_the_captured_angle():
+    end = _capture_eval([np.nan, 0.5], 0.3, np.array([0.2, 0.1]), np.array([1.0, -1.0]),
+                        np.zeros(2), 0.3)
+    np.testing.assert_allclose(end[0], [0.2, 0.5], atol=1e-12)
+
+
+def test_capture_in_a_tracking_program_starts_from_the_state():
+    """In a tracked Program, a CaptureReference segment starts where the joints are: the
+    reference is continuous in value and rate across the switch."""
+    import jumpbot
+    from jumpbot.references import CaptureReference, Program, SquatReference, Switch
+    from jumpbot.sim.tracking import Solver
+
+    prog = Program(SquatReference(), (Switch("time", value=0.2), CaptureReference((1.0, 0.3), 0.3)))
+    tr = jumpbot.sim.tracking.track("paper", "computed_torque", prog, 0.6, "flat",
+                                    solver=Solver(t_eval=np.linspace(0, 0.6, 601)))
+    i = int(np.searchsorted(tr.t, 0.2))
+    after = tr.t > 0.2
+    j = int(np.argmax(after))
+    assert abs(tr.q_d[j, 0] - tr.q[j, 0]) < 1e-3 and abs(tr.qd_d[j, 0] - tr.qd[j, 0]) < 2e-2
+    np.testing.assert_allclose(tr.q_d[-1], [1.0, 0.3], atol=1e-9)
+    assert i > 0

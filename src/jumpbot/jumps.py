@@ -40,8 +40,8 @@ from .kernels.packs import packs as _packs
 from .kinematics import com_position, com_velocity, joint_positions
 from .model import Robot, load_robot
 from .quantities import angular_momentum_com, kinetic_energy, potential_energy
-from .references import (EVENTS, Program, SquatReference, StepReference, Switch,
-                         TabulatedReference, _Law)
+from .references import (EVENTS, CaptureReference, Program, SquatReference, StepReference,
+                         Switch, TabulatedReference, _Law)
 from .sim.tracking import ControllerSettings, Solver, _uncertainty
 from .sim.trajectory import Event, Trajectory
 from .state import FlatState, FlightState, StanceState, s_to_theta
@@ -59,6 +59,12 @@ STOP_FREQUENCY = 50.0
 (at the start posture), damped at 0.5 of critical."""
 STOP_DAMPING_RATIO = 0.5
 DEFAULT_MU = 0.8
+TOE_POINT = 0.02
+"""rad: the default program points the toe by this much (the ankle angle less) after the
+apex, so the foot tip, not the heel, meets the ground first."""
+LAND_TIME = 0.6
+"""s: after touchdown the default program bends toward the tucked posture in this time
+while on the toe, and rises back to standing in this time once the foot is flat."""
 SLIP_FLOOR = 0.01
 """Fraction of the weight below which a contact's normal force counts as opening: the slip
 check (a terminal ``slip`` event) is armed only above it (see :mod:`jumpbot.kernels.jump`);
@@ -152,7 +158,8 @@ class JumpProgram:
             reference = {kind = "step", target = [1.0, 0.3]}
 
         Reference kinds: ``step`` (target, initial, t_step), ``squat`` (stand, crouch,
-        period), ``table`` (times, q and optionally qd, qdd: rates default to a smooth
+        period), ``capture`` (target, duration: from the joints' state when the stage
+        starts), ``table`` (times, q and optionally qd, qdd: rates default to a smooth
         quintic through the points with zero end rates). Triggers: ``time`` (value, s after
         the stage started), ``joint`` (joint 0-based, value rad, direction), ``event``
         (event: liftoff, touchdown, landing, apex, flat), ``phase`` (the phase entered:
@@ -205,9 +212,9 @@ def _reference_from_dict(d, w):
         raise InputError(f"{w} = {d!r}: a table with a kind (step, squat, table)")
     kind = d["kind"]
     keys = {"step": {"target", "initial", "t_step"}, "squat": {"stand", "crouch", "period"},
-            "table": {"times", "q", "qd", "qdd"}}
+            "table": {"times", "q", "qd", "qdd"}, "capture": {"target", "duration"}}
     if kind not in keys:
-        raise InputError(f"{w}.kind = {kind!r}: must be one of step, squat, table")
+        raise InputError(f"{w}.kind = {kind!r}: must be one of step, squat, table, capture")
     bad = set(d) - keys[kind] - {"kind"}
     if bad:
         raise InputError(f"{w}: unknown key {sorted(bad)[0]!r} for kind {kind!r}: allowed are "
@@ -219,6 +226,11 @@ def _reference_from_dict(d, w):
         return StepReference(tuple(_floats(f"{w}.target", d["target"], 1)),
                              float(_floats(f"{w}.t_step", d.get("t_step", 0.0))),
                              None if ini is None else tuple(_floats(f"{w}.initial", ini, 1)))
+    if kind == "capture":
+        if "target" not in d:
+            raise InputError(f"{w}: a capture reference needs target")
+        return CaptureReference(tuple(_floats(f"{w}.target", d["target"], 1)),
+                                float(_floats(f"{w}.duration", d.get("duration", 0.3))))
     if kind == "squat":
         return SquatReference(*(None if d.get(k) is None else tuple(_floats(f"{w}.{k}", d[k], 1))
                                 for k in ("stand", "crouch")),
@@ -485,9 +497,13 @@ def _default_program(robot: Robot, push_time: float | None = None,
     Push-off (:func:`com_height_reference`): the COM goes straight down above the middle of
     the flat foot from a standing posture (0.1 of the way down from the highest) to a crouch (``crouch`` of the way down to
     the lowest) in ``push_time`` s and back up in ``extend_time`` s; until lift-off.
-    Flight: the standing posture held up to the apex, then the toe pointed (the ankle 0.15 rad
-    less, in 0.1 s) until landing, so the tip meets the ground first. Landing: down to
-    the crouch and back up to standing, ``push_time`` s each.
+    Flight: the legs drawn up (halfway to the crouch) up to the apex, so the foot leaves
+    the ground, then the standing posture with the toe pointed (with two joints, whose
+    push-off rolls the foot onto its toe, the ankle instead holds its lift-off angle) (the ankle
+    :data:`TOE_POINT` rad less, in 0.1 s) until landing, so the tip meets the ground first.
+    Landing: toward the tucked posture while on the toe, and back up to standing once the
+    foot is flat (:data:`LAND_TIME` each); every stage after the push-off starts from the
+    joints' state at its switch (:class:`~jumpbot.references.CaptureReference`).
     """
     robot = load_robot(robot)
     q_stand = stand_posture(robot, 0.1)
@@ -509,17 +525,26 @@ def _default_program(robot: Robot, push_time: float | None = None,
                          "write the program's stages yourself")
     push_time = T1
     q_stand, q_crouch = push.q_d[0], push.q_d[len(push.times) // 2]   # the path's own
-    # in flight: the standing posture with the toe pointed (the ankle 0.15 rad less), so the
-    # foot tip, not the heel, meets the ground first
-    q_land = q_stand - np.r_[0.15, np.zeros(robot.n - 2)]
-    hold = StepReference(tuple(q_stand))
-    absorb = table([0.0, push_time, 2 * push_time], [q_land, q_crouch, q_stand])
+    # every stage after the push-off starts from the joints' state at its switch
+    # (CaptureReference), so a lift-off or a touchdown never meets a jerk of the reference
+    q_land = q_stand - np.r_[TOE_POINT, np.zeros(robot.n - 2)]
+    q_tuck = 0.5 * (q_stand + q_crouch)   # the legs drawn up: the foot leaves the ground
+
+    def hold_ankle(q):
+        # two joints cannot keep the angular momentum at zero in the push-off: the foot rolls
+        # onto its toe and leaves tilted, and holding the ankle at its lift-off angle (NaN)
+        # keeps the toe lowest; with three or more the foot leaves flat and the toe is pointed
+        return np.r_[np.nan, q[1:]] if robot.n - 1 == 2 else q
+
     return JumpProgram((
         Stage(push, Switch("event", event="liftoff"), name="push-off"),
-        Stage(hold, Switch("event", event="apex"), name="rise"),
-        Stage(table([0.0, 0.1], [q_stand, q_land]), Switch("event", event="landing"),
+        Stage(CaptureReference(tuple(hold_ankle(q_tuck)), 0.1), Switch("event", event="apex"),
+              name="rise"),
+        Stage(CaptureReference(tuple(hold_ankle(q_land)), 0.1), Switch("event", event="landing"),
               name="fall"),
-        Stage(absorb, None, name="landing"),
+        Stage(CaptureReference(tuple(q_tuck), LAND_TIME), Switch("event", event="flat"),
+              name="toe landing"),
+        Stage(CaptureReference(tuple(q_stand), LAND_TIME), None, name="stand"),
     ), name="default")
 
 

@@ -7,6 +7,8 @@ Python, ``ref(t, m) -> (q_d, qd_d, qdd_d)``, evaluates that same compiled law.
 * :class:`PaperReference` — q_d,i = A sin(w t + i phase), the paper's (sin(t/10), cos(t/10));
 * :class:`StepReference` — a set-point switched at ``t_step``;
 * :class:`SquatReference` — a fast squat, down and up every ``period``;
+* :class:`CaptureReference` — from the joints' state when its segment starts to a target,
+  at rest after a given time (a landing that does not jerk);
 * :class:`TabulatedReference` — samples (times, q_d, qd_d, qdd_d), e.g. from a planner,
   joined by the quintic Hermite interpolant (so qd_d and qdd_d are its derivatives);
 * :class:`Program` — a sequence of references, each after the first started by a
@@ -27,6 +29,7 @@ from .errors import InputError
 from .kernels import references as _k
 
 __all__ = ["PaperReference", "StepReference", "SquatReference", "TabulatedReference",
+           "CaptureReference",
            "Switch", "Program", "REFERENCES", "make_reference", "is_compiled"]
 
 REFERENCES = ("paper", "step", "squat")
@@ -156,6 +159,33 @@ class TabulatedReference(_Law):
                                  f"of finite numbers, got {a.shape}")
             arrays.append(a.ravel())
         return _k.TABLE, np.concatenate([[t.size], t, *arrays])
+
+
+@dataclass(frozen=True)
+class CaptureReference(_Law):
+    """From wherever the joints are when the segment starts to ``target`` (rad), at rest
+    after ``duration`` s: the quintic through the joints' angles and rates at that instant
+    (and the acceleration the previous segment asked for then) and the target with zero
+    rate and acceleration, held afterwards.
+
+    Meant for a :class:`Program` segment after the first (a landing, a lift-off), so the
+    controller starts on its reference instead of jerking toward one it is far from. A
+    target of NaN for a joint brings it back to where it was when the segment started. As
+    the first segment (or called from Python) it starts from q = 0, at rest.
+    """
+
+    target: tuple[float, ...]
+    duration: float = 0.3
+
+    def segment(self, m):
+        tg = np.asarray(self.target, dtype=float)
+        tg = np.full(m, float(tg)) if tg.ndim == 0 else tg
+        if tg.shape != (m,) or np.any(np.isinf(tg)):
+            raise InputError(f"capture reference target = {np.asarray(self.target).tolist()!r}: "
+                             f"expected {m} numbers (rad; nan: hold that joint where it was)")
+        if not (np.isfinite(self.duration) and self.duration > 0):
+            raise InputError(f"capture reference duration = {self.duration!r}: must be > 0 s")
+        return _k.CAPTURE, np.concatenate([[self.duration], tg, np.zeros(3 * m)])
 
 
 _TRIGGERS = ("time", "joint", "event")

@@ -373,6 +373,8 @@ def guard(t, y, g, P):
 @nb.njit(_RESET_SIG, **_JIT)
 def reset(t, y, i, P):
     """Trigger i starts segment i + 1 of the reference program; the run goes on."""
+    n = P[2][0]
+    refs.capture(P[5], P[6], P[7], i + 1, t, y[1:n], y[n + 1:2 * n])
     refs.switch(P[7], i + 1, t)
     return 0
 

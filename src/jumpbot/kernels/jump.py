@@ -401,11 +401,19 @@ def _segment_gains(P, k):
 
 
 @nb.njit(**_JIT)
-def _fire(P, code, t, ph):
-    sw = P[12]
-    k = refs.fire_event(P[11], sw, code, t)
+def _enter_segment(P, k, t, y):
+    """Segment k of the program starts at t: its gains, and its start state if it captures."""
+    n = P[7][_N]
+    refs.capture(P[10], P[11], P[12], k, t, y[1:n], y[n + 1:2 * n])
+    refs.switch(P[12], k, t)
+    _segment_gains(P, k)
+
+
+@nb.njit(**_JIT)
+def _fire(P, code, t, ph, y):
+    k = refs.next_on_event(P[11], P[12], code)
     if k >= 0:
-        _segment_gains(P, k)
+        _enter_segment(P, k, t, y)
         _log(P, t, EV_PROGRAM, ph, ph, k, code, 0.0, 0.0, 0.0, 0.0)
 
 
@@ -509,7 +517,7 @@ def _touchdown(t, y, P):
         pints[_BOUNCES] += 1
         _log(P, t, EV_BOUNCE, FLIGHT, FLIGHT, out[n + 2], out[n + 3], ke_before - ke_after,
              vn_minus, vn_plus, pints[_BOUNCES])
-        _fire(P, PE_TOUCHDOWN, t, FLIGHT)
+        _fire(P, PE_TOUCHDOWN, t, FLIGHT, y)
         return 0
     if zeno:
         _log(P, t, EV_ZENO, FLIGHT, STANCE, pints[_BOUNCES], t_acc, vn_plus, 0.0, 0.0, 0.0)
@@ -538,8 +546,8 @@ def _touchdown(t, y, P):
     _log(P, t, EV_TOUCHDOWN, FLIGHT, STANCE, out[n + 2], out[n + 3], ke_before - ke_after,
          vn_minus, out[n + 7], out[n + 11])
     pints[_BOUNCES] = 0
-    _fire(P, PE_TOUCHDOWN, t, STANCE)
-    _fire(P, PE_LANDING, t, STANCE)
+    _fire(P, PE_TOUCHDOWN, t, STANCE, y)
+    _fire(P, PE_LANDING, t, STANCE, y)
     return 0
 
 
@@ -592,7 +600,7 @@ def _heel_strike(t, y, P):
     sc[_FLATANGLE] = flat
     pints[_PHASE] = FLAT
     _log(P, t, EV_HEEL, STANCE, FLAT, lam, -dke, vh, vh_plus, 0.0, 0.0)
-    _fire(P, PE_FLAT, t, FLAT)
+    _fire(P, PE_FLAT, t, FLAT, y)
     return 0
 
 
@@ -629,7 +637,7 @@ def _liftoff(t, y, P):
     y[oX + 3] = vy
     pints[_PHASE] = FLIGHT
     _log(P, t, EV_LIFTOFF, ph, FLIGHT, cx, cy, vx, vy, 0.0, 0.0)
-    _fire(P, PE_LIFTOFF, t, FLIGHT)
+    _fire(P, PE_LIFTOFF, t, FLIGHT, y)
 
 
 @nb.njit(**_JIT)
@@ -715,11 +723,10 @@ def reset(t, y, i, P):
         action = 1
     elif i == n + 5:
         _log(P, t, EV_APEX, FLIGHT, FLIGHT, y[oX], y[oX + 1], 0.0, 0.0, 0.0, 0.0)
-        _fire(P, PE_APEX, t, FLIGHT)
+        _fire(P, PE_APEX, t, FLIGHT, y)
     else:
         k = i - (n + 6) + 1
-        refs.switch(P[12], k, t)
-        _segment_gains(P, k)
+        _enter_segment(P, k, t, y)
         _log(P, t, EV_PROGRAM, ph, ph, k, -1.0, 0.0, 0.0, 0.0, 0.0)
     kev = pints[_NEV]
     if kev < ctx.shape[0]:

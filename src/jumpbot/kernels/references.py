@@ -23,6 +23,10 @@ SQUAT   (period, stand (m), crouch (m)): stand + (crouch - stand)(1 - cos(2 pi t
 TABLE   (N, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m)): the quintic Hermite interpolant
         of the samples, so qd_d and qdd_d are exactly its derivatives (held constant
         outside [times[0], times[-1]]: q_d at the end value, rates zero)
+CAPTURE (T, target (m), q0 (m), v0 (m), a0 (m)): the quintic from the joints' own angles
+        q0 and rates v0 at the instant the segment starts, and the acceleration a0 the
+        previous segment asked for then (all written by :func:`capture`), to ``target`` at
+        rest after T s, held afterwards (a NaN target: back to q0)
 """
 
 from __future__ import annotations
@@ -32,8 +36,8 @@ import numpy as np
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
-PAPER, STEP, SQUAT, TABLE = 0, 1, 2, 3
-KINDS = {"paper": PAPER, "step": STEP, "squat": SQUAT, "table": TABLE}
+PAPER, STEP, SQUAT, TABLE, CAPTURE = 0, 1, 2, 3, 4
+KINDS = {"paper": PAPER, "step": STEP, "squat": SQUAT, "table": TABLE, "capture": CAPTURE}
 TRIGGER_TIME, TRIGGER_JOINT, TRIGGER_EVENT = 0, 1, 2
 EVENTS = {"liftoff": 0, "touchdown": 1, "landing": 2, "apex": 3, "flat": 4}
 """Events of a whole jump a segment may start at (TRIGGER_EVENT; the code in the joint field):
@@ -126,6 +130,53 @@ def _table(p, o, t, m, qd, vd, ad):
                  + c5 * ddH[5]) / (h * h)
 
 
+@nb.njit(**_JIT)
+def _capture_law(p, o, t, m, qd, vd, ad):
+    T = p[o]
+    tau = min(max(t, 0.0), T)
+    s = tau / T
+    for i in range(m):
+        q0 = p[o + 1 + m + i]
+        v0 = p[o + 1 + 2 * m + i]
+        a0 = p[o + 1 + 3 * m + i]
+        # q = q0 + v0 tau + a0 tau^2 / 2 + A s^3 + B s^4 + C s^5 (s = tau / T), at rest at T
+        qf = p[o + 1 + i]
+        if np.isnan(qf):  # no target: back to the captured angle
+            qf = q0
+        D = qf - q0 - v0 * T - 0.5 * a0 * T * T
+        V = -(v0 + a0 * T) * T
+        W = -a0 * T * T
+        A = 10.0 * D - 4.0 * V + 0.5 * W
+        B = -15.0 * D + 7.0 * V - W
+        C = 6.0 * D - 3.0 * V + 0.5 * W
+        qd[i] = q0 + v0 * tau + 0.5 * a0 * tau * tau + A * s**3 + B * s**4 + C * s**5
+        vd[i] = v0 + a0 * tau + (3 * A * s**2 + 4 * B * s**3 + 5 * C * s**4) / T
+        ad[i] = a0 + (6 * A * s + 12 * B * s**2 + 20 * C * s**3) / (T * T)
+        if t >= T:
+            vd[i] = 0.0
+            ad[i] = 0.0
+
+
+@nb.njit(**_JIT)
+def capture(R, Ri, sw, k, t, q, v):
+    """Segment k is about to start at t (``sw`` still holds the segment before it) with the
+    joints at q, rates v: a CAPTURE segment keeps them and the acceleration the segment
+    before asked for at t. Call before :func:`switch`."""
+    o = _HEAD + _ROW * k
+    if Ri[o] != CAPTURE:
+        return
+    m = Ri[1]
+    off = Ri[o + 1]
+    qr = np.empty(m)
+    vr = np.empty(m)
+    ar = np.empty(m)
+    evaluate(R, Ri, sw, t, qr, vr, ar)
+    for i in range(m):
+        R[off + 1 + m + i] = q[i]
+        R[off + 1 + 2 * m + i] = v[i]
+        R[off + 1 + 3 * m + i] = ar[i]
+
+
 @nb.njit(inline="always", **_JIT)
 def law(kind, p, o, t, m, qd, vd, ad):
     """One reference law at time t, its parameters at p[o:]: fill q_d, qd_d, qdd_d (m,)."""
@@ -152,6 +203,8 @@ def law(kind, p, o, t, m, qd, vd, ad):
             qd[i] = p[o + 1 + i] + d * sv
             vd[i] = d * sdv
             ad[i] = d * sddv
+    elif kind == CAPTURE:
+        _capture_law(p, o, t, m, qd, vd, ad)
     else:
         _table(p, o, t, m, qd, vd, ad)
 
@@ -193,15 +246,14 @@ def trigger_directions(Ri, out, g0):
 
 
 @nb.njit(**_JIT)
-def fire_event(Ri, sw, code, t):
-    """Event ``code`` (:data:`EVENTS`) happened at t: start the next segment if it waits for
-    it. Returns the new segment, or -1."""
+def next_on_event(Ri, sw, code):
+    """The segment that event ``code`` (:data:`EVENTS`) starts now (the next one, if it
+    waits for this event), or -1. The caller switches to it."""
     k = int(sw[0]) + 1
     if k >= Ri[0]:
         return -1
     o = _HEAD + _ROW * k
     if Ri[o + 2] == TRIGGER_EVENT and Ri[o + 3] == code:
-        switch(sw, k, t)
         return k
     return -1
 
