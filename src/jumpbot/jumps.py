@@ -650,7 +650,8 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
     kst = (2 * np.pi * stop_frequency) ** 2 * Mjj
     cst = 2 * STOP_DAMPING_RATIO * np.sqrt(kst * Mjj)
     sc = np.array([true_robot.gravity, true_robot.total_mass, eps, e, -1.0 if mu is None else mu,
-                   zeno_speed, flat_angle, SLIP_FLOOR * true_robot.total_mass * true_robot.gravity])
+                   zeno_speed, flat_angle, SLIP_FLOOR * true_robot.total_mass * true_robot.gravity,
+                   1.0])
     pm = (c(Kf_pl), c(Ks_pl), c(KP), c(KV))
     pv = (c(I_pl), c(gb_pl), c(np.asarray(true_robot.barycentric_offsets)),
           c(np.asarray(true_robot.lengths)), c(visc), c(coul), c(stall), c(w0), sc, c(lower),
@@ -919,7 +920,7 @@ def _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y, ev_
     theta, omega = s_to_theta(s), s_to_theta(sd)
     oX, oE = 2 * n, 2 * n + 4
     X, Xd = Yall[:, oX:oX + 2], Yall[:, oX + 2:oX + 4]
-    fl = phase_code == _k.FLIGHT
+    fl = (phase_code == _k.FLIGHT) | (phase_code == _k.SLIDE)   # the base point is the COM
     b = np.asarray(true_robot.barycentric_offsets)
     rel = com_position(true_robot, theta)           # COM relative to the tip
     relv = com_velocity(true_robot, theta, omega)
@@ -932,7 +933,7 @@ def _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y, ev_
     rho_hat, a_c = aux[:, 2 * m:3 * m], aux[:, 3 * m:4 * m]
     q_d, qd_d, qdd_d = aux[:, 4 * m:5 * m], aux[:, 5 * m:6 * m], aux[:, 6 * m:7 * m]
     sdd = aux[:, 8 * m:8 * m + n]
-    F = aux[:, 8 * m + n:8 * m + n + 2] * (~fl)[:, None]
+    F = aux[:, 8 * m + n:8 * m + n + 2] * (phase_code != _k.FLIGHT)[:, None]
     tg = aux[:, 8 * m + n + 2]
     e_stop = aux[:, 8 * m + n + 3]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -969,6 +970,8 @@ _NAMES = {"touchdown": ("impulse_x", "impulse_y", "energy_lost", "foot_vy_before
           "fell": ("point",),
           "tipped": ("center_of_pressure",),
           "slip": ("tangential", "normal", "mu"),
+          "slide": ("tangential", "normal", "mu", "sigma"),
+          "stick": ("foot_x", "foot_vx"),
           "program": ("stage", "event_code"),
           "friction_fallback": ("required_friction", "mu", "impulse_x", "impulse_y"),
           "impact_failed": ("status", "foot_vy")}

@@ -1,6 +1,6 @@
 """A whole jump as one hybrid system of the event-locating integrator (:mod:`.dopri`).
 
-Phases (``FLIGHT``, ``STANCE``, ``FLAT``) share one state vector and one right-hand side;
+Phases (``FLIGHT``, ``STANCE``, ``FLAT``, ``SLIDE``) share one state vector and one right-hand side;
 the phase lives in the parameters and the resets switch it. Everything inside the loop is
 compiled: the contact dynamics of each phase (:func:`.chain.chain_terms`), the built-in
 control laws (:func:`.closed_loop.control_law`, the one definition) on the controller's
@@ -13,7 +13,8 @@ State y (length 2n + m R + 4 + m + 3):
 ``s`` (n)      theta_1, q_1..q_{n-1}  (the base-first order of :mod:`jumpbot.state`)
 ``sd`` (n)     their rates
 ``W`` (m R)    the hybrid controller's adaptive weights
-``X, Xd`` (4)  the phase's base point: the COM in flight, the foot tip in contact (fixed)
+``X, Xd`` (4)  the phase's base point: the COM in flight and slide, the foot tip (fixed) in
+               stance and flat
 ``E`` (m + 3)  the energy bookkeeping: each servo's work (integral of tau qd), the joint
                friction loss, the impact losses (added by the resets), the stops' damper loss
 
@@ -34,8 +35,9 @@ index  value                               phases     event
 1..n   height of the end of link j         all        j = 1 in stance: heel strike (-> flat);
                                                       otherwise ``fell`` (terminal)
 n+1    normal force F_y                    contact    lift-off (-> flight)
-n+2    mu F_y - |F_x| (while F_y >=     contact    ``slip`` (terminal), with mu given
-       the slip floor)
+n+2    mu F_y - |F_x| (while F_y >=     stance,    stance: ``slide``; flat: ``slip``
+       the slip floor)                     flat       (terminal), with mu given
+n+2    -sigma v_tip,x                      slide      ``stick``: the tip stops (-> stance)
 n+3    tau_ground cos(theta_1) (= xi F_y)  flat       the centre of pressure at the tip: the
                                                       foot rolls onto its tip (-> stance)
 n+4    l_1 F_y - tau_ground cos(theta_1)   flat       ... at the far end: ``tipped`` (terminal)
@@ -62,6 +64,14 @@ opening. :mod:`jumpbot.sim.validity` still reports every sample outside the cone
 centre-of-pressure guards are armed above the floor too (tau_ground and F_y vanish together
 at a flat lift-off, and their ratio is then free).
 
+Slide (from stance when the friction cone is left, or a touchdown that cannot stick): the
+tip slides along the ground with Coulomb friction F_x = sigma mu F_y, sigma the sign of the
+tangential force sticking would need (against the sliding): the flight equations about the
+COM with the ground force at the tip and the tip's height held at 0
+(:func:`_slide_accelerations`); the base point is the COM. It ends by lift-off, or by the
+tip stopping (``stick``, back to stance if the cone then holds). A flat foot that leaves
+the cone still ends the run (``slip``).
+
 Heel strike (stance, the far end of link 1 reaching the ground): an impulse at that end
 along the normal reverses its normal velocity times e (the pinned tip takes the rest);
 below ``zeno_speed`` (or e = 0) the foot is flat (theta_1 set to the nearest of 0 and pi).
@@ -80,20 +90,21 @@ from numba import types
 from . import dopri
 from . import references as refs
 from .closed_loop import _take, _terms_ws, control_law, servo_clip, workspace_size
-from .chain import cholesky_solve
+from .chain import chain_terms_into, cholesky_factor, cholesky_solve, cholesky_substitute
 from .impact import impact_one_frictionless, impact_one_sticking, result_size
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
-FLIGHT, STANCE, FLAT = 0, 1, 2
-PHASES = ("flight", "stance", "flat")
+FLIGHT, STANCE, FLAT, SLIDE = 0, 1, 2, 3
+PHASES = ("flight", "stance", "flat", "slide")
 FRICTIONLESS, STICKING = 0, 1
 
 # event kinds of the log
 (EV_TOUCHDOWN, EV_BOUNCE, EV_ZENO, EV_LIFTOFF, EV_HEEL, EV_ROLL, EV_APEX, EV_FELL, EV_TIPPED,
- EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED) = range(13)
+ EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED, EV_STICK, EV_SLIDE) = range(15)
 EVENT_KINDS = ("touchdown", "bounce", "zeno", "liftoff", "heel_strike", "roll", "apex", "fell",
-               "tipped", "slip", "program", "friction_fallback", "impact_failed")
+               "tipped", "slip", "program", "friction_fallback", "impact_failed", "stick",
+               "slide")
 # the program's events (kernels/references.py EVENTS), as plain ints for the compiled code
 PE_LIFTOFF, PE_TOUCHDOWN, PE_LANDING, PE_APEX, PE_FLAT = (
     refs.EVENTS[k] for k in ("liftoff", "touchdown", "landing", "apex", "flat"))
@@ -118,7 +129,7 @@ _SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
 # plant vecs (P[6]) and their scalars sc (P[6][8])
 (_I, _GB, _B, _L, _VISC, _COUL, _STALL, _W0, _SC, _LOWER, _UPPER, _KSTOP, _CSTOP, _IMP, _SEG,
  _ZEROS) = range(16)
-_G, _MASS, _EPS, _E, _MU, _ZENO, _FLATANGLE, _SLIPFLOOR = range(8)
+_G, _MASS, _EPS, _E, _MU, _ZENO, _FLATANGLE, _SLIPFLOOR, _SIGMA = range(9)
 # plant ints (P[7])
 _N, _PHASE, _SERVO, _CONTACT, _STOPS, _NLOG, _BOUNCES, _R, _NEV, _NG = range(10)
 N_PHYS_GUARDS_EXTRA = 6  # guards n+1 .. n+6 above the n+1 height guards
@@ -220,12 +231,17 @@ def evaluate(t, y, dy, P):
     Ms, o = _take(rest, o, n * n)
     Ms = Ms.reshape((n, n))
     lo = cints[1]
-    if ph == FLIGHT:
+    Fslide = 0.0
+    if ph == SLIDE:
+        Fslide = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:])
+    elif ph == FLIGHT:
         _terms_ws(s, sd, pm[0], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
     else:
         _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
     tg = 0.0
-    if lo == 1:
+    if ph == SLIDE:
+        pass
+    elif lo == 1:
         for i in range(m):
             sdd[i + 1] = tnet[i] - bq[i]
         sdd[0] = 0.0
@@ -253,6 +269,23 @@ def evaluate(t, y, dy, P):
         dy[oX + 1] = y[oX + 3]
         dy[oX + 2] = 0.0
         dy[oX + 3] = -sc[_G]
+    elif ph == SLIDE:
+        Fy = Fslide
+        Fx = sc[_SIGMA] * sc[_MU] * Fy
+        dy[oX] = y[oX + 2]
+        dy[oX + 1] = y[oX + 3]
+        dy[oX + 2] = Fx / sc[_MASS]
+        dy[oX + 3] = Fy / sc[_MASS] - sc[_G]
+        # the friction's power at the sliding tip: v_tip = v_cm + sum_j b_j omega_j (sin, -cos)
+        b = pv[_B]
+        th = 0.0
+        om = 0.0
+        vt = y[oX + 2]
+        for j in range(n):
+            th += s[j]
+            om += sd[j]
+            vt += b[j] * np.sin(th) * om
+        p_fric -= Fx * vt
     else:
         for k in range(4):
             dy[oX + k] = 0.0
@@ -292,6 +325,55 @@ def evaluate(t, y, dy, P):
     aux[8 * m + n + 3] = e_stop
 
 
+@nb.njit(**_JIT)
+def _slide_accelerations(s, sd, tnet, P, sdd, w):
+    """The foot tip sliding on the ground with Coulomb friction F_x = sigma mu F_y: the
+    flight equations about the COM (eq. 5) with the ground force at the tip, and the tip's
+    height held at 0. M alpha = r + F_y q, q_j = b_j (sigma mu sin theta_j - cos theta_j)
+    (the tip's generalized force); m c_y'' = F_y - m g; c_y'' = sum_j b_j (cos theta_j
+    alpha_j - sin theta_j omega_j^2). Fills sdd, returns F_y."""
+    pm, pv = P[5], P[6]
+    sc = pv[_SC]
+    n = s.shape[0]
+    th = w[0:n]
+    om = w[n:2 * n]
+    r = w[2 * n:3 * n]
+    q = w[3 * n:4 * n]
+    c = w[4 * n:5 * n]
+    sn = w[5 * n:6 * n]
+    tz = w[6 * n:7 * n]
+    M = w[7 * n:7 * n + n * n]
+    Mv = M.reshape((n, n))
+    th[0] = s[0]
+    om[0] = sd[0]
+    for i in range(1, n):
+        th[i] = th[i - 1] + s[i]
+        om[i] = om[i - 1] + sd[i]
+    for i in range(n - 1):
+        tz[i] = tnet[i]
+    chain_terms_into(th, om, tz, 0.0, pm[0], pv[_I], pv[_ZEROS], Mv, r, c, sn)
+    b = pv[_B]
+    smu = sc[_SIGMA] * sc[_MU]
+    rhs0 = sc[_G]
+    for j in range(n):
+        q[j] = b[j] * (smu * sn[j] - c[j])
+        rhs0 -= b[j] * sn[j] * om[j] * om[j]
+    cholesky_factor(M, 0, n, 0)
+    cholesky_substitute(M, 0, n, r, 0, 1, 0)    # a0 = M^-1 r
+    cholesky_substitute(M, 0, n, q, 0, 1, 0)    # aq = M^-1 q
+    den = 1.0 / sc[_MASS]
+    for j in range(n):
+        rhs0 += b[j] * c[j] * r[j]
+        den -= b[j] * c[j] * q[j]
+    Fy = rhs0 / den
+    prev = 0.0
+    for j in range(n):
+        al = r[j] + Fy * q[j]
+        sdd[j] = al - prev
+        prev = al
+    return Fy
+
+
 @nb.njit(_SIG, **_JIT)
 def rhs(t, y, dy, P):
     evaluate(t, y, dy, P)
@@ -317,7 +399,7 @@ def _tip(y, P, th, om, out):
     out[1] = y[oX + 1]
     out[2] = 0.0
     out[3] = 0.0
-    if pints[_PHASE] == FLIGHT:
+    if pints[_PHASE] == FLIGHT or pints[_PHASE] == SLIDE:
         b = pv[_B]
         out[2] = y[oX + 2]
         out[3] = y[oX + 3]
@@ -353,7 +435,11 @@ def guard(t, y, g, P):
         g[1 + j] = 1.0 if (ph == FLAT and j == 0) else h + GROUND_SKIN
     for k in range(n + 1, n + 6):
         g[k] = 1.0
-    if ph != FLIGHT:
+    if ph == SLIDE:
+        evaluate(t, y, scr[:ny], P)
+        g[n + 1] = aux[8 * m + n + 1]
+        g[n + 2] = -sc[_SIGMA] * tip[2]      # the tip's speed along its sliding direction
+    elif ph != FLIGHT:
         evaluate(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
@@ -525,14 +611,26 @@ def _touchdown(t, y, P):
     if not (sticking and e == 0.0):
         st = impact_one_sticking(th, om, vc, imp, mu, out0)
         if st != 0 or out0[n + 12] != 1.0:
-            # cannot stick: the state after the frictionless map, and the run ends
+            # cannot stick: the frictionless plastic map, and the tip slides on
+            if e != 0.0 or sticking:
+                st = impact_one_frictionless(th, om, vc, imp, 0.0, out)
+                if st != 0:
+                    _log(P, t, EV_FAILED, FLIGHT, FLIGHT, st, tip[3], 0.0, 0.0, 0.0, 0.0)
+                    return 1
+                ke_after = out[n + 9]
             _set_rates(y, n, out[:n])
             y[oX + 2] = out[n]
             y[oX + 3] = out[n + 1]
             y[oE + m + 1] += ke_before - ke_after
-            _log(P, t, EV_SLIP, FLIGHT, FLIGHT, out0[n + 2], out0[n + 3], out0[n + 11], mu,
-                 0.0, 0.0)
-            return 1
+            pints[_BOUNCES] = 0
+            _log(P, t, EV_TOUCHDOWN, FLIGHT, SLIDE, out[n + 2], out[n + 3], ke_before - ke_after,
+                 vn_minus, out[n + 7], out0[n + 11])
+            vt = out[n + 6]
+            sigma = -1.0 if vt > 0.0 else 1.0       # friction against the sliding
+            _enter_slide(t, y, P, sigma, sigma * mu, 0.0)
+            _fire(P, PE_TOUCHDOWN, t, SLIDE, y)
+            _fire(P, PE_LANDING, t, SLIDE, y)
+            return 0
         for i in range(rs):
             out[i] = out0[i]
         ke_after = out[n + 9]
@@ -605,17 +703,15 @@ def _heel_strike(t, y, P):
 
 
 @nb.njit(**_JIT)
-def _liftoff(t, y, P):
-    """Contact -> flight: the base point becomes the COM, with its velocity."""
-    pv, pints, scr = P[6], P[7], P[15]
-    n = pints[_N]
+def _com_from_tip(y, P, th, om):
+    """Base point: the pinned tip (stance, flat) -> the COM and its velocity (flight,
+    slide); nothing to do when the base point is the COM already."""
+    pv, pints = P[6], P[7]
     ph = pints[_PHASE]
-    sc = pv[_SC]
+    if ph == FLIGHT or ph == SLIDE:
+        return
+    n = pints[_N]
     _, oX, _ = _offsets(n, pints[_R])
-    ny = y.shape[0]
-    th = scr[3 * ny:3 * ny + n]
-    om = scr[3 * ny + n:3 * ny + 2 * n]
-    _angles(y, n, ph, sc[_FLATANGLE], th, om)
     b = pv[_B]
     cx = y[oX]
     cy = y[oX + 1]
@@ -628,6 +724,62 @@ def _liftoff(t, y, P):
         cy += b[j] * sn
         vx -= b[j] * sn * om[j]
         vy += b[j] * c * om[j]
+    y[oX] = cx
+    y[oX + 1] = cy
+    y[oX + 2] = vx
+    y[oX + 3] = vy
+
+
+@nb.njit(**_JIT)
+def _enter_slide(t, y, P, sigma, Fx, Fy):
+    """Stance (or a touchdown that cannot stick) -> slide: the friction force sigma mu F_y."""
+    pv, pints, scr = P[6], P[7], P[15]
+    n = pints[_N]
+    ph = pints[_PHASE]
+    ny = y.shape[0]
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    _angles(y, n, ph, pv[_SC][_FLATANGLE], th, om)
+    _com_from_tip(y, P, th, om)
+    pv[_SC][_SIGMA] = sigma
+    pints[_PHASE] = SLIDE
+    _log(P, t, EV_SLIDE, ph, SLIDE, Fx, Fy, pv[_SC][_MU], sigma, 0.0, 0.0)
+
+
+@nb.njit(**_JIT)
+def _stick(t, y, P):
+    """Slide -> stance: the sliding tip has stopped; the base point becomes the tip."""
+    pv, pints, scr = P[6], P[7], P[15]
+    n = pints[_N]
+    ny = y.shape[0]
+    _, oX, _ = _offsets(n, pints[_R])
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
+    _angles(y, n, SLIDE, 0.0, th, om)
+    _tip(y, P, th, om, tip)
+    y[oX] = tip[0]
+    y[oX + 1] = 0.0
+    y[oX + 2] = 0.0
+    y[oX + 3] = 0.0
+    pints[_PHASE] = STANCE
+    _log(P, t, EV_STICK, SLIDE, STANCE, tip[0], tip[2], 0.0, 0.0, 0.0, 0.0)
+
+
+@nb.njit(**_JIT)
+def _liftoff(t, y, P):
+    """Contact -> flight: the base point becomes the COM, with its velocity."""
+    pv, pints, scr = P[6], P[7], P[15]
+    n = pints[_N]
+    ph = pints[_PHASE]
+    sc = pv[_SC]
+    _, oX, _ = _offsets(n, pints[_R])
+    ny = y.shape[0]
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    _angles(y, n, ph, sc[_FLATANGLE], th, om)
+    _com_from_tip(y, P, th, om)
+    cx, cy, vx, vy = y[oX], y[oX + 1], y[oX + 2], y[oX + 3]
     if ph == FLAT:
         y[0] = sc[_FLATANGLE]
         y[n] = 0.0
@@ -661,7 +813,12 @@ def _entry_check(t, y, P):
         if Fy < 0.0:
             _liftoff(t, y, P)
             return 0
+        if ph == SLIDE:
+            return 0
         if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] and abs(Fx) > sc[_MU] * Fy:
+            if ph == STANCE:
+                _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, Fy)
+                continue
             _log(P, t, EV_SLIP, ph, ph, Fx, Fy, sc[_MU], 0.0, 0.0, 0.0)
             return 1
         if ph != FLAT or Fy < sc[_SLIPFLOOR]:
@@ -707,11 +864,20 @@ def reset(t, y, i, P):
             action = 1
     elif i == n + 1:    # lift-off
         _liftoff(t, y, P)
-    elif i == n + 2:    # friction cone left
+    elif i == n + 2:    # friction cone left (stance: slide; flat: the end) or the slide stops
         m = n - 1
         aux = P[9]
-        _log(P, t, EV_SLIP, ph, ph, aux[8 * m + n], aux[8 * m + n + 1], sc[_MU], 0.0, 0.0, 0.0)
-        action = 1
+        if ph == SLIDE:
+            _stick(t, y, P)
+            action = _entry_check(t, y, P)
+        elif ph == STANCE:
+            Fx = aux[8 * m + n]
+            _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1])
+            action = _entry_check(t, y, P)
+        else:
+            _log(P, t, EV_SLIP, ph, ph, aux[8 * m + n], aux[8 * m + n + 1], sc[_MU], 0.0, 0.0,
+                 0.0)
+            action = 1
     elif i == n + 3:    # the centre of pressure at the tip: the foot rolls onto it
         y[0] = sc[_FLATANGLE]
         y[n] = 0.0
