@@ -844,18 +844,15 @@ def _peak_joint_impulse(robot, traj, e, contact, mu):
         return 0.0
     peak = 0.0
     fallback = {round(ev.t, 12) for ev in traj.events if ev.kind == "friction_fallback"}
-    zeno = {round(ev.t, 12) for ev in traj.events if ev.kind == "zeno"}
     for ev in traj.events:
         if ev.kind not in ("touchdown", "bounce"):
             continue
         i = int(np.searchsorted(traj.t, ev.t))
         key = round(ev.t, 12)
-        sticking = contact == "sticking" and key not in fallback
-        if ev.kind == "touchdown" and (key in zeno or not sticking or e == 0.0):
-            model, ee, scale = "sticking", 0.0, 1.0
-            if sticking is False and ev.kind == "touchdown" and key not in zeno and e > 0:
-                model, ee = "frictionless", e
-        elif sticking:
+        if ev.kind == "touchdown":  # at rest: sticking into stance, frictionless into slide
+            model, ee, scale = ("sticking", 0.0, 1.0) if ev.phase_after == "stance" else \
+                ("frictionless", 0.0, 1.0)
+        elif contact == "sticking" and key not in fallback:
             model, ee, scale = "sticking", 0.0, 1.0 + e
         else:
             model, ee, scale = "frictionless", e, 1.0
