@@ -56,12 +56,12 @@ def go_on(t, y, i, P):
 
 
 def run(rhs, guard, reset, y0, T, direction, terminal, p, rtol=1e-10, atol=1e-12,
-        max_events=1000, samples=11):
+        max_events=1000, samples=11, guard_samples=dopri.EVENT_SAMPLES):
     P = (np.asarray(p, dtype=float), np.zeros(1, dtype=np.int64))
     t_eval = np.linspace(0.0, T, samples)
     return solve(rhs, guard, reset, np.asarray(y0, dtype=float), t_eval, rtol, atol, 0.0,
                  1_000_000, np.asarray(direction, dtype=np.int64),
-                 np.asarray(terminal, dtype=np.int64), max_events, P)
+                 np.asarray(terminal, dtype=np.int64), max_events, guard_samples, P)
 
 
 def scipy_bounces(y0, T, g, e, rtol=1e-12, atol=1e-12):
@@ -154,6 +154,11 @@ def test_two_crossings_inside_one_step_are_both_found():
     sol = solve_ivp(lambda t, y: [y[1], -y[0]], (0, T), [0.0, 1.0], rtol=1e-6, atol=1e-9,
                     events=lambda t, y: y[0] - 0.999)
     assert len(sol.t_events[0]) < len(exact)
+    # and so does this integrator when the guard is sampled only at the step ends: the
+    # sub-step sampling is what finds them
+    coarse = run(osc, near_top, go_on, [0.0, 1.0], T, [0], [0], [0.0], rtol=1e-6, atol=1e-9,
+                 guard_samples=1)
+    assert coarse[9] < len(exact)
 
 
 @pytest.mark.parametrize("name", ["paper", "humanoid4"])
@@ -172,7 +177,8 @@ def test_touchdown_matches_solve_ivp(name):
     t_eval = np.linspace(0.0, 2.0, 21)
     out = dopri.solver(dopri.GENERIC)(flight_system.rhs, flight_system.guard,
                                       flight_system.stop, y0, t_eval, 1e-10, 1e-12, 0.0,
-                                      100_000, np.array([-1]), np.array([1]), 10, P)
+                                      100_000, np.array([-1]), np.array([1]), 10,
+                                      dopri.EVENT_SAMPLES, P)
     assert out[2] == dopri.TERMINAL and out[9] == 1
     ref = jumpbot.simulate_flight(robot, theta, omega, com, v, 2.0, stop_at_touchdown=True,
                                   method="DOP853")

@@ -16,8 +16,8 @@ type; :func:`solver` compiles the integrator once per type, cached on disk):
                             reference); a = 0 goes on, a = 1 stops the run.
 
 Event location: after every accepted step, each guard is sampled on the dense output at
-:data:`EVENT_SAMPLES` equal sub-intervals (so two crossings inside one step are found as
-long as they are more than h / EVENT_SAMPLES apart), and the first bracketed crossing is
+``samples`` equal sub-intervals (:data:`EVENT_SAMPLES` by default; so two crossings inside
+one step are found as long as they are more than h / samples apart), and the first bracketed crossing is
 refined by the Illinois method to :data:`EVENT_TOL` seconds. A guard *crosses* in direction
 +1 from g < 0 to g >= 0, in direction -1 from g > 0 to g <= 0 (0: either). The event time
 returned is the bracket's end past the crossing, so a run restarted there does not find
@@ -108,7 +108,7 @@ def _crosses(ga, gb, d):
 
 
 def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, terminal,
-           max_events, P):
+           max_events, samples, P):
     ny = y0.shape[0]
     nt = t_eval.shape[0]
     G = direction.shape[0]
@@ -206,9 +206,9 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
             for i in range(G):
                 gs[i] = g0[i]
             ta = 0.0
-            for s in range(1, EVENT_SAMPLES + 1):
-                tb = s / EVENT_SAMPLES
-                if s == EVENT_SAMPLES:
+            for s in range(1, samples + 1):
+                tb = s / samples
+                if s == samples:
                     guard(t + hs, ynew, gn, P)
                 else:
                     dense(y, K, hs, tb, ys)
@@ -312,7 +312,7 @@ def signature(P):
     rhs_t = types.FunctionType(types.void(f8, f8a, f8a, P))
     reset_t = types.FunctionType(i8(f8, f8a, i8, P))
     out = types.Tuple((f8m, i8, i8, f8, f8a, f8a, i8a, f8m, f8m, i8, i8, i8, i8))
-    return out(rhs_t, rhs_t, reset_t, f8a, f8a, f8, f8, f8, i8, i8a, i8a, i8, P)
+    return out(rhs_t, rhs_t, reset_t, f8a, f8a, f8, f8, f8, i8, i8a, i8a, i8, i8, P)
 
 
 _SOLVERS: dict = {}
@@ -322,7 +322,8 @@ def solver(P):
     """The integrator compiled (and cached on disk) for parameters of numba type ``P``.
 
     Returns ``solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction,
-    terminal, max_events, P)`` -> ``(Y, n_saved, status, t_end, y_end, ev_t, ev_i, ev_y,
+    terminal, max_events, samples, P)`` (``samples``: the guards' sub-intervals per step,
+    :data:`EVENT_SAMPLES` unless a system's guards are costly) -> ``(Y, n_saved, status, t_end, y_end, ev_t, ev_i, ev_y,
     ev_y_after, n_events, nfev, naccept, nreject)``; ``Y[:n_saved]`` holds the states at
     ``t_eval[:n_saved]``, rows past them are NaN. ``h0 <= 0`` picks the first step.
     ``rhs``, ``guard`` and ``reset`` must be compiled with the signatures

@@ -949,10 +949,12 @@ def directions(P) -> np.ndarray:
     return out
 
 
-def solve(P, y0, t_eval, rtol, atol, max_steps, max_events):
+def solve(P, y0, t_eval, rtol, atol, max_steps, max_events, samples=dopri.EVENT_SAMPLES):
     """Integrate the jump (see :func:`jumpbot.kernels.dopri.solver`); P is changed (its
-    phase, program segment and logs are the run's)."""
+    phase, program segment and logs are the run's). 3 guard samples instead of 8 bought
+    1.22-1.28x on whole jumps of paper and humanoid4 (contact guards evaluate the whole
+    right-hand side), under the 1.3x a trick must pay: the default stays."""
     G = n_guards(P)
     return dopri.solver(PARAMS)(rhs, guard, reset, y0, t_eval, rtol, atol, 0.0,
                                 int(max_steps), directions(P), np.zeros(G, dtype=np.int64),
-                                int(max_events), P)
+                                int(max_events), int(samples), P)
