@@ -623,6 +623,13 @@ def _touchdown(t, y, P):
             y[oX + 3] = out[n + 1]
             y[oE + m + 1] += ke_before - ke_after
             pints[_BOUNCES] = 0
+            if mu < 0.0:
+                # unlimited friction, yet sticking would need the ground to pull: the
+                # frictionless map leaves the foot on the ground unpressed, and the flight
+                # goes on (a new touchdown follows if the body brings it down)
+                _log(P, t, EV_TOUCHDOWN, FLIGHT, FLIGHT, out[n + 2], out[n + 3],
+                     ke_before - ke_after, vn_minus, out[n + 7], out0[n + 11])
+                return 0
             _log(P, t, EV_TOUCHDOWN, FLIGHT, SLIDE, out[n + 2], out[n + 3], ke_before - ke_after,
                  vn_minus, out[n + 7], out0[n + 11])
             vt = out[n + 6]
