@@ -32,7 +32,6 @@ from pathlib import Path
 import numpy as np
 
 from . import servo as _servo
-from .control.base import JointSpaceModel
 from .errors import InputError, SimulationError
 from .kernels import dopri
 from .kernels import jump as _k
@@ -40,8 +39,16 @@ from .kernels.packs import packs as _packs
 from .kinematics import com_position, com_velocity, joint_positions
 from .model import Robot, load_robot
 from .quantities import angular_momentum_com, kinetic_energy, potential_energy
-from .references import (EVENTS, CaptureReference, Program, SquatReference, StepReference,
-                         Switch, TabulatedReference, _Law)
+from .references import (
+    EVENTS,
+    CaptureReference,
+    Program,
+    SquatReference,
+    StepReference,
+    Switch,
+    TabulatedReference,
+    _Law,
+)
 from .sim.tracking import ControllerSettings, Solver, _uncertainty
 from .sim.trajectory import Event, Trajectory
 from .state import FlatState, FlightState, StanceState, s_to_theta
@@ -308,7 +315,8 @@ def load_program(path) -> JumpProgram:
     try:
         d = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
     except (ValueError, tomllib.TOMLDecodeError) as exc:
-        raise InputError(f"program file {str(p)!r}: not valid {'JSON' if p.suffix == '.json' else 'TOML'}"
+        kind = "JSON" if p.suffix.lower() == ".json" else "TOML"
+        raise InputError(f"program file {str(p)!r}: not valid {kind}"
                          f" ({exc})") from None
     return JumpProgram.from_dict(d, where=str(p))
 
@@ -351,9 +359,9 @@ def _posture(robot, sense, foot_angle=0.0, height=None, margin=0.02):
             {"type": "ineq", "fun": points}]
     best = None
     rng = np.random.default_rng(0)
-    for k in range(8):
+    for _ in range(8):
         q0 = lo + pad + rng.random(lo.size) * (hi - lo - 2 * pad)
-        r = minimize(cost, q0, bounds=list(zip(lo + pad, hi - pad)), constraints=cons,
+        r = minimize(cost, q0, bounds=list(zip(lo + pad, hi - pad, strict=True)), constraints=cons,
                      method="SLSQP", options={"maxiter": 200, "ftol": 1e-12})
         ok = r.success and abs(cy(r.x)[0] - x_mid) < 1e-6 * reach and points(r.x).min() > -1e-9
         if ok and (best is None or r.fun < best.fun):
@@ -397,8 +405,8 @@ def com_line(robot: Robot, heights, foot_angle: float = 0.0, q_start=None):
         cons = [{"type": "eq",
                  "fun": lambda z, h=h: (np.array(_com_x_and_height(robot, z, foot_angle))
                                         - (x_mid, h)) / reach}]
-        r = minimize(lambda z: float((z - prev) @ (z - prev)), prev, constraints=cons,
-                     bounds=list(zip(lo, hi)), method="SLSQP",
+        r = minimize(lambda z, p=prev: float((z - p) @ (z - p)), prev, constraints=cons,
+                     bounds=list(zip(lo, hi, strict=True)), method="SLSQP",
                      options={"maxiter": 200, "ftol": 1e-12})
         if np.abs(cons[0]["fun"](r.x)).max() > 1e-7:
             raise InputError(f"robot {robot.name!r}: no posture within the joint limits puts "
@@ -492,17 +500,23 @@ def default_program(robot: Robot | str, push_time: float | None = None,
 @functools.lru_cache(maxsize=64)
 def _default_program(robot: Robot, push_time: float | None = None,
                      extend_time: float | None = None, crouch: float = 0.8) -> JumpProgram:
-    """Squat, extend until lift-off, hold a landing posture in flight, absorb and stand.
+    """Squat, extend until lift-off, draw the legs up in flight, land on the toe and stand.
 
     Push-off (:func:`com_height_reference`): the COM goes straight down above the middle of
-    the flat foot from a standing posture (0.1 of the way down from the highest) to a crouch (``crouch`` of the way down to
-    the lowest) in ``push_time`` s and back up in ``extend_time`` s; until lift-off.
+    the flat foot from a standing posture (0.1 of the way down from the highest) to a
+    crouch (``crouch`` of the way down to the lowest; less where the path would leave the
+    joint limits) in ``push_time`` s and back up in ``extend_time`` s, until lift-off. By
+    default the times follow from the depth d of the squat: the quintic's peak acceleration
+    5.77 d / T^2 is 0.3 g going down (the foot stays loaded) and 2 g at the end of the
+    extension (which is what lifts the robot off).
+
     Flight: the legs drawn up (halfway to the crouch) up to the apex, so the foot leaves
-    the ground, then the standing posture with the toe pointed (with two joints, whose
-    push-off rolls the foot onto its toe, the ankle instead holds its lift-off angle) (the ankle
-    :data:`TOE_POINT` rad less, in 0.1 s) until landing, so the tip meets the ground first.
+    the ground, then the standing posture with the toe pointed (the ankle :data:`TOE_POINT`
+    rad less, in 0.1 s) until landing, so the tip meets the ground first. With two joints,
+    whose push-off rolls the foot onto its toe, the ankle holds its lift-off angle instead.
+
     Landing: toward the tucked posture while on the toe, and back up to standing once the
-    foot is flat (:data:`LAND_TIME` each); every stage after the push-off starts from the
+    foot is flat (:data:`LAND_TIME` each). Every stage after the push-off starts from the
     joints' state at its switch (:class:`~jumpbot.references.CaptureReference`).
     """
     robot = load_robot(robot)
@@ -624,10 +638,10 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
     Kv = c(KV[0].reshape(m, m).copy())
     z2 = np.zeros((2 * m, 2 * m))
     Gi = np.zeros((m, m))
-    Kf_mo, I_mo, _ = JointSpaceModel(robot, "flight").arrays()
-    Ks_mo, _, gb_mo = JointSpaceModel(robot, "stance").arrays()
-    Kf_pl, I_pl, _ = JointSpaceModel(true_robot, "flight").arrays()
-    Ks_pl, _, gb_pl = JointSpaceModel(true_robot, "stance").arrays()
+    Kf_mo, I_mo, _ = _arrays(robot, "flight")
+    Ks_mo, _, gb_mo = _arrays(robot, "stance")
+    Kf_pl, I_pl, _ = _arrays(true_robot, "flight")
+    Ks_pl, _, gb_pl = _arrays(true_robot, "stance")
     zn = np.zeros(n)
     sc_ctrl = np.array([flat_angle, eps, 1.0, 0.5, 1.0, 0.0])
     one = np.zeros(1)
@@ -655,7 +669,8 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
     pm = (c(Kf_pl), c(Ks_pl), c(KP), c(KV))
     pv = (c(I_pl), c(gb_pl), c(np.asarray(true_robot.barycentric_offsets)),
           c(np.asarray(true_robot.lengths)), c(visc), c(coul), c(stall), c(w0), sc, c(lower),
-          c(upper), c(kst), c(cst), np.array(_packs(true_robot).impact, dtype=float), c(laws), zn.copy())
+          c(upper), c(kst), c(cst), np.array(_packs(true_robot).impact, dtype=float), c(laws),
+          zn.copy())
     pints = np.array([n, phase, int(servo), 1 if contact == "sticking" else 0, int(stops), 0, 0,
                       0, 0, 0], dtype=np.int64)
     R, Ri = program.reference_program().pack(m)
@@ -668,10 +683,22 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
             np.zeros(2), log, ctx, scr)
 
 
+def _arrays(robot, plant):
+    """(K, I, gb) of the kernels for the flight or stance chain (as JointSpaceModel.arrays,
+    which refuses a robot of one link; a jump of a rod is fine)."""
+    if plant == "flight":
+        return (np.asarray(robot.flight_inertia_coeffs), np.asarray(robot.inertias),
+                np.zeros(robot.n))
+    return (np.asarray(robot.stance_inertia_coeffs), np.asarray(robot.inertias),
+            robot.total_mass * robot.gravity * np.asarray(robot.barycentric_offsets))
+
+
 def _joint_inertias(robot, s0):
     from .kernels.closed_loop import joint_terms
     n = robot.n
-    K, I, gb = JointSpaceModel(robot, "stance").arrays()
+    if n < 2:
+        return np.zeros(0)
+    K, I, gb = (np.ascontiguousarray(a, dtype=float) for a in _arrays(robot, "stance"))
     Mq, bq = np.zeros((n - 1, n - 1)), np.zeros(n - 1)
     Ms, bs = np.zeros((n, n)), np.zeros(n)
     joint_terms(np.ascontiguousarray(s0, float), np.zeros(n), K, I, gb, 1, Mq, bq, Ms, bs)
@@ -927,7 +954,7 @@ def _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y, ev_
     foot_vel = np.where(fl[:, None], Xd - relv, 0.0)
     del b
     tau_cmd, tau = aux[:, :m], aux[:, m:2 * m]
-    rho_hat, a_c = aux[:, 2 * m:3 * m], aux[:, 3 * m:4 * m]
+    rho_hat = aux[:, 2 * m:3 * m]
     q_d, qd_d, qdd_d = aux[:, 4 * m:5 * m], aux[:, 5 * m:6 * m], aux[:, 6 * m:7 * m]
     sdd = aux[:, 8 * m:8 * m + n]
     F = aux[:, 8 * m + n:8 * m + n + 2] * (phase_code != _k.FLIGHT)[:, None]
@@ -979,7 +1006,8 @@ def _events(P, robot):
     out = []
     for r in log:
         kind = _k.EVENT_KINDS[int(r[1])]
-        data = {k: float(v) for k, v in zip(_NAMES[kind], r[4:])}
+        data = {k: float(v) for k, v in zip(_NAMES[kind], r[4:4 + len(_NAMES[kind])],
+                                                strict=True)}
         if kind == "fell":
             j = int(r[4])
             data = {"point": j, "name": "top end" if j == robot.n else

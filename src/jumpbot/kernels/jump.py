@@ -89,8 +89,8 @@ from numba import types
 
 from . import dopri
 from . import references as refs
-from .closed_loop import _take, _terms_ws, control_law, servo_clip, workspace_size
 from .chain import chain_terms_into, cholesky_factor, cholesky_solve, cholesky_substitute
+from .closed_loop import _take, _terms_ws, control_law, servo_clip, workspace_size
 from .impact import impact_one_frictionless, impact_one_sticking, result_size
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
@@ -756,7 +756,7 @@ def _enter_slide(t, y, P, sigma, Fx, Fy):
 @nb.njit(**_JIT)
 def _stick(t, y, P):
     """Slide -> stance: the sliding tip has stopped; the base point becomes the tip."""
-    pv, pints, scr = P[6], P[7], P[15]
+    pints, scr = P[7], P[15]
     n = pints[_N]
     ny = y.shape[0]
     _, oX, _ = _offsets(n, pints[_R])
@@ -851,11 +851,6 @@ def reset(t, y, i, P):
     ph = pints[_PHASE]
     sc = pv[_SC]
     _, oX, _ = _offsets(n, pints[_R])
-    scr = P[15]
-    ny = y.shape[0]
-    th = scr[3 * ny:3 * ny + n]
-    om = scr[3 * ny + n:3 * ny + 2 * n]
-    tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
     action = 0
     if i == 0:
         action = _touchdown(t, y, P)
