@@ -938,13 +938,13 @@ def _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y, ev_
     flat_angle = ctx_all[kk, 3]
     s = Yall[:, :n].copy()
     sd = Yall[:, n:2 * n].copy()
-    flat = phase_code == _k.FLAT
+    flat = (phase_code == _k.FLAT) | (phase_code == _k.FLAT_SLIDE)   # theta_1 held
     s[flat, 0] = flat_angle[flat]
     sd[flat, 0] = 0.0
     theta, omega = s_to_theta(s), s_to_theta(sd)
     oX, oE = 2 * n, 2 * n + 4
     X, Xd = Yall[:, oX:oX + 2], Yall[:, oX + 2:oX + 4]
-    fl = (phase_code == _k.FLIGHT) | (phase_code == _k.SLIDE)   # the base point is the COM
+    fl = np.isin(phase_code, (_k.FLIGHT, _k.SLIDE, _k.FLAT_SLIDE))   # the base point: the COM
     b = np.asarray(true_robot.barycentric_offsets)
     rel = com_position(true_robot, theta)           # COM relative to the tip
     relv = com_velocity(true_robot, theta, omega)

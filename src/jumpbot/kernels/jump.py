@@ -95,8 +95,8 @@ from .impact import impact_one_frictionless, impact_one_sticking, result_size
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
-FLIGHT, STANCE, FLAT, SLIDE = 0, 1, 2, 3
-PHASES = ("flight", "stance", "flat", "slide")
+FLIGHT, STANCE, FLAT, SLIDE, FLAT_SLIDE = 0, 1, 2, 3, 4
+PHASES = ("flight", "stance", "flat", "slide", "slide")
 FRICTIONLESS, STICKING = 0, 1
 
 # event kinds of the log
@@ -146,6 +146,23 @@ def aux_size(n):
 
 
 @nb.njit(inline="always", **_JIT)
+def _held(ph):
+    """theta_1 held: the flat foot, resting or sliding."""
+    return ph == FLAT or ph == FLAT_SLIDE
+
+
+@nb.njit(inline="always", **_JIT)
+def _sliding(ph):
+    return ph == SLIDE or ph == FLAT_SLIDE
+
+
+@nb.njit(inline="always", **_JIT)
+def _com_based(ph):
+    """The base point X is the COM (flight, the slides), else the pinned foot tip."""
+    return ph == FLIGHT or ph == SLIDE or ph == FLAT_SLIDE
+
+
+@nb.njit(inline="always", **_JIT)
 def _offsets(n, R):
     m = n - 1
     oW = 2 * n
@@ -182,14 +199,14 @@ def evaluate(t, y, dy, P):
     for i in range(n):
         s[i] = y[i]
         sd[i] = y[n + i]
-    if ph == FLAT:
+    if _held(ph):
         s[0] = sc[_FLATANGLE]
         sd[0] = 0.0
     refs.evaluate(R, Ri, sw, t, qr, vr, ar)
     nz = m * Rr
     W = y[oW:oW + nz].reshape((m, Rr))
     dW = dy[oW:oW + nz].reshape((m, Rr))
-    cints[1] = 1 if ph == FLAT else 0
+    cints[1] = 1 if _held(ph) else 0
     if ph == FLIGHT:
         control_law(s, sd, W, qr, vr, ar, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat, a_c)
     else:
@@ -232,14 +249,14 @@ def evaluate(t, y, dy, P):
     Ms = Ms.reshape((n, n))
     lo = cints[1]
     Fslide = 0.0
-    if ph == SLIDE:
-        Fslide = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:])
+    tg = 0.0
+    if _sliding(ph):
+        Fslide, tg = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == FLAT_SLIDE)
     elif ph == FLIGHT:
         _terms_ws(s, sd, pm[0], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
     else:
         _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
-    tg = 0.0
-    if ph == SLIDE:
+    if _sliding(ph):
         pass
     elif lo == 1:
         for i in range(m):
@@ -258,7 +275,7 @@ def evaluate(t, y, dy, P):
     for i in range(n):
         dy[i] = sd[i]
         dy[n + i] = sdd[i]
-    if ph == FLAT:
+    if _held(ph):
         dy[0] = 0.0
         dy[n] = 0.0
     # ---- the base point and the ground force ----
@@ -269,7 +286,7 @@ def evaluate(t, y, dy, P):
         dy[oX + 1] = y[oX + 3]
         dy[oX + 2] = 0.0
         dy[oX + 3] = -sc[_G]
-    elif ph == SLIDE:
+    elif _sliding(ph):
         Fy = Fslide
         Fx = sc[_SIGMA] * sc[_MU] * Fy
         dy[oX] = y[oX + 2]
@@ -326,12 +343,13 @@ def evaluate(t, y, dy, P):
 
 
 @nb.njit(**_JIT)
-def _slide_accelerations(s, sd, tnet, P, sdd, w):
+def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     """The foot tip sliding on the ground with Coulomb friction F_x = sigma mu F_y: the
     flight equations about the COM (eq. 5) with the ground force at the tip, and the tip's
     height held at 0. M alpha = r + F_y q, q_j = b_j (sigma mu sin theta_j - cos theta_j)
     (the tip's generalized force); m c_y'' = F_y - m g; c_y'' = sum_j b_j (cos theta_j
-    alpha_j - sin theta_j omega_j^2). Fills sdd, returns F_y."""
+    alpha_j - sin theta_j omega_j^2). With ``held`` (the flat foot sliding) the ground's
+    couple tau_g on link 1 holds alpha_1 = 0 too. Fills sdd, returns (F_y, tau_g)."""
     pm, pv = P[5], P[6]
     sc = pv[_SC]
     n = s.shape[0]
@@ -358,20 +376,35 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w):
     for j in range(n):
         q[j] = b[j] * (smu * sn[j] - c[j])
         rhs0 -= b[j] * sn[j] * om[j] * om[j]
+    ae = w[7 * n + n * n:8 * n + n * n]
+    for j in range(n):
+        ae[j] = 0.0
+    ae[0] = 1.0
     cholesky_factor(M, 0, n, 0)
     cholesky_substitute(M, 0, n, r, 0, 1, 0)    # a0 = M^-1 r
     cholesky_substitute(M, 0, n, q, 0, 1, 0)    # aq = M^-1 q
+    cholesky_substitute(M, 0, n, ae, 0, 1, 0)   # ae = M^-1 e_1
     den = 1.0 / sc[_MASS]
+    bce = 0.0
     for j in range(n):
         rhs0 += b[j] * c[j] * r[j]
         den -= b[j] * c[j] * q[j]
-    Fy = rhs0 / den
+        bce += b[j] * c[j] * ae[j]
+    tg = 0.0
+    if held:  # [aq_1 ae_1; den -bce] (F_y, tau_g) = (-a0_1, rhs0)
+        det = -q[0] * bce - ae[0] * den
+        Fy = (r[0] * bce - ae[0] * rhs0) / det
+        tg = (q[0] * rhs0 + den * r[0]) / det
+    else:
+        Fy = rhs0 / den
     prev = 0.0
     for j in range(n):
-        al = r[j] + Fy * q[j]
+        al = r[j] + Fy * q[j] + tg * ae[j]
+        if held and j == 0:
+            al = 0.0
         sdd[j] = al - prev
         prev = al
-    return Fy
+    return Fy, tg
 
 
 @nb.njit(_SIG, **_JIT)
@@ -382,8 +415,8 @@ def rhs(t, y, dy, P):
 @nb.njit(inline="always", **_JIT)
 def _angles(y, n, ph, flat_angle, th, om):
     """Absolute angles and rates of the state (theta_1 held in flat)."""
-    th[0] = flat_angle if ph == FLAT else y[0]
-    om[0] = 0.0 if ph == FLAT else y[n]
+    th[0] = flat_angle if _held(ph) else y[0]
+    om[0] = 0.0 if _held(ph) else y[n]
     for i in range(1, n):
         th[i] = th[i - 1] + y[i]
         om[i] = om[i - 1] + y[n + i]
@@ -399,7 +432,7 @@ def _tip(y, P, th, om, out):
     out[1] = y[oX + 1]
     out[2] = 0.0
     out[3] = 0.0
-    if pints[_PHASE] == FLIGHT or pints[_PHASE] == SLIDE:
+    if _com_based(pints[_PHASE]):
         b = pv[_B]
         out[2] = y[oX + 2]
         out[3] = y[oX + 3]
@@ -432,13 +465,18 @@ def guard(t, y, g, P):
     h = tip[1]
     for j in range(n):
         h += L[j] * np.sin(th[j])
-        g[1 + j] = 1.0 if (ph == FLAT and j == 0) else h + GROUND_SKIN
+        g[1 + j] = 1.0 if (_held(ph) and j == 0) else h + GROUND_SKIN
     for k in range(n + 1, n + 6):
         g[k] = 1.0
-    if ph == SLIDE:
+    if _sliding(ph):
         evaluate(t, y, scr[:ny], P)
-        g[n + 1] = aux[8 * m + n + 1]
+        Fy = aux[8 * m + n + 1]
+        g[n + 1] = Fy
         g[n + 2] = -sc[_SIGMA] * tip[2]      # the tip's speed along its sliding direction
+        if ph == FLAT_SLIDE and Fy >= sc[_SLIPFLOOR]:
+            xi = aux[8 * m + n + 2] * np.cos(th[0])
+            g[n + 3] = xi
+            g[n + 4] = L[0] * Fy - xi
     elif ph != FLIGHT:
         evaluate(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
@@ -715,7 +753,7 @@ def _com_from_tip(y, P, th, om):
     slide); nothing to do when the base point is the COM already."""
     pv, pints = P[6], P[7]
     ph = pints[_PHASE]
-    if ph == FLIGHT or ph == SLIDE:
+    if _com_based(ph):
         return
     n = pints[_N]
     _, oX, _ = _offsets(n, pints[_R])
@@ -749,8 +787,9 @@ def _enter_slide(t, y, P, sigma, Fx, Fy):
     _angles(y, n, ph, pv[_SC][_FLATANGLE], th, om)
     _com_from_tip(y, P, th, om)
     pv[_SC][_SIGMA] = sigma
-    pints[_PHASE] = SLIDE
-    _log(P, t, EV_SLIDE, ph, SLIDE, Fx, Fy, pv[_SC][_MU], sigma, 0.0, 0.0)
+    after = FLAT_SLIDE if _held(ph) else SLIDE
+    pints[_PHASE] = after
+    _log(P, t, EV_SLIDE, ph, after, Fx, Fy, pv[_SC][_MU], sigma, 0.0, 0.0)
 
 
 @nb.njit(**_JIT)
@@ -763,14 +802,16 @@ def _stick(t, y, P):
     th = scr[3 * ny:3 * ny + n]
     om = scr[3 * ny + n:3 * ny + 2 * n]
     tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
-    _angles(y, n, SLIDE, 0.0, th, om)
+    ph = pints[_PHASE]
+    _angles(y, n, ph, P[6][_SC][_FLATANGLE], th, om)
     _tip(y, P, th, om, tip)
     y[oX] = tip[0]
     y[oX + 1] = 0.0
     y[oX + 2] = 0.0
     y[oX + 3] = 0.0
-    pints[_PHASE] = STANCE
-    _log(P, t, EV_STICK, SLIDE, STANCE, tip[0], tip[2], 0.0, 0.0, 0.0, 0.0)
+    after = FLAT if ph == FLAT_SLIDE else STANCE
+    pints[_PHASE] = after
+    _log(P, t, EV_STICK, ph, after, tip[0], tip[2], 0.0, 0.0, 0.0, 0.0)
 
 
 @nb.njit(**_JIT)
@@ -787,7 +828,7 @@ def _liftoff(t, y, P):
     _angles(y, n, ph, sc[_FLATANGLE], th, om)
     _com_from_tip(y, P, th, om)
     cx, cy, vx, vy = y[oX], y[oX + 1], y[oX + 2], y[oX + 3]
-    if ph == FLAT:
+    if _held(ph):
         y[0] = sc[_FLATANGLE]
         y[n] = 0.0
     y[oX] = cx
@@ -822,22 +863,21 @@ def _entry_check(t, y, P):
             return 0
         if ph == SLIDE:
             return 0
-        if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] and abs(Fx) > sc[_MU] * Fy:
-            if ph == STANCE:
-                _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, Fy)
-                continue
-            _log(P, t, EV_SLIP, ph, ph, Fx, Fy, sc[_MU], 0.0, 0.0, 0.0)
-            return 1
-        if ph != FLAT or Fy < sc[_SLIPFLOOR]:
+        if ph != FLAT_SLIDE and sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] \
+                and abs(Fx) > sc[_MU] * Fy:
+            _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, Fy)
+            continue
+        if not _held(ph) or Fy < sc[_SLIPFLOOR]:
             return 0
         xi = aux[8 * m + n + 2] * np.cos(y[0])
         if xi < 0.0:
             y[n] = 0.0
-            pints[_PHASE] = STANCE
-            _log(P, t, EV_ROLL, FLAT, STANCE, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
+            after = SLIDE if ph == FLAT_SLIDE else STANCE
+            pints[_PHASE] = after
+            _log(P, t, EV_ROLL, ph, after, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
             continue
         if xi > pv[_L][0] * Fy:
-            _log(P, t, EV_TIPPED, FLAT, FLAT, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
+            _log(P, t, EV_TIPPED, ph, ph, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
             return 1
         return 0
     return 0
@@ -869,25 +909,21 @@ def reset(t, y, i, P):
     elif i == n + 2:    # friction cone left (stance: slide; flat: the end) or the slide stops
         m = n - 1
         aux = P[9]
-        if ph == SLIDE:
+        if _sliding(ph):
             _stick(t, y, P)
-            action = _entry_check(t, y, P)
-        elif ph == STANCE:
+        else:
             Fx = aux[8 * m + n]
             _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1])
-            action = _entry_check(t, y, P)
-        else:
-            _log(P, t, EV_SLIP, ph, ph, aux[8 * m + n], aux[8 * m + n + 1], sc[_MU], 0.0, 0.0,
-                 0.0)
-            action = 1
+        action = _entry_check(t, y, P)
     elif i == n + 3:    # the centre of pressure at the tip: the foot rolls onto it
         y[0] = sc[_FLATANGLE]
         y[n] = 0.0
-        pints[_PHASE] = STANCE
-        _log(P, t, EV_ROLL, FLAT, STANCE, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        after = SLIDE if ph == FLAT_SLIDE else STANCE
+        pints[_PHASE] = after
+        _log(P, t, EV_ROLL, ph, after, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         action = _entry_check(t, y, P)
     elif i == n + 4:
-        _log(P, t, EV_TIPPED, FLAT, FLAT, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
+        _log(P, t, EV_TIPPED, ph, ph, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
         action = 1
     elif i == n + 5:
         _log(P, t, EV_APEX, FLIGHT, FLIGHT, y[oX], y[oX + 1], 0.0, 0.0, 0.0, 0.0)

@@ -1,0 +1,81 @@
+"""The slide phases of a jump (kernels/jump.py): consistency checks against the phases they
+generalise, and the friction law they impose."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import jumpbot
+import jumpbot.jumps as J
+from jumpbot.kernels import jump as K
+from jumpbot.kinematics import com_position, com_velocity
+from jumpbot.references import StepReference
+from jumpbot.state import s_to_theta
+
+
+def _evaluate(robot, phase, y_s, mu, sigma, servo=False):
+    m, n = robot.n - 1, robot.n
+    q0 = y_s[1:n]
+    prog = J.JumpProgram((J.Stage(StepReference(tuple(q0))),))   # hold the posture
+    P = J._pack(robot, robot, prog, m, servo=servo, visc=np.zeros(m), coul=np.zeros(m),
+                eps=0.01, e=0.0, mu=mu, zeno_speed=1e-3, contact="sticking", stops=False,
+                s0=np.r_[0.0, q0], phase=phase, flat_angle=0.0, max_events=10)
+    y = np.zeros(K.n_state(n, 0))
+    y[:2 * n] = y_s
+    theta, omega = s_to_theta(y_s[:n]), s_to_theta(y_s[n:])
+    if phase in (K.SLIDE, K.FLAT_SLIDE):   # the base point is the COM
+        y[2 * n:2 * n + 2] = com_position(robot, theta)
+        y[2 * n + 2:2 * n + 4] = com_velocity(robot, theta, omega)
+    P[6][8][8] = sigma
+    dy = np.zeros_like(y)
+    K.evaluate(0.0, y, dy, P)
+    aux = P[9]
+    return dy[n:2 * n].copy(), aux[8 * m + n:8 * m + n + 3].copy(), dy
+
+
+@pytest.mark.parametrize("name", ["paper", "humanoid4"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_frictionless_slides_equal_the_pinned_phases_when_the_ground_force_is_vertical(name,
+                                                                                   seed):
+    """With mu = 0 a slide has no tangential force; a pinned phase whose tangential force
+    happens to be 0 is then the same motion. Drive the joints with the flat/stance model's
+    own torques at rest: the horizontal ground force is not zero in general, so compare
+    instead the normal force, the couple and the accelerations of the flat foot when F_x is
+    removed on both sides: the flat slide with mu = 0 must reproduce F_y and tau_g of the
+    pinned flat phase at a static state whose COM does not accelerate sideways."""
+    robot = jumpbot.load_robot(name)
+    n = robot.n
+    rng = np.random.default_rng(seed)
+    q = J.stand_posture(robot, rng.uniform(0.0, 0.6))
+    y = np.r_[0.0, q, np.zeros(n)]
+    sdd_flat, (fx, fy, tg), _ = _evaluate(robot, K.FLAT, y, 0.8, 1.0)
+    # the computed-torque law holds the posture: no acceleration, so no sideways force
+    assert np.max(np.abs(sdd_flat)) < 1e-9 and abs(fx) < 1e-9
+    sdd_s, (fx_s, fy_s, tg_s), _ = _evaluate(robot, K.FLAT_SLIDE, y, 0.0, 1.0)
+    np.testing.assert_allclose(sdd_s, sdd_flat, atol=1e-9)
+    assert abs(fx_s) == 0.0
+    np.testing.assert_allclose([fy_s, tg_s], [fy, tg], rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("phase", [K.SLIDE, K.FLAT_SLIDE])
+@pytest.mark.parametrize("sigma", [1.0, -1.0])
+def test_a_slide_keeps_the_tip_on_the_ground_with_coulomb_friction(phase, sigma):
+    """In a slide F_x = sigma mu F_y, and the tip's vertical acceleration is 0: the COM's
+    acceleration equals the tip's plus the chain's relative one."""
+    robot = jumpbot.load_robot("paper")
+    n = robot.n
+    rng = np.random.default_rng(5)
+    s = np.r_[0.0 if phase == K.FLAT_SLIDE else 0.2, J.stand_posture(robot, 0.3)]
+    sd = np.r_[0.0 if phase == K.FLAT_SLIDE else 0.7, rng.normal(0, 1.0, n - 1)]
+    sdd, (fx, fy, tg), dy = _evaluate(robot, phase, np.r_[s, sd], 0.6, sigma)
+    assert fx == pytest.approx(sigma * 0.6 * fy, rel=1e-14)
+    # tip height = c_y - sum b_j sin theta_j: its second derivative must vanish
+    theta, omega = s_to_theta(s), s_to_theta(sd)
+    alpha = np.cumsum(sdd)
+    b = robot.barycentric_offsets
+    cy_dd = dy[2 * n + 3]
+    tip_dd = cy_dd - np.sum(b * (np.cos(theta) * alpha - np.sin(theta) * omega**2))
+    assert abs(tip_dd) < 1e-10
+    if phase == K.FLAT_SLIDE:
+        assert sdd[0] == 0.0
