@@ -776,6 +776,43 @@ def _com_from_tip(y, P, th, om):
 
 
 @nb.njit(**_JIT)
+def _tip_acceleration_x(t, y, P):
+    """The tip's horizontal acceleration in the current (slide) phase, at rest velocity of
+    the tip: x_tip'' = x_cm'' + sum_j b_j (sin theta_j alpha_j + cos theta_j omega_j^2)."""
+    pv, pints, aux, scr = P[6], P[7], P[9], P[15]
+    n = pints[_N]
+    m = n - 1
+    ny = y.shape[0]
+    evaluate(t, y, scr[ny:2 * ny], P)
+    b = pv[_B]
+    a = aux[8 * m + n] / pv[_SC][_MASS]
+    th = 0.0
+    om = 0.0
+    al = 0.0
+    for j in range(n):
+        th += pv[_SC][_FLATANGLE] if (j == 0 and _held(pints[_PHASE])) else y[j]
+        om += 0.0 if (j == 0 and _held(pints[_PHASE])) else y[n + j]
+        al += aux[8 * m + j]
+        a += b[j] * (np.sin(th) * al + np.cos(th) * om * om)
+    return a
+
+
+@nb.njit(**_JIT)
+def _choose_sigma(t, y, P, sigma):
+    """The friction must oppose the sliding it causes: if the tip (at rest) would accelerate
+    along sigma mu F_y, the other direction is the consistent one (neither: Painleve's
+    paradox; the first is kept and False returned)."""
+    sc = P[6][_SC]
+    sc[_SIGMA] = sigma
+    if _tip_acceleration_x(t, y, P) * sigma > 0.0:
+        sc[_SIGMA] = -sigma
+        if _tip_acceleration_x(t, y, P) * -sigma > 0.0:
+            sc[_SIGMA] = sigma
+            return False
+    return True
+
+
+@nb.njit(**_JIT)
 def _enter_slide(t, y, P, sigma, Fx, Fy):
     """Stance (or a touchdown that cannot stick) -> slide: the friction force sigma mu F_y."""
     pv, pints, scr = P[6], P[7], P[15]
@@ -786,10 +823,10 @@ def _enter_slide(t, y, P, sigma, Fx, Fy):
     om = scr[3 * ny + n:3 * ny + 2 * n]
     _angles(y, n, ph, pv[_SC][_FLATANGLE], th, om)
     _com_from_tip(y, P, th, om)
-    pv[_SC][_SIGMA] = sigma
     after = FLAT_SLIDE if _held(ph) else SLIDE
     pints[_PHASE] = after
-    _log(P, t, EV_SLIDE, ph, after, Fx, Fy, pv[_SC][_MU], sigma, 0.0, 0.0)
+    _choose_sigma(t, y, P, sigma)
+    _log(P, t, EV_SLIDE, ph, after, Fx, Fy, pv[_SC][_MU], pv[_SC][_SIGMA], 0.0, 0.0)
 
 
 @nb.njit(**_JIT)
@@ -875,6 +912,8 @@ def _entry_check(t, y, P):
             after = SLIDE if ph == FLAT_SLIDE else STANCE
             pints[_PHASE] = after
             _log(P, t, EV_ROLL, ph, after, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
+            if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA]):
+                _stick(t, y, P)   # the tip at rest slides neither way: it sticks
             continue
         if xi > pv[_L][0] * Fy:
             _log(P, t, EV_TIPPED, ph, ph, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -921,6 +960,8 @@ def reset(t, y, i, P):
         after = SLIDE if ph == FLAT_SLIDE else STANCE
         pints[_PHASE] = after
         _log(P, t, EV_ROLL, ph, after, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA]):
+            _stick(t, y, P)
         action = _entry_check(t, y, P)
     elif i == n + 4:
         _log(P, t, EV_TIPPED, ph, ph, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
