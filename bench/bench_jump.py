@@ -205,7 +205,8 @@ def one_jump(robot):
     }
     for f in variants.values():  # warm every path once (the coarse grid's too)
         tr = f()
-        assert abs(float(tr.t[-1]) - t_end) < 1e-9, (tr.t[-1], t_end)
+        # the steps land on the output times, so another grid moves the events a little
+        assert abs(float(tr.t[-1]) - t_end) < 1e-6, (tr.t[-1], t_end)
 
     model, added = mujoco_model(robot)
     mdata, s0 = mujoco_start(robot, model, traj)
