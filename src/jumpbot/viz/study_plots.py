@@ -1,0 +1,128 @@
+"""Figures of a study, from its results table: distributions, importance, failure map.
+
+Reads the table (:meth:`jumpbot.studies.StudyFolder.results`) and the summary of
+:func:`jumpbot.studies.summary.summarize` only; computes no simulation. :func:`write_show`
+writes ``DIR/show`` through :class:`jumpbot.outputs.OutputFolder` (built aside, swapped in
+whole, with its manifest).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..outputs import OutputFolder
+from .stamp import stamp_figure
+
+__all__ = ["distributions_figure", "importance_figure", "failure_map_figure", "write_show"]
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    _plt().close(fig)
+    return buf.getvalue()
+
+
+def distributions_figure(df: pd.DataFrame, metrics, title: str = ""):
+    """One histogram per metric over the samples that ran (median and p95 marked)."""
+    plt = _plt()
+    k = len(metrics)
+    cols = min(3, k)
+    rows = math.ceil(k / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows), squeeze=False,
+                             layout="constrained")
+    for ax, m in zip(axes.flat, metrics, strict=False):
+        v = pd.to_numeric(df[m], errors="coerce").dropna().to_numpy(float)
+        if v.size:
+            ax.hist(v, bins=min(40, max(5, int(np.sqrt(v.size)) * 2)), color="C0", alpha=0.8)
+            for q, ls in ((50, "-"), (95, "--")):
+                ax.axvline(np.percentile(v, q), color="k", ls=ls, lw=1, label=f"p{q}")
+            ax.legend(fontsize=7)
+        else:
+            ax.text(0.5, 0.5, "no value", ha="center", transform=ax.transAxes)
+        ax.set_title(m, fontsize=9)
+        ax.set_ylabel("samples")
+    for ax in list(axes.flat)[k:]:
+        ax.set_visible(False)
+    fig.suptitle(title or "metric distributions")
+    stamp_figure(fig)
+    return fig
+
+
+def importance_figure(imp: pd.DataFrame, title: str = ""):
+    """Spearman rank correlation of each parameter (rows) with each metric (columns)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(1.2 + 1.0 * max(1, imp.shape[1]),
+                                    1.4 + 0.5 * max(1, imp.shape[0])), layout="constrained")
+    a = imp.to_numpy(dtype=float) if imp.size else np.zeros((1, 1))
+    im = ax.imshow(a, cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
+    ax.set_xticks(range(imp.shape[1]), imp.columns, rotation=35, ha="right", fontsize=8)
+    ax.set_yticks(range(imp.shape[0]), imp.index, fontsize=8)
+    for (i, j), v in np.ndenumerate(a):
+        if np.isfinite(v):
+            ax.text(j, i, f"{v:+.2f}", ha="center", va="center", fontsize=7)
+    fig.colorbar(im, ax=ax, label="rank correlation")
+    ax.set_title(title or "which parameters matter")
+    stamp_figure(fig)
+    return fig
+
+
+def failure_map_figure(df: pd.DataFrame, params, title: str = ""):
+    """Samples over the two first numeric parameters: ok, invalid (validity) or failed."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.5, 4.2), layout="constrained")
+    num = [p for p in params if pd.api.types.is_numeric_dtype(df[p])]
+    failed = df["error"].notna().to_numpy()
+    invalid = ~df["valid"].astype(bool).to_numpy() & ~failed
+    ok = ~failed & ~invalid
+    if len(num) >= 2:
+        x, y = df[num[0]].to_numpy(float), df[num[1]].to_numpy(float)
+        ax.set_xlabel(num[0])
+        ax.set_ylabel(num[1])
+    elif len(num) == 1:
+        x, y = df[num[0]].to_numpy(float), df["sample"].to_numpy(float)
+        ax.set_xlabel(num[0])
+        ax.set_ylabel("sample")
+    else:
+        x = y = df["sample"].to_numpy(float)
+        ax.set_xlabel("sample")
+    for sel, lab, c, mk in ((ok, "ok", "C2", "o"), (invalid, "invalid (validity)", "C1", "s"),
+                            (failed, "failed", "C3", "x")):
+        if sel.any():
+            ax.scatter(x[sel], y[sel], s=14, c=c, marker=mk, label=f"{lab} ({sel.sum()})")
+    ax.legend(fontsize=8)
+    ax.set_title(title or "where runs failed or violated validity")
+    stamp_figure(fig)
+    return fig
+
+
+def write_show(folder_path, df: pd.DataFrame, summary: dict, text: str, study) -> dict:
+    """``DIR/show``: summary.md, summary.json and three figures; returns {name: path}."""
+    from ..studies.summary import importance
+    params = [a.name for a in study.axes]
+    num = [p for p in params if pd.api.types.is_numeric_dtype(df[p])]
+    imp = importance(df, num, list(study.metrics))
+    files = {}
+    out_dir = Path(folder_path) / "show"
+    with OutputFolder(out_dir, command="study show", options={"study": str(folder_path)}) as f:
+        files["summary_md"] = f.write_text("summary.md", "```text\n" + text + "\n```\n")
+        files["summary_json"] = f.write_json("summary.json", summary)
+        files["distributions"] = f.write_bytes(
+            "distributions.png", _png(distributions_figure(df, study.metrics, study.name)))
+        files["importance"] = f.write_bytes("importance.png", _png(importance_figure(imp)))
+        files["failures"] = f.write_bytes("failures.png", _png(failure_map_figure(df, params)))
+    return files
