@@ -111,11 +111,11 @@ class _Progress:
     """A one-line progress bar on stderr: chunks, samples, rate, time left."""
 
     def __init__(self, total_samples: int, total_chunks: int, done_chunks: int,
-                 stream=sys.stderr, width: int = 28):
+                 stream=None, width: int = 28):
         self.total, self.chunks, self.done_chunks = total_samples, total_chunks, done_chunks
         self.samples = 0
         self.t0 = time.perf_counter()
-        self.stream, self.width = stream, width
+        self.stream, self.width = stream or sys.stderr, width
         self.todo = None
 
     def update(self, done_chunks: int, new_samples: int, todo_samples: int) -> None:
