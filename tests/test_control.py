@@ -146,7 +146,7 @@ def _chain_model(robot, first: int):
         lk = robot.links[i]
         jid = model.addJoint(jid, pin.JointModelRZ(), pin.SE3(np.eye(3), offset), f"rz_{i}")
         model.appendBodyToJoint(jid, pin.Inertia(lk.mass, np.array([lk.com_ratio * lk.length,
-                                                                      0.0, 0.0]),
+                                                                      lk.com_offset, 0.0]),
                                                  np.diag([lk.inertia] * 3)), pin.SE3.Identity())
         offset = np.array([lk.length, 0.0, 0.0])
     model.gravity.linear = np.array([0.0, -robot.gravity, 0.0])

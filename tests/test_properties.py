@@ -77,7 +77,8 @@ def _pos(lo: float, hi: float):
 
 @st.composite
 def random_chains(draw, n_min: int = 1, n_max: int = 6):
-    """A valid random chain: n links with lengths, COM ratios, masses, inertias in broad ranges."""
+    """A valid random chain: n links with lengths, COM ratios, masses, inertias in broad
+    ranges, the COMs of about half the links off their joint lines (com_offset)."""
     n = draw(st.integers(n_min, n_max))
     links = []
     for i in range(n):
@@ -91,6 +92,9 @@ def random_chains(draw, n_min: int = 1, n_max: int = 6):
             "com_ratio": draw(_pos(0.0, 1.0)),
             "mass": mass,
             "inertia": rod * draw(_pos(0.1, 2.0)),
+            # the COM off the joint-to-joint line (com_offset) in about half the links
+            "com_offset": draw(st.one_of(st.just(0.0), _pos(-0.3, 0.3).filter(
+                lambda f: abs(f) >= 1e-12))) * length,
         })
     joints = [{"name": f"joint{i + 1}"} for i in range(n - 1)]
     return jumpbot.robot_from_dict({
@@ -234,10 +238,12 @@ def test_dM_minus_2C_skew_symmetric(module, args):
     N = _dM_dt(module.mass_matrix, robot, theta, omega) - 2 * C
     scale = _scale(M) * _scale(omega)
     assert_allclose(N, -N.T, rtol=0, atol=FD * scale)
-    # analytic dM/dt: d/dt [I_j delta_jk + K_jk cos(theta_j - theta_k)]
+    # analytic dM/dt: d/dt [I_j delta_jk + K_jk cos(theta_j - theta_k)
+    #                       + N_jk sin(theta_j - theta_k)]  (N: off-line COMs)
     K = robot.flight_inertia_coeffs if module is flight else robot.stance_inertia_coeffs
+    Nk = robot.flight_skew_coeffs if module is flight else robot.stance_skew_coeffs
     d = theta[:, None] - theta[None, :]
-    dM = -K * np.sin(d) * (omega[:, None] - omega[None, :])
+    dM = (-K * np.sin(d) + Nk * np.cos(d)) * (omega[:, None] - omega[None, :])
     assert_allclose(dM - 2 * C, -(dM - 2 * C).T, rtol=0, atol=ALGEBRA * scale)
     h = module.velocity_terms(robot, theta, omega)
     assert_allclose(C @ omega, h, rtol=0, atol=ALGEBRA * scale * _scale(omega))

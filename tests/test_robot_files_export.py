@@ -317,10 +317,13 @@ def same_robot(a, b, tol=1e-12, skip_top_length=False):
     for k, (x, y) in enumerate(zip(a.links, b.links, strict=True)):
         assert x.name == y.name
         assert near(x.mass, y.mass) and near(x.inertia, y.inertia), (x, y)
-        if skip_top_length and k == a.n - 1:
-            assert near(x.com_ratio * x.length, y.com_ratio * y.length), (x, y)
+        if skip_top_length and k == a.n - 1:  # the top link's end lies beyond its COM: the
+            # joint-to-COM distance is what the file says
+            assert near(math.hypot(x.com_ratio * x.length, x.com_offset),
+                        y.com_ratio * y.length) and y.com_offset == 0.0, (x, y)
         else:
             assert near(x.length, y.length) and near(x.com_ratio, y.com_ratio), (x, y)
+            assert near(x.com_offset, y.com_offset), (x, y)
     for x, y in zip(a.joints, b.joints, strict=True):
         assert x.name == y.name
         for side in ("lower", "upper"):

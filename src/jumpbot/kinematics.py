@@ -22,6 +22,7 @@ __all__ = [
     "foot_velocity",
     "link_com_velocities",
     "com_jacobian",
+    "com_acceleration",
     "foot_jacobian",
 ]
 
@@ -47,28 +48,64 @@ def joint_positions(robot: Robot, theta, foot=None) -> np.ndarray:
     return pts + _point("foot", foot)[..., None, :]
 
 
+def _perp(robot: Robot, theta: np.ndarray, x: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """x + w_j u'(theta_j) per link (the off-line COM part), or x itself without com_offset."""
+    return x + w[:, None] * _du(theta) if robot.has_com_offset else x
+
+
+def _com_arms(robot: Robot, theta: np.ndarray) -> np.ndarray:
+    """b_j u(theta_j) + b'_j u'(theta_j), (..., n, 2): link j's share of the COM offset."""
+    return _perp(robot, theta, robot.barycentric_offsets[:, None] * _u(theta),
+                 robot.barycentric_perpendicular_offsets)
+
+
+def _com_offset(robot: Robot, theta: np.ndarray) -> np.ndarray:
+    """sum_j b_j u(theta_j) + b'_j u'(theta_j), (..., 2): the COM from the foot tip."""
+    x = np.einsum("j,...jd->...d", robot.barycentric_offsets, _u(theta))
+    if robot.has_com_offset:
+        x = x + np.einsum("j,...jd->...d", robot.barycentric_perpendicular_offsets, _du(theta))
+    return x
+
+
 def link_com_positions(robot: Robot, theta, foot=None) -> np.ndarray:
-    """Each link's COM, (..., n, 2): ``P_1 + sum_j c_ij u(theta_j)``."""
+    """Each link's COM, (..., n, 2): ``P_1 + sum_j c_ij u(theta_j) + e_i u'(theta_i)``."""
     theta = as_vector("theta", theta, robot.n)
-    return np.einsum("ij,...jd->...id", robot.com_offsets, _u(theta)) + _point("foot", foot)[..., None, :]
+    x = np.einsum("ij,...jd->...id", robot.com_offsets, _u(theta))
+    return _perp(robot, theta, x, robot.perpendicular_offsets) + _point("foot", foot)[..., None, :]
 
 
 def com_position(robot: Robot, theta, foot=None) -> np.ndarray:
-    """The whole-body COM r_cm, (..., 2): ``P_1 + sum_j b_j u(theta_j)`` (eq. 7 as f_cm)."""
+    """The whole-body COM r_cm, (..., 2): ``P_1 + sum_j b_j u(theta_j) + b'_j u'(theta_j)``
+    (eq. 7 as f_cm)."""
     theta = as_vector("theta", theta, robot.n)
-    return np.einsum("j,...jd->...d", robot.barycentric_offsets, _u(theta)) + _point("foot", foot)
+    return _com_offset(robot, theta) + _point("foot", foot)
 
 
 def foot_from_com(robot: Robot, theta, com) -> np.ndarray:
     """The foot tip P_1 given the COM position (flight), (..., 2)."""
     theta = as_vector("theta", theta, robot.n)
-    return as_vector("com", com, 2) - np.einsum("j,...jd->...d", robot.barycentric_offsets, _u(theta))
+    return as_vector("com", com, 2) - _com_offset(robot, theta)
 
 
 def com_jacobian(robot: Robot, theta) -> np.ndarray:
-    """d r_cm / d theta with the foot tip fixed, (..., 2, n): columns b_j u'(theta_j) (J_cm of eq. 8)."""
+    """d r_cm / d theta with the foot tip fixed, (..., 2, n): columns b_j u'(theta_j) -
+    b'_j u(theta_j) (J_cm of eq. 8)."""
     theta = as_vector("theta", theta, robot.n)
-    return np.swapaxes(robot.barycentric_offsets[:, None] * _du(theta), -1, -2)
+    J = robot.barycentric_offsets[:, None] * _du(theta)
+    if robot.has_com_offset:
+        J = J - robot.barycentric_perpendicular_offsets[:, None] * _u(theta)
+    return np.swapaxes(J, -1, -2)
+
+
+def com_acceleration(robot: Robot, theta, omega, alpha, foot_acc=None) -> np.ndarray:
+    """COM acceleration, (..., 2), for a foot tip accelerating at ``foot_acc`` (default at
+    rest): ``J_cm alpha - sum_j omega_j^2 (b_j u(theta_j) + b'_j u'(theta_j))``."""
+    theta = as_vector("theta", theta, robot.n)
+    omega = as_vector("omega", omega, robot.n)
+    alpha = as_vector("alpha", alpha, robot.n)
+    a = np.einsum("...dj,...j->...d", com_jacobian(robot, theta), alpha)
+    a = a - np.einsum("...jd,...j->...d", _com_arms(robot, theta), omega**2)
+    return a + _point("foot_acc", foot_acc)
 
 
 def com_velocity(robot: Robot, theta, omega, foot_vel=None) -> np.ndarray:
@@ -89,6 +126,8 @@ def link_com_velocities(robot: Robot, theta, omega, foot_vel=None) -> np.ndarray
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
     v = np.einsum("ij,...jd,...j->...id", robot.com_offsets, _du(theta), omega)
+    if robot.has_com_offset:  # d/dt e_i u'(theta_i) = -e_i omega_i u(theta_i)
+        v = v - (robot.perpendicular_offsets * omega)[..., None] * _u(theta)
     return v + _point("foot_vel", foot_vel)[..., None, :]
 
 

@@ -67,6 +67,10 @@ class Link:
         kg (> 0).
     inertia : float
         Moment of inertia about the link's own COM, kg m^2 (> 0).
+    com_offset : float
+        The COM's distance from the joint-to-joint line, m (default 0): the COM lies at
+        ``com_ratio * length`` along the link and ``com_offset`` perpendicular to it, +90
+        degrees counter-clockwise from the link's direction.
     """
 
     name: str
@@ -74,6 +78,7 @@ class Link:
     com_ratio: float
     mass: float
     inertia: float
+    com_offset: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -117,6 +122,9 @@ class Robot:
         ground on link 1.
     source : str
         Where the description came from (a path or ``"built-in:NAME"``).
+    file_map : jumpbot.robot_files.FileMap or None
+        For a robot read from an MJCF or URDF file: how its links, joint angles and torques
+        map to the file's own names and signs (re-rooted or not); None otherwise.
     """
 
     name: str
@@ -125,6 +133,7 @@ class Robot:
     gravity: float = 9.81
     stance_pivot: str = "passive"
     source: str = field(default="<memory>", compare=False)
+    file_map: Any = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         _coerce_parts(self)
@@ -161,6 +170,17 @@ class Robot:
         """m = sum of m_i, kg."""
         return float(self.masses.sum())
 
+    @cached_property
+    def perpendicular_offsets(self) -> np.ndarray:
+        """e_i: each link's ``com_offset``, m, shape (n,) (its COM lies ``e_i u'(theta_i)``
+        off the joint-to-joint line, u'(t) = (-sin t, cos t))."""
+        return _readonly(np.array([lk.com_offset for lk in self.links]))
+
+    @cached_property
+    def has_com_offset(self) -> bool:
+        """True when some link's COM lies off its joint-to-joint line (``com_offset != 0``)."""
+        return bool(np.any(self.perpendicular_offsets != 0.0))
+
     # -- constant matrices of the dynamics (see kernels/chain.py) ----------------------
     @cached_property
     def com_offsets(self) -> np.ndarray:
@@ -185,12 +205,21 @@ class Robot:
         return _readonly(xi @ self.com_offsets)
 
     @cached_property
+    def barycentric_perpendicular_offsets(self) -> np.ndarray:
+        """b'_j = xi_j e_j: the whole COM is ``P_1 + sum_j (b_j u(theta_j) + b'_j u'(theta_j))``.
+
+        Shape (n,); zero when no link has a ``com_offset``.
+        """
+        return _readonly(self.masses * self.perpendicular_offsets / self.total_mass)
+
+    @cached_property
     def stance_inertia_coeffs(self) -> np.ndarray:
-        """K^s_jk = sum_i m_i c_ij c_ik: the inertia coefficients about the foot tip (eq. 9), (n, n).
+        """K^s_jk = sum_i m_i (c_ij c_ik + e_ij e_ik): the inertia coefficients about the foot
+        tip (eq. 9), (n, n), with e_ij = e_i delta_ij the perpendicular COM offsets.
 
         Built in O(n^2) from the structure of c: for j < k only links i >= k see both
         offsets, so K^s_jk = l_j (m_k a_k + l_k M_k) with a_k = alpha_k l_k and
-        M_k = sum_{i>k} m_i; K^s_kk = m_k a_k^2 + l_k^2 M_k.
+        M_k = sum_{i>k} m_i; K^s_kk = m_k (a_k^2 + e_k^2) + l_k^2 M_k.
         """
         m, l = self.masses, self.lengths
         a = self.com_ratios * l
@@ -199,23 +228,88 @@ class Robot:
         Ks = np.triu(np.outer(l, row), 1)                # j < k: l_j row_k
         Ks = Ks + Ks.T
         Ks[np.diag_indices_from(Ks)] = m * a * a + l * l * above
+        if self.has_com_offset:
+            e = self.perpendicular_offsets
+            Ks[np.diag_indices_from(Ks)] += m * e * e
         return _readonly(Ks)
 
     @cached_property
-    def flight_inertia_coeffs(self) -> np.ndarray:
-        """K_jk = sum_i m_i d_ij d_ik with d_ij = c_ij - b_j (offsets about the COM), shape (n, n).
+    def stance_skew_coeffs(self) -> np.ndarray:
+        """N^s_jk = sum_i m_i (c_ij e_ik - e_ij c_ik), (n, n), antisymmetric: with off-line
+        COMs the stance mass matrix is ``I_j delta_jk + K^s_jk cos(theta_j - theta_k) +
+        N^s_jk sin(theta_j - theta_k)``. N^s_jk = l_j m_k e_k for j < k. Zero without
+        ``com_offset``."""
+        Ns = np.triu(np.outer(self.lengths, self.masses * self.perpendicular_offsets), 1)
+        return _readonly(Ns - Ns.T)
 
-        The flight rotational mass matrix is ``M_jk = I_j delta_jk + K_jk cos(theta_j - theta_k)``
-        (the M(q_b) block of eq. 2 in absolute angles). Since sum_i m_i c_ij = m b_j,
-        K = K^s - m b b^T (O(n^2)).
+    @cached_property
+    def flight_inertia_coeffs(self) -> np.ndarray:
+        """K_jk = sum_i m_i (d_ij d_ik + f_ij f_ik) with d_ij = c_ij - b_j, f_ij = e_ij - b'_j
+        (offsets about the COM), shape (n, n).
+
+        The flight rotational mass matrix is ``M_jk = I_j delta_jk + K_jk cos(theta_j - theta_k)
+        (+ N_jk sin(theta_j - theta_k))`` (the M(q_b) block of eq. 2 in absolute angles).
+        Since sum_i m_i c_ij = m b_j, K = K^s - m (b b^T + b' b'^T) (O(n^2)).
         """
         b = self.barycentric_offsets
-        return _readonly(self.stance_inertia_coeffs - self.total_mass * np.outer(b, b))
+        K = self.stance_inertia_coeffs - self.total_mass * np.outer(b, b)
+        if self.has_com_offset:
+            bp = self.barycentric_perpendicular_offsets
+            K = K - self.total_mass * np.outer(bp, bp)
+        return _readonly(K)
+
+    @cached_property
+    def flight_skew_coeffs(self) -> np.ndarray:
+        """N_jk = sum_i m_i (d_ij f_ik - f_ij d_ik) = N^s_jk - m (b_j b'_k - b'_j b_k), (n, n)."""
+        b, bp = self.barycentric_offsets, self.barycentric_perpendicular_offsets
+        return _readonly(self.stance_skew_coeffs
+                         - self.total_mass * (np.outer(b, bp) - np.outer(bp, b)))
 
     @cached_property
     def gravity_torque_coeffs(self) -> np.ndarray:
-        """m g b_j, N m, shape (n,): the stance gravity torques are ``m g b_j cos(theta_j)``."""
+        """m g b_j, N m, shape (n,): the stance gravity torques are ``m g b_j cos(theta_j)``
+        (``- m g b'_j sin(theta_j)`` with off-line COMs)."""
         return _readonly(self.total_mass * self.gravity * self.barycentric_offsets)
+
+    @cached_property
+    def gravity_torque_perpendicular_coeffs(self) -> np.ndarray:
+        """m g b'_j, N m, shape (n,): G_j = m g (b_j cos theta_j - b'_j sin theta_j)."""
+        return _readonly(self.total_mass * self.gravity * self.barycentric_perpendicular_offsets)
+
+    def chain_arrays(self, plant: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(K, I, gb) of the compiled chain kernels (:func:`jumpbot.kernels.chain.chain_terms`)
+        and of :mod:`jumpbot.dynamics.terms` for ``plant`` "flight" (about the COM, no gravity
+        torque) or "stance"/"flat" (about the foot tip); read-only.
+
+        Without ``com_offset``: K (n, n), gb (n,), the arrays the robot's properties hold.
+        With it, the kernels' extended layout: K = [K | N] (n, 2n), gb = [m g b | m g b']
+        (2n,), so that ``M = I + K cos + N sin`` and ``G = gb cos - gs sin``.
+        """
+        return self._chain_flight if plant == "flight" else self._chain_stance
+
+    def _chain(self, K, N, gb, gs):
+        if self.has_com_offset:
+            K, gb = np.hstack([K, N]), np.concatenate([gb, gs])
+        return _readonly(K), self.inertias, _readonly(gb)
+
+    @cached_property
+    def _chain_flight(self):
+        z = np.zeros(self.n)
+        return self._chain(self.flight_inertia_coeffs, self.flight_skew_coeffs, z, z)
+
+    @cached_property
+    def _chain_stance(self):
+        return self._chain(self.stance_inertia_coeffs, self.stance_skew_coeffs,
+                           self.gravity_torque_coeffs, self.gravity_torque_perpendicular_coeffs)
+
+    @cached_property
+    def barycentric_pairs(self) -> np.ndarray:
+        """b (n,) without ``com_offset``, else [b | b'] (2n,): the kernels' layout of the
+        whole COM's offsets ``sum_j b_j u(theta_j) + b'_j u'(theta_j)``."""
+        if not self.has_com_offset:
+            return self.barycentric_offsets
+        return _readonly(np.concatenate([self.barycentric_offsets,
+                                         self.barycentric_perpendicular_offsets]))
 
     @cached_property
     def free_fall_acceleration(self) -> np.ndarray:
@@ -277,7 +371,8 @@ class Robot:
             "stance_pivot": self.stance_pivot,
             "links": [
                 {"name": lk.name, "length": lk.length, "com_ratio": lk.com_ratio,
-                 "mass": lk.mass, "inertia": lk.inertia}
+                 "mass": lk.mass, "inertia": lk.inertia,
+                 **({"com_offset": lk.com_offset} if lk.com_offset != 0.0 else {})}
                 for lk in self.links
             ],
             "joints": joints,
@@ -297,7 +392,8 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 import numbers  # noqa: E402  (used only by the validation below)
 import sys  # noqa: E402
 
-_LINK_KEYS = {"name", "length", "com_ratio", "mass", "inertia"}
+_LINK_KEYS = {"name", "length", "com_ratio", "mass", "inertia", "com_offset"}
+_LINK_REQUIRED = _LINK_KEYS - {"com_offset"}
 _JOINT_KEYS = {"name", "lower", "upper", "actuator"}
 _ACTUATOR_KEYS = {"stall_torque", "no_load_speed"}
 _TOP_KEYS = {"name", "gravity", "links", "joints", "stance_pivot"}
@@ -404,6 +500,9 @@ def _validate_robot(robot: Robot, where: str) -> None:
         a = _number(w, "com_ratio", lk.com_ratio)
         if not 0.0 <= a <= 1.0:
             raise _fail(w, "com_ratio", a, "must be in [0, 1]")
+        e = _number(w, "com_offset", lk.com_offset)
+        if e != 0.0 and abs(e) < _TINY:
+            raise _fail(w, "com_offset", e, f"too small: 0 or |com_offset| >= {_TINY:.3g} m")
     if len(robot.joints) != len(robot.links) - 1:
         raise _fail(where, "joints", f"{len(robot.joints)} joints",
                     f"a chain of {len(robot.links)} links needs exactly {len(robot.links) - 1}")
@@ -435,13 +534,15 @@ def _validate_whole(robot: Robot, where: str, g: float) -> None:
     ln = np.array([float(lk.length) for lk in links])
     al = np.array([float(lk.com_ratio) for lk in links])
     inertia = np.array([float(lk.inertia) for lk in links])
+    ev = np.array([float(lk.com_offset) for lk in links])
     with np.errstate(over="ignore", invalid="ignore", under="ignore"):
         total = float(m.sum())
         if not math.isfinite(total):
             raise RobotFileError(f"{where}: links: total mass = {total} kg (the sum of the {n} "
                                  "masses overflows): it must be a finite number")
         above = np.concatenate([np.cumsum(m[::-1])[::-1][1:], [0.0]])  # sum of m_i over i > j
-        diag = inertia + ln * ln * (al * al * m + above)  # pinned-stance M_jj (about the foot tip)
+        # pinned-stance M_jj (about the foot tip)
+        diag = inertia + ln * ln * (al * al * m + above) + m * ev * ev
         gtorque = g * ln * (al * m + above)  # m g b_j: the largest gravity torque on link j
     for values, what in ((diag, "mass-matrix entry I + l^2 (alpha^2 m + mass above)"),
                          (gtorque, "gravity torque g l (alpha m + mass above)")):
@@ -460,13 +561,18 @@ def _validate_whole(robot: Robot, where: str, g: float) -> None:
         return
     th = _reference_posture(n)
     cosd = np.cos(th[:, None] - th[None, :])
+    sind = np.sin(th[:, None] - th[None, :])
     c = np.tril(np.broadcast_to(ln, (n, n)), -1) + np.diag(al * ln)  # c_ij of the COM offsets
+    e = np.diag(ev)  # e_ij = e_i delta_ij, the perpendicular ones
     with np.errstate(over="ignore", invalid="ignore", under="ignore"):
-        ks = c.T @ (m[:, None] * c)
+        ks = c.T @ (m[:, None] * c) + e.T @ (m[:, None] * e)
+        ns = c.T @ (m[:, None] * e) - e.T @ (m[:, None] * c)
         d = c - (m @ c / total)[None, :]
-        kf = d.T @ (m[:, None] * d)
-        for kind, K in (("pinned-stance", ks), ("flight", kf)):
-            M = np.diag(inertia) + K * cosd
+        f = e - (m @ e / total)[None, :]
+        kf = d.T @ (m[:, None] * d) + f.T @ (m[:, None] * f)
+        nf = d.T @ (m[:, None] * f) - f.T @ (m[:, None] * d)
+        for kind, K, N in (("pinned-stance", ks, ns), ("flight", kf, nf)):
+            M = np.diag(inertia) + K * cosd + N * sind
             if not np.isfinite(M).all():
                 raise RobotFileError(f"{where}: the {kind} mass matrix overflows (non-finite "
                                      "entries): masses, lengths and inertias are too large")
@@ -520,7 +626,7 @@ def robot_from_dict(data: dict[str, Any], source: str = "<memory>") -> Robot:
     links = []
     for i, raw in enumerate(links_raw, start=1):
         w = f"{source}: links[{i}]"
-        _check_keys(w, raw, _LINK_KEYS, _LINK_KEYS)
+        _check_keys(w, raw, _LINK_KEYS, _LINK_REQUIRED)
         if not isinstance(raw["name"], str):
             raise _fail(w, "name", raw["name"], "must be a string")
         links.append(Link(
@@ -529,6 +635,7 @@ def robot_from_dict(data: dict[str, Any], source: str = "<memory>") -> Robot:
             com_ratio=_number(w, "com_ratio", raw["com_ratio"]),
             mass=_number(w, "mass", raw["mass"]),
             inertia=_number(w, "inertia", raw["inertia"]),
+            com_offset=_number(w, "com_offset", raw.get("com_offset", 0.0)),
         ))
     joints_raw = data.get("joints", [])
     if not isinstance(joints_raw, list):
@@ -603,10 +710,18 @@ def _parse_toml(content: str, source: str) -> dict:
                              f"read ({detail}); numbers must be finite floats") from None
 
 
-def load_robot(name_or_path: str | Path | Robot) -> Robot:
+def load_robot(name_or_path: str | Path | Robot, contact=None, ignore=()) -> Robot:
     """Load a robot: a built-in name (see :func:`builtin_robots`) or a path to a TOML file,
     an MJCF file (``.xml``/``.mjcf``, :func:`jumpbot.robot_files.from_mjcf`) or a URDF file
     (``.urdf``, :func:`jumpbot.robot_files.from_urdf`, gravity 9.81 m/s^2).
+
+    MJCF and URDF only: ``contact`` names the body the chain stands on, at either end of
+    the file's chain (a robot described from the torso down is re-rooted there), as a
+    body name or ``(body name, (x, y, z))`` with the contact point in that body's frame;
+    ``ignore`` lists joint properties jumpbot has no place for and drops instead of
+    refusing (``"armature"``, ``"damping"``, ``"frictionloss"``, ``"stiffness"``,
+    ``"actuators"``). The robot's ``file_map`` maps joint angles and torques back to the
+    file's names and signs.
 
     A :class:`Robot` passed in is returned unchanged. The file is read as UTF-8; a UTF-8
     byte-order mark at its start is allowed.
@@ -617,8 +732,18 @@ def load_robot(name_or_path: str | Path | Robot) -> Robot:
         If the name is neither a built-in nor a readable file (a directory, a missing
         file), or the file is invalid.
     """
-    if isinstance(name_or_path, Robot):
+    if isinstance(name_or_path, Robot) and contact is None and not ignore:
         return name_or_path
+    if contact is not None or ignore:
+        suffix = Path(str(name_or_path)).suffix.lower() if isinstance(name_or_path,
+                                                                        (str, Path)) else ""
+        if suffix not in (".xml", ".mjcf", ".urdf"):
+            from .errors import InputError
+
+            what = "contact" if contact is not None else "ignore"
+            raise InputError(f"{what} = {_show(contact if contact is not None else ignore)}: "
+                             "applies to MJCF and URDF files only (a TOML robot already "
+                             "starts at its contact point)")
     if not isinstance(name_or_path, (str, Path)):
         raise RobotFileError(f"robot = {_show(name_or_path)}: must be a built-in robot name, "
                              "the path of a TOML robot file or a jumpbot.Robot")
@@ -644,7 +769,7 @@ def load_robot(name_or_path: str | Path | Robot) -> Robot:
             from . import robot_files
 
             reader = robot_files.from_urdf if suffix == ".urdf" else robot_files.from_mjcf
-            return reader(path, source)
+            return reader(path, source, contact=contact, ignore=ignore)
         try:
             raw = path.read_bytes()
         except OSError as exc:

@@ -7,7 +7,7 @@ in tests/test_robot_files_export.py).
 Both files use jumpbot's own plane: the chain moves in the x-y plane, every joint turns
 about +z (counter-clockwise positive), gravity acts along -y. Each link is a body (MJCF) or
 link (URDF) whose frame sits at its proximal joint with its x axis along the link: the COM
-at ``(com_ratio * length, 0, 0)``, the mass, and the inertia about the COM ``I`` on all
+at ``(com_ratio * length, com_offset, 0)``, the mass, and the inertia about the COM ``I`` on all
 three axes (only the z entry plays a part in planar motion). Link ``i + 1``'s frame sits at
 ``(length_i, 0, 0)`` in link ``i``'s frame, on the joint ``joint_i``.
 
@@ -42,9 +42,10 @@ world body) becomes the body ``world_``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from xml.sax.saxutils import quoteattr
 
-__all__ = ["to_mjcf", "to_urdf", "from_mjcf", "from_urdf"]
+__all__ = ["FileMap", "to_mjcf", "to_urdf", "from_mjcf", "from_urdf"]
 
 
 def _f(x: float) -> str:
@@ -127,7 +128,7 @@ def to_mjcf(robot) -> str:
             extra += (f'<site name={q(bname[i] + ":tip")} pos="{_f(lk.length)} 0 0" '
                       f'size="{_f(r)}"/>')
         return (f'<body name={q(bname[i])} pos="{pos}">'
-                f'<inertial pos="{_f(a)} 0 0" mass="{_f(lk.mass)}" '
+                f'<inertial pos="{_f(a)} {_f(lk.com_offset)} 0" mass="{_f(lk.mass)}" '
                 f'diaginertia="{_f(I)} {_f(I)} {_f(I)}"/>'
                 f"{jx}"
                 f'<geom name={q(bname[i] + ":geom")} type="capsule" size="{_f(r)}" '
@@ -198,7 +199,8 @@ def to_urdf(robot) -> str:
         out += [
             f"  <link name={q(lk.name)}>",
             "    <inertial>",
-            f'      <origin xyz="{_f(lk.com_ratio * lk.length)} 0 0" rpy="0 0 0"/>',
+            f'      <origin xyz="{_f(lk.com_ratio * lk.length)} {_f(lk.com_offset)} 0" '
+            'rpy="0 0 0"/>',
             f'      <mass value="{_f(lk.mass)}"/>',
             f'      <inertia ixx="{I}" ixy="0" ixz="0" iyy="{I}" iyz="0" izz="{I}"/>',
             "    </inertial>",
@@ -252,13 +254,18 @@ def _err(source: str, what: str):
     return RobotFileError(f"{source}: {' '.join(str(what).split())}")
 
 
-def _chain_to_robot(source, name, gravity, stance_pivot, links, joints, root_axis, tip):
-    """A Robot from the chain in world coordinates.
+def _chain_to_robot(source, name, gravity, stance_pivot, links, joints, root_axis, tip,
+                    refs=None, file_map=None):
+    """A Robot from the chain in world coordinates, and the plane's frame and the joints'
+    (sign, offset): ``q_jumpbot = sign * q_file + offset``.
 
     ``links``: [(name, anchor (3,), com (3,), mass, inertia (3, 3) about the COM in world
     axes)], anchor of link 1 = the foot tip; ``joints``: [(name, axis (3,), lower, upper,
     actuator)] of joint 1..n-1 in file coordinates; ``root_axis``: the root hinge's axis or
-    None; ``tip``: the top link's distal end (3,) or None; ``gravity``: (3,) vector.
+    None; ``tip``: the top link's distal end (3,) or None; ``gravity``: (3,) vector;
+    ``refs``: each joint's file angle in the posture given (MuJoCo's qpos0; default 0);
+    ``file_map``: a callable (signs, offsets, thetas, origin, ex, ey) -> FileMap, kept on
+    the robot.
     """
     import numpy as np
 
@@ -332,31 +339,255 @@ def _chain_to_robot(source, name, gravity, stance_pivot, links, joints, root_axi
             raise _err(source, f"link {lname!r}: its two joints coincide: length 0")
         u = d / length
         rel = c - p0
+        # the COM's distance from the joint-to-joint line, +90 degrees counter-clockwise
+        # (round-off of the file's transforms, below 1e-12 of the length, is no offset)
         perp = float(u[0] * rel[1] - u[1] * rel[0])
-        if abs(perp) > 1e-9 * length:
-            raise _err(source, f"link {lname!r}: its centre of mass lies {perp:.3g} m off the "
-                               "line from joint to joint: jumpbot needs it on that line "
-                               "(off-line COMs are not supported yet)")
+        perp = 0.0 if abs(perp) <= 1e-12 * length else perp
         ratio = float(rel @ u) / length
+        if not -1e-12 <= ratio <= 1.0 + 1e-12:
+            raise _err(source, f"link {lname!r}: its centre of mass lies at {ratio:.6g} of "
+                               "the way from its joint to the next, beyond the link: jumpbot "
+                               "needs it between the two joints (com_ratio in [0, 1])")
         ratio = min(max(ratio, 0.0), 1.0) if abs(ratio - min(max(ratio, 0.0), 1.0)) < 1e-12 \
             else ratio
         izz = float(normal @ np.asarray(inertia3, float) @ normal)
         out_links.append(Link(name=lname, length=length, com_ratio=ratio, mass=float(mass),
-                              inertia=izz))
+                              inertia=izz, com_offset=perp))
         thetas.append(math.atan2(u[1], u[0]))
-    out_joints = []
+    out_joints, offsets = [], []
     for i, (jname, _axis, lo, hi, act) in enumerate(joints):
-        off = math.remainder(thetas[i + 1] - thetas[i], 2 * math.pi)
         s = signs[i]
+        ref = 0.0 if refs is None else float(refs[i])
+        off = math.remainder(thetas[i + 1] - thetas[i] - s * ref, 2 * math.pi)
+        offsets.append(off)
         if s < 0:
             lo, hi = (None if hi is None else -hi), (None if lo is None else -lo)
         out_joints.append(Joint(name=jname, lower=None if lo is None else off + lo,
                                 upper=None if hi is None else off + hi, actuator=act))
+    fmap = None if file_map is None else file_map(tuple(signs), tuple(offsets),
+                                                  tuple(thetas), origin, ex, ey)
     return Robot(name=name, links=tuple(out_links), joints=tuple(out_joints), gravity=gn,
-                 stance_pivot=stance_pivot, source=source)
+                 stance_pivot=stance_pivot, source=source, file_map=fmap)
+
+@dataclass(frozen=True, eq=False)
+class FileMap:
+    """How a robot read from an MJCF or URDF file maps back to the file's own coordinates
+    (``robot.file_map``; None for a TOML robot).
+
+    jumpbot's chain starts at the contact point (link 1's proximal end); a file described
+    from the torso down and loaded with ``contact=`` is re-rooted (``rerooted``): its links
+    in reverse order, each joint's angle and torque with the sign of the reversed joint.
+
+    Attributes
+    ----------
+    links : tuple of str
+        The file's body (MJCF) or link (URDF) of each jumpbot link 1..n.
+    joints : tuple of str
+        The file's joint of each jumpbot joint 1..n-1.
+    signs, offsets : tuple of float
+        ``q_jumpbot_i = signs_i * q_file + offsets_i`` (rad) and ``tau_file = signs_i *
+        tau_jumpbot_i`` (N m): the sign is -1 where the file's joint turns the other way
+        (its axis against the plane's normal, or a re-rooted joint).
+    rerooted : bool
+    contact : (str, (3,) tuple)
+        The contact body and the point on it, in that body's frame (m).
+    root_joint : str or None
+        The file's root hinge (MJCF: the hinge of a slide-slide-hinge or hinge root; URDF:
+        the planar or revolute root), which gives the absolute angle of jumpbot link
+        ``root_link + 1``: ``theta = root_sign * q_root + root_offset``.
+    root_link : int
+        0-based index of that link (0, or n - 1 when re-rooted).
+    root_sign, root_offset : float
+    origin, ex, ey : (3,) arrays
+        The plane of motion: the file's point ``origin + x ex + y ey`` is jumpbot's (x, y);
+        ``origin`` is the contact point in the file's reference posture.
+    """
+
+    source: str
+    links: tuple
+    joints: tuple
+    signs: tuple
+    offsets: tuple
+    rerooted: bool
+    contact: tuple
+    root_joint: object
+    root_link: int
+    root_sign: float
+    root_offset: float
+    origin: object
+    ex: object
+    ey: object
+
+    def joint_angles_to_file(self, q) -> dict:
+        """{file joint name: angle (rad)} from jumpbot's joint angles q (..., n-1)."""
+        import numpy as np
+
+        q = np.asarray(q, dtype=float)
+        return {name: s * (q[..., i] - o) for i, (name, s, o) in
+                enumerate(zip(self.joints, self.signs, self.offsets, strict=True))}
+
+    def joint_angles_from_file(self, angles) -> "object":
+        """jumpbot's joint angles q (..., n-1) from {file joint name: angle (rad)}."""
+        import numpy as np
+
+        if not self.joints:
+            return np.zeros(0)
+        return np.stack([s * np.asarray(angles[name], dtype=float) + o for name, s, o in
+                         zip(self.joints, self.signs, self.offsets, strict=True)], axis=-1)
+
+    def torques_to_file(self, tau) -> dict:
+        """{file joint name: torque (N m)} from jumpbot's joint torques tau (..., n-1); the
+        same map takes joint rates and accelerations (without the offsets)."""
+        import numpy as np
+
+        tau = np.asarray(tau, dtype=float)
+        return {name: s * tau[..., i] for i, (name, s) in
+                enumerate(zip(self.joints, self.signs, strict=True))}
+
+    def torques_from_file(self, torques) -> "object":
+        """jumpbot's joint torques tau (..., n-1) from {file joint name: torque (N m)}."""
+        import numpy as np
+
+        if not self.joints:
+            return np.zeros(0)
+        return np.stack([s * np.asarray(torques[name], dtype=float) for name, s in
+                         zip(self.joints, self.signs, strict=True)], axis=-1)
+
+    def to_world(self, point) -> "object":
+        """The file's 3-D point (..., 3) of jumpbot's planar point (..., 2)."""
+        import numpy as np
+
+        p = np.asarray(point, dtype=float)
+        return self.origin + p[..., :1] * self.ex + p[..., 1:2] * self.ey
+
+    def from_world(self, point) -> "object":
+        """jumpbot's planar point (..., 2) of the file's 3-D point (..., 3)."""
+        import numpy as np
+
+        d = np.asarray(point, dtype=float) - self.origin
+        return np.stack([d @ self.ex, d @ self.ey], axis=-1)
 
 
-def from_mjcf(path, source: str | None = None):
+def _contact_spec(source, contact):
+    """(body name, point (3,) or None) of ``contact``: a name, or (name, (x, y, z))."""
+    import numpy as np
+
+    if contact is None:
+        return None
+    if isinstance(contact, str):
+        return contact, None
+    try:
+        body, point = contact
+        p = np.asarray(point, dtype=float).reshape(3)
+    except (TypeError, ValueError):
+        raise _input(f"contact = {contact!r}: must be a body name or (body name, (x, y, z)), "
+                     "the point in the body's frame, m") from None
+    if not isinstance(body, str) or not np.isfinite(p).all():
+        raise _input(f"contact = {contact!r}: must be a body name or (body name, (x, y, z)) "
+                     "with a finite point")
+    return body, p
+
+
+def _input(msg):
+    from .errors import InputError
+
+    return InputError(" ".join(msg.split()))
+
+
+def _rooted(source, contact, names, frames, tips, links, joints, refs, root):
+    """The chain as jumpbot reads it, for a contact at either end of the file's chain.
+
+    ``links`` [(name, anchor, com, mass, inertia3)] and ``joints`` [(name, axis, lo, hi,
+    act)] in the file's order (link 0 the root body); ``frames`` [(pos (3,), R (3, 3))] of
+    the bodies; ``tips`` {body index: point (3,)} of the '<body>:tip' sites/frames;
+    ``root``: (root joint name or None, its axis or None, its file angle).
+    Returns (links, joints, refs, root_axis, tip, map_fields).
+    """
+    import numpy as np
+
+    n = len(links)
+    spec = _contact_spec(source, contact)
+    rname, raxis, rref = root
+    if spec is None:
+        k = 0
+        point_w = np.asarray(links[0][1], float)
+        plocal = frames[0][1].T @ (point_w - frames[0][0])
+    else:
+        body, point = spec
+        if body not in names:
+            raise _input(f"contact = {body!r}: no such body in {source} (bodies: "
+                         f"{', '.join(names)})")
+        k = names.index(body)
+        if k not in (0, n - 1):
+            raise _input(f"contact = {body!r}: a body in the middle of the chain: the contact "
+                         f"must be at an end, {names[0]!r} or {names[-1]!r}")
+        pos, R = frames[k]
+        if point is None:
+            if k in tips:  # a '<body>:tip' site or frame
+                point_w = np.asarray(tips[k], float)
+            elif k == 0:
+                point_w = np.asarray(links[0][1], float)
+            else:  # twice as far from its joint as its COM
+                a, c = np.asarray(links[k][1], float), np.asarray(links[k][2], float)
+                if np.linalg.norm(c - a) == 0:
+                    raise _input(f"contact = {body!r}: its COM lies on its joint, so no "
+                                 "contact point follows: give (body, (x, y, z))")
+                point_w = a + 2.0 * (c - a)
+        else:
+            point_w = pos + R @ point
+        plocal = R.T @ (point_w - pos)
+    contact_field = (names[k], tuple(float(v) for v in plocal))
+    if k == 0 or n == 1:
+        first = (links[0][0], point_w, *links[0][2:])
+        tip = tips.get(n - 1)
+        return ([first] + list(links[1:]), list(joints), list(refs), raxis, tip,
+                dict(links=tuple(names), joints=tuple(j[0] for j in joints), rerooted=False,
+                     contact=contact_field, root_joint=rname, root_link=0, root_ref=rref))
+    # re-rooted: link i is the file's body n - i; its proximal anchor the file's joint n - i + 1
+    rl = [(links[n - 1][0], point_w, *links[n - 1][2:])]
+    for i in range(2, n + 1):
+        b = n - i
+        rl.append((links[b][0], np.asarray(links[b + 1][1], float), *links[b][2:]))
+    rj = [(j[0], -np.asarray(j[1], float), *j[2:]) for j in reversed(joints)]
+    rr = list(reversed(refs))
+    normal = raxis if raxis is not None else -np.asarray(joints[-1][1], float)
+    return (rl, rj, rr, normal, tips.get(0),
+            dict(links=tuple(reversed(names)), joints=tuple(j[0] for j in rj), rerooted=True,
+                 contact=contact_field, root_joint=rname, root_link=n - 1, root_ref=rref))
+
+
+def _file_map(source, fields, root_axis_given):
+    """The callable _chain_to_robot builds the FileMap with."""
+    def build(signs, offsets, thetas, origin, ex, ey):
+        import numpy as np
+
+        k = fields["root_link"]
+        normal = np.cross(ex, ey)
+        rs = 1.0
+        if root_axis_given is not None:
+            rs = 1.0 if float(np.asarray(root_axis_given, float) @ normal) > 0 else -1.0
+        ro = math.remainder(thetas[k] - rs * fields["root_ref"], 2 * math.pi)
+        return FileMap(source=source, links=fields["links"], joints=fields["joints"],
+                       signs=signs, offsets=offsets, rerooted=fields["rerooted"],
+                       contact=fields["contact"], root_joint=fields["root_joint"],
+                       root_link=k, root_sign=rs, root_offset=ro, origin=origin.copy(),
+                       ex=ex.copy(), ey=ey.copy())
+    return build
+
+
+_IGNORABLE = ("armature", "damping", "frictionloss", "stiffness", "actuators")
+
+
+def _ignore_set(ignore) -> frozenset:
+    items = (ignore,) if isinstance(ignore, str) else tuple(ignore or ())
+    for it in items:
+        if it not in _IGNORABLE:
+            raise _input(f"ignore = {it!r}: must be among {', '.join(_IGNORABLE)}")
+    return frozenset(items)
+
+
+
+def from_mjcf(path, source: str | None = None, contact=None, ignore=()):
     """A :class:`jumpbot.Robot` from an MJCF file, read by ``mujoco.MjSpec``.
 
     Accepted: a serial chain of bodies below the world body, each with one hinge about a
@@ -407,17 +638,30 @@ def from_mjcf(path, source: str | None = None):
         if model.body_parentid[i] != i - 1:
             raise _err(source, f"body {bname(i)!r}: a second body on the world: jumpbot needs "
                                "a serial chain (one child per body)")
-    links, joints = [], []
+    links, joints, refs, frames = [], [], [], []
     root_axis = None
+    root = (None, None, 0.0)
+    ign = _ignore_set(ignore)
     for i in range(1, nb):
         jids = list(range(model.body_jntadr[i], model.body_jntadr[i] + model.body_jntnum[i]))
         types = [int(model.jnt_type[j]) for j in jids]
+        for j in jids:  # what jumpbot's model has no place for
+            d = model.jnt_dofadr[j]
+            for what, v in (("armature", model.dof_armature[d]), ("damping",
+                            model.dof_damping[d]), ("frictionloss", model.dof_frictionloss[d]),
+                            ("stiffness", model.jnt_stiffness[j])):
+                if v != 0 and what not in ign:
+                    raise _err(source, f"joint {jname(j)!r}: {what} = {float(v):g}: jumpbot's "
+                                       f"chain has no joint {what}; remove it, or load with "
+                                       f"ignore=('{what}',) to drop it")
         if i == 1:
             if types == [T.mjJNT_FREE]:
                 anchor = data.xpos[1].copy()
             elif types in ([T.mjJNT_HINGE], [T.mjJNT_SLIDE, T.mjJNT_SLIDE, T.mjJNT_HINGE]):
                 anchor = data.xanchor[jids[-1]].copy()
                 root_axis = data.xaxis[jids[-1]].copy()
+                root = (jname(jids[-1]), root_axis,
+                        float(model.qpos0[model.jnt_qposadr[jids[-1]]]))
             else:
                 raise _err(source, f"body {bname(i)!r}: root joints "
                                    f"{[jname(j) for j in jids]}: jumpbot needs a hinge, "
@@ -435,12 +679,14 @@ def from_mjcf(path, source: str | None = None):
                 lo = None if math.isinf(lo) else lo
                 hi = None if math.isinf(hi) else hi
             joints.append([jname(j), data.xaxis[j].copy(), lo, hi, None, j])
+            refs.append(float(model.qpos0[model.jnt_qposadr[j]]))
         R = data.ximat[i].reshape(3, 3)
         inertia3 = R @ np.diag(model.body_inertia[i]) @ R.T
         links.append((bname(i), anchor, data.xipos[i].copy(), float(model.body_mass[i]),
                       inertia3))
+        frames.append((data.xpos[i].copy(), data.xmat[i].reshape(3, 3).copy()))
     by_id = {jt[5]: jt for jt in joints}
-    for a in range(model.nu):
+    for a in range(model.nu if "actuators" not in ign else 0):
         aname = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or f"actuator{a}"
         j = int(model.actuator_trnid[a, 0])
         if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT or j not in by_id:
@@ -458,22 +704,26 @@ def from_mjcf(path, source: str | None = None):
         nid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, key)
         if nid < 0:
             raise _err(source, f"actuator {aname!r}: no no-load speed: add <custom><numeric "
-                               f"name=\"{key}\" data=\"RAD_PER_S\"/></custom>")
+                               f"name=\"{key}\" data=\"RAD_PER_S\"/></custom>, or load with "
+                               "ignore=('actuators',) to drop the actuators")
         by_id[j][4] = Actuator(stall, float(model.numeric_data[model.numeric_adr[nid]]))
-    tip = None
-    last = nb - 1
-    for s in range(model.nsite):
-        if model.site_bodyid[s] == last and (mujoco.mj_id2name(
-                model, mujoco.mjtObj.mjOBJ_SITE, s) or "") == f"{bname(last)}:tip":
-            tip = data.site_xpos[s].copy()
+    names = [lk[0] for lk in links]
+    tips = {}
+    for s_ in range(model.nsite):
+        b = int(model.site_bodyid[s_]) - 1
+        if 0 <= b < len(names) and (mujoco.mj_id2name(
+                model, mujoco.mjtObj.mjOBJ_SITE, s_) or "") == f"{names[b]}:tip":
+            tips[b] = data.site_xpos[s_].copy()
     pivot = "passive"
     tid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, "jumpbot:stance_pivot")
     if tid >= 0:
         adr = model.text_adr[tid]
         pivot = bytes(model.text_data[adr:adr + model.text_size[tid] - 1]).decode()
     name = spec.modelname or _stem(source)
-    return _chain_to_robot(source, name, model.opt.gravity.copy(), pivot, links,
-                           [tuple(jt[:5]) for jt in joints], root_axis, tip)
+    cl, cj, cr, caxis, tip, fields = _rooted(source, contact, names, frames, tips, links,
+                                             [tuple(jt[:5]) for jt in joints], refs, root)
+    return _chain_to_robot(source, name, model.opt.gravity.copy(), pivot, cl, cj, caxis, tip,
+                           refs=cr, file_map=_file_map(source, fields, root[1]))
 
 
 def _stem(source: str) -> str:
@@ -482,7 +732,8 @@ def _stem(source: str) -> str:
     return Path(source).stem or "robot"
 
 
-def from_urdf(path, source: str | None = None, gravity: float = 9.81):
+def from_urdf(path, source: str | None = None, gravity: float = 9.81, contact=None,
+              ignore=()):
     """A :class:`jumpbot.Robot` from a URDF file, read by Pinocchio (``buildModelFromUrdf``).
 
     Accepted: a serial chain of revolute/continuous joints about a common axis, under a
@@ -562,7 +813,17 @@ def from_urdf(path, source: str | None = None, gravity: float = 9.81):
     else:
         raise _err(source, f"joint {model.names[1] if nj > 1 else 'none'!r}: jumpbot needs a "
                            "planar, prismatic-prismatic-revolute or revolute root joint")
-    links, joints = [], []
+    ign = _ignore_set(ignore)
+    for j in range(1, nj):  # what jumpbot's model has no place for (URDF <dynamics>)
+        iv, nv = model.joints[j].idx_v, model.joints[j].nv
+        for what, v in (("damping", model.damping[iv:iv + nv]),
+                        ("frictionloss", model.friction[iv:iv + nv]),
+                        ("armature", model.armature[iv:iv + nv])):
+            if np.any(v != 0) and what not in ign:
+                raise _err(source, f"joint {model.names[j]!r}: {what} = "
+                                   f"{float(np.max(np.abs(v))):g}: jumpbot's chain has no joint "
+                                   f"{what}; remove it, or load with ignore=('{what}',)")
+    links, joints, refs, frames = [], [], [], []
     for j in range(first, nj):
         if j > first:
             if kind(j) not in revolute:
@@ -575,22 +836,29 @@ def from_urdf(path, source: str | None = None, gravity: float = 9.81):
                 lo = None if abs(lo) >= 1e300 else lo
                 hi = None if abs(hi) >= 1e300 else hi
             eff, vel = float(model.effortLimit[iv]), float(model.velocityLimit[iv])
-            act = (Actuator(eff, vel) if 0 < eff < 1e300 and 0 < vel < 1e300 else None)
+            act = (Actuator(eff, vel) if 0 < eff < 1e300 and 0 < vel < 1e300
+                   and "actuators" not in ign else None)
             joints.append((model.names[j], axis(j), lo, hi, act))
+            refs.append(0.0)
         M = data.oMi[j]
         inert = model.inertias[j]
         links.append((link_of(j), M.translation.copy(),
                       M.act(inert.lever.copy()),
                       float(inert.mass), M.rotation @ inert.inertia @ M.rotation.T))
-    tip = None
-    want = f"{links[-1][0]}:tip"
+        frames.append((M.translation.copy(), M.rotation.copy()))
+    names = [lk[0] for lk in links]
+    tips = {}
     for f, fo in zip(model.frames, data.oMf, strict=True):
-        if f.name == want:
-            tip = fo.translation.copy()
+        if f.name.endswith(":tip") and f.name[:-4] in names:
+            tips[names.index(f.name[:-4])] = fo.translation.copy()
     normal = root_axis if root_axis is not None else joints[0][1] if joints else None
     if normal is not None and abs(normal[2]) < 1e-9:
         g = np.array([0.0, 0.0, -gravity])
     else:
         g = np.array([0.0, -gravity, 0.0])
-    return _chain_to_robot(source, model.name or _stem(source), g, "passive", links,
-                           joints, root_axis, tip)
+    rname = model.names[first] if root_axis is not None else None
+    root = (rname, root_axis, 0.0)
+    cl, cj, cr, caxis, tip, fields = _rooted(source, contact, names, frames, tips, links,
+                                             joints, refs, root)
+    return _chain_to_robot(source, model.name or _stem(source), g, "passive", cl, cj, caxis,
+                           tip, refs=cr, file_map=_file_map(source, fields, root_axis))

@@ -3,7 +3,7 @@
 The chain lives in MuJoCo's x-z plane: our (x, y) is MuJoCo's (x, z), gravity (0, 0, -g).
 Every hinge turns about MuJoCo's -y axis, so that a positive angle is counter-clockwise in
 our (x, y) plane ((-y) x x = +z). Each link is a body whose frame sits at its proximal
-joint with its x axis along the link; mass, COM (``ipos = (alpha l, 0, 0)``) and
+joint with its x axis along the link; mass, COM (``ipos = (alpha l, 0, e)``, e the com_offset: our +90 degrees is MuJoCo's +z) and
 ``diaginertia = (I, I, I)`` (only the -y entry plays a part); no geoms, so no contacts.
 
 Three variants (qpos = qvel coordinates):
@@ -41,7 +41,7 @@ def _body(link, idx: int, pos, joints: str, inner: str, quat_angle: float = 0.0)
     quat = f"{_f(c)} 0 {_f(-s)} 0"
     return (
         f'<body name="link{idx}" pos="{_f(pos[0])} 0 {_f(pos[1])}" quat="{quat}">'
-        f'<inertial pos="{_f(a)} 0 0" mass="{_f(link.mass)}" '
+        f'<inertial pos="{_f(a)} 0 {_f(link.com_offset)}" mass="{_f(link.mass)}" '
         f'diaginertia="{_f(I)} {_f(I)} {_f(I)}"/>'
         f"{joints}{inner}</body>"
     )

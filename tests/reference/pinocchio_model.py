@@ -4,7 +4,7 @@ Layout (used by every reference test and by bench/): the chain's root is the foo
 on a planar floating base made of Pinocchio joints PX, PY, RZ; then one RZ joint per
 jumpbot joint. So ``q = v = (x_tip, y_tip, theta_1, q_1, ..., q_{n-1})`` (nq = nv = n + 2),
 with q_i the relative joint angles. Gravity (0, -g, 0). Link i's inertia: mass m_i,
-COM at (alpha_i l_i, 0, 0) in its joint frame, rotational inertia I_i about z (x and y
+COM at (alpha_i l_i, e_i, 0) in its joint frame (e_i the link's com_offset), rotational inertia I_i about z (x and y
 get I_i too; they play no part in planar motion).
 """
 
@@ -23,7 +23,7 @@ def build_model(robot):
     for i, link in enumerate(robot.links):
         placement = pin.SE3(np.eye(3), offset)
         jid = model.addJoint(jid, pin.JointModelRZ(), placement, f"rz_{i}")
-        inertia = pin.Inertia(link.mass, np.array([link.com_ratio * link.length, 0.0, 0.0]),
+        inertia = pin.Inertia(link.mass, np.array([link.com_ratio * link.length, link.com_offset, 0.0]),
                               np.diag([link.inertia] * 3))
         model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
         offset = np.array([link.length, 0.0, 0.0])
@@ -48,7 +48,7 @@ def fixed_base_model(robot, theta1):
     for i, link in enumerate(robot.links[1:], start=1):
         jid = model.addJoint(jid, pin.JointModelRZ(), placement, f"rz_{i}")
         model.appendBodyToJoint(jid, pin.Inertia(
-            link.mass, np.array([link.com_ratio * link.length, 0.0, 0.0]),
+            link.mass, np.array([link.com_ratio * link.length, link.com_offset, 0.0]),
             np.diag([link.inertia] * 3)), pin.SE3.Identity())
         placement = pin.SE3(np.eye(3), np.array([link.length, 0.0, 0.0]))
     model.gravity.linear = np.array([0.0, -robot.gravity, 0.0])

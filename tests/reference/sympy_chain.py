@@ -4,7 +4,8 @@ Derived from scratch (ReferenceFrame / Point / RigidBody, then KanesMethod with 
 generalized speeds u = qd, or LagrangesMethod on the Lagrangian: the same mass matrix and
 forcing; Kane is the default because it derives n = 3 flight in ~1 s against ~8 s, and
 the tests check the two against each other for n = 2), with every link parameter a
-symbol, in the paper's own coordinates (paper.md eq. 1-10):
+symbol (the COM at alpha_i l_i along link i and e_i = com_offset along its +90 degree
+normal), in the paper's own coordinates (paper.md eq. 1-10):
 
 * flight: ``q_f = (q_1..q_{n-1}, q_n, x_cm, y_cm)``, q_i the joint angles, q_n the absolute
   angle of link 1 (the foot), (x_cm, y_cm) the whole-body COM. The foot tip is placed at
@@ -74,10 +75,11 @@ class Derivation:
 
 
 def parameters(robot) -> list[float]:
-    """The numeric parameter vector (l_1..l_n, alpha_1..alpha_n, m_1..m_n, I_1..I_n, g)."""
+    """The numeric parameter vector (l_1..l_n, alpha_1..alpha_n, m_1..m_n, I_1..I_n,
+    e_1..e_n, g), e_i the perpendicular COM offsets (com_offset)."""
     lk = robot.links
     return ([x.length for x in lk] + [x.com_ratio for x in lk] + [x.mass for x in lk]
-            + [x.inertia for x in lk] + [robot.gravity])
+            + [x.inertia for x in lk] + [x.com_offset for x in lk] + [robot.gravity])
 
 
 def _derive(n: int, phase: str, method: str = "kane") -> Derivation:
@@ -85,6 +87,7 @@ def _derive(n: int, phase: str, method: str = "kane") -> Derivation:
     al = sp.symbols(f"alpha1:{n + 1}", nonnegative=True)
     m = sp.symbols(f"m1:{n + 1}", positive=True)
     Iz = sp.symbols(f"I1:{n + 1}", positive=True)
+    e = sp.symbols(f"e1:{n + 1}", real=True)  # the COM's offset off the joint line, along y_i
     g = sp.Symbol("g", nonnegative=True)
     tau = sp.symbols(f"tau1:{n}") if n > 1 else ()
     tau_g = sp.Symbol("tau_g")
@@ -100,7 +103,7 @@ def _derive(n: int, phase: str, method: str = "kane") -> Derivation:
     rel_joint = [0 * N.x]
     rel_com = []
     for i in range(n):
-        rel_com.append(rel_joint[i] + al[i] * l[i] * frames[i].x)
+        rel_com.append(rel_joint[i] + al[i] * l[i] * frames[i].x + e[i] * frames[i].y)
         rel_joint.append(rel_joint[i] + l[i] * frames[i].x)
     if phase == "flight":
         x, y = dynamicsymbols("x_cm y_cm")
@@ -144,7 +147,7 @@ def _derive(n: int, phase: str, method: str = "kane") -> Derivation:
     sub.update(dict(zip(coords, qs)))
     M = msubs(em.mass_matrix, sub)
     F = msubs(em.forcing, sub)
-    params = list(l) + list(al) + list(m) + list(Iz) + [g]
+    params = list(l) + list(al) + list(m) + list(Iz) + list(e) + [g]
     fM = sp.lambdify(list(qs) + params, M, modules="numpy", cse=True)
     fF = sp.lambdify(list(qs) + list(us) + torques + params, F, modules="numpy", cse=True)
     return Derivation(k, fM, fF)

@@ -80,14 +80,10 @@ class JointSpaceModel:
         return 1 if self.plant == "flat" else 0
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(K, I, gb) of the kernels: inertia coefficients, link inertias, gravity weights."""
-        r = self.robot
-        if self.plant == "flight":
-            return (np.ascontiguousarray(r.flight_inertia_coeffs), np.ascontiguousarray(r.inertias),
-                    np.zeros(r.n))
-        gb = r.total_mass * r.gravity * np.asarray(r.barycentric_offsets)
-        return (np.ascontiguousarray(r.stance_inertia_coeffs), np.ascontiguousarray(r.inertias),
-                np.ascontiguousarray(gb))
+        """(K, I, gb) of the kernels: inertia coefficients, link inertias, gravity weights
+        (:meth:`jumpbot.Robot.chain_arrays`: with off-line COMs K = [K | N], gb = [gb | gs])."""
+        K, I, gb = self.robot.chain_arrays("flight" if self.plant == "flight" else "stance")
+        return K, I, np.array(gb)
 
     def joint_vectors(self, q, qd, base):
         """(batch shape, s (B, n), sd (B, n)): s = (theta_1, q) for this plant (theta_1 =

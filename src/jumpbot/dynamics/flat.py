@@ -55,20 +55,22 @@ def check_state(robot: Robot, theta, omega) -> tuple[np.ndarray, np.ndarray]:
 def mass_matrix(robot: Robot, theta) -> np.ndarray:
     """Fixed-base mass matrix of links 2..n about the ankle, (..., n-1, n-1), kg m^2."""
     theta = as_vector("theta", theta, robot.n)
-    K, I = robot.stance_inertia_coeffs, robot.inertias
-    return _terms.mass_matrix(K[1:, 1:], I[1:], theta[..., 1:])
+    K, I, _ = robot.chain_arrays("stance")
+    n = robot.n
+    K = K[1:, 1:] if K.shape[1] == n else np.hstack([K[1:, 1:n], K[1:, n + 1:]])
+    return _terms.mass_matrix(K, I[1:], theta[..., 1:])
 
 
 def velocity_terms(robot: Robot, theta, omega) -> np.ndarray:
     """Centrifugal terms of links 2..n, (..., n-1), N m."""
     theta, omega = check_state(robot, theta, omega)
-    return _terms.velocity_terms(robot.stance_inertia_coeffs, theta, omega)[..., 1:]
+    return _terms.velocity_terms(robot.chain_arrays("stance")[0], theta, omega)[..., 1:]
 
 
 def gravity_torques(robot: Robot, theta) -> np.ndarray:
     """Gravity torques on links 2..n, (..., n-1), N m."""
     theta = as_vector("theta", theta, robot.n)
-    return _terms.gravity_torques(robot.gravity_torque_coeffs, theta)[..., 1:]
+    return _terms.gravity_torques(robot.chain_arrays("stance")[2], theta)[..., 1:]
 
 
 def accelerations(robot: Robot, theta, omega, tau):

@@ -36,21 +36,21 @@ __all__ = [
 def mass_matrix(robot: Robot, theta) -> np.ndarray:
     """Rotational mass matrix about the COM, (..., n, n), kg m^2 (eq. 2's M in absolute angles)."""
     theta = as_vector("theta", theta, robot.n)
-    return _terms.mass_matrix(robot.flight_inertia_coeffs, robot.inertias, theta)
+    return _terms.mass_matrix(*robot.chain_arrays("flight")[:2], theta)
 
 
 def velocity_terms(robot: Robot, theta, omega) -> np.ndarray:
     """Centrifugal terms h(theta, omega), (..., n), N m (eq. 5's H_f qd_f)."""
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
-    return _terms.velocity_terms(robot.flight_inertia_coeffs, theta, omega)
+    return _terms.velocity_terms(robot.chain_arrays("flight")[0], theta, omega)
 
 
 def coriolis_matrix(robot: Robot, theta, omega) -> np.ndarray:
     """C(theta, omega) with C omega = h and dM/dt - 2C skew-symmetric, (..., n, n)."""
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
-    return _terms.coriolis_matrix(robot.flight_inertia_coeffs, theta, omega)
+    return _terms.coriolis_matrix(robot.chain_arrays("flight")[0], theta, omega)
 
 
 def accelerations(robot: Robot, theta, omega, tau) -> tuple[np.ndarray, np.ndarray]:
@@ -83,7 +83,7 @@ def accelerations(robot: Robot, theta, omega, tau) -> tuple[np.ndarray, np.ndarr
     omega = as_vector("omega", omega, n)
     tau = as_vector("tau", tau, n - 1)
     batch, (th, om, ta) = broadcast_batch(theta=theta, omega=omega, tau=tau)
-    alpha = _kernels.flight_alpha_batch(th, om, ta, robot.flight_inertia_coeffs, robot.inertias)
+    alpha = _kernels.flight_alpha_batch(th, om, ta, *robot.chain_arrays("flight")[:2])
     if not np.isfinite(alpha).all():
         raise InputError("flight dynamics overflowed (a non-finite result): the state's numbers "
                          "are too large")
@@ -110,7 +110,7 @@ def inverse_dynamics(robot: Robot, theta, omega, alpha, com_acc=None):
     else:
         com_acc = as_vector("com_acc", com_acc, 2)
         _terms.batch_shape(theta=theta, omega=omega, alpha=alpha, com_acc=com_acc)
-    K, I = robot.flight_inertia_coeffs, robot.inertias
+    K, I, _ = robot.chain_arrays("flight")
     Q = np.einsum("...jk,...k->...j", _terms.mass_matrix(K, I, theta), alpha)
     Q = Q + _terms.velocity_terms(K, theta, omega)
     tau, residual = _terms.link_to_joint_torques(Q)

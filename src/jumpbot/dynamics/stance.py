@@ -16,6 +16,7 @@ from ..errors import InputError
 from ..kernels import chain as _kernels
 from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
+from ..kinematics import com_acceleration, com_position
 from ..model import Robot
 from . import terms as _terms
 
@@ -38,27 +39,27 @@ __all__ = [
 def mass_matrix(robot: Robot, theta) -> np.ndarray:
     """Mass matrix about the foot tip, (..., n, n), kg m^2 (eq. 9's D_s in absolute angles)."""
     theta = as_vector("theta", theta, robot.n)
-    return _terms.mass_matrix(robot.stance_inertia_coeffs, robot.inertias, theta)
+    return _terms.mass_matrix(*robot.chain_arrays("stance")[:2], theta)
 
 
 def velocity_terms(robot: Robot, theta, omega) -> np.ndarray:
     """Centrifugal terms h_s, (..., n), N m (eq. 10's H_s qd_s)."""
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
-    return _terms.velocity_terms(robot.stance_inertia_coeffs, theta, omega)
+    return _terms.velocity_terms(robot.chain_arrays("stance")[0], theta, omega)
 
 
 def coriolis_matrix(robot: Robot, theta, omega) -> np.ndarray:
     """C_s with C_s omega = h_s and dM_s/dt - 2 C_s skew-symmetric, (..., n, n)."""
     theta = as_vector("theta", theta, robot.n)
     omega = as_vector("omega", omega, robot.n)
-    return _terms.coriolis_matrix(robot.stance_inertia_coeffs, theta, omega)
+    return _terms.coriolis_matrix(robot.chain_arrays("stance")[0], theta, omega)
 
 
 def gravity_torques(robot: Robot, theta) -> np.ndarray:
     """G_s = d(m g y_cm)/d theta = m g b_j cos(theta_j), (..., n), N m (eq. 10)."""
     theta = as_vector("theta", theta, robot.n)
-    return _terms.gravity_torques(robot.gravity_torque_coeffs, theta)
+    return _terms.gravity_torques(robot.chain_arrays("stance")[2], theta)
 
 
 def split_torques(robot: Robot, tau) -> tuple[np.ndarray, np.ndarray]:
@@ -114,7 +115,7 @@ def solve_contact(robot: Robot, theta, omega, tau, lo: int):
         tau_j, tau_g = split_torques(robot, tau)
     batch, (th, om, ta, tg) = broadcast_batch(theta=theta, omega=omega, tau=tau_j,
                                               tau_ground=tau_g[..., None])
-    args = (robot.stance_inertia_coeffs, robot.inertias, robot.gravity_torque_coeffs, robot.barycentric_offsets, lo)
+    args = (*robot.chain_arrays("stance"), robot.barycentric_pairs, lo)
     if th.shape[0] == 1 and not batch:
         out = _kernels.stance_out(th[0], om[0], ta[0], float(tg[0, 0]), *args)[None]
     else:
@@ -143,15 +144,11 @@ def inverse_dynamics(robot: Robot, theta, omega, alpha):
     omega = as_vector("omega", omega, robot.n)
     alpha = as_vector("alpha", alpha, robot.n)
     _terms.batch_shape(theta=theta, omega=omega, alpha=alpha)
-    K, I = robot.stance_inertia_coeffs, robot.inertias
+    K, I, gb = robot.chain_arrays("stance")
     Q = np.einsum("...jk,...k->...j", _terms.mass_matrix(K, I, theta), alpha)
-    Q = Q + _terms.velocity_terms(K, theta, omega) + _terms.gravity_torques(robot.gravity_torque_coeffs, theta)
+    Q = Q + _terms.velocity_terms(K, theta, omega) + _terms.gravity_torques(gb, theta)
     tau, ground_torque = _terms.link_to_joint_torques(Q)
-    b = robot.barycentric_offsets
-    c, s = np.cos(theta), np.sin(theta)
-    w2 = omega**2
-    acc = np.stack([np.sum(b * (-s * alpha - c * w2), axis=-1),
-                    np.sum(b * (c * alpha - s * w2), axis=-1)], axis=-1)
+    acc = com_acceleration(robot, theta, omega, alpha)
     force = robot.total_mass * (acc + np.array([0.0, robot.gravity]))
     return tau, ground_torque, force
 
@@ -165,7 +162,7 @@ def kinetic_energy(robot: Robot, theta, omega) -> np.ndarray:
 def potential_energy(robot: Robot, theta) -> np.ndarray:
     """m g y_cm with the foot tip at the origin, J, shape (...)."""
     theta = as_vector("theta", theta, robot.n)
-    return robot.total_mass * robot.gravity * np.sum(robot.barycentric_offsets * np.sin(theta), -1)
+    return robot.total_mass * robot.gravity * com_position(robot, theta)[..., 1]
 
 
 def angular_momentum_foot(robot: Robot, theta, omega) -> np.ndarray:

@@ -27,24 +27,45 @@ def diff(theta: np.ndarray) -> np.ndarray:
     return theta[..., :, None] - theta[..., None, :]
 
 
+def _split(K: np.ndarray, n: int):
+    """(K, N or None) of the kernels' layout: K (n, n), or [K | N] (n, 2n) with off-line COMs."""
+    return (K, None) if K.shape[-1] == n else (K[..., :n], K[..., n:])
+
+
 def mass_matrix(K: np.ndarray, I: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """M_jk = I_j delta_jk + K_jk cos(theta_j - theta_k), (..., n, n)."""
-    return K * np.cos(diff(theta)) + np.diag(I)
+    """M_jk = I_j delta_jk + K_jk cos(theta_j - theta_k) [+ N_jk sin(theta_j - theta_k)],
+    (..., n, n); K is (n, n) or [K | N] (n, 2n) (:meth:`jumpbot.Robot.chain_arrays`)."""
+    K, N = _split(K, theta.shape[-1])
+    d = diff(theta)
+    M = K * np.cos(d) + np.diag(I)
+    return M if N is None else M + N * np.sin(d)
+
+
+def _velocity_coeffs(K: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """K_jk sin(theta_j - theta_k) [- N_jk cos(theta_j - theta_k)], (..., n, n)."""
+    K, N = _split(K, theta.shape[-1])
+    d = diff(theta)
+    A = K * np.sin(d)
+    return A if N is None else A - N * np.cos(d)
 
 
 def velocity_terms(K: np.ndarray, theta: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """h_j = sum_k K_jk sin(theta_j - theta_k) omega_k^2, (..., n)."""
-    return np.einsum("...jk,...k->...j", K * np.sin(diff(theta)), omega**2)
+    """h_j = sum_k (K_jk sin(theta_j - theta_k) - N_jk cos(theta_j - theta_k)) omega_k^2, (..., n)."""
+    return np.einsum("...jk,...k->...j", _velocity_coeffs(K, theta), omega**2)
 
 
 def coriolis_matrix(K: np.ndarray, theta: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """C with C omega = h and dM/dt - 2C skew-symmetric: C_jk = K_jk sin(theta_j - theta_k) omega_k."""
-    return K * np.sin(diff(theta)) * omega[..., None, :]
+    """C with C omega = h and dM/dt - 2C skew-symmetric:
+    C_jk = (K_jk sin(theta_j - theta_k) - N_jk cos(theta_j - theta_k)) omega_k."""
+    return _velocity_coeffs(K, theta) * omega[..., None, :]
 
 
 def gravity_torques(gb: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """G_j = gb_j cos(theta_j), (..., n)."""
-    return gb * np.cos(theta)
+    """G_j = gb_j cos(theta_j) [- gs_j sin(theta_j)], (..., n); gb is (n,) or [gb | gs] (2n,)."""
+    n = theta.shape[-1]
+    if gb.shape[-1] == n:
+        return gb * np.cos(theta)
+    return gb[:n] * np.cos(theta) - gb[n:] * np.sin(theta)
 
 
 def joint_to_link_torques(tau: np.ndarray, n: int) -> np.ndarray:

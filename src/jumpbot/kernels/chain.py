@@ -27,9 +27,11 @@ import numpy as np
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 
-@nb.njit(**_JIT)
-def chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, c, s):
-    """chain_terms with caller-owned scratch c, s (n,) for the link cosines and sines."""
+@nb.njit(inline="always", **_JIT)
+def _terms(theta, omega, tau, tau_ground, K, N, I, gb, gs, off, offg, M, r, c, s):
+    """The one definition of M and r. N is read only when ``off`` and gs only when ``offg``
+    (off-line COMs); without them the arithmetic is the zero-offset one, operation for
+    operation."""
     n = theta.shape[0]
     # one cos/sin per link; the differences follow from the angle-difference identities
     for j in range(n):
@@ -38,14 +40,39 @@ def chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, c, s):
     for j in range(n):
         acc = 0.0
         for k in range(n):
-            M[j, k] = K[j, k] * (c[j] * c[k] + s[j] * s[k])
-            acc += K[j, k] * (s[j] * c[k] - c[j] * s[k]) * omega[k] * omega[k]
+            cd = c[j] * c[k] + s[j] * s[k]          # cos(theta_j - theta_k)
+            sd = s[j] * c[k] - c[j] * s[k]          # sin(theta_j - theta_k)
+            M[j, k] = K[j, k] * cd
+            acc += K[j, k] * sd * omega[k] * omega[k]
+            if off:
+                M[j, k] += N[j, k] * sd
+                acc -= N[j, k] * cd * omega[k] * omega[k]
         M[j, j] += I[j]
         r[j] = -acc - gb[j] * c[j]
+        if offg:
+            r[j] += gs[j] * s[j]
     for i in range(n - 1):
         r[i] -= tau[i]
         r[i + 1] += tau[i]
     r[0] += tau_ground
+
+
+@nb.njit(**_JIT)
+def chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, c, s):
+    """chain_terms with caller-owned scratch c, s (n,) for the link cosines and sines.
+
+    K (n, n) and gb (n,), or with off-line COMs the extended layout K = [K | N] (n, 2n)
+    and gb = [gb | gs] (2n,) (:meth:`jumpbot.Robot.chain_arrays`); a gb of n entries
+    means G_j = gb_j cos(theta_j) alone (flight: zeros), whatever K is.
+    """
+    n = theta.shape[0]
+    offg = gb.shape[0] == 2 * n
+    if K.shape[1] == n and not offg:
+        _terms(theta, omega, tau, tau_ground, K, K, I, gb, gb, False, False, M, r, c, s)
+    else:
+        off = K.shape[1] == 2 * n
+        _terms(theta, omega, tau, tau_ground, K[:, :n], K[:, n:] if off else K[:, :n], I,
+               gb[:n], gb[n:] if offg else gb[:n], off, offg, M, r, c, s)
 
 
 @nb.njit(**_JIT)
@@ -142,7 +169,8 @@ def _flight_into(theta, omega, tau, KI, out):
     M = W[:n * n].reshape((n, n))
     z = W[n * n:n * n + n]
     z[:] = 0.0
-    chain_terms_into(theta, omega, tau, 0.0, KI[:, :n], KI[:, n], z, M, out,
+    w = KI.shape[1]  # [K | I] or, with off-line COMs, [K | N | I]
+    chain_terms_into(theta, omega, tau, 0.0, KI[:, :w - 1], KI[:, w - 1], z, M, out,
                      W[n * n + n:n * n + 2 * n], W[n * n + 2 * n:])
     cholesky_solve(M, out, 0)
     for j in range(n):
@@ -172,15 +200,16 @@ def flight_alpha_v_into(theta, omega, tau, com_vel, KI, out):
 
 
 @nb.njit(**_JIT)
-def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, W):
-    # out: alpha (n), com_acc (2), ground torque on link 1 (1); W: scratch, n * n + 4 n
+def _stance_core(theta, omega, tau, tau_ground, K, N, I, gb, gs, b, bp, off, lo, out, W):
+    # out: alpha (n), com_acc (2), ground torque on link 1 (1); W: scratch, n * n + 4 n.
+    # off: off-line COMs (N, gs, bp read); the whole COM is sum_j b_j u_j + bp_j u'_j
     n = theta.shape[0]
     M = W[:n * n].reshape((n, n))
     r = W[n * n:n * n + n]
     M0 = W[n * n + n:n * n + 2 * n]
     cs = W[n * n + 2 * n:n * n + 3 * n]
     sn = W[n * n + 3 * n:n * n + 4 * n]
-    chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, cs, sn)
+    _terms(theta, omega, tau, tau_ground, K, N, I, gb, gs, off, off, M, r, cs, sn)
     r0 = r[0]
     for k in range(n):
         M0[k] = M[0, k]
@@ -193,6 +222,9 @@ def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, W):
         w2 = omega[j] * omega[j]
         ax += b[j] * (-sn[j] * r[j] - cs[j] * w2)
         ay += b[j] * (cs[j] * r[j] - sn[j] * w2)
+        if off:
+            ax += bp[j] * (sn[j] * w2 - cs[j] * r[j])
+            ay -= bp[j] * (sn[j] * r[j] + cs[j] * w2)
         out[j] = r[j]
     out[n] = ax
     out[n + 1] = ay
@@ -206,6 +238,18 @@ def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, W):
     out[n + 2] = res
 
 
+@nb.njit(**_JIT)
+def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, W):
+    """:func:`_stance_core` on K, gb, b in the kernels' layout: (n, n), (n,), (n,), or with
+    off-line COMs [K | N] (n, 2n), [gb | gs] (2n,), [b | b'] (2n,)."""
+    n = theta.shape[0]
+    if K.shape[1] == n:
+        _stance_core(theta, omega, tau, tau_ground, K, K, I, gb, gb, b, b, False, lo, out, W)
+    else:
+        _stance_core(theta, omega, tau, tau_ground, K[:, :n], K[:, n:], I, gb[:n], gb[n:],
+                     b[:n], b[n:], True, lo, out, W)
+
+
 FOOT_TOL = 1e-9  # the flat phase's foot: |theta_1 mod pi| and |omega_1| at most this
 
 
@@ -213,7 +257,8 @@ FOOT_TOL = 1e-9  # the flat phase's foot: |theta_1 mod pi| and |omega_1| at most
 def stance_into(theta, omega, tau, CS, lo, out):
     """One pinned (lo = 0) or flat-foot (lo = 1) stance state, checked, into ``out`` (n + 6).
 
-    CS (n + 1, n + 3) is [K^s | I | gb | b] with a last row (m, g, actuated pivot 1/0):
+    CS (n + 1, n + 3) is [K^s | I | gb | b] with a last row (m, g, actuated pivot 1/0,
+    off-line COMs 1/0); with off-line COMs (n + 1, 2n + 5) [K^s | N^s | I | gb | b | gs | b']:
     :attr:`jumpbot.kernels.packs.RobotPacks.stance_CS`. With an actuated pivot the pinned
     stance's ``tau`` has n entries, the ground torque first. ``out``: alpha (n), com_acc
     (2), ground torque on link 1, ground force (2), centre of pressure (flat; nan when the
@@ -241,8 +286,15 @@ def stance_into(theta, omega, tau, CS, lo, out):
         if n < 2 or not (abs(t1) <= FOOT_TOL and abs(omega[0]) <= FOOT_TOL):
             raise ValueError("foot not flat")
     C = CS[:n]
-    _stance_one(theta, omega, tau[1:] if act else tau, tau_g, C[:, :n], C[:, n], C[:, n + 1],
-                C[:, n + 2], lo, out, np.empty(n * n + 4 * n))
+    ta = tau[1:] if act else tau
+    W = np.empty(n * n + 4 * n)
+    if CS[n, 3] == 0.0:
+        _stance_core(theta, omega, ta, tau_g, C[:, :n], C[:, :n], C[:, n], C[:, n + 1],
+                     C[:, n + 1], C[:, n + 2], C[:, n + 2], False, lo, out, W)
+    else:  # off-line COMs: [K^s | N^s | I | gb | b | gs | b']
+        _stance_core(theta, omega, ta, tau_g, C[:, :n], C[:, n:2 * n], C[:, 2 * n],
+                     C[:, 2 * n + 1], C[:, 2 * n + 3], C[:, 2 * n + 2], C[:, 2 * n + 4], True,
+                     lo, out, W)
     out[n + 3] = m * out[n]
     out[n + 4] = m * (out[n + 1] + g)
     for j in range(n + 5):

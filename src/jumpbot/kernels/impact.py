@@ -64,6 +64,11 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
     oX = oM + n * n  # scratch: X = M^-1 J_cm^T (n * 2)
     oc = oX + 2 * n  # scratch: cos theta_j (n)
     os = oc + n  # scratch: sin theta_j (n)
+    # off-line COMs (the pack is longer): b'_j (n), e_i (n), N_jk (n * n) after the scratch
+    off = P.shape[0] > os + n
+    obp = os + n
+    oe = obp + n
+    oN = oe + n
     fin = VV[vr + 0] + VV[vr + 1]
     for j in range(n):
         t = TH[tr + j]
@@ -78,6 +83,9 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
     for j in range(n):
         vfx += P[ob + j] * P[os + j] * OM[tr + j]
         vfy -= P[ob + j] * P[oc + j] * OM[tr + j]
+        if off:  # J_cm's columns gain -b'_j u(theta_j)
+            vfx += P[obp + j] * P[oc + j] * OM[tr + j]
+            vfy += P[obp + j] * P[os + j] * OM[tr + j]
     OUT[orow + n + 4] = vfx
     OUT[orow + n + 5] = vfy
     if not vfy < 0.0:
@@ -90,6 +98,8 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
         s = 0.0
         for k in range(j):
             Mjk = P[oK + j * n + k] * (P[oc + j] * P[oc + k] + P[os + j] * P[os + k])
+            if off:
+                Mjk += P[oN + j * n + k] * (P[os + j] * P[oc + k] - P[oc + j] * P[os + k])
             P[oM + j * n + k] = Mjk
             s += Mjk * OM[tr + k]
         Mjj = P[oK + j * n + j] + P[oI + j]
@@ -101,6 +111,8 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
     for c in range(1 if code == 0 else 0, 2):
         for i in range(n):
             P[oX + 2 * i + c] = P[ob + i] * (P[oc + i] if c == 1 else -P[os + i])
+            if off:
+                P[oX + 2 * i + c] -= P[obp + i] * (P[os + i] if c == 1 else P[oc + i])
         cholesky_substitute(P, oM, n, P, oX + c, 2, 0)
     # A = J D^-1 J^T = I_2 / m + J_cm X (eq. 21's n^T J D^-1 J^T n in its 2 x 2 form)
     a00 = 1.0 / m
@@ -109,6 +121,9 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
     for j in range(n):
         jx = -P[ob + j] * P[os + j]
         jy = P[ob + j] * P[oc + j]
+        if off:
+            jx -= P[obp + j] * P[oc + j]
+            jy -= P[obp + j] * P[os + j]
         a01 += jx * P[oX + 2 * j + 1]
         a11 += jy * P[oX + 2 * j + 1]
         if code != 0:
@@ -160,12 +175,20 @@ def _impact_core(TH, OM, VV, r, P, e, mu, code, OUT):
         P[oX + 2 * k + 1] = P[oc + k] * dw
         gx += P[ob + k] * P[oX + 2 * k]
         gy += P[ob + k] * P[oX + 2 * k + 1]
+    if off:  # and the perpendicular offsets: - sum_k f_ik u(theta_k) domega_k, f_ik =
+        # e_i delta_ik - b'_k; u(theta_k) domega_k = (X[2k + 1], -X[2k])
+        for k in range(n):
+            gx -= P[obp + k] * P[oX + 2 * k + 1]
+            gy += P[obp + k] * P[oX + 2 * k]
     px = 0.0  # sum_{k < i} l_k u'(theta_k) domega_k
     py = 0.0
     for i in range(n):  # dv_i, kept in the cs scratch (no longer needed)
         ai = P[od + i * n + i] + P[ob + i]
         P[oc + i] = Fx / m + px + ai * P[oX + 2 * i] - gx
         P[os + i] = Fy / m + py + ai * P[oX + 2 * i + 1] - gy
+        if off:
+            P[oc + i] -= P[oe + i] * P[oX + 2 * i + 1]
+            P[os + i] += P[oe + i] * P[oX + 2 * i]
         if i + 1 < n:
             li = P[od + (i + 1) * n + i] + P[ob + i]
             px += li * P[oX + 2 * i]
@@ -426,13 +449,15 @@ def _impact_batch(theta, omega, v, pack, e, mu, code, out, status, nchunk):
     OM = omega.reshape(B * n)
     VV = v.reshape(B * 2)
     OUT = out.reshape(B * out.shape[1])
+    # off-line COMs: state by state (the lane-blocked path is the zero-offset one)
+    off = pack.shape[0] > 2 + 7 * n + 3 * n * n
     for c in nb.prange(nchunk):
         P = pack.copy()  # private scratch space per chunk
         S = np.empty((4 * n + n * n + 9, _W))
         lo = c * B // nchunk
         hi = (c + 1) * B // nchunk
         i = lo
-        while i + _W <= hi:
+        while i + _W <= hi and not off:
             if _impact_block(TH, OM, VV, i, P, S, e, mu, code, OUT):
                 for k in range(i, i + _W):  # the block's check row: 0 where all is finite
                     status[k] = OK if S[4 * n + n * n + 8, k - i] == 0.0 else OVERFLOW
@@ -454,15 +479,20 @@ def run_batch(theta, omega, v, pack, e, mu, code, out, status):
 
 
 
-def build_pack(n, total_mass, inertias, barycentric_offsets, flight_inertia_coeffs, com_offsets,
-               masses) -> np.ndarray:
+def build_pack(robot) -> np.ndarray:
     """The impact kernels' constants of one robot, in the layout :func:`_impact_core` reads.
 
     (n, m, I (n), b (n), K (n*n), d = c - b (n*n), m_i (n)), then n*n + 4n of scratch that
     the single-state kernel writes (under the GIL: it is compiled without ``nogil``; the
-    batch kernel copies the pack per chunk).
+    batch kernel copies the pack per chunk); with off-line COMs, then b' (n), e (n) and
+    N (n*n) of the flight mass matrix (a longer pack is what tells the kernel).
     """
-    d = com_offsets - barycentric_offsets[None, :]
-    return np.concatenate([[n, total_mass], inertias, barycentric_offsets,
-                           flight_inertia_coeffs.ravel(), d.ravel(), masses,
-                           np.zeros(n * n + 4 * n)])
+    n = robot.n
+    b = robot.barycentric_offsets
+    d = robot.com_offsets - b[None, :]
+    parts = [[n, robot.total_mass], robot.inertias, b, robot.flight_inertia_coeffs.ravel(),
+             d.ravel(), robot.masses, np.zeros(n * n + 4 * n)]
+    if robot.has_com_offset:
+        parts += [robot.barycentric_perpendicular_offsets, robot.perpendicular_offsets,
+                  robot.flight_skew_coeffs.ravel()]
+    return np.concatenate(parts)

@@ -31,11 +31,13 @@ class RobotPacks:
     """The kernels' constants of one robot.
 
     n : number of links
-    flight_KI : (n, n+1) [K | I] of the flight kernel
-    stance_C : (n, n+3) [K^s | I | m g b | b] of the stance kernels
-    stance_CS : (n+1, n+3) stance_C with a last row (m, g, actuated pivot 1/0, 0...): the
-        single-state stance kernel (:func:`jumpbot.kernels.chain.stance_into`) reads all
-        it needs from this one array
+    flight_KI : (n, n+1) [K | I] of the flight kernel; with off-line COMs (n, 2n+1)
+        [K | N | I]
+    stance_C : (n, n+3) [K^s | I | m g b | b] of the stance kernels; with off-line COMs
+        (n, 2n+5) [K^s | N^s | I | m g b | b | m g b' | b']
+    stance_CS : stance_C with a last row (m, g, actuated pivot 1/0, off-line COMs 1/0,
+        0...): the single-state stance kernel (:func:`jumpbot.kernels.chain.stance_into`)
+        reads all it needs from this one array
     impact : the impact kernels' pack (:func:`jumpbot.kernels.impact.build_pack`)
     impact_size : length of one impact result row
     """
@@ -58,16 +60,23 @@ def _build(robot) -> RobotPacks:
     n = robot.n
     K, Ks = robot.flight_inertia_coeffs, robot.stance_inertia_coeffs
     I, b = robot.inertias, robot.barycentric_offsets
-    C = np.column_stack([Ks, I, robot.gravity_torque_coeffs, b])
-    last = np.zeros((1, n + 3))
-    last[0, :3] = robot.total_mass, robot.gravity, robot.stance_pivot == "actuated"
+    off = robot.has_com_offset
+    if off:
+        C = np.column_stack([Ks, robot.stance_skew_coeffs, I, robot.gravity_torque_coeffs, b,
+                             robot.gravity_torque_perpendicular_coeffs,
+                             robot.barycentric_perpendicular_offsets])
+        KI = np.column_stack([K, robot.flight_skew_coeffs, I])
+    else:
+        C = np.column_stack([Ks, I, robot.gravity_torque_coeffs, b])
+        KI = np.column_stack([K, I])
+    last = np.zeros((1, C.shape[1]))
+    last[0, :4] = robot.total_mass, robot.gravity, robot.stance_pivot == "actuated", off
     return RobotPacks(
         n=n,
-        flight_KI=_readonly(np.column_stack([K, I])),
+        flight_KI=_readonly(KI),
         stance_C=_readonly(C),
         stance_CS=_readonly(np.vstack([C, last])),
-        impact=_impact.build_pack(n, robot.total_mass, I, b, K, robot.com_offsets,
-                                  robot.masses),
+        impact=_impact.build_pack(robot),
         impact_size=_impact.result_size(n),
     )
 
