@@ -43,7 +43,7 @@ import pandas as pd
 
 from ..errors import InputError
 
-__all__ = ["Study", "Axis", "load_study", "parse_study", "SCENARIOS", "SAMPLINGS"]
+__all__ = ["Study", "Axis", "load_study", "parse_study", "study_toml", "SCENARIOS", "SAMPLINGS"]
 
 SAMPLINGS = ("lhs", "random")
 _TOP = ("scenario", "samples", "seed", "sampling", "chunk_size", "metrics", "fixed", "vary",
@@ -314,3 +314,28 @@ def parse_study(data: dict, source: str = "<study>") -> Study:
                          f"than {MAX_SAMPLES:,}")
     scen.check_study(study)
     return study
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    raise InputError(f"cannot write {v!r} into a study file")
+
+
+def study_toml(data: dict) -> str:
+    """The text of a study file holding ``data`` (the dict :func:`parse_study` reads)."""
+    lines = [f"{k} = {_toml_value(v)}" for k, v in data.items() if k not in ("fixed", "vary")]
+    for table in ("fixed", "vary"):
+        if data.get(table):
+            lines += ["", f"[{table}]"]
+            lines += [f"{k} = {_toml_value(v)}" for k, v in data[table].items()
+                      if v is not None]
+    return "\n".join(lines) + "\n"

@@ -18,7 +18,8 @@ import pandas as pd
 from ..outputs import OutputFolder
 from .stamp import stamp_figure
 
-__all__ = ["distributions_figure", "importance_figure", "failure_map_figure", "write_show"]
+__all__ = ["distributions_figure", "importance_figure", "failure_map_figure", "write_show",
+           "design_figure"]
 
 
 def _plt():
@@ -126,3 +127,28 @@ def write_show(folder_path, df: pd.DataFrame, summary: dict, text: str, study) -
         files["importance"] = f.write_bytes("importance.png", _png(importance_figure(imp)))
         files["failures"] = f.write_bytes("failures.png", _png(failure_map_figure(df, params)))
     return files
+
+
+def design_figure(results, threshold: float = 0.05, metric: str = "rms_second_half"):
+    """Out-of-sample distribution (ECDF) of ``metric`` for each designed controller."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    for k, r in enumerate(results):
+        df = r.validation_table
+        if df is None:
+            continue
+        v = np.sort(df[metric].where(df["error"].isna(), np.inf).astype(float).to_numpy())
+        y = np.arange(1, v.size + 1) / v.size
+        gains = ", ".join(f"{g} = {x:.3g}" for g, x in r.gains.items())
+        frac = r.validation.get("fraction_below_threshold", float("nan"))
+        ax.step(np.where(np.isfinite(v), v, np.nan), y, where="post", color=f"C{k}",
+                label=f"{r.controller} ({gains}): {100 * frac:.0f} % < {threshold:g} rad")
+    ax.axvline(threshold, color="k", ls="--", lw=1)
+    ax.axhline(0.95, color="0.5", ls=":", lw=1)
+    ax.set_xscale("log")
+    ax.set_xlabel(f"{metric} (rad), fresh uncertainty draws")
+    ax.set_ylabel("fraction of samples")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("best gains of each controller over the uncertainty distribution")
+    stamp_figure(fig)
+    return fig
