@@ -82,7 +82,7 @@ the validity check reports friction beyond mu at every sample."""
 # programs
 # --------------------------------------------------------------------------------------
 
-_LAWS = ("pd", "computed_torque")
+_LAWS = ("pd", "computed_torque", "hybrid")
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,10 @@ class Stage:
     until : Switch or None
         What starts the next stage (None: the last stage, to the end of the run).
     controller : ControllerSettings, str or None
-        "pd" or "computed_torque" with its gains; None: the program's controller.
+        "pd", "computed_torque" or "hybrid" (computed torque with the adaptive fuzzy
+        compensator, paper eq. 29-36) with its gains; None: the program's controller. The
+        hybrid law's adaptive weights are one state through the whole jump (they start at
+        zero), so every hybrid stage of a program has the same settings.
     name : str
     """
 
@@ -294,13 +297,27 @@ def _controller_from_dict(d, w):
         d = {"name": d}
     if not isinstance(d, dict):
         raise InputError(f"{w} = {d!r}: a controller name or a table (name, Kp, Kv)")
-    bad = set(d) - {"name", "Kp", "Kv"}
+    allowed = {"name", "Kp", "Kv", "Q", "Gamma", "riccati", "attenuation", "W_max", "adapt"}
+    bad = set(d) - allowed
     if bad:
-        raise InputError(f"{w}: unknown key {sorted(bad)[0]!r}: allowed are name, Kp, Kv")
+        raise InputError(f"{w}: unknown key {sorted(bad)[0]!r}: allowed are "
+                         f"{', '.join(sorted(allowed))}")
     name = d.get("name", "computed_torque")
     if name not in _LAWS:
         raise InputError(f"{w}.name = {name!r}: must be one of {', '.join(_LAWS)}")
-    kw = {k: (_floats(f"{w}.{k}", d[k]).tolist()) for k in ("Kp", "Kv") if k in d}
+    if name != "hybrid" and set(d) & (allowed - {"name", "Kp", "Kv"}):
+        extra = sorted(set(d) & (allowed - {"name", "Kp", "Kv"}))[0]
+        raise InputError(f"{w}.{extra}: only the hybrid controller takes it, not {name!r}")
+    kw = {k: (_floats(f"{w}.{k}", d[k]).tolist()) for k in ("Kp", "Kv", "Q", "Gamma") if k in d}
+    for k in ("W_max", "attenuation"):
+        if k in d:
+            kw[k] = float(_floats(f"{w}.{k}", d[k]))
+    if "riccati" in d:
+        kw["riccati"] = str(d["riccati"])
+    if "adapt" in d:
+        if not isinstance(d["adapt"], bool):
+            raise InputError(f"{w}.adapt = {d['adapt']!r}: must be true or false")
+        kw["adapt"] = d["adapt"]
     return ControllerSettings(name, **kw)
 
 
@@ -629,30 +646,38 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
     KP = np.zeros((S, m * m))
     KV = np.zeros((S, m * m))
     from .kernels import closed_loop as _cl
+    codes = {"pd": _cl.PD, "computed_torque": _cl.COMPUTED_TORQUE, "hybrid": _cl.HYBRID}
     for k in range(S):
         st = program.settings(k)
-        laws[k] = _cl.PD if st.name == "pd" else _cl.COMPUTED_TORQUE
+        laws[k] = codes[st.name]
         KP[k] = _as_mat(st.Kp, m).ravel()
         KV[k] = _as_mat(st.Kv, m).ravel()
     Kp = c(KP[0].reshape(m, m).copy())
     Kv = c(KV[0].reshape(m, m).copy())
-    z2 = np.zeros((2 * m, 2 * m))
-    Gi = np.zeros((m, m))
+    hybrid = _hybrid_law(robot, program)
+    z2 = np.zeros((2 * m, 2 * m)) if hybrid is None else hybrid["P"]
+    Gi = np.zeros((m, m)) if hybrid is None else hybrid["Gamma_inv"]
+    R = 0 if hybrid is None else len(hybrid["basis"][0])
     Kf_mo, I_mo, _ = _arrays(robot, "flight")
     Ks_mo, _, gb_mo = _arrays(robot, "stance")
     Kf_pl, I_pl, _ = _arrays(true_robot, "flight")
     Ks_pl, _, gb_pl = _arrays(true_robot, "stance")
     zn = np.zeros(n)
-    sc_ctrl = np.array([flat_angle, eps, 1.0, 0.5, 1.0, 0.0])
-    one = np.zeros(1)
+    if hybrid is None:
+        sc_ctrl = np.array([flat_angle, eps, 1.0, 0.5, 1.0, 0.0])
+        basis = (np.zeros(1), np.zeros(1), np.ones(1))
+    else:
+        sc_ctrl = np.array([flat_angle, eps, hybrid["W_max"], hybrid["W_band"],
+                            hybrid["compensator_sign"], hybrid["robust_gain"]])
+        basis = hybrid["basis"]
     cm_f = (c(Kf_mo), c(Kf_mo.copy()), Kp, Kv, c(z2), c(Gi))
     cm_s = (c(Ks_mo), c(Ks_mo.copy()), Kp, Kv, cm_f[4], cm_f[5])
     cv_f = (c(I_mo), zn.copy(), c(I_mo.copy()), zn.copy(), zn.copy(), zn.copy(), zn.copy(),
-            zn.copy(), sc_ctrl, one.copy(), one.copy(), one.copy() + 1)
+            zn.copy(), sc_ctrl, c(basis[0]), c(basis[1]), c(basis[2]))
     cv_s = (cv_f[0], cv_f[1], cv_f[2], c(gb_mo.copy()), cv_f[4], cv_f[5], cv_f[6], cv_f[7],
             sc_ctrl, cv_f[9], cv_f[10], cv_f[11])
-    cints = np.array([n, 1 if phase == _k.FLAT else 0, int(laws[0]), int(servo), 0, 0],
-                     dtype=np.int64)
+    cints = np.array([n, 1 if phase == _k.FLAT else 0, int(laws[0]), int(servo),
+                      int(hybrid is not None and hybrid["adapt"]), R], dtype=np.int64)
     limits = _servo.servo_limits(true_robot)
     stall = np.where(np.isfinite(limits.stall_torque), limits.stall_torque, 1e300)
     w0 = np.where(np.isfinite(limits.no_load_speed), limits.no_load_speed, 1e300)
@@ -672,15 +697,32 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
           c(upper), c(kst), c(cst), np.array(_packs(true_robot).impact, dtype=float), c(laws),
           zn.copy())
     pints = np.array([n, phase, int(servo), 1 if contact == "sticking" else 0, int(stops), 0, 0,
-                      0, 0, 0], dtype=np.int64)
-    R, Ri = program.reference_program().pack(m)
-    ws = np.zeros(_cl.workspace_size(n, 0) + 16 * n + 16)
+                      R, 0, 0], dtype=np.int64)
+    Rf, Ri = program.reference_program().pack(m)
+    ws = np.zeros(_cl.workspace_size(n, R) + 16 * n + 16)
     aux = np.zeros(_k.aux_size(n))
     log = np.zeros((3 * max_events + 8, _k.LOG_WIDTH))
     ctx = np.zeros((max_events + 1, _k.CTX_WIDTH))
-    scr = np.zeros(_k.scratch_size(n, 0))
-    return (cm_f, cm_s, cv_f, cv_s, cints, pm, pv, pints, ws, aux, c(R), c(Ri, dtype=np.int64),
+    scr = np.zeros(_k.scratch_size(n, R))
+    return (cm_f, cm_s, cv_f, cv_s, cints, pm, pv, pints, ws, aux, c(Rf), c(Ri, dtype=np.int64),
             np.zeros(2), log, ctx, scr)
+
+
+def _hybrid_law(robot, program):
+    """The compiled law's numbers (P, Gamma^-1, the fuzzy basis, ...) of the program's hybrid
+    stages, or None without one. The adaptive weights W are one state through the whole
+    jump, so every hybrid stage must use the same settings."""
+    ks = [k for k in range(len(program.stages)) if program.settings(k).name == "hybrid"]
+    if not ks:
+        return None
+    first = program.settings(ks[0])
+    for k in ks[1:]:
+        if program.settings(k) != first:
+            raise InputError(f"jump program stage {k + 1}: its hybrid controller differs from "
+                             f"stage {ks[0] + 1}'s; the adaptive weights are one state "
+                             "through the jump, so every hybrid stage needs the same settings")
+    from .control import JointSpaceModel
+    return first.build(JointSpaceModel(robot, "stance")).compiled_law()
 
 
 def _arrays(robot, plant):
@@ -812,10 +854,10 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
               eps=unc.coulomb_velocity, e=e, mu=mu, zeno_speed=zeno_speed, contact=contact,
               stops=joint_stops, s0=s0, phase=phase, flat_angle=flat_angle,
               max_events=solver.max_events)
-    ny = _k.n_state(n, 0)
+    ny = _k.n_state(n, int(P[7][7]))   # pints[_R]: the adaptive weights W (m R), zero
     y0 = np.zeros(ny)
     y0[:n], y0[n:2 * n] = s0, sd0
-    oX = 2 * n
+    oX = 2 * n + m * int(P[7][7])
     y0[oX:oX + 2], y0[oX + 2:oX + 4] = X0, Xd0
     t_eval = _output_times(solver.t_eval, duration)
     (Y, n_saved, status, t_last, y_last, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev, nacc,
@@ -942,7 +984,9 @@ def _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y, ev_
     s[flat, 0] = flat_angle[flat]
     sd[flat, 0] = 0.0
     theta, omega = s_to_theta(s), s_to_theta(sd)
-    oX, oE = 2 * n, 2 * n + 4
+    R = int(P[7][7])   # pints[_R]
+    oX = 2 * n + m * R
+    oE = oX + 4
     X, Xd = Yall[:, oX:oX + 2], Yall[:, oX + 2:oX + 4]
     fl = np.isin(phase_code, (_k.FLIGHT, _k.SLIDE, _k.FLAT_SLIDE))   # the base point: the COM
     b = np.asarray(true_robot.barycentric_offsets)
@@ -975,6 +1019,7 @@ def _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y, ev_
         kinetic_energy=ke, potential_energy=pe,
         angular_momentum_com=angular_momentum_com(true_robot, theta, omega), events=events,
         info=info, q_d=q_d, qd_d=qd_d, qdd_d=qdd_d, saturated=sat, rho_hat=rho_hat,
+        W=Yall[:, 2 * n:oX].reshape(len(T), m, R).copy() if R else None,
         work_servo=Yall[:, oE:oE + m], loss_friction=Yall[:, oE + m],
         loss_impact=Yall[:, oE + m + 1], loss_stops=Yall[:, oE + m + 2], stop_energy=e_stop,
         torque_limit=limits.stall_torque.copy(), joint_lower=np.asarray(robot.joint_lower),

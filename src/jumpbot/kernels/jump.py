@@ -206,6 +206,8 @@ def evaluate(t, y, dy, P):
     nz = m * Rr
     W = y[oW:oW + nz].reshape((m, Rr))
     dW = dy[oW:oW + nz].reshape((m, Rr))
+    for i in range(nz):   # a stage of another law leaves the weights as they are
+        dy[oW + i] = 0.0
     cints[1] = 1 if _held(ph) else 0
     if ph == FLIGHT:
         control_law(s, sd, W, qr, vr, ar, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat, a_c)
