@@ -47,3 +47,13 @@ from .sim.trajectory import Event as Event
 from .sim.trajectory import Trajectory as Trajectory
 
 __version__ = "0.2.0.dev0"
+
+_STUDIES = ("load_study", "run_study", "track_batch", "design")
+
+
+def __getattr__(name: str):
+    """Studies (:mod:`jumpbot.studies`: pandas, Dask) load on first use, not at import."""
+    if name in _STUDIES:
+        from . import studies
+        return getattr(studies, name)
+    raise AttributeError(f"module 'jumpbot' has no attribute {name!r}")

@@ -10,9 +10,10 @@ controller gains with the same machinery.
 """
 
 from .batch import BatchResult, TrackRun, track_batch
+from .design import DesignResult, design
 from .runner import StudyRun, run_chunk, run_study
 from .spec import Axis, Study, load_study, parse_study
 from .store import StudyFolder
 
-__all__ = ["Axis", "BatchResult", "Study", "StudyFolder", "StudyRun", "TrackRun",
-           "load_study", "parse_study", "run_chunk", "run_study", "track_batch"]
+__all__ = ["Axis", "BatchResult", "DesignResult", "Study", "StudyFolder", "StudyRun", "TrackRun",
+           "design", "load_study", "parse_study", "run_chunk", "run_study", "track_batch"]
