@@ -114,3 +114,23 @@ def test_impact_chunk_matches_the_impact_map_and_records_no_impact():
 def test_batch_rejects_a_solver_it_cannot_run():
     with pytest.raises(jumpbot.InputError, match="compiled path"):
         track_batch("paper", CASES[:1], duration=0.1, solver=Solver(method="DOP853"))
+
+
+def test_jump_chunk_matches_jump():
+    study = parse_study({"scenario": "jump", "chunk_size": 2,
+                         "fixed": {"duration": 0.3, "output_rate": 500.0},
+                         "vary": {"restitution": {"values": [0.0, 0.4]}}})
+    df = run_chunk(study, 0, threads=2)
+    assert df["sample"].tolist() == [0, 1]
+    for _, row in df.iterrows():
+        tr = jumpbot.jump("paper", duration=0.3, restitution=row["restitution"],
+                          solver=Solver(t_eval=np.linspace(0, 0.3, 151)))
+        if row["error"] is not None:  # a failing jump is a row with jump's own message
+            assert not row["valid"]
+            continue
+        j = tr.info["jump"]
+        for k in ("apex_height", "jump_distance", "peak_ground_impulse", "bounces"):
+            want = math.nan if j[k] is None else float(j[k])
+            assert row[k] == pytest.approx(want, nan_ok=True, rel=1e-12, abs=1e-15)
+        assert row["violations"] == len(tr.info["validity"])
+        assert row["valid"] == (not tr.info["validity"])
