@@ -75,6 +75,9 @@ class Axis:
     def describe(self) -> str:
         if self.kind == "range":
             return f"{self.name} in [{self.low:g}, {self.high:g}] ({self.scale})"
+        if self.kind == "grid":
+            return (f"{self.name}: {len(self.values)} points from {self.low:g} to "
+                    f"{self.high:g} ({self.scale})")
         return f"{self.name} in {list(self.values)}"
 
 
