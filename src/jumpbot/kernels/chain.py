@@ -28,10 +28,10 @@ _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 
 @nb.njit(inline="always", **_JIT)
-def _terms(theta, omega, tau, tau_ground, K, N, I, gb, gs, off, offg, M, r, c, s):
-    """The one definition of M and r. N is read only when ``off`` and gs only when ``offg``
-    (off-line COMs); without them the arithmetic is the zero-offset one, operation for
-    operation."""
+def _terms(theta, omega, tau, tau_ground, K, I, gb, gs, go, off, offg, M, r, c, s):
+    """The one definition of M and r. With ``off`` K is [K | N] (n, 2n) and N_jk is read
+    at K[j, n + k]; with ``offg`` gravity's sin part gs_j is read at gs[go + j] (off-line
+    COMs). Without them the arithmetic is the zero-offset one, operation for operation."""
     n = theta.shape[0]
     # one cos/sin per link; the differences follow from the angle-difference identities
     for j in range(n):
@@ -45,12 +45,12 @@ def _terms(theta, omega, tau, tau_ground, K, N, I, gb, gs, off, offg, M, r, c, s
             M[j, k] = K[j, k] * cd
             acc += K[j, k] * sd * omega[k] * omega[k]
             if off:
-                M[j, k] += N[j, k] * sd
-                acc -= N[j, k] * cd * omega[k] * omega[k]
+                M[j, k] += K[j, n + k] * sd
+                acc -= K[j, n + k] * cd * omega[k] * omega[k]
         M[j, j] += I[j]
         r[j] = -acc - gb[j] * c[j]
         if offg:
-            r[j] += gs[j] * s[j]
+            r[j] += gs[go + j] * s[j]
     for i in range(n - 1):
         r[i] -= tau[i]
         r[i + 1] += tau[i]
@@ -66,13 +66,8 @@ def chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, c, s):
     means G_j = gb_j cos(theta_j) alone (flight: zeros), whatever K is.
     """
     n = theta.shape[0]
-    offg = gb.shape[0] == 2 * n
-    if K.shape[1] == n and not offg:
-        _terms(theta, omega, tau, tau_ground, K, K, I, gb, gb, False, False, M, r, c, s)
-    else:
-        off = K.shape[1] == 2 * n
-        _terms(theta, omega, tau, tau_ground, K[:, :n], K[:, n:] if off else K[:, :n], I,
-               gb[:n], gb[n:] if offg else gb[:n], off, offg, M, r, c, s)
+    _terms(theta, omega, tau, tau_ground, K, I, gb, gb, n, K.shape[1] == 2 * n,
+           gb.shape[0] == 2 * n, M, r, c, s)
 
 
 @nb.njit(**_JIT)
@@ -200,16 +195,17 @@ def flight_alpha_v_into(theta, omega, tau, com_vel, KI, out):
 
 
 @nb.njit(**_JIT)
-def _stance_core(theta, omega, tau, tau_ground, K, N, I, gb, gs, b, bp, off, lo, out, W):
+def _stance_core(theta, omega, tau, tau_ground, K, I, gb, gs, b, bp, o, off, lo, out, W):
     # out: alpha (n), com_acc (2), ground torque on link 1 (1); W: scratch, n * n + 4 n.
-    # off: off-line COMs (N, gs, bp read); the whole COM is sum_j b_j u_j + bp_j u'_j
+    # off: off-line COMs: K is [K | N], gs_j = gs[o + j], b'_j = bp[o + j]; the whole COM
+    # is sum_j b_j u_j + b'_j u'_j
     n = theta.shape[0]
     M = W[:n * n].reshape((n, n))
     r = W[n * n:n * n + n]
     M0 = W[n * n + n:n * n + 2 * n]
     cs = W[n * n + 2 * n:n * n + 3 * n]
     sn = W[n * n + 3 * n:n * n + 4 * n]
-    _terms(theta, omega, tau, tau_ground, K, N, I, gb, gs, off, off, M, r, cs, sn)
+    _terms(theta, omega, tau, tau_ground, K, I, gb, gs, o, off, off, M, r, cs, sn)
     r0 = r[0]
     for k in range(n):
         M0[k] = M[0, k]
@@ -223,8 +219,8 @@ def _stance_core(theta, omega, tau, tau_ground, K, N, I, gb, gs, b, bp, off, lo,
         ax += b[j] * (-sn[j] * r[j] - cs[j] * w2)
         ay += b[j] * (cs[j] * r[j] - sn[j] * w2)
         if off:
-            ax += bp[j] * (sn[j] * w2 - cs[j] * r[j])
-            ay -= bp[j] * (sn[j] * r[j] + cs[j] * w2)
+            ax += bp[o + j] * (sn[j] * w2 - cs[j] * r[j])
+            ay -= bp[o + j] * (sn[j] * r[j] + cs[j] * w2)
         out[j] = r[j]
     out[n] = ax
     out[n + 1] = ay
@@ -243,11 +239,8 @@ def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, W):
     """:func:`_stance_core` on K, gb, b in the kernels' layout: (n, n), (n,), (n,), or with
     off-line COMs [K | N] (n, 2n), [gb | gs] (2n,), [b | b'] (2n,)."""
     n = theta.shape[0]
-    if K.shape[1] == n:
-        _stance_core(theta, omega, tau, tau_ground, K, K, I, gb, gb, b, b, False, lo, out, W)
-    else:
-        _stance_core(theta, omega, tau, tau_ground, K[:, :n], K[:, n:], I, gb[:n], gb[n:],
-                     b[:n], b[n:], True, lo, out, W)
+    _stance_core(theta, omega, tau, tau_ground, K, I, gb, gb, b, b, n, K.shape[1] == 2 * n, lo,
+                 out, W)
 
 
 FOOT_TOL = 1e-9  # the flat phase's foot: |theta_1 mod pi| and |omega_1| at most this
@@ -288,13 +281,11 @@ def stance_into(theta, omega, tau, CS, lo, out):
     C = CS[:n]
     ta = tau[1:] if act else tau
     W = np.empty(n * n + 4 * n)
-    if CS[n, 3] == 0.0:
-        _stance_core(theta, omega, ta, tau_g, C[:, :n], C[:, :n], C[:, n], C[:, n + 1],
-                     C[:, n + 1], C[:, n + 2], C[:, n + 2], False, lo, out, W)
-    else:  # off-line COMs: [K^s | N^s | I | gb | b | gs | b']
-        _stance_core(theta, omega, ta, tau_g, C[:, :n], C[:, n:2 * n], C[:, 2 * n],
-                     C[:, 2 * n + 1], C[:, 2 * n + 3], C[:, 2 * n + 2], C[:, 2 * n + 4], True,
-                     lo, out, W)
+    off = CS[n, 3] != 0.0
+    w = 2 * n if off else n  # [K^s | I | gb | b], or [K^s | N^s | I | gb | b | gs | b']
+    _stance_core(theta, omega, ta, tau_g, C[:, :w], C[:, w], C[:, w + 1],
+                 C[:, w + 3 if off else w + 1], C[:, w + 2], C[:, w + 4 if off else w + 2], 0,
+                 off, lo, out, W)
     out[n + 3] = m * out[n]
     out[n + 4] = m * (out[n + 1] + g)
     for j in range(n + 5):
