@@ -166,7 +166,9 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
     lock.acquire()
     client = cluster = None
     try:
-        client, cluster = connect(scheduler, workers)
+        pending = folder.missing() if (Path(out) / "chunks").is_dir() else [0]
+        if pending or scheduler is not None:  # a finished study needs no local cluster
+            client, cluster = connect(scheduler, workers)
         if source_text is None and Path(study.source).is_file():
             source_text = Path(study.source).read_text(encoding="utf-8-sig")
         if source_text is None:
@@ -174,12 +176,15 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
                              "the study was not read from a file")
         folder.start(source_text)
         missing = folder.missing()
+        if missing and client is None:
+            client, cluster = connect(scheduler, workers)
         total = study.n_chunks
         todo_samples = sum(study.chunk_rows(i)[1] - study.chunk_rows(i)[0] for i in missing)
         if log:
             log(f"study {study.name!r}: {study.n_samples} samples in {total} chunks; "
                 f"{total - len(missing)} already done, {len(missing)} to run on "
-                f"{len(client.scheduler_info().get('workers', {}))} workers")
+                + (f"{len(client.scheduler_info().get('workers', {}))} workers" if client
+                   else "no workers (nothing to run)"))
         bar = _Progress(study.n_samples, total, total - len(missing)) if progress else None
         samples_run = 0
         if missing:
