@@ -100,9 +100,15 @@ def test_kinematics_against_pinocchio(name):
         close(jumpbot.kinematics.com_velocity(robot, theta, omega, foot_vel),
               data.vcom[0][:2], floor=1.0)
         close(jumpbot.kinematics.foot_from_com(robot, theta, data.com[0][:2]), foot, floor=1.0)
+        vl = jumpbot.kinematics.link_com_velocities(robot, theta, omega, foot_vel)
         for i in range(robot.n):
-            com_i = data.oMi[i + 3].act(model.inertias[i + 3].lever)
+            lever = model.inertias[i + 3].lever
+            com_i = data.oMi[i + 3].act(lever)
             close(jumpbot.kinematics.link_com_positions(robot, theta, foot)[i], com_i[:2],
+                  floor=1.0)
+            vi = data.v[i + 3]  # in the joint's frame
+            close(vl[i], (data.oMi[i + 3].rotation @ (vi.linear + np.cross(vi.angular,
+                                                                            lever)))[:2],
                   floor=1.0)
         J = pin.jacobianCenterOfMass(model, data, q)  # d com / d (x, y, theta_1, q..)
         Jabs = J[:2, 2:] @ np.linalg.inv(np.tril(np.ones((robot.n, robot.n))))
@@ -201,6 +207,26 @@ def test_zero_torque_flight_with_offsets_conserves_energy_and_lands_on_the_tip(n
     # at the event the foot tip (from the COM, with the perpendicular offsets) is at y = 0
     foot = jumpbot.kinematics.foot_from_com(robot, tr.theta[-1], tr.com_pos[-1])
     assert abs(foot[1]) < 1e-9 * robot.lengths.sum()
+
+
+@pytest.mark.parametrize("name", sorted(OFFSET))
+def test_joint_impulses_are_the_momentum_change_of_the_links_above(name):
+    """R_j = sum_{i > j} m_i (v_i+ - v_i-): the links' COM velocities before and after the
+    touchdown (the kinematics, checked against Pinocchio above)."""
+    robot = OFFSET[name]
+    rng = np.random.default_rng(6)
+    for model in ("frictionless", "sticking"):
+        theta, omega, _ = random_state(rng, robot)
+        v_cm = np.array([0.3, -2.0 - 5.0 * np.abs(omega).max() * robot.lengths.sum()])
+        imp = jumpbot.impact(robot, theta, omega, v_cm, 0.0, model=model)
+        before = jumpbot.kinematics.link_com_velocities(
+            robot, theta, omega, jumpbot.kinematics.foot_velocity(robot, theta, omega, v_cm))
+        after = jumpbot.kinematics.link_com_velocities(robot, theta, imp.omega_plus,
+                                                       imp.foot_vel_plus)
+        dp = robot.masses[:, None] * (after - before)
+        close(dp.sum(axis=0), imp.impulse, floor=1.0)
+        above = np.cumsum(dp[::-1], axis=0)[::-1][1:]
+        close(imp.joint_impulses, above, floor=1.0)
 
 
 # -- the shock study -----------------------------------------------------------------------------

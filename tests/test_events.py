@@ -56,12 +56,13 @@ def go_on(t, y, i, P):
 
 
 def run(rhs, guard, reset, y0, T, direction, terminal, p, rtol=1e-10, atol=1e-12,
-        max_events=1000, samples=11, guard_samples=dopri.EVENT_SAMPLES):
+        max_events=1000, samples=11, guard_samples=dopri.EVENT_SAMPLES, interpolate=0):
     P = (np.asarray(p, dtype=float), np.zeros(1, dtype=np.int64))
     t_eval = np.linspace(0.0, T, samples)
     return solve(rhs, guard, reset, np.asarray(y0, dtype=float), t_eval, rtol, atol, 0.0,
                  1_000_000, np.asarray(direction, dtype=np.int64),
-                 np.asarray(terminal, dtype=np.int64), max_events, guard_samples, P)
+                 np.asarray(terminal, dtype=np.int64), max_events, guard_samples,
+                 interpolate, P)
 
 
 def scipy_bounces(y0, T, g, e, rtol=1e-12, atol=1e-12):
@@ -127,6 +128,32 @@ def test_pendulum_zero_crossings_match_solve_ivp():
                                rtol=0, atol=1e-8)
 
 
+@pytest.mark.parametrize("system", ["pendulum", "ball"])
+def test_interpolated_samples_match_the_stepped_ones(system):
+    """interpolate = 1: the samples come from the dense output, the steps are not shortened
+    to land on them (fewer steps on a dense grid), and every sample, event and final state
+    agrees with the stepped run (interpolate = 0) to the tolerance scale."""
+    if system == "pendulum":
+        args = (pend_rhs, pend_guard, go_on, [1.0, 0.0], 20.0, [0, 0], [0, 0], [4.0])
+    else:
+        args = (ball_rhs, ball_guard, ball_bounce, [1.0, 0.0], 2.0, [-1], [0], [9.81, 0.7])
+    a = run(*args, samples=4001, interpolate=0)
+    b = run(*args, samples=4001, interpolate=1)
+    assert a[1] == b[1] == 4001 and a[2] == b[2] == dopri.OK
+    assert b[11] < 0.5 * a[11]          # accepted steps
+    assert a[9] == b[9]
+    # two integrations with other step sequences: they differ by their global errors
+    # (rtol 1e-10 over 20 s of pendulum, 8e-9 measured on the crossing times)
+    np.testing.assert_allclose(b[5][:b[9]], a[5][:a[9]], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(b[0], a[0], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(b[4], a[4], rtol=0, atol=1e-7)   # the end state, a step's end
+    if system == "pendulum":   # and the samples against SciPy's DOP853 at 1e-12
+        sol = solve_ivp(lambda t, y: [y[1], -4.0 * np.sin(y[0])], (0, 20.0), [1.0, 0.0],
+                        method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
+        np.testing.assert_allclose(b[0][:, 0], sol.sol(np.linspace(0, 20.0, 4001))[0],
+                                   rtol=0, atol=1e-8)
+
+
 def test_two_crossings_inside_one_step_are_both_found():
     """A linear oscillator near the top of its swing: y crosses 0.999 twice, 0.09 rad apart,
     well inside one step of a tolerance that SciPy's end-of-step sign test resolves badly."""
@@ -178,7 +205,7 @@ def test_touchdown_matches_solve_ivp(name):
     out = dopri.solver(dopri.GENERIC)(flight_system.rhs, flight_system.guard,
                                       flight_system.stop, y0, t_eval, 1e-10, 1e-12, 0.0,
                                       100_000, np.array([-1]), np.array([1]), 10,
-                                      dopri.EVENT_SAMPLES, P)
+                                      dopri.EVENT_SAMPLES, 0, P)
     assert out[2] == dopri.TERMINAL and out[9] == 1
     ref = jumpbot.simulate_flight(robot, theta, omega, com, v, 2.0, stop_at_touchdown=True,
                                   method="DOP853")

@@ -100,13 +100,15 @@ def test_adaptive_weights_follow_the_law(hybrid_run):
     np.testing.assert_allclose(integral, change, rtol=0, atol=1e-2 * np.max(np.abs(change)))
 
 
-@pytest.mark.parametrize("name", ["paper", "humanoid4"])
-def test_hybrid_without_adaptation_is_computed_torque(name):
+@pytest.mark.parametrize("name, unc", CASES[1:])
+def test_hybrid_without_adaptation_is_computed_torque(name, unc):
     """With the weights frozen at zero and the CARE form (no robust term) the hybrid law is
-    computed torque: the same jump, sample for sample."""
+    computed torque: the same jump, sample for sample. (humanoid4 with masses x 1.2 is a
+    knife edge, a slide or a lift-off at the same instant, that the integration's other
+    step sequence tips either way: not used here.)"""
     fixed = dataclasses.replace(HYBRID, adapt=False)
-    _, a = _run(name, fixed)
-    _, b = _run(name, ControllerSettings("computed_torque", Kp=400.0, Kv=40.0))
+    _, a = _run(name, fixed, unc)
+    _, b = _run(name, ControllerSettings("computed_torque", Kp=400.0, Kv=40.0), unc)
     assert [e.kind for e in a.events] == [e.kind for e in b.events]
     np.testing.assert_allclose([e.t for e in a.events], [e.t for e in b.events], atol=1e-6)
     # the two runs are not step for step the same (the hybrid's state also holds W, which

@@ -158,8 +158,24 @@ def free_flight():
     sd0 = np.array([2.0, -3.0, 4.0, -2.5])
     start = FlightState(s0, np.array([0.1, 2.0]), sd0, np.array([0.7, 1.5]))
     tr = jumpbot.jump(HUMANOID, passive(s0[1:]), 0.5, start=start, servo=False,
-                      joint_stops=False, solver=TIGHT)
+                      joint_stops=False, solver=TIGHT, dense_output=False)
     return start, tr
+
+
+def test_dense_output_samples_agree_with_the_step_ends(free_flight):
+    """The default output (samples from each step's dense output) against the run whose
+    samples are all step ends: the same flight to 1e-9, and the angular momentum about the
+    COM constant to 1e-10 of its scale (6e-12 measured) instead of round-off."""
+    start, exact = free_flight
+    tr = jumpbot.jump(HUMANOID, passive(start.s[1:]), 0.5, start=start, servo=False,
+                      joint_stops=False, solver=TIGHT)
+    assert tr.info["dense_output"] and not exact.info["dense_output"]
+    assert tr.info["steps"] < exact.info["steps"]
+    np.testing.assert_allclose(tr.t, exact.t, rtol=0, atol=1e-12)   # the events to 1e-12 s
+    for f in ("theta", "omega", "com_pos", "com_vel"):
+        np.testing.assert_allclose(getattr(tr, f), getattr(exact, f), rtol=0, atol=1e-9)
+    H = tr.angular_momentum_com
+    assert np.ptp(H) <= 1e-10 * np.max(np.abs(H))
 
 
 @pytest.fixture(scope="module")
@@ -170,7 +186,10 @@ def torque_flight():
     prog = JumpProgram((Stage(StepReference((-0.5, 0.8)), name="swing"),), name="swing",
                        controller=ControllerSettings("computed_torque", Kp=400.0, Kv=40.0))
     start = drop(PAPER, s, (3.0, -2.0, 2.0), 0.3, com_vel=(0.3, 1.0))
-    return jumpbot.jump(PAPER, prog, 0.6, start=start, mu=None, solver=TIGHT)
+    # every sample a step's end: the dense output's samples hold the angular momentum to
+    # about 3e-12 of its scale here, above the 1e-12 checked
+    return jumpbot.jump(PAPER, prog, 0.6, start=start, mu=None, solver=TIGHT,
+                        dense_output=False)
 
 
 ROD2 = jumpbot.Robot(

@@ -759,7 +759,7 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
          contact: str = "sticking", servo: bool = True, uncertainty=None,
          joint_stops: bool = True, zeno_speed: float = ZENO_SPEED, start="flat",
          q0=None, foot_angle: float = 0.0, solver: Solver | None = None,
-         require_progress: bool = True) -> Trajectory:
+         require_progress: bool = True, dense_output: bool = True) -> Trajectory:
     """Simulate a whole jump of ``robot`` under ``program``; returns the :class:`Trajectory`.
 
     Parameters
@@ -790,6 +790,13 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
     require_progress : bool
         Raise InputError when the run ends without the program leaving its first stage
         (the robot never did what the program waits for).
+    dense_output : bool
+        True: the output samples inside an integration step come from the step's 4th-order
+        dense output, so the output grid costs no steps (paper's default jump: 412 steps
+        instead of 724 on the 1000/s grid, 1.4x faster); their error is of the order of the
+        tolerances (a flight's angular momentum about the COM stays constant to about 3e-12
+        of its scale at rtol 1e-11). False: every output time is a step's end, as in
+        :func:`jumpbot.track` (the samples hold a flight's invariants to round-off).
 
     Returns
     -------
@@ -862,11 +869,12 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
     t_eval = _output_times(solver.t_eval, duration)
     (Y, n_saved, status, t_last, y_last, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev, nacc,
      nrej) = _k.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
-                      solver.max_events)
+                      solver.max_events, interpolate=bool(dense_output))
     info = {"method": "compiled Dormand-Prince 5(4) with events", "nfev": int(nfev),
             "steps": int(nacc), "rejected": int(nrej), "rtol": solver.rtol, "atol": solver.atol,
             "restitution": e, "mu": mu, "contact": contact, "servo_limits": bool(servo),
             "joint_stops": bool(joint_stops), "zeno_speed": zeno_speed,
+            "dense_output": bool(dense_output),
             "uncertainty": unc.describe(), "program": program.name,
             "stages": [st.name for st in program.stages]}
     traj = _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y,

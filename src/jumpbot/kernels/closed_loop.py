@@ -436,7 +436,7 @@ def solve(P, y0, t_eval, rtol, atol, max_steps, max_events):
     G = n_triggers(P)
     return dopri.solver(PARAMS)(rhs, guard, reset, y0, t_eval, rtol, atol, 0.0,
                                 int(max_steps), directions(P), np.zeros(G, dtype=np.int64),
-                                int(max_events), dopri.EVENT_SAMPLES, P)
+                                int(max_events), dopri.EVENT_SAMPLES, 0, P)
 
 
 @nb.njit(**_JIT)

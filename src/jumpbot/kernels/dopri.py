@@ -26,9 +26,12 @@ it, so a guard left at zero by a reset counts with the sign it moves to. Termina
 stop the run; others call ``reset`` and restart the integration at the event. At most
 ``max_events`` events are taken.
 
-Output: the state at every ``t_eval`` (the steps land on each of them, as SciPy's
-``t_eval`` does not: a sample is never interpolated) and every event's time, guard, and
-state before and after its reset.
+Output: the state at every ``t_eval`` and every event's time, guard, and state before and
+after its reset. With ``interpolate`` = 0 the steps land on each output time (as SciPy's
+``t_eval`` does not: a sample is never interpolated), so a dense output grid costs steps;
+with 1 the steps go their own way and the samples inside a step come from its 4th-order
+dense output (the one SciPy's ``t_eval`` uses; its error is of the order of the step's
+local error), only the last output time is a step's end.
 """
 
 from __future__ import annotations
@@ -108,7 +111,7 @@ def _crosses(ga, gb, d):
 
 
 def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, terminal,
-           max_events, samples, P):
+           max_events, samples, interpolate, P):
     ny = y0.shape[0]
     nt = t_eval.shape[0]
     G = direction.shape[0]
@@ -149,7 +152,9 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
     ys = np.empty(ny)
     it = 1
     while it < nt:
-        t_next = t_eval[it]
+        # interpolate: the steps aim at the last output time only, and the samples they pass
+        # come from the dense output; else each sample is a step's end
+        t_next = t_eval[nt - 1] if interpolate else t_eval[it]
         if naccept + nreject >= max_steps:
             return (Y, it, STEP_LIMIT, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev,
                     naccept, nreject)
@@ -291,7 +296,12 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
             h = hs
             continue
         # ---- accept the whole step ----
-        t = t_next if last else t + hs
+        t_new = t_next if last else t + hs
+        if interpolate:
+            while it < nt - 1 and t_eval[it] < t_new:
+                dense(y, K, hs, (t_eval[it] - t) / hs, Y[it])
+                it += 1
+        t = t_new
         for i in range(ny):
             y[i] = ynew[i]
             K[0, i] = K[6, i]
@@ -304,6 +314,9 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
         if last:
             Y[it] = y
             it += 1
+        elif interpolate and t_eval[it] == t:
+            Y[it] = y
+            it += 1
     return (Y, it, OK, t, y, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev, naccept, nreject)
 
 
@@ -312,7 +325,7 @@ def signature(P):
     rhs_t = types.FunctionType(types.void(f8, f8a, f8a, P))
     reset_t = types.FunctionType(i8(f8, f8a, i8, P))
     out = types.Tuple((f8m, i8, i8, f8, f8a, f8a, i8a, f8m, f8m, i8, i8, i8, i8))
-    return out(rhs_t, rhs_t, reset_t, f8a, f8a, f8, f8, f8, i8, i8a, i8a, i8, i8, P)
+    return out(rhs_t, rhs_t, reset_t, f8a, f8a, f8, f8, f8, i8, i8a, i8a, i8, i8, i8, P)
 
 
 _SOLVERS: dict = {}
@@ -322,8 +335,10 @@ def solver(P):
     """The integrator compiled (and cached on disk) for parameters of numba type ``P``.
 
     Returns ``solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction,
-    terminal, max_events, samples, P)`` (``samples``: the guards' sub-intervals per step,
-    :data:`EVENT_SAMPLES` unless a system's guards are costly) -> ``(Y, n_saved, status, t_end, y_end, ev_t, ev_i, ev_y,
+    terminal, max_events, samples, interpolate, P)`` (``samples``: the guards'
+    sub-intervals per step, :data:`EVENT_SAMPLES` unless a system's guards are costly;
+    ``interpolate`` 1: the output times inside a step come from its dense output and never
+    shorten a step, 0: every output time is a step's end) -> ``(Y, n_saved, status, t_end, y_end, ev_t, ev_i, ev_y,
     ev_y_after, n_events, nfev, naccept, nreject)``; ``Y[:n_saved]`` holds the states at
     ``t_eval[:n_saved]``, rows past them are NaN. ``h0 <= 0`` picks the first step.
     ``rhs``, ``guard`` and ``reset`` must be compiled with the signatures

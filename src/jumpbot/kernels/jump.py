@@ -54,7 +54,12 @@ FRICTIONLESS: the frictionless map with e. A foot that leaves with a normal spee
 normal acceleration is negative), the bounce sequence is taken to its end: the
 accumulation time t + 2 v / (|a_n| (1 - e)) of the geometric sequence is logged, the
 plastic sticking map is applied and stance starts at once. A foot that comes to rest stays
-only by sticking: a plastic sticking map beyond mu ends the run with ``slip``.
+only by sticking: a plastic sticking map beyond mu ends the run with ``slip``. With mu
+unlimited (None) a sticking map that would need the ground to pull leaves the foot
+unpressed after the frictionless map and the flight goes on; if the free flight then drives
+the foot straight back into the ground, the run ends with ``slip`` (its numbers: the tip's
+tangential velocity, its normal acceleration, mu = -1): the tip would have to slide, with no
+friction coefficient to slide with, and touchdowns at that instant would repeat without end.
 
 Slip. Just before a contact opens both forces go to zero and their ratio is free, so the
 friction cone is left in almost every lift-off; this slip lasts an instant and moves the foot
@@ -666,9 +671,19 @@ def _touchdown(t, y, P):
             if mu < 0.0:
                 # unlimited friction, yet sticking would need the ground to pull: the
                 # frictionless map leaves the foot on the ground unpressed, and the flight
-                # goes on (a new touchdown follows if the body brings it down)
+                # goes on (a new touchdown follows if the body brings it down later)
                 _log(P, t, EV_TOUCHDOWN, FLIGHT, FLIGHT, out[n + 2], out[n + 3],
                      ke_before - ke_after, vn_minus, out[n + 7], out0[n + 11])
+                ytmp = scr[2 * ny:3 * ny]
+                for i in range(ny):
+                    ytmp[i] = y[i]
+                a_n = _tip_normal_acc_flight(t, ytmp, P, th, out[:n])
+                if out[n + 7] <= sc[_ZENO] and a_n < 0.0:
+                    # ... but it drives the foot straight back into the ground: the tip
+                    # would have to slide, with no friction coefficient to slide with (mu
+                    # None); touchdowns at this same instant would repeat without end
+                    _log(P, t, EV_SLIP, FLIGHT, FLIGHT, out[n + 6], a_n, mu, 0.0, 0.0, 0.0)
+                    return 1
                 return 0
             _log(P, t, EV_TOUCHDOWN, FLIGHT, SLIDE, out[n + 2], out[n + 3], ke_before - ke_after,
                  vn_minus, out[n + 7], out0[n + 11])
@@ -1030,12 +1045,15 @@ def directions(P) -> np.ndarray:
     return out
 
 
-def solve(P, y0, t_eval, rtol, atol, max_steps, max_events, samples=dopri.EVENT_SAMPLES):
+def solve(P, y0, t_eval, rtol, atol, max_steps, max_events, samples=dopri.EVENT_SAMPLES,
+          interpolate=True):
     """Integrate the jump (see :func:`jumpbot.kernels.dopri.solver`); P is changed (its
     phase, program segment and logs are the run's). 3 guard samples instead of 8 bought
     1.22-1.28x on whole jumps of paper and humanoid4 (contact guards evaluate the whole
-    right-hand side), under the 1.3x a trick must pay: the default stays."""
+    right-hand side), under the 1.3x a trick must pay: the default stays. ``interpolate``:
+    the output samples inside a step come from its dense output (a 1000/s grid made the
+    steps land on every millisecond: 724 steps instead of 412 on paper's jump)."""
     G = n_guards(P)
     return dopri.solver(PARAMS)(rhs, guard, reset, y0, t_eval, rtol, atol, 0.0,
                                 int(max_steps), directions(P), np.zeros(G, dtype=np.int64),
-                                int(max_events), int(samples), P)
+                                int(max_events), int(samples), int(bool(interpolate)), P)

@@ -153,7 +153,7 @@ def _compiled(robot, y0, t_eval, tau, rtol, atol, max_steps, stop):
     out = dopri.solver(dopri.GENERIC)(
         _system.rhs, _system.guard, _system.stop if stop else _system.go_on, y0, t_eval,
         rtol, atol, 0.0, max_steps, np.array([-1]), np.array([1 if stop else 0]),
-        1 if stop else 10_000, dopri.EVENT_SAMPLES, P)
+        1 if stop else 10_000, dopri.EVENT_SAMPLES, 0, P)
     Y, n_saved, status, t_end, y_end, ev_t, _, _, _, n_ev, nfev, nacc, nrej = out
     T, Y = t_eval[:n_saved], Y[:n_saved]
     t_td = float(ev_t[0]) if n_ev else None
