@@ -43,6 +43,18 @@ def hybrid_run(request):
     return _run(name, HYBRID, unc)
 
 
+_BUILT = {}
+
+
+def _controller(model):
+    """HYBRID on ``model`` (built once per robot, plant and foot angle: a build solves the
+    Riccati equation)."""
+    key = (id(model.robot), model.plant, model.foot_angle)
+    if key not in _BUILT:
+        _BUILT[key] = (model.robot, HYBRID.build(model))
+    return _BUILT[key][1]
+
+
 def _model_and_base(robot, tr, i):
     """The controller's model of sample i's phase: link 1 held (the flat foot, resting or
     sliding: omega_1 exactly 0 at theta_1 = 0 or pi) or free (flight; stance and the tip
@@ -62,7 +74,7 @@ def test_hybrid_law_in_every_phase_is_the_controllers(hybrid_run):
     worst = 0.0
     for i in range(0, len(tr.t), 3):
         model, base = _model_and_base(robot, tr, i)
-        ctrl = HYBRID.build(model)
+        ctrl = _controller(model)
         ref = (tr.q_d[i], tr.qd_d[i], tr.qdd_d[i])
         tau, W_dot = ctrl.output(tr.t[i], tr.q[i], tr.qd[i], ref, tr.W[i].ravel(), base)
         scale = 1.0 + np.max(np.abs(tau))
@@ -79,7 +91,7 @@ def test_adaptive_weights_follow_the_law(hybrid_run):
     Wd = []
     for i in range(len(tr.t)):
         model, base = _model_and_base(robot, tr, i)
-        _, W_dot = HYBRID.build(model).output(tr.t[i], tr.q[i], tr.qd[i],
+        _, W_dot = _controller(model).output(tr.t[i], tr.q[i], tr.qd[i],
                                              (tr.q_d[i], tr.qd_d[i], tr.qdd_d[i]),
                                              tr.W[i].ravel(), base)
         Wd.append(W_dot)
