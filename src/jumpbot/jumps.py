@@ -810,12 +810,21 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
     Raises
     ------
     InputError
-        Bad program, numbers or start state.
+        Bad program, numbers or start state; a robot with an off-line centre of mass
+        (``com_offset`` != 0), which whole jumps do not model yet.
     SimulationError
         The integration failed (``partial`` holds what was computed).
     """
     t_start = time.perf_counter()
     robot = load_robot(robot)
+    if robot.has_com_offset:
+        # the whole-jump kernel's COM <-> foot-tip conversions, slide and guards still take
+        # every COM on its link's joint-to-joint line: refuse rather than simulate wrongly
+        k = int(np.flatnonzero(robot.perpendicular_offsets)[0])
+        raise InputError(f"robot {robot.name!r}: link {k + 1} ({robot.links[k].name}) has "
+                         f"com_offset = {robot.perpendicular_offsets[k]:g} m; whole jumps do "
+                         "not model off-line centres of mass yet (flight, stance, flat, "
+                         "impact and track do): set com_offset = 0 to jump it")
     n, m = robot.n, robot.n - 1
     if program is None:
         program = default_program(robot)
