@@ -11,7 +11,8 @@ import numpy as np
 from .._json import to_jsonable
 from ..errors import InputError
 
-__all__ = ["float_list", "add_robot_argument", "to_jsonable", "print_json", "print_table"]
+__all__ = ["float_list", "add_robot_argument", "robot_from_args",
+           "to_jsonable", "print_json", "print_table"]
 
 
 def float_list(text: str) -> list[float]:
@@ -50,6 +51,36 @@ def add_robot_argument(parser: argparse.ArgumentParser, note: str = "") -> None:
     parser.add_argument("--robot", default="paper", metavar="NAME_OR_FILE",
                         help="built-in robot name (see 'jumpbot robots') or a robot file: "
                              f"TOML, MJCF (.xml) or URDF (.urdf) {note}(default: paper)")
+    parser.add_argument("--contact-body", metavar="BODY[:X,Y,Z]", default=None,
+                        help="MJCF/URDF only: the body the chain stands on (either end of the "
+                             "file's chain; a robot described from the torso down is "
+                             "re-rooted there), optionally with the contact point in that "
+                             "body's frame, m (default: the file's own root)")
+    parser.add_argument("--ignore", metavar="LIST", default=None,
+                        help="MJCF/URDF only: comma-separated joint properties to drop instead "
+                             "of refusing the file (armature, damping, frictionloss, "
+                             "stiffness, actuators; see jumpbot.load_robot)")
+
+
+def robot_from_args(args):
+    """The robot of ``--robot``, ``--contact-body`` and ``--ignore`` (jumpbot.load_robot's
+    ``contact`` and ``ignore``)."""
+    from ..model import load_robot
+    contact = args.contact_body
+    if contact is not None and ":" in contact:
+        body, point = contact.split(":", 1)
+        try:
+            xyz = tuple(float(v) for v in point.split(","))
+        except ValueError:
+            xyz = ()
+        if len(xyz) != 3 or not all(math.isfinite(v) for v in xyz):
+            raise InputError(f"--contact-body {contact!r}: the point must be three finite "
+                             "numbers "
+                             "x,y,z (m, in the body's frame), as in foot:0.13,0,0.1")
+        contact = (body, xyz)
+    ignore = () if not args.ignore else tuple(w.strip() for w in args.ignore.split(",")
+                                             if w.strip())
+    return load_robot(args.robot, contact=contact, ignore=ignore)
 
 
 def check_length(name: str, values: list[float] | None, size: int) -> None:

@@ -9,9 +9,15 @@ import numpy as np
 from ..dynamics import PHASES, forward_dynamics
 from ..errors import InputError
 from ..kinematics import com_velocity
-from ..model import load_robot
 from ..quantities import angular_momentum_com, kinetic_energy
-from ._common import add_robot_argument, check_length, float_list, print_json, print_table
+from ._common import (
+    add_robot_argument,
+    check_length,
+    float_list,
+    print_json,
+    print_table,
+    robot_from_args,
+)
 
 
 def register(sub) -> None:
@@ -38,7 +44,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     n = robot.n
     ntau = n if (args.phase == "stance" and robot.stance_pivot == "actuated") else n - 1
     omega = args.omega if args.omega is not None else [0.0] * n

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from ..model import load_robot
 from ..outputs import atomic_write_text
 from ..robot_files import to_mjcf, to_urdf
-from ._common import add_robot_argument
+from ._common import add_robot_argument, robot_from_args
 
 _WRITERS = {"mjcf": to_mjcf, "urdf": to_urdf}
 
@@ -30,7 +29,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     text = _WRITERS[args.format](robot)
     if args.out is None:
         sys.stdout.write(text)

@@ -8,7 +8,6 @@ import numpy as np
 
 from ..errors import InputError
 from ..kinematics import com_position, joint_positions
-from ..model import load_robot
 from ..outputs import OutputFolder
 from ..sim import validity
 from ..sim.flight import simulate_flight
@@ -18,6 +17,7 @@ from ._common import (
     finite_float,
     float_list,
     print_table,
+    robot_from_args,
     to_jsonable,
 )
 
@@ -51,7 +51,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     n = robot.n
     theta = args.theta if args.theta is not None else list(
         np.pi / 2 + 0.6 * (-1.0) ** np.arange(n) * (np.arange(n) > 0))

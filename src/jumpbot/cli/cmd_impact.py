@@ -6,7 +6,6 @@ import numpy as np
 
 from ..errors import InputError
 from ..impact_map import MODELS, impact
-from ..model import load_robot
 from ._common import (
     add_robot_argument,
     check_length,
@@ -14,6 +13,7 @@ from ._common import (
     float_list,
     print_json,
     print_table,
+    robot_from_args,
 )
 
 
@@ -44,7 +44,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     n = robot.n
     omega = args.omega if args.omega is not None else [0.0] * n
     check_length("theta", args.theta, n)

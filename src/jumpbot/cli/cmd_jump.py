@@ -7,9 +7,8 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from ..model import load_robot
 from ..outputs import OutputFolder
-from ._common import add_robot_argument, finite_float, print_table, to_jsonable
+from ._common import add_robot_argument, finite_float, print_table, robot_from_args, to_jsonable
 
 FILES = ("trajectory.parquet", "summary.json", "jump.gif", "viewer.html", "phases.png",
          "com_path.png", "joint_angles.png", "torques.png", "ground_force.png", "energy.png")
@@ -64,7 +63,7 @@ def run(args) -> int:
         raise InputError(f"--mu = {args.mu}: must be >= 0")
     if args.duration <= 0:
         raise InputError(f"--duration = {args.duration}: must be > 0 (s)")
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     program = jumps.load_program(args.program) if args.program else None
     t0 = time.perf_counter()
     _progress(f"building the program and simulating {args.duration:g} s of {robot.name}...")

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 from ..errors import InputError
-from ..model import load_robot
 from ..outputs import OutputFolder
-from ._common import add_robot_argument, finite_float
+from ._common import add_robot_argument, finite_float, robot_from_args
 
 
 def register(sub) -> None:
@@ -55,7 +54,7 @@ def run(args) -> int:
         raise InputError(f"--duration {args.duration:g}: must be > 0 s")
     if args.mu <= 0:
         raise InputError(f"--mu {args.mu:g}: the friction coefficient must be > 0")
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     options = {"robot": args.robot, "duration": args.duration,
                "uncertainty": args.uncertainty, "sweep": not args.no_sweep,
                "angle_zero": args.angle_zero, "mu": args.mu}

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 
-from ..model import load_robot
 from ..outputs import OutputFolder
 from ..shock import MAX_SPEED, check_study_options, run_study
-from ._common import add_robot_argument, finite_float
+from ._common import add_robot_argument, finite_float, robot_from_args
 
 
 def register(sub) -> None:
@@ -37,7 +36,7 @@ def run(args) -> int:
     from ..viz.shock_plots import OLD_FILES, write_study
 
     check_study_options(args.speed, args.foot_angle)
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     options = {"robot": args.robot, "quick": args.quick, "optimize": args.optimize,
                "speed": args.speed, "foot_angle": args.foot_angle}
     # the folder (and its lock) first: a second run on it is refused before any work

@@ -7,12 +7,18 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..model import load_robot
 from ..outputs import atomic_write
 from ..references import REFERENCES
 from ..sim import validity
 from ..sim.tracking import CONTROLLERS, ControllerSettings, Plant
-from ._common import add_robot_argument, finite_float, float_list, print_json, print_table
+from ._common import (
+    add_robot_argument,
+    finite_float,
+    float_list,
+    print_json,
+    print_table,
+    robot_from_args,
+)
 
 
 def register(sub) -> None:
@@ -79,7 +85,7 @@ def run(args) -> int:
 
     if args.duration <= 0:
         raise InputError(f"--duration {args.duration:g}: must be > 0 s")
-    robot = load_robot(args.robot)
+    robot = robot_from_args(args)
     save = None
     if args.save:
         save = Path(args.save)
