@@ -56,7 +56,7 @@ chromium:
 	fi
 
 test: $(VENV)/.installed-test chromium
-	@echo "==> running the test suite (two to five minutes on 2 cores; the first run also compiles the kernels)"
+	@echo "==> running the test suite (five to ten minutes on 2 cores; the first run also compiles the kernels)"
 	$(BIN)/python -m pytest -n 2 -q
 
 bench: $(VENV)/.installed-test
