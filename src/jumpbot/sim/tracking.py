@@ -202,6 +202,76 @@ def _compiled_ok(ctrl, ref, plant) -> bool:
 # simulation
 # --------------------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class ClosedLoop:
+    """Everything one tracking run is made of, before it is integrated
+    (:func:`closed_loop_setup`): :func:`track` and the studies' batches
+    (:func:`jumpbot.studies.batch.track_batch`) build their runs here, so the two cannot
+    drift apart."""
+
+    robot: Robot               # the nominal robot (what the controller knows)
+    plant: Plant
+    controller: object         # the built controller (a jumpbot.control.Controller)
+    settings: ControllerSettings
+    reference: object          # the reference object (make_reference)
+    uncertainty: Uncertainty
+    true_robot: Robot          # the plant's robot
+    plant_model: JointSpaceModel
+    visc: np.ndarray           # (m,) joint friction of the plant
+    coul: np.ndarray
+    limits: object             # the plant's servo limits (jumpbot.servo)
+    y0: np.ndarray             # the initial state (s, sd, controller state)
+
+    def compiled_pack(self, servo: bool):
+        """The parameters of the compiled closed loop (:func:`jumpbot.kernels.closed_loop.pack`)."""
+        m = self.robot.n - 1
+        return _loop.pack(plant=self.plant_model.arrays(), model=self.controller.model.arrays(),
+                          lo=self.plant_model.lo, visc=self.visc, coul=self.coul,
+                          coulomb_velocity=self.uncertainty.coulomb_velocity,
+                          stall=self.limits.stall_torque,
+                          no_load_speed=self.limits.no_load_speed, servo=servo,
+                          foot_angle=self.plant.foot_angle, reference=self.reference.pack(m),
+                          **self.controller.compiled_law())
+
+
+def closed_loop_setup(robot: Robot, controller, reference, plant: Plant, uncertainty=None,
+                      q0=None, qd0=None, ref=None) -> ClosedLoop:
+    """Build and check one tracking run's parts (the arguments as in :func:`track`); ``ref``
+    an already made reference object, shared by many runs, instead of ``reference``."""
+    nominal = JointSpaceModel(robot, plant.kind, plant.foot_angle)
+    m = nominal.n_joints
+    unc = _uncertainty(uncertainty)
+    true_robot = unc.apply(robot) if not unc.is_exact else robot
+    plant_model = JointSpaceModel(true_robot, plant.kind, plant.foot_angle)
+    visc, coul = unc.friction(m)
+    limits = _servo.servo_limits(true_robot)
+
+    if isinstance(controller, str):
+        controller = ControllerSettings(controller)
+    if isinstance(controller, ControllerSettings):
+        ctrl = controller.build(nominal)
+        settings = controller
+    elif isinstance(controller, Controller):
+        ctrl, settings = controller, ControllerSettings()
+    else:
+        raise InputError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}, "
+                         "a ControllerSettings or a jumpbot.control.Controller object")
+    if hasattr(ctrl, "model") and ctrl.model.n_joints != m:
+        raise InputError(f"controller model has {ctrl.model.n_joints} joints; the robot has {m}")
+    ref = make_reference(reference, m, q0) if ref is None else ref
+
+    q0 = np.r_[1.0, np.zeros(m - 1)] if q0 is None else np.asarray(q0, dtype=float)
+    qd0 = np.zeros(m) if qd0 is None else np.asarray(qd0, dtype=float)
+    for name, v in (("q0", q0), ("qd0", qd0)):
+        if v.shape != (m,) or not np.all(np.isfinite(v)):
+            raise InputError(f"{name} = {v.tolist()}: expected {m} finite numbers (one per joint)")
+    b0 = np.array([plant.foot_angle, 0.0]) if plant.kind == "flat" else \
+        np.asarray(plant.base0, dtype=float)
+    y0 = np.concatenate([[b0[0]], q0, [b0[1]], qd0, ctrl.initial_state()])
+    return ClosedLoop(robot, plant, ctrl, settings, ref, unc, true_robot, plant_model, visc,
+                      coul, limits, y0)
+
+
 def track(robot: Robot | str, controller="computed_torque", reference="paper",
           duration: float = 20.0, plant: str | Plant = "flat", q0=None, qd0=None, *,
           uncertainty=None, servo: bool = False, solver: Solver | None = None, W_star=None,
@@ -250,39 +320,14 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
     if not isinstance(solver, Solver):
         raise InputError(f"solver = {solver!r}: must be a jumpbot.sim.tracking.Solver")
     duration = _check_positive("duration", duration)
-    nominal = JointSpaceModel(robot, plant.kind, plant.foot_angle)
-    m, n = nominal.n_joints, robot.n
-    unc = _uncertainty(uncertainty)
-    true_robot = unc.apply(robot) if not unc.is_exact else robot
-    plant_model = JointSpaceModel(true_robot, plant.kind, plant.foot_angle)
-    visc, coul = unc.friction(m)
-    limits = _servo.servo_limits(true_robot)
-
-    if isinstance(controller, str):
-        controller = ControllerSettings(controller)
-    if isinstance(controller, ControllerSettings):
-        ctrl = controller.build(nominal)
-        settings = controller
-    elif isinstance(controller, Controller):
-        ctrl, settings = controller, ControllerSettings()
-    else:
-        raise InputError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}, "
-                         "a ControllerSettings or a jumpbot.control.Controller object")
-    if hasattr(ctrl, "model") and ctrl.model.n_joints != m:
-        raise InputError(f"controller model has {ctrl.model.n_joints} joints; the robot has {m}")
-    ref = make_reference(reference, m, q0)
-
-    q0 = np.r_[1.0, np.zeros(m - 1)] if q0 is None else np.asarray(q0, dtype=float)
-    qd0 = np.zeros(m) if qd0 is None else np.asarray(qd0, dtype=float)
-    for name, v in (("q0", q0), ("qd0", qd0)):
-        if v.shape != (m,) or not np.all(np.isfinite(v)):
-            raise InputError(f"{name} = {v.tolist()}: expected {m} finite numbers (one per joint)")
-    b0 = np.array([plant.foot_angle, 0.0]) if plant.kind == "flat" else \
-        np.asarray(plant.base0, dtype=float)
+    loop = closed_loop_setup(robot, controller, reference, plant, uncertainty, q0, qd0)
+    ctrl, settings, ref, unc = loop.controller, loop.settings, loop.reference, loop.uncertainty
+    true_robot, plant_model, limits = loop.true_robot, loop.plant_model, loop.limits
+    visc, coul = loop.visc, loop.coul
+    m, n = robot.n - 1, robot.n
 
     t_eval = _output_times(solver.t_eval, duration)
-    z0 = ctrl.initial_state()
-    y0 = np.concatenate([[b0[0]], q0, [b0[1]], qd0, z0])
+    y0 = loop.y0
     case = case or f"{getattr(ctrl, 'name', type(ctrl).__name__)} on the {plant.kind} plant"
 
     method = solver.method
@@ -298,11 +343,7 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
     t_start = time.perf_counter()
     status_msg, t_fail, events = None, None, []
     if use_compiled:
-        P = _loop.pack(plant=plant_model.arrays(), model=ctrl.model.arrays(), lo=plant_model.lo,
-                       visc=visc, coul=coul, coulomb_velocity=unc.coulomb_velocity,
-                       stall=limits.stall_torque, no_load_speed=limits.no_load_speed,
-                       servo=servo, foot_angle=plant.foot_angle, reference=ref.pack(m),
-                       **ctrl.compiled_law())
+        P = loop.compiled_pack(servo)
         (Y, n_saved, status, t_last, _, ev_t, ev_i, ev_y, _, n_ev, nfev, nacc,
          nrej) = _loop.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
                              solver.max_events)

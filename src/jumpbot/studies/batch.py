@@ -15,9 +15,10 @@ closed loop's compiled functions as first-class function values, which numba can
 on disk; it compiled in 34-58 s in every new process (every Dask worker), more than a whole
 chunk of runs. The per-sample solver is cached, so a worker starts in about a second.
 
-The packing mirrors :func:`jumpbot.sim.tracking.track` (tests compare the two to 1e-9 on
-every metric); only built-in controllers (``ControllerSettings``) with a reference object
-are accepted, the cases ``track`` runs on its compiled path.
+Each run is built by :func:`jumpbot.sim.tracking.closed_loop_setup`, as in
+:func:`jumpbot.track` (tests compare the two to 1e-9 on every metric); only built-in
+controllers (``ControllerSettings``) with a reference object are accepted, the cases
+``track`` runs on its compiled path.
 """
 
 from __future__ import annotations
@@ -27,14 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import servo as _servo
-from ..control.base import JointSpaceModel
 from ..errors import InputError
 from ..kernels import closed_loop as _loop
 from ..kernels import dopri
 from ..model import Robot, load_robot
 from ..references import is_compiled, make_reference
-from ..sim.tracking import ControllerSettings, Plant, Solver, _output_times
+from ..sim.tracking import ControllerSettings, Plant, Solver, _output_times, closed_loop_setup
 from ..uncertainty import Uncertainty
 
 __all__ = ["TrackRun", "BatchResult", "track_batch", "prepare_run"]
@@ -101,33 +100,15 @@ class BatchResult:
 
 
 def prepare_run(robot: Robot, run: TrackRun, ref, plant: Plant, servo: bool):
-    """(P, y0) of one run: the pack and initial state :func:`jumpbot.track` would build."""
-    nominal = JointSpaceModel(robot, plant.kind, plant.foot_angle)
-    m = nominal.n_joints
-    unc = run.uncertainty
-    true_robot = unc.apply(robot) if not unc.is_exact else robot
-    plant_model = JointSpaceModel(true_robot, plant.kind, plant.foot_angle)
-    visc, coul = unc.friction(m)
-    limits = _servo.servo_limits(true_robot)
+    """(P, y0, servo limits) of one run: what :func:`jumpbot.track` builds for it
+    (:func:`jumpbot.sim.tracking.closed_loop_setup`, shared with ``track``)."""
     if not isinstance(run.controller, ControllerSettings):
         raise InputError(f"controller = {run.controller!r}: a batch takes ControllerSettings")
-    ctrl = run.controller.build(nominal)
-    law = ctrl.compiled_law()
-    if law is None:
+    loop = closed_loop_setup(robot, run.controller, None, plant, run.uncertainty,
+                             run.q0, run.qd0, ref=ref)
+    if loop.controller.compiled_law() is None:
         raise InputError(f"controller {run.controller.name!r} has no compiled law")
-    q0 = np.r_[1.0, np.zeros(m - 1)] if run.q0 is None else np.asarray(run.q0, dtype=float)
-    qd0 = np.zeros(m) if run.qd0 is None else np.asarray(run.qd0, dtype=float)
-    for name, v in (("q0", q0), ("qd0", qd0)):
-        if v.shape != (m,) or not np.all(np.isfinite(v)):
-            raise InputError(f"{name} = {v.tolist()}: expected {m} finite numbers (one per joint)")
-    b0 = np.array([plant.foot_angle, 0.0]) if plant.kind == "flat" else \
-        np.asarray(plant.base0, dtype=float)
-    P = _loop.pack(plant=plant_model.arrays(), model=ctrl.model.arrays(), lo=plant_model.lo,
-                   visc=visc, coul=coul, coulomb_velocity=unc.coulomb_velocity,
-                   stall=limits.stall_torque, no_load_speed=limits.no_load_speed,
-                   servo=servo, foot_angle=plant.foot_angle, reference=ref.pack(m), **law)
-    y0 = np.concatenate([[b0[0]], q0, [b0[1]], qd0, ctrl.initial_state()])
-    return P, y0, limits
+    return loop.compiled_pack(servo), loop.y0, loop.limits
 
 
 def _one(P, y0, t_eval, solver):
