@@ -67,3 +67,15 @@ def test_absurd_gains_and_durations_are_input_errors():
         solve_riccati(np.eye(2) * 1e300, np.eye(2) * 1e300, np.eye(4) * 10.0)
     with pytest.raises(jumpbot.InputError, match="samples"):
         jumpbot.track("paper", "computed_torque", duration=1e9)
+
+
+def test_manifests_record_how_the_robot_was_loaded(tmp_path, capsys):
+    # --contact-body and --ignore change the robot a file gives: the manifest must say them
+    xml = tmp_path / "leg.xml"
+    xml.write_text(jumpbot.load_robot("paper").to_mjcf())
+    code, _, err = run(capsys, "flight", "--robot", str(xml), "--duration", "0.05", "--ignore",
+                       "damping", "--out", str(tmp_path / "f"))
+    assert code == 0, err
+    opts = json.loads((tmp_path / "f" / "manifest.json").read_text())["options"]
+    assert opts["robot"] == str(xml) and opts["ignore"] == "damping"
+    assert "contact_body" in opts and opts["contact_body"] is None

@@ -86,8 +86,9 @@ def run(args) -> int:
         "touchdown_time": traj.touchdown_time,
         "method": traj.info["method"],
     }
-    options = {k: getattr(args, k) for k in ("robot", "theta", "omega", "com_pos", "com_vel",
-                                               "tau", "duration", "ignore_ground")}
+    options = {k: getattr(args, k) for k in ("robot", "contact_body", "ignore", "theta", "omega",
+                                               "com_pos", "com_vel", "tau", "duration",
+                                               "ignore_ground")}
     with OutputFolder(args.out, command="flight", options=options,
                       replaces=("flight.png", "flight.json", "flight.npz")) as folder:
         plot_flight(robot, traj, folder.path("flight.png"))

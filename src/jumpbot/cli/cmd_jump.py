@@ -78,8 +78,9 @@ def run(args) -> int:
                     "events": [{"t": e.t, "kind": e.kind, "phase_before": e.phase_before,
                                 "phase_after": e.phase_after, "data": e.data}
                                for e in traj.events]})
-    options = {k: getattr(args, k) for k in ("robot", "program", "duration", "restitution", "mu",
-                                               "contact", "no_servo", "no_stops", "uncertainty")}
+    options = {k: getattr(args, k) for k in ("robot", "contact_body", "ignore", "program",
+                                               "duration", "restitution", "mu", "contact",
+                                               "no_servo", "no_stops", "uncertainty")}
     with OutputFolder(args.out, command="jump", options=options, replaces=FILES) as folder:
         folder.write("trajectory.parquet", traj.to_parquet)
         folder.write_json("summary.json", to_jsonable(summary))

@@ -37,7 +37,8 @@ def run(args) -> int:
 
     check_study_options(args.speed, args.foot_angle)
     robot = robot_from_args(args)
-    options = {"robot": args.robot, "quick": args.quick, "optimize": args.optimize,
+    options = {"robot": args.robot, "contact_body": args.contact_body,
+               "ignore": args.ignore, "quick": args.quick, "optimize": args.optimize,
                "speed": args.speed, "foot_angle": args.foot_angle}
     # the folder (and its lock) first: a second run on it is refused before any work
     with OutputFolder(args.out, command="shock", options=options, replaces=OLD_FILES) as out:
