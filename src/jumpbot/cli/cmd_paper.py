@@ -40,6 +40,9 @@ def register(sub) -> None:
                    help="friction coefficient of the validity check (default 0.8)")
     p.add_argument("--no-sweep", action="store_true",
                    help="skip the sweep over the size of the uncertainty")
+    p.add_argument("--design", default=None, metavar="DIR",
+                   help="a `jumpbot design --out DIR` folder: its designed gains answer the "
+                   "paper's robustness claim in the report (default: the report says how)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=run)
 
@@ -55,9 +58,14 @@ def run(args) -> int:
     if args.mu <= 0:
         raise InputError(f"--mu {args.mu:g}: the friction coefficient must be > 0")
     robot = robot_from_args(args)
-    options = {"robot": args.robot, "duration": args.duration,
+    design = None
+    if args.design is not None:
+        from ..studies.design import load_design
+        design = load_design(args.design)   # a bad folder is refused before any work
+    options = {"robot": args.robot, "contact_body": args.contact_body,
+               "ignore": args.ignore, "duration": args.duration,
                "uncertainty": args.uncertainty, "sweep": not args.no_sweep,
-               "angle_zero": args.angle_zero, "mu": args.mu}
+               "angle_zero": args.angle_zero, "mu": args.mu, "design": args.design}
     # the folder (and its lock) first: a second run on it is refused before any work
     with OutputFolder(args.out, command="paper", options=options, replaces=OLD_FILES) as out:
         res = run_paper_case(robot, duration=args.duration, uncertainty=args.uncertainty,
@@ -66,7 +74,7 @@ def run(args) -> int:
         if not args.quiet:
             print(f"[jumpbot paper] writing figures and the report into {args.out}",
                   file=sys.stderr, flush=True)
-        files = write_paper_case(res, folder=out)
+        files = write_paper_case(res, folder=out, design=design)
     print(f"report: {files['report'].resolve()}")
     for line in validity_lines(res):
         print(line)

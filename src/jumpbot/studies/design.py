@@ -33,7 +33,7 @@ from ..outputs import atomic_write, atomic_write_text
 from .runner import connect, run_study
 from .spec import parse_study, study_toml
 
-__all__ = ["design", "DesignResult", "CLAIM_UNCERTAINTY", "GAINS"]
+__all__ = ["design", "DesignResult", "CLAIM_UNCERTAINTY", "GAINS", "load_design", "design_answer"]
 
 CLAIM_UNCERTAINTY = {
     **{f"mass_{i}": {"range": [0.8, 1.2]} for i in (1, 2, 3)},
@@ -211,3 +211,95 @@ def write_comparison(results: list[DesignResult], path, threshold: float = 0.05,
     fig = design_figure(results, threshold, metric)
     data = _png(fig)
     return atomic_write(Path(path), lambda p: Path(p).write_bytes(data))
+
+
+_VALIDATION_KEYS = ("samples", "failed", "fraction_below_threshold", "threshold", "percentile",
+                    "objective", "median", "worst", "peak_torque_ratio_max",
+                    "saturated_fraction_max")
+
+
+def load_design(folder) -> dict:
+    """What a ``jumpbot design --out FOLDER`` run found: ``{"folder": str, "controllers":
+    {name: design.json}, "figure": design.png bytes or None}``, for the Section 4 report.
+
+    Raises InputError (one line) when the folder holds no design.json, or one without the
+    out-of-sample check (``--validate 0``) or of another kind.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise InputError(f"design folder {str(folder)!r}: no such folder (make one with "
+                         "`jumpbot design --out DIR`)")
+    docs = {}
+    for name in GAINS:
+        path = folder / name / "design.json"
+        if not path.is_file():
+            continue
+        try:
+            doc = json.loads(path.read_text())
+        except (OSError, ValueError) as e:
+            raise InputError(f"{path}: not a readable design.json ({e})") from None
+        v = doc.get("validation") if isinstance(doc, dict) else None
+        if (not isinstance(v, dict) or any(k not in v for k in _VALIDATION_KEYS)
+                or doc.get("controller") != name or not isinstance(doc.get("gains"), dict)):
+            raise InputError(f"{path}: holds no out-of-sample check of the chosen gains (run "
+                             "`jumpbot design` with --validate N, N > 0)")
+        docs[name] = doc
+    if not docs:
+        raise InputError(f"design folder {str(folder)!r}: holds no <controller>/design.json "
+                         "(make one with `jumpbot design --out DIR`)")
+    png = folder / "design.png"
+    return {"folder": str(folder), "controllers": docs,
+            "figure": png.read_bytes() if png.is_file() else None}
+
+
+def design_answer(design: dict) -> dict:
+    """The paper's claim answered from :func:`load_design`'s result, for metrics.json and the
+    report: per controller its gains and out-of-sample numbers, whether it tracks well
+    (RMS below the threshold) in at least ``percentile`` % of the fresh draws, and, with
+    both controllers, whether the hybrid beats computed torque (a smaller percentile of the
+    error) and whether the difference of their fractions below the threshold exceeds twice
+    its binomial standard error (else it is within sampling error). ``at_grid_edge`` names
+    the gains the search left at an end of its last grid (not converged there)."""
+    out = {"folder": design["folder"], "controllers": {}}
+    for name, doc in design["controllers"].items():
+        v = doc["validation"]
+        need = v["percentile"] / 100.0
+        out["controllers"][name] = {
+            "gains": doc["gains"], "riccati": doc.get("riccati"),
+            "search_samples": doc.get("samples"), "duration": doc.get("duration"),
+            "validation_samples": v["samples"], "failed": v["failed"],
+            "threshold": v["threshold"], "percentile": v["percentile"],
+            "fraction_below_threshold": v["fraction_below_threshold"],
+            "percentile_error": v["objective"], "median_error": v["median"],
+            "worst_error": v["worst"], "peak_torque_ratio_max": v["peak_torque_ratio_max"],
+            "saturated_fraction_max": v["saturated_fraction_max"],
+            "tracks_well": bool(v["fraction_below_threshold"] >= need),
+            "at_grid_edge": _at_grid_edge(doc)}
+    c = out["controllers"]
+    if "hybrid" in c and "computed_torque" in c:
+        h, ct = c["hybrid"], c["computed_torque"]
+        se = math.sqrt(sum(x["fraction_below_threshold"] * (1 - x["fraction_below_threshold"])
+                           / max(x["validation_samples"], 1) for x in (h, ct)))
+        diff = h["fraction_below_threshold"] - ct["fraction_below_threshold"]
+        out["hybrid_beats_computed_torque"] = bool(h["percentile_error"]
+                                                   < ct["percentile_error"])
+        out["fraction_difference"] = diff
+        out["fraction_difference_standard_error"] = se
+        out["difference_within_sampling_error"] = bool(abs(diff) <= 2 * se)
+    return out
+
+
+def _at_grid_edge(doc: dict) -> list:
+    """The gains whose chosen value is an end of the last round's grid: there the search
+    has not bracketed its optimum (a wider box might do better)."""
+    hist = [h for h in doc.get("history", []) if isinstance(h, dict) and "round" in h]
+    if not hist:
+        return []
+    last = max(h["round"] for h in hist)
+    edge = []
+    for g, x in doc["gains"].items():
+        vals = [h[g] for h in hist if h["round"] == last and g in h]
+        if vals and len(set(vals)) > 1 and (math.isclose(x, min(vals), rel_tol=1e-9)
+                                            or math.isclose(x, max(vals), rel_tol=1e-9)):
+            edge.append(g)
+    return edge

@@ -32,6 +32,10 @@ OLD_FILES = ("fig*.png", "fig*.svg", "metrics.json", "report.html")
 """What jumpbot 0.1 wrote (before manifests): such a folder may be replaced."""
 
 CAPTIONS = {
+    "fig_design":
+        "Gain design (jumpbot design): the distribution of the second-half RMS tracking error "
+        "over fresh uncertainty draws with each controller's designed gains, the 'tracks "
+        "well' threshold marked.",
     "fig2_ct_exact":
         "Fig. 2 (paper): computed torque with the controller's model equal to the plant. Top: "
         "ankle and knee angles against the reference q_d = (sin(t/10), cos(t/10)); bottom: "
@@ -75,8 +79,12 @@ def _pyplot():
 
 
 def write_paper_case(result: PaperCaseResult, out=None, *, folder: OutputFolder | None = None,
-                     command: str = "paper") -> dict[str, Path]:
+                     command: str = "paper", design: dict | None = None) -> dict[str, Path]:
     """Write figures (PNG and SVG), ``metrics.json`` and ``report.html``; returns {key: path}.
+
+    ``design``: a gain design's result (:func:`jumpbot.studies.design.load_design`), which
+    answers the paper's robustness claim in the report (its numbers also go into
+    metrics.json under ``"design"`` and its figure into ``fig_design.png``).
 
     Give either ``out`` (a folder path, built aside and swapped in, see
     :mod:`jumpbot.outputs`) or ``folder``, an :class:`~jumpbot.outputs.OutputFolder`
@@ -88,12 +96,21 @@ def write_paper_case(result: PaperCaseResult, out=None, *, folder: OutputFolder 
             raise TypeError("write_paper_case: give out (a folder) or folder (an OutputFolder)")
         with OutputFolder(out, command=command, options=result.options,
                           replaces=OLD_FILES) as f:
-            return write_paper_case(result, folder=f)
+            return write_paper_case(result, folder=f, design=design)
     plt = _pyplot()
     files: dict[str, Path] = {}
+    answer = None
+    metrics = result.metrics
+    if design is not None:
+        from ..studies.design import design_answer
+        answer = design_answer(design)
+        metrics = {**metrics, "design": answer}
     # strict JSON: an unlimited servo's torque_limit (inf) is written as null
-    files["metrics"] = folder.write_json("metrics.json", result.metrics)
+    files["metrics"] = folder.write_json("metrics.json", metrics)
     pngs = {}
+    if design is not None and design.get("figure"):
+        pngs["fig_design"] = design["figure"]
+        files["fig_design_png"] = folder.write_bytes("fig_design.png", design["figure"])
     for stem, fig in paper_figures(result).items():
         for ext in ("png", "svg"):
             buf = io.BytesIO()
@@ -103,7 +120,7 @@ def write_paper_case(result: PaperCaseResult, out=None, *, folder: OutputFolder 
             files[f"{stem}_{ext}"] = folder.write_bytes(f"{stem}.{ext}", buf.getvalue())
         plt.close(fig)
     files["report"] = folder.write_text("report.html", report_html(result, pngs,
-                                                                   folder.final("")))
+                                                                   folder.final(""), answer))
     return files
 
 
@@ -325,8 +342,69 @@ them as <b>{esc(fig_reading)}</b>: {esc(ANGLE_ZEROS[fig_reading])}.</p>
 """
 
 
-def report_html(result: PaperCaseResult, pngs: dict, out: Path | str = "") -> str:
-    """The self-contained report: claims, metrics, captioned figures (``pngs``: stem -> PNG)."""
+def _design_html(answer: dict | None, pngs: dict) -> str:
+    """The robustness claim answered by a gain design (or how to get the answer)."""
+    head = ("<h2>Is there a choice of gains for which the hybrid controller tracks well under "
+            "the uncertainty, within the MG995 limits?</h2>")
+    if answer is None:
+        return (head + "<p>Not answered in this report: one uncertainty case says nothing "
+                "about a distribution. Run <code>jumpbot design --out DIR</code> (gains searched "
+                "over draws of masses and inertias within &plusmn;20 %, payload and friction, "
+                "servo limits on) and then <code>jumpbot paper --design DIR</code>.</p>")
+    esc = html.escape
+    names = {"computed_torque": "computed torque", "hybrid": "hybrid (CT + adaptive fuzzy)"}
+    rows = []
+    for name, c in answer["controllers"].items():
+        gains = ", ".join(f"{esc(g)} {x:.4g}" for g, x in c["gains"].items())
+        edge = (f"; at the grid's edge: {', '.join(c['at_grid_edge'])}"
+                if c["at_grid_edge"] else "")
+        rows.append(
+            f"<tr><td>{esc(names.get(name, name))}</td><td>{gains}{esc(edge)}</td>"
+            f"<td>{c['validation_samples']} ({c['failed']} failed)</td>"
+            f"<td>{c['percentile_error']:.3g}</td><td>{c['median_error']:.3g}</td>"
+            f"<td>{c['worst_error']:.3g}</td>"
+            f"<td class='{'met' if c['tracks_well'] else 'notmet'}'>"
+            f"{100 * c['fraction_below_threshold']:.0f} %</td>"
+            f"<td>{100 * c['saturated_fraction_max']:.0f} %</td></tr>")
+    c0 = next(iter(answer["controllers"].values()))
+    p, thr = c0["percentile"], c0["threshold"]
+    verdict = []
+    h = answer["controllers"].get("hybrid")
+    if h is not None:
+        verdict.append(f"The hybrid controller with its designed gains tracks with an RMS error "
+                       f"below {thr:g} rad over the second half in "
+                       f"{100 * h['fraction_below_threshold']:.0f} % of {h['validation_samples']} "
+                       f"fresh draws: the claim, read as 'in {p:g} % of the samples', "
+                       f"{'holds' if h['tracks_well'] else 'does not hold'}.")
+    if "hybrid_beats_computed_torque" in answer:
+        within = answer["difference_within_sampling_error"]
+        verdict.append(
+            f"Against computed torque with its own designed gains the hybrid controller has "
+            f"{'the smaller' if answer['hybrid_beats_computed_torque'] else 'no smaller'} "
+            f"p{p:g} error; the fractions below {thr:g} rad differ by "
+            f"{100 * answer['fraction_difference']:+.0f} points, "
+            f"{'within' if within else 'beyond'} twice the sampling error "
+            f"({100 * answer['fraction_difference_standard_error']:.1f} points).")
+    if any(c["at_grid_edge"] for c in answer["controllers"].values()):
+        verdict.append("Gains at the edge of the search grid: the search had not converged "
+                       "there, so better gains may exist outside its box.")
+    if any(c["saturated_fraction_max"] > 0.05 for c in answer["controllers"].values()):
+        verdict.append("The designed gains ride the servo limits: the commands are clipped a "
+                       "large part of the time in some draws (last column).")
+    return (head + f"<p>From the gain design in <code>{esc(answer['folder'])}</code>: gains "
+            f"searched for the smallest p{p:g} of the second-half RMS error over draws of the "
+            "uncertainty, servo limits on in the plant, then checked on fresh draws.</p>"
+            "<table><tr><th>controller</th><th>designed gains</th><th>fresh draws</th>"
+            f"<th>p{p:g} RMS (rad)</th><th>median</th><th>worst</th>"
+            f"<th>samples &lt; {thr:g} rad</th><th>max time saturated</th></tr>"
+            + "".join(rows) + "</table><p>" + " ".join(esc(v) for v in verdict) + "</p>"
+            + _figure("fig_design", pngs))
+
+
+def report_html(result: PaperCaseResult, pngs: dict, out: Path | str = "",
+                design: dict | None = None) -> str:
+    """The self-contained report: claims, metrics, captioned figures (``pngs``: stem -> PNG);
+    ``design`` the gain design's answer (:func:`jumpbot.studies.design.design_answer`)."""
     metrics, claims, robot = result.metrics, result.claims, result.robot
     unc, printed_msg, duration = result.uncertainty, result.printed_riccati, result.duration
     esc = html.escape
@@ -393,6 +471,7 @@ the torque-speed line to 8.055 rad/s). Uncertainty (plant vs the controller's mo
 {esc(ANGLE_ZEROS[result.angle_zero])} (see "Physical validity" for the other reading).</p>
 <h2>The paper's claims beside the results</h2>
 <table><tr><th>claim (paper)</th><th>result here</th><th>verdict</th></tr>{claim_rows}</table>
+{_design_html(design, pngs)}
 {_validity_html(result)}
 <h2>Metrics</h2>
 <table><tr><th>case</th><th>RMS error (rad)</th><th>RMS, second half</th><th>final error</th>
