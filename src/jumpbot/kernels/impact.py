@@ -217,8 +217,9 @@ def _row_status(OUT, orow, n):
     return 0 if acc == 0.0 else 5
 
 
-_SIG1 = nb.int64(nb.float64[::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
-                 nb.float64, nb.float64[::1])
+_IN = nb.types.Array(nb.float64, 1, "C", readonly=True)  # writable inputs convert; a
+# Trajectory's rows (read-only) would otherwise miss this path for the batch kernel's
+_SIG1 = nb.int64(_IN, _IN, _IN, nb.float64[::1], nb.float64, nb.float64[::1])
 
 
 @nb.njit(_SIG1, **_JIT)
@@ -439,34 +440,52 @@ def _impact_block(TH, OM, VV, r0, P, S, E, MU, code, OUT):
     return True
 
 
+@nb.njit(inline="always", **_JIT)
+def _impact_range(TH, OM, VV, pack, e, mu, code, OUT, status, n, lo, hi):
+    """States lo..hi-1 of a batch, in blocks of _W lanes where it can (zero-offset robots)."""
+    P = pack.copy()  # private scratch space per chunk
+    S = np.empty((4 * n + n * n + 9, _W))
+    # off-line COMs: state by state (the lane-blocked path is the zero-offset one)
+    off = pack.shape[0] > 2 + 7 * n + 3 * n * n
+    i = lo
+    while i + _W <= hi and not off:
+        if _impact_block(TH, OM, VV, i, P, S, e, mu, code, OUT):
+            for k in range(i, i + _W):  # the block's check row: 0 where all is finite
+                status[k] = OK if S[4 * n + n * n + 8, k - i] == 0.0 else OVERFLOW
+        else:
+            for k in range(i, i + _W):
+                status[k] = _impact_core(TH, OM, VV, k, P, e[k], mu[k], code, OUT)
+        i += _W
+    for k in range(i, hi):
+        status[k] = _impact_core(TH, OM, VV, k, P, e[k], mu[k], code, OUT)
+
+
 @nb.njit(parallel=True, **_JIT)
 def _impact_batch(theta, omega, v, pack, e, mu, code, out, status, nchunk):
     B, n = theta.shape
     if n != int(pack[0]) or omega.shape[1] != n or v.shape[1] != 2:
         status[:] = 3
         return
-    TH = theta.reshape(B * n)
-    OM = omega.reshape(B * n)
-    VV = v.reshape(B * 2)
+    TH, OM, VV = theta.reshape(B * n), omega.reshape(B * n), v.reshape(B * 2)
     OUT = out.reshape(B * out.shape[1])
-    # off-line COMs: state by state (the lane-blocked path is the zero-offset one)
-    off = pack.shape[0] > 2 + 7 * n + 3 * n * n
     for c in nb.prange(nchunk):
-        P = pack.copy()  # private scratch space per chunk
-        S = np.empty((4 * n + n * n + 9, _W))
-        lo = c * B // nchunk
-        hi = (c + 1) * B // nchunk
-        i = lo
-        while i + _W <= hi and not off:
-            if _impact_block(TH, OM, VV, i, P, S, e, mu, code, OUT):
-                for k in range(i, i + _W):  # the block's check row: 0 where all is finite
-                    status[k] = OK if S[4 * n + n * n + 8, k - i] == 0.0 else OVERFLOW
-            else:
-                for k in range(i, i + _W):
-                    status[k] = _impact_core(TH, OM, VV, k, P, e[k], mu[k], code, OUT)
-            i += _W
-        for k in range(i, hi):
-            status[k] = _impact_core(TH, OM, VV, k, P, e[k], mu[k], code, OUT)
+        _impact_range(TH, OM, VV, pack, e, mu, code, OUT, status, n, c * B // nchunk,
+                      (c + 1) * B // nchunk)
+
+
+@nb.njit(**_JIT)
+def _impact_batch_serial(theta, omega, v, pack, e, mu, code, out, status, nchunk):
+    """:func:`_impact_batch` without threads, for batches too small to share: waking numba's
+    thread pool costs more than a few impacts (milliseconds on a loaded machine)."""
+    B, n = theta.shape
+    if n != int(pack[0]) or omega.shape[1] != n or v.shape[1] != 2:
+        status[:] = 3
+        return
+    TH, OM, VV = theta.reshape(B * n), omega.reshape(B * n), v.reshape(B * 2)
+    _impact_range(TH, OM, VV, pack, e, mu, code, out.reshape(B * out.shape[1]), status, n, 0, B)
+
+
+SERIAL_MAX_BATCH = 64  # batches up to this size run without threads
 
 
 def run_batch(theta, omega, v, pack, e, mu, code, out, status):
@@ -474,7 +493,8 @@ def run_batch(theta, omega, v, pack, e, mu, code, out, status):
     so that numba compiles it once (and caches it) whatever views the caller has."""
     args = [np.require(a, np.float64, ["C", "W"]) for a in (theta, omega, v, e, mu)]
     nchunk = max(1, min(theta.shape[0] // 64, 4 * nb.get_num_threads()))
-    _impact_batch(args[0], args[1], args[2], pack, args[3], args[4], code, out, status, nchunk)
+    kernel = _impact_batch_serial if theta.shape[0] <= SERIAL_MAX_BATCH else _impact_batch
+    kernel(args[0], args[1], args[2], pack, args[3], args[4], code, out, status, nchunk)
 
 
 
