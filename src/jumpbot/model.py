@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -710,6 +710,14 @@ def _parse_toml(content: str, source: str) -> dict:
                              f"read ({detail}); numbers must be finite floats") from None
 
 
+@lru_cache(maxsize=None)
+def _builtin_robot(name: str) -> Robot:
+    """A built-in robot, parsed once per process: a Robot never changes, so every
+    ``load_robot(name)`` can share it (and the kernels' packs kept for it)."""
+    source = f"built-in:{name}"
+    return robot_from_dict(_parse_toml(builtin_robot_text(name), source), source=source)
+
+
 def load_robot(name_or_path: str | Path | Robot, contact=None, ignore=()) -> Robot:
     """Load a robot: a built-in name (see :func:`builtin_robots`) or a path to a TOML file,
     an MJCF file (``.xml``/``.mjcf``, :func:`jumpbot.robot_files.from_mjcf`) or a URDF file
@@ -750,8 +758,7 @@ def load_robot(name_or_path: str | Path | Robot, contact=None, ignore=()) -> Rob
     text = str(name_or_path)
     builtins = builtin_robots()
     if text in builtins:
-        source = f"built-in:{text}"
-        content = builtin_robot_text(text)
+        return _builtin_robot(text)
     else:
         path = Path(text)
         if path.is_dir():
