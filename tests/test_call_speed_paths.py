@@ -168,3 +168,36 @@ def test_flat_needs_two_links_and_overflow_is_named():
         omega[1:] = 1e200
         with pytest.raises(InputError, match="overflow"):
             jumpbot.forward_dynamics(robot, phase, theta, omega, tau)
+
+
+@pytest.mark.parametrize("model", ["frictionless", "sticking"])
+def test_impact_of_a_trajectory_row_takes_the_single_state_kernel(model):
+    """A Trajectory's arrays are read-only: its rows must still take the single-state impact
+    kernel (they fell through to the threaded batch kernel, milliseconds a call), with the
+    numbers of a writable copy."""
+    from jumpbot.kernels import impact as kimp
+
+    robot = ROBOTS[0]
+    theta = np.array([0.3, 1.1, -0.4])
+    omega = np.array([0.5, -1.0, 2.0])
+    v = np.array([0.2, -1.5])
+    ro = [a.copy() for a in (theta, omega, v)]
+    for a in ro:
+        a.flags.writeable = False
+    p = packs_mod.packs(robot)
+    one = kimp.impact_one_frictionless if model == "frictionless" else kimp.impact_one_sticking
+    out_ro, out_w = np.empty(p.impact_size), np.empty(p.impact_size)
+    arg = 0.3 if model == "frictionless" else -1.0
+    assert one(*ro, p.impact, arg, out_ro) == 0          # no TypeError: the signature takes them
+    assert one(theta, omega, v, p.impact, arg, out_w) == 0
+    np.testing.assert_array_equal(out_ro, out_w)
+    e = 0.3 if model == "frictionless" else 0.0
+    a = jumpbot.impact(robot, *ro, e, model)
+    b = jumpbot.impact(robot, list(theta), list(omega), list(v), e, model)   # checked path
+    assert_allclose(a.omega_plus, b.omega_plus, rtol=1e-13, atol=1e-13)
+    assert_allclose(a.impulse, b.impulse, rtol=1e-13, atol=1e-15)
+
+
+def test_a_builtin_robot_is_parsed_once():
+    assert jumpbot.load_robot("paper") is jumpbot.load_robot("paper")
+    assert jumpbot.load_robot("humanoid4") is not jumpbot.load_robot("paper")
