@@ -223,3 +223,50 @@ def test_touchdown_matches_solve_ivp(name):
     foot = jumpbot.kinematics.foot_from_com(robot, th, yev[n:n + 2])
     assert abs(foot[1]) < 1e-9
     np.testing.assert_allclose(th, ref.theta[-1], atol=1e-8)
+
+
+@pytest.mark.parametrize("system", ["pendulum", "ball"])
+def test_guards_at_the_stages_find_the_same_events(system):
+    """samples = 0: the guards checked at the Runge-Kutta stages, the dense scan only where
+    they change sign. The steps are the same as with 8 dense samples (detection does not
+    steer the step size), so every event, sample and count is the same, bit for bit."""
+    if system == "pendulum":
+        args = (pend_rhs, pend_guard, go_on, [1.0, 0.0], 20.0, [0, 0], [0, 0], [4.0])
+    else:
+        args = (ball_rhs, ball_guard, ball_bounce, [1.0, 0.0], 2.0, [-1], [0], [9.81, 0.7])
+    a = run(*args, samples=401, interpolate=1)
+    b = run(*args, samples=401, interpolate=1, guard_samples=0)
+    assert a[9] == b[9] > 3 and a[2] == b[2] == dopri.OK
+    for k in (0, 4, 5, 6, 7, 8):
+        np.testing.assert_array_equal(b[k][:b[9]] if k >= 5 else b[k], a[k][:a[9]]
+                                      if k >= 5 else a[k])
+    assert (a[10], a[11], a[12]) == (b[10], b[11], b[12])
+
+
+def test_guards_at_the_stages_find_two_crossings_inside_one_step():
+    """The stages sit at c = 0, 1/5, 3/10, 4/5, 8/9, 1 of a step, so a pair of crossings
+    closer than the stages' spacing can go unseen (the documented limit, as for any number of
+    samples). The oscillator's pairs 0.09 rad apart near its top (the test above) straddle
+    stages at both tolerances here (steps of about 0.19 at rtol 1e-6): all are found, at the
+    times the 8-sample scan finds."""
+    @nb.njit(SIG)
+    def osc(t, y, dy, P):
+        dy[0] = y[1]
+        dy[1] = -y[0]
+
+    @nb.njit(SIG)
+    def near_top(t, y, g, P):
+        g[0] = y[0] - 0.999
+
+    T = 30.0
+    a = np.arcsin(0.999)
+    k = np.arange(6)
+    exact = np.sort(np.r_[a + 2 * np.pi * k, np.pi - a + 2 * np.pi * k])
+    exact = exact[exact < T]
+    for rtol in (1e-6, 1e-9):
+        st = run(osc, near_top, go_on, [0.0, 1.0], T, [0], [0], [0.0], rtol=rtol,
+                 atol=1e-3 * rtol, guard_samples=0)
+        sampled = run(osc, near_top, go_on, [0.0, 1.0], T, [0], [0], [0.0], rtol=rtol,
+                      atol=1e-3 * rtol)
+        assert st[9] == sampled[9] == len(exact)
+        np.testing.assert_array_equal(st[5][:st[9]], sampled[5][:sampled[9]])

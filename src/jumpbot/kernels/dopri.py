@@ -17,8 +17,14 @@ type; :func:`solver` compiles the integrator once per type, cached on disk):
 
 Event location: after every accepted step, each guard is sampled on the dense output at
 ``samples`` equal sub-intervals (:data:`EVENT_SAMPLES` by default; so two crossings inside
-one step are found as long as they are more than h / samples apart), and the first bracketed crossing is
-refined by the Illinois method to :data:`EVENT_TOL` seconds. A guard *crosses* in direction
+one step are found as long as they are more than h / samples apart), and the first
+bracketed crossing is refined by the Illinois method to :data:`EVENT_TOL` seconds. With
+``samples`` = 0 the guards are evaluated at the step's own stages instead (the states the
+Runge-Kutta stages evaluate the right-hand side on, at c = 0, 1/5, 3/10, 4/5, 8/9 and 1,
+just after each stage's call: a system whose guards need its right-hand side can reuse that
+evaluation), and only a step where some guard changes sign along them is sampled on its
+dense output as above (with :data:`EVENT_SAMPLES`); so the stages' spacing sets which
+double crossings inside one step are seen. A guard *crosses* in direction
 +1 from g < 0 to g >= 0, in direction -1 from g > 0 to g <= 0 (0: either). The event time
 returned is the bracket's end past the crossing, so a run restarted there does not find
 the same crossing again, and the guards' start values there are taken a 1e-6 step past
@@ -133,6 +139,10 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
     gs = np.zeros(G)   # at the last sample
     gn = np.zeros(G)   # at the next sample
     gr = np.zeros(G)   # scratch for the root finder
+    at_stages = samples <= 0
+    GS = np.zeros((7, G))  # samples = 0: the guards at the stages' states
+    if at_stages:
+        samples = EVENT_SAMPLES
     if G > 0:
         guard(t, y, g0, P)
     h = h0
@@ -174,6 +184,8 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
                     acc += _A[st, j] * K[j, i]
                 ytmp[i] = y[i] + hs * acc
             rhs(t + _C[st] * hs, ytmp, K[st], P)
+            if at_stages and G > 0 and st != 5:  # stage 5 (c = 1) is the lower-order end
+                guard(t + _C[st] * hs, ytmp, GS[st], P)
         for i in range(ny):
             ynew[i] = ytmp[i]
         nfev += 6
@@ -207,7 +219,19 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
         # ---- events: the first crossing on the step's dense output ----
         hit = -1
         t_hit = 0.0
-        if G > 0:
+        scan = G > 0
+        if G > 0 and at_stages:
+            # a sign change along the stages (c = 0, 1/5, 3/10, 4/5, 8/9, 1) calls for the
+            # dense-output scan; else the step's end values are the guards at ynew
+            scan = False
+            for i in range(G):
+                prev = g0[i]
+                for st in (1, 2, 3, 4, 6):
+                    if _crosses(prev, GS[st, i], direction[i]):
+                        scan = True
+                    prev = GS[st, i]
+                gn[i] = GS[6, i]
+        if scan:
             for i in range(G):
                 gs[i] = g0[i]
             ta = 0.0
@@ -335,12 +359,13 @@ def solver(P):
     """The integrator compiled (and cached on disk) for parameters of numba type ``P``.
 
     Returns ``solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction,
-    terminal, max_events, samples, interpolate, P)`` (``samples``: the guards'
-    sub-intervals per step, :data:`EVENT_SAMPLES` unless a system's guards are costly;
-    ``interpolate`` 1: the output times inside a step come from its dense output and never
-    shorten a step, 0: every output time is a step's end) -> ``(Y, n_saved, status, t_end, y_end, ev_t, ev_i, ev_y,
-    ev_y_after, n_events, nfev, naccept, nreject)``; ``Y[:n_saved]`` holds the states at
-    ``t_eval[:n_saved]``, rows past them are NaN. ``h0 <= 0`` picks the first step.
+    terminal, max_events, samples, interpolate, P)`` -> ``(Y, n_saved, status, t_end, y_end,
+    ev_t, ev_i, ev_y, ev_y_after, n_events, nfev, naccept, nreject)``. ``samples``: the
+    guards' sub-intervals per step, :data:`EVENT_SAMPLES` unless a system's guards are
+    costly; 0: checked at the step's stages (the module's docstring). ``interpolate`` 1: the
+    output times inside a step come from its dense output and never shorten a step, 0: every
+    output time is a step's end. ``Y[:n_saved]`` holds the states at ``t_eval[:n_saved]``,
+    rows past them are NaN. ``h0 <= 0`` picks the first step.
     ``rhs``, ``guard`` and ``reset`` must be compiled with the signatures
     ``void(float64, float64[::1], float64[::1], P)`` and ``int64(float64, float64[::1],
     int64, P)`` (:func:`system_signatures`).

@@ -176,6 +176,39 @@ def _offsets(n, R):
     return oW, oX, oE
 
 
+@nb.njit(inline="always", **_JIT)
+def _memo_offset(P, ny):
+    """Where the last evaluation's (t, valid, y) sit: the end of the scratch array."""
+    return P[15].shape[0] - ny - 2
+
+
+@nb.njit(inline="always", **_JIT)
+def _memo_store(t, y, P):
+    scr = P[15]
+    ny = y.shape[0]
+    o = _memo_offset(P, ny)
+    scr[o] = t
+    scr[o + 1] = 1.0
+    for i in range(ny):
+        scr[o + 2 + i] = y[i]
+
+
+@nb.njit(inline="always", **_JIT)
+def _memo_hit(t, y, P):
+    """True when P's aux is already :func:`evaluate`'s for exactly (t, y) in the current
+    phase: the guards at the integrator's stages (dopri ``samples`` = 0) then reuse the
+    stage's own evaluation. A reset invalidates it (the phase or segment may change)."""
+    scr = P[15]
+    ny = y.shape[0]
+    o = _memo_offset(P, ny)
+    if scr[o + 1] != 1.0 or scr[o] != t:
+        return False
+    for i in range(ny):
+        if scr[o + 2 + i] != y[i]:
+            return False
+    return True
+
+
 @nb.njit(**_JIT)
 def evaluate(t, y, dy, P):
     """dy = f(t, y) in the current phase, and P's aux (see :func:`aux_size`)."""
@@ -347,6 +380,7 @@ def evaluate(t, y, dy, P):
     aux[8 * m + n + 1] = Fy
     aux[8 * m + n + 2] = tg
     aux[8 * m + n + 3] = e_stop
+    _memo_store(t, y, P)
 
 
 @nb.njit(**_JIT)
@@ -476,7 +510,8 @@ def guard(t, y, g, P):
     for k in range(n + 1, n + 6):
         g[k] = 1.0
     if _sliding(ph):
-        evaluate(t, y, scr[:ny], P)
+        if not _memo_hit(t, y, P):
+            evaluate(t, y, scr[:ny], P)
         Fy = aux[8 * m + n + 1]
         g[n + 1] = Fy
         g[n + 2] = -sc[_SIGMA] * tip[2]      # the tip's speed along its sliding direction
@@ -485,7 +520,8 @@ def guard(t, y, g, P):
             g[n + 3] = xi
             g[n + 4] = L[0] * Fy - xi
     elif ph != FLIGHT:
-        evaluate(t, y, scr[:ny], P)
+        if not _memo_hit(t, y, P):
+            evaluate(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
         g[n + 1] = Fy
@@ -998,6 +1034,7 @@ def reset(t, y, i, P):
         ctx[kev, 3] = sc[_FLATANGLE]
         ctx[kev, 4] = pints[_BOUNCES]
         pints[_NEV] = kev + 1
+    P[15][_memo_offset(P, y.shape[0]) + 1] = 0.0   # the phase or segment may have changed
     return action
 
 
@@ -1027,9 +1064,10 @@ def aux_series(T, Y, P, ctx_index, ctx):
 
 
 def scratch_size(n, R):
+    """The scratch array P[15]; its last ny + 2 entries hold :func:`evaluate`'s memo."""
     ny = n_state(n, R)
     return 3 * ny + 2 * n + 6 + 2 * result_size(n) + 6 * n + n * n + (n + 1) ** 2 \
-        + workspace_size(n, 0) + 16
+        + workspace_size(n, 0) + 16 + ny + 2
 
 
 def n_guards(P) -> int:
@@ -1045,12 +1083,13 @@ def directions(P) -> np.ndarray:
     return out
 
 
-def solve(P, y0, t_eval, rtol, atol, max_steps, max_events, samples=dopri.EVENT_SAMPLES,
-          interpolate=True):
+def solve(P, y0, t_eval, rtol, atol, max_steps, max_events, samples=0, interpolate=True):
     """Integrate the jump (see :func:`jumpbot.kernels.dopri.solver`); P is changed (its
-    phase, program segment and logs are the run's). 3 guard samples instead of 8 bought
-    1.22-1.28x on whole jumps of paper and humanoid4 (contact guards evaluate the whole
-    right-hand side), under the 1.3x a trick must pay: the default stays. ``interpolate``:
+    phase, program segment and logs are the run's). ``samples`` = 0 (the default): the
+    guards are checked at the integrator's stages, where the contact guards reuse the
+    stage's right-hand side (:func:`_memo_hit`), and only a step with a sign change there is
+    scanned on its dense output; 8 dense samples per step evaluated the whole right-hand
+    side 8 more times a step in contact (3 samples bought 1.22-1.28x). ``interpolate``:
     the output samples inside a step come from its dense output (a 1000/s grid made the
     steps land on every millisecond: 724 steps instead of 412 on paper's jump)."""
     G = n_guards(P)
