@@ -1,0 +1,227 @@
+"""The planner's equations of motion in CasADi, re-executed from the numba kernels' own source.
+
+Nothing here restates the dynamics. The compiled kernels of :mod:`jumpbot.kernels.chain`
+are numba dispatchers whose pure-Python source is kept as ``py_func``; :func:`symbolic`
+runs that same function object again with its global ``np`` swapped for a namespace whose
+``cos``, ``sin`` and ``sqrt`` are CasADi's, on NumPy *object* arrays holding CasADi ``SX``
+scalars. The loops then run symbolically and build the kernels' arithmetic, operation for
+operation: the mass matrix and right side of :func:`jumpbot.kernels.chain._terms`
+(paper eq. 2, 5, 9, 10 in absolute link angles) and the stance solve of
+:func:`jumpbot.kernels.chain._stance_core` (COM acceleration, the ground's torque on
+link 1). Only the linear solve is replaced: the kernels' in-place Cholesky
+(:func:`jumpbot.kernels.chain.cholesky_solve`) becomes ``casadi.solve`` (:func:`_solve_into`).
+
+Two small formulas the kernels do not expose in a re-runnable form are written here once,
+as plain loops that run on floats and on ``SX`` alike, and are checked against the public
+kinematics and impact map (tests/test_plan.py): :func:`chain_points` (the joint points and
+the COM relative to the foot tip, and their velocities) and :func:`sticking_impulse` (the
+plastic, no-slip touchdown impulse of :mod:`jumpbot.impact_map`, built on the re-executed
+flight mass matrix).
+
+Coordinates are the jump simulator's (:mod:`jumpbot.kernels.jump`): s = (theta_1, q_1, ...,
+q_{n-1}), theta = E s with E lower-triangular ones, so theta_j = theta_1 + q_1 + ... + q_{j-1}.
+
+:func:`phase_functions` returns, per robot, CasADi Functions of (s, sd, tau) for the three
+phases the planner uses: ``flat`` (link 1 held along the ground, theta_1 = 0), ``stance``
+(pinned at the foot tip, passive pivot) and ``flight`` (about the COM, which falls freely).
+"""
+
+from __future__ import annotations
+
+import types
+
+import casadi as ca
+import numpy as np
+
+from ..kernels import chain as _chain
+from ..model import Robot
+
+__all__ = ["symbolic", "phase_functions", "chain_points", "sticking_impulse", "PhaseFunctions"]
+
+_SHIM = types.SimpleNamespace(cos=ca.cos, sin=ca.sin, sqrt=ca.sqrt, pi=np.pi, abs=ca.fabs)
+
+
+def symbolic(kernel, **replace):
+    """The pure-Python source of a numba ``kernel`` re-bound to CasADi math.
+
+    A new function object with the kernel's own code and a copy of its globals in which
+    ``np`` is the CasADi namespace (cos, sin, sqrt) and ``replace`` overrides further
+    names (the kernels it calls). Called on object arrays of ``SX``/``MX`` scalars it
+    builds the kernel's expression graph; on float arrays it computes what the kernel does.
+    """
+    f = getattr(kernel, "py_func", kernel)
+    g = {**f.__globals__, "np": _SHIM, **replace}
+    return types.FunctionType(f.__code__, g, f.__name__, f.__defaults__, f.__closure__)
+
+
+def _solve_into(M, r, lo):
+    """:func:`jumpbot.kernels.chain.cholesky_solve`'s contract on object arrays: solve
+    M[lo:, lo:] x = r[lo:] and leave x in r[lo:] (CasADi's ``solve``, not a Cholesky)."""
+    n = r.shape[0]
+    A = ca.vertcat(*[ca.horzcat(*[M[i, j] for j in range(lo, n)]) for i in range(lo, n)])
+    x = ca.solve(A, ca.vertcat(*[r[i] for i in range(lo, n)]))
+    for i in range(lo, n):
+        r[i] = x[i - lo]
+
+
+terms = symbolic(_chain._terms)
+"""M and r of one state (:func:`jumpbot.kernels.chain._terms`), on object arrays."""
+stance_core = symbolic(_chain._stance_core, _terms=terms, cholesky_solve=_solve_into)
+"""alpha, COM acceleration and ground torque of a pinned or flat stance
+(:func:`jumpbot.kernels.chain._stance_core`), on object arrays."""
+
+
+def _obj(x, k: int) -> np.ndarray:
+    a = np.empty(k, dtype=object)
+    for i in range(k):
+        a[i] = x[i]
+    return a
+
+
+def _theta(s):
+    """theta = E s (one running sum)."""
+    n = s.shape[0]
+    th = [s[0]]
+    for j in range(1, n):
+        th.append(th[-1] + s[j])
+    return th
+
+
+def _joint_rates(alpha):
+    """s'' from alpha: (alpha_1, alpha_2 - alpha_1, ...), the inverse of theta = E s."""
+    return [alpha[0]] + [alpha[j] - alpha[j - 1] for j in range(1, len(alpha))]
+
+
+def chain_points(theta, omega, lengths, b):
+    """Joint points and COM of the chain relative to the foot tip, and their velocities.
+
+    One definition for floats and CasADi scalars (plain loops). P_1 is the foot tip
+    (origin), P_{j+1} = P_j + l_j u(theta_j), u(t) = (cos t, sin t); the COM is
+    sum_j b_j u(theta_j) (b: :attr:`jumpbot.Robot.barycentric_offsets`; on-line COMs).
+
+    Returns
+    -------
+    px, py : lists of n + 1 entries, m (P_1 .. P_{n+1})
+    vx, vy : lists of n + 1 entries, m/s (their velocities, the tip at rest)
+    cx, cy, cvx, cvy : COM position (m) and velocity (m/s) relative to the tip
+    """
+    n = len(theta)
+    px, py, vx, vy = [0.0], [0.0], [0.0], [0.0]
+    cx = cy = cvx = cvy = 0.0
+    for j in range(n):
+        cj, sj = _SHIM.cos(theta[j]), _SHIM.sin(theta[j])
+        px.append(px[-1] + lengths[j] * cj)
+        py.append(py[-1] + lengths[j] * sj)
+        vx.append(vx[-1] - lengths[j] * sj * omega[j])
+        vy.append(vy[-1] + lengths[j] * cj * omega[j])
+        cx += b[j] * cj
+        cy += b[j] * sj
+        cvx -= b[j] * sj * omega[j]
+        cvy += b[j] * cj * omega[j]
+    return px, py, vx, vy, cx, cy, cvx, cvy
+
+
+def sticking_impulse(theta, omega, com_vel, K, I, b, m):
+    """The plastic, no-slip touchdown impulse of the foot tip (N s), and the state after.
+
+    The sticking map of :mod:`jumpbot.impact_map` (paper eq. 15 in its consistent reading):
+    D = blockdiag(m I_2, M(theta)) with M the flight mass matrix (the re-executed
+    :func:`jumpbot.kernels.chain._terms` with the flight coefficients K), J = [I_2, -J_cm],
+    J_cm's columns b_j u'(theta_j); v_foot- = v_cm - J_cm omega, A = I_2 / m + J_cm M^-1
+    J_cm^T, F = -A^-1 v_foot-, then v_cm+ = v_cm + F / m, omega+ = omega - M^-1 J_cm^T F.
+
+    Returns (Fx, Fy, omega_plus (list), vcm_plus (2-list)).
+    """
+    n = len(theta)
+    M = np.empty((n, n), dtype=object)
+    r = np.empty(n, dtype=object)
+    cs = np.empty(n, dtype=object)
+    sn = np.empty(n, dtype=object)
+    zero = np.zeros(n)
+    terms(_obj(theta, n), zero, np.zeros(n - 1), 0.0, K, I, zero, zero, n, False, False,
+          M, r, cs, sn)
+    jx = [-b[j] * sn[j] for j in range(n)]   # J_cm = [jx; jy] (2, n)
+    jy = [b[j] * cs[j] for j in range(n)]
+    vfx = com_vel[0] - sum(jx[j] * omega[j] for j in range(n))
+    vfy = com_vel[1] - sum(jy[j] * omega[j] for j in range(n))
+    Mx = ca.vertcat(*[ca.horzcat(*[M[i, j] for j in range(n)]) for i in range(n)])
+    X = ca.solve(Mx, ca.horzcat(ca.vertcat(*jx), ca.vertcat(*jy)))   # M^-1 J_cm^T (n, 2)
+    a00 = 1.0 / m + sum(jx[j] * X[j, 0] for j in range(n))
+    a01 = sum(jx[j] * X[j, 1] for j in range(n))
+    a11 = 1.0 / m + sum(jy[j] * X[j, 1] for j in range(n))
+    det = a00 * a11 - a01 * a01
+    Fx = -(a11 * vfx - a01 * vfy) / det
+    Fy = -(-a01 * vfx + a00 * vfy) / det
+    om_plus = [omega[j] - (X[j, 0] * Fx + X[j, 1] * Fy) for j in range(n)]
+    return Fx, Fy, om_plus, [com_vel[0] + Fx / m, com_vel[1] + Fy / m]
+
+
+class PhaseFunctions:
+    """CasADi Functions of one robot's phases, all of (s (n), sd (n), tau (n-1)).
+
+    Attributes
+    ----------
+    flat : (s, sd, tau) -> (sdd (n), ground_force (2), ground_torque (1)); link 1 held,
+        s_1 and sd_1 must be 0 (sdd_1 = 0)
+    stance : the same, pinned at the foot tip with a passive pivot (ground torque 0)
+    flight : (s, sd, tau) -> sdd (n); the COM falls freely
+    points : (s, sd) -> (px, py, vx, vy (n+1 each), com (2), com_vel (2)) relative to the tip
+    impact : (s, sd, com_vel) -> (impulse (2), sd_plus (n), com_vel_plus (2)), sticking
+    """
+
+    def __init__(self, robot: Robot):
+        n = robot.n
+        self.n = n
+        s = ca.SX.sym("s", n)
+        sd = ca.SX.sym("sd", n)
+        tau = ca.SX.sym("tau", n - 1)
+        th, om = _theta(s), _theta(sd)
+        m, g = robot.total_mass, robot.gravity
+        Ks = np.asarray(robot.stance_inertia_coeffs, float)
+        Kf = np.asarray(robot.flight_inertia_coeffs, float)
+        I = np.asarray(robot.inertias, float)
+        gb = m * g * np.asarray(robot.barycentric_offsets, float)
+        b = np.asarray(robot.barycentric_offsets, float)
+        for lo, name in ((1, "flat"), (0, "stance")):
+            out = np.empty(n + 3, dtype=object)
+            W = np.empty(n * n + 4 * n, dtype=object)
+            stance_core(_obj(th, n), _obj(om, n), _obj(tau, n - 1), 0.0, Ks, I, gb, gb, b, b,
+                        n, False, lo, out, W)
+            sdd = ca.vertcat(*_joint_rates(list(out[:n])))
+            F = ca.vertcat(m * out[n], m * (out[n + 1] + g))   # F = m (c'' + g e_y)
+            setattr(self, name, ca.Function(name, [s, sd, tau], [sdd, F, out[n + 2]],
+                                            ["s", "sd", "tau"], ["sdd", "F", "tau_ground"]))
+        M = np.empty((n, n), dtype=object)
+        r = np.empty(n, dtype=object)
+        terms(_obj(th, n), _obj(om, n), _obj(tau, n - 1), 0.0, Kf, I, np.zeros(n),
+              np.zeros(n), n, False, False, M, r, np.empty(n, dtype=object),
+              np.empty(n, dtype=object))
+        _solve_into(M, r, 0)
+        self.flight = ca.Function("flight", [s, sd, tau], [ca.vertcat(*_joint_rates(list(r)))],
+                                  ["s", "sd", "tau"], ["sdd"])
+        px, py, vx, vy, cx, cy, cvx, cvy = chain_points(th, om, robot.lengths, b)
+        self.points = ca.Function(
+            "points", [s, sd],
+            [ca.vertcat(*px), ca.vertcat(*py), ca.vertcat(*vx), ca.vertcat(*vy),
+             ca.vertcat(cx, cy), ca.vertcat(cvx, cvy)],
+            ["s", "sd"], ["px", "py", "vx", "vy", "com", "com_vel"])
+        vc = ca.SX.sym("com_vel", 2)
+        Fx, Fy, omp, vcp = sticking_impulse(th, om, [vc[0], vc[1]], Kf, I, b, m)
+        self.impact = ca.Function("impact", [s, sd, vc],
+                                  [ca.vertcat(Fx, Fy), ca.vertcat(*_joint_rates(omp)),
+                                   ca.vertcat(*vcp)],
+                                  ["s", "sd", "com_vel"], ["impulse", "sd_plus", "com_vel_plus"])
+
+
+_CACHE: dict[int, tuple[Robot, PhaseFunctions]] = {}
+
+
+def phase_functions(robot: Robot) -> PhaseFunctions:
+    """The :class:`PhaseFunctions` of ``robot`` (built once per robot object)."""
+    hit = _CACHE.get(id(robot))
+    if hit is None or hit[0] is not robot:
+        hit = (robot, PhaseFunctions(robot))
+        if len(_CACHE) > 16:
+            _CACHE.clear()
+        _CACHE[id(robot)] = hit
+    return hit[1]
