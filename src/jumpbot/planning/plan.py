@@ -1,0 +1,464 @@
+"""Jump plans: :func:`plan` solves the collocation problem; :class:`Plan` holds the answer.
+
+A :class:`Plan` carries the phase durations, the joint trajectories at the collocation
+points, the torques, and the predictions (apex, jump height, distance, flight time,
+landing impulse, servo work), besides the bound no plan can beat: the work the servos can
+deliver in the push-off time along their torque-speed line (each servo's largest power
+on the line tau = stall (1 - omega / w0) is stall w0 / 4, at half the no-load speed).
+:meth:`Plan.to_program` turns it into a jump program of tabulated references (one per
+stage) that :func:`jumpbot.jump` tracks with computed torque on the robot's own model; the
+program carries no separate feed-forward torque (the references have none), but computed
+torque on an exact model applies the plan's torque wherever the state is on the plan.
+:meth:`Plan.replay` runs it and :meth:`Plan.compare` sets the replay beside the plan.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from ..model import Robot, load_robot
+from ..servo import servo_limits
+from . import collocation as _col
+
+__all__ = ["Plan", "plan", "OBJECTIVES", "InfeasibleTarget"]
+
+OBJECTIVES = ("height", "distance", "soft")
+
+
+class InfeasibleTarget(InputError):
+    """The target cannot be reached; ``best`` is the best reachable value (m) and
+    ``best_plan`` the plan that reaches it."""
+
+    def __init__(self, message, best=None, best_plan=None):
+        super().__init__(message)
+        self.best = best
+        self.best_plan = best_plan
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A planned jump (SI units, radians; s = (theta_1, q_1..q_m) as in :mod:`jumpbot.state`).
+
+    Attributes
+    ----------
+    robot : Robot
+    objective : "height", "distance" or "soft"
+    durations : dict phase -> s (flat, stance, flight)
+    t : (K,) s, every collocation point (nodes and midpoints) of the three phases in order
+        (the phase boundaries appear twice, once per phase)
+    phase : (K,) phase name of each point
+    s, sd : (K, n) rad, rad/s; q = s[:, 1:], qd = sd[:, 1:]
+    tau : (K, m) N m, the planned joint torques
+    sdd : (K, n) rad/s^2, the accelerations the dynamics give at each point
+    ground_force : (K, 2) N (zero in flight); ground_torque : (K,) N m
+    apex : m, COM apex height above the ground; jump_height : m, the COM's rise in flight
+    liftoff_com, liftoff_com_vel : (2,) m, m/s (relative to the start foot tip)
+    flight_time : s, lift-off to the end of the plan (``flight_ends``: apex or touchdown)
+    distance : m or None, foot-tip travel to touchdown; landing_impulse : (2,) N s or None
+    effort : N^2 m^2 s; servo_work : J (the servos' work in the push-off)
+    work_bound : J, sum_i stall_i w0_i / 4 times the push-off time
+    apex_bound : m, the start COM height plus work_bound / (m g)
+    solver : dict (status, iterations, solve time, objective, max violation, sizes)
+    settings : dict (mu, margin, targets, mesh ...)
+    """
+
+    robot: Robot
+    objective: str
+    durations: dict
+    t: np.ndarray
+    phase: np.ndarray
+    s: np.ndarray
+    sd: np.ndarray
+    tau: np.ndarray
+    sdd: np.ndarray
+    ground_force: np.ndarray
+    ground_torque: np.ndarray
+    apex: float
+    jump_height: float
+    liftoff_com: np.ndarray
+    liftoff_com_vel: np.ndarray
+    flight_time: float
+    flight_ends: str
+    distance: float | None
+    landing_impulse: np.ndarray | None
+    effort: float
+    servo_work: float
+    work_bound: float
+    apex_bound: float
+    start_com_height: float
+    solver: dict
+    settings: dict
+    x: np.ndarray = field(repr=False, default=None)
+
+    # -- derived ------------------------------------------------------------------------
+    @property
+    def q(self) -> np.ndarray:
+        return self.s[:, 1:]
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self.sd[:, 1:]
+
+    @property
+    def push_time(self) -> float:
+        return self.durations["flat"] + self.durations["stance"]
+
+    @property
+    def bound_fraction(self) -> float:
+        """The COM's rise from the start to the apex over what the work bound allows."""
+        return (self.apex - self.start_com_height) / (self.apex_bound - self.start_com_height)
+
+    def dense(self, per_interval: int = 10, phases=_col.PHASES):
+        """The plan on ``per_interval`` points per collocation interval, through the
+        Hermite-Simpson interpolants (cubic state, quadratic torque): (t, phase, s, sd,
+        sdd, tau)."""
+        n = self.robot.n
+        T, PH, S, SD, SDD, U = [], [], [], [], [], []
+        t0 = 0.0
+        for p in _col.PHASES:
+            idx = np.flatnonzero(self.phase == p)
+            x = np.hstack([self.s[idx], self.sd[idx]])
+            f = np.hstack([self.sd[idx], self.sdd[idx]])
+            u = self.tau[idx]
+            N = (len(idx) - 1) // 2
+            h = self.durations[p] / N
+            if p in phases:
+                for k in range(N):
+                    a, b, c = 2 * k, 2 * k + 1, 2 * k + 2
+                    last = k == N - 1
+                    sig = np.linspace(0.0, 1.0, per_interval + 1)[:per_interval + (1 if last else 0)]
+                    for sg in sig:
+                        xx, xd, uu = _col.interpolate(x[a], x[b], x[c], f[a], f[b], f[c], u[a],
+                                                      u[b], u[c], h, sg)
+                        T.append(t0 + (k + sg) * h)
+                        PH.append(p)
+                        S.append(xx[:n])
+                        SD.append(xx[n:])
+                        SDD.append(xd[n:])
+                        U.append(uu)
+            t0 += self.durations[p]
+        return (np.array(T), np.array(PH), np.array(S), np.array(SD), np.array(SDD),
+                np.array(U))
+
+    def envelope_excess(self, per_interval: int = 10) -> float:
+        """The largest excess (N m) of the interpolated torque over the servo envelope of
+        :mod:`jumpbot.servo`, at ``per_interval`` points per interval (<= 0: inside)."""
+        _, _, _, SD, _, U = self.dense(per_interval)
+        lo, hi = servo_limits(self.robot).bounds(SD[:, 1:])
+        return float(np.max(np.r_[U.ravel() - hi.ravel(), lo.ravel() - U.ravel()]))
+
+    # -- as a jump program --------------------------------------------------------------
+    def to_program(self, per_interval: int = 6, controller=None):
+        """A :class:`jumpbot.JumpProgram` that tracks this plan.
+
+        Stages: ``push-off`` (the flat and stance phases as one table, until lift-off),
+        ``flight`` (the planned flight, from the lift-off the simulation finds; until the
+        apex for a height plan, the landing otherwise), then capture stages that hold the
+        landing posture (toe pointed for a height plan), absorb on the toe and stand. The
+        tables are the plan's interpolants sampled ``per_interval`` times per interval
+        (q, qd and qdd = the dynamics' accelerations). The default controller is the
+        program default (computed torque, K_p = 400, K_v = 40).
+        """
+        from ..jumps import LAND_TIME, TOE_POINT, JumpProgram, Stage
+        from ..references import CaptureReference, Switch, TabulatedReference
+
+        m = self.robot.n - 1
+        t, ph, S, SD, SDD, _ = self.dense(per_interval)
+        push = ph != "flight"
+        tp, keep = _unique_times(t[push])
+        push_ref = TabulatedReference(tp, S[push][keep, 1:], SD[push][keep, 1:],
+                                      SDD[push][keep, 1:])
+        fl = ph == "flight"
+        tf = t[fl] - self.push_time
+        flight_ref = TabulatedReference(tf, S[fl, 1:], SD[fl, 1:], SDD[fl, 1:])
+        q_start = self.s[0, 1:]
+        q_end = self.s[-1, 1:]
+        kw = {} if controller is None else {"controller": controller}
+        if self.flight_ends == "apex":
+            q_land = q_end - np.r_[TOE_POINT, np.zeros(m - 1)]
+            stages = (Stage(push_ref, Switch("event", event="liftoff"), name="push-off"),
+                      Stage(flight_ref, Switch("event", event="apex"), name="flight"),
+                      Stage(CaptureReference(tuple(q_land), 0.1),
+                            Switch("event", event="landing"), name="fall"))
+        else:
+            stages = (Stage(push_ref, Switch("event", event="liftoff"), name="push-off"),
+                      Stage(flight_ref, Switch("event", event="landing"), name="flight"))
+        stages += (Stage(CaptureReference(tuple(q_start), LAND_TIME),
+                         Switch("event", event="flat"), name="toe landing"),
+                   Stage(CaptureReference(tuple(q_start), LAND_TIME), None, name="stand"))
+        return JumpProgram(stages, name=f"plan ({self.objective})", **kw)
+
+    def replay(self, duration: float | None = None, **jump_kwargs):
+        """Run :meth:`to_program` in :func:`jumpbot.jump` (exact model, servo limits on,
+        mu of the plan): the :class:`~jumpbot.Trajectory`."""
+        from ..jumps import jump
+
+        if duration is None:
+            duration = float(self.t[-1]) + (0.4 if self.flight_ends == "apex" else 0.3)
+        kw = dict(mu=self.settings["mu"], servo=True, start="flat", q0=self.s[0, 1:])
+        kw.update(jump_kwargs)
+        return jump(self.robot, self.to_program(), duration, **kw)
+
+    def compare(self, traj) -> dict:
+        """Planned against replayed: apex, jump height, lift-off time, distance and the
+        joint angles at touchdown; relative errors where a planned value is not zero."""
+        ev = traj.events
+        lift = next((e for e in ev if e.kind == "liftoff"), None)
+        fl = traj.phase == "flight"
+        rep = {"apex": float(np.max(traj.com_pos[fl, 1])) if fl.any() else None,
+               "liftoff_time": None if lift is None else lift.t}
+        if lift is not None:
+            i = int(np.searchsorted(traj.t, lift.t))
+            rep["jump_height"] = rep["apex"] - float(traj.com_pos[i, 1])
+        td = next((e for e in ev if e.kind == "touchdown" and lift is not None
+                   and e.t > lift.t), None)
+        if td is not None:
+            i = int(np.searchsorted(traj.t, td.t))
+            rep["distance"] = float(traj.foot_pos[i, 0] - traj.foot_pos[0, 0])
+            rep["touchdown_q"] = traj.q[i].tolist()
+            rep["flight_time"] = td.t - lift.t
+            rep["landing_impulse"] = [td.data.get("impulse_x"), td.data.get("impulse_y")]
+        planned = {"apex": self.apex, "jump_height": self.jump_height,
+                   "liftoff_time": self.push_time, "distance": self.distance,
+                   "touchdown_q": None if self.flight_ends == "apex" else self.s[-1, 1:].tolist(),
+                   "flight_time": self.flight_time if self.flight_ends != "apex" else None}
+        err = {}
+        for k in ("apex", "jump_height", "distance", "liftoff_time", "flight_time"):
+            a, b = rep.get(k), planned.get(k)
+            if a is not None and b is not None and b != 0:
+                err[k] = (a - b) / abs(b)
+        if rep.get("touchdown_q") is not None and planned["touchdown_q"] is not None:
+            err["touchdown_q_max_abs"] = float(np.max(np.abs(np.subtract(rep["touchdown_q"],
+                                                                         planned["touchdown_q"]))))
+        return {"planned": planned, "replayed": rep, "relative_error": err,
+                "status": traj.status}
+
+    def summary(self) -> dict:
+        """The plan's numbers as plain data (what ``jumpbot plan`` writes in plan.json)."""
+        return {"robot": self.robot.name, "objective": self.objective,
+                "durations_s": dict(self.durations), "push_time_s": self.push_time,
+                "apex_m": self.apex, "jump_height_m": self.jump_height,
+                "start_com_height_m": self.start_com_height,
+                "liftoff_com_m": self.liftoff_com.tolist(),
+                "liftoff_com_vel_m_s": self.liftoff_com_vel.tolist(),
+                "flight_time_s": self.flight_time, "flight_ends": self.flight_ends,
+                "distance_m": self.distance,
+                "landing_impulse_N_s": None if self.landing_impulse is None
+                else self.landing_impulse.tolist(),
+                "effort_N2m2s": self.effort, "servo_work_J": self.servo_work,
+                "work_bound_J": self.work_bound, "apex_bound_m": self.apex_bound,
+                "bound_fraction": self.bound_fraction,
+                "start_q_rad": self.s[0, 1:].tolist(), "end_q_rad": self.s[-1, 1:].tolist(),
+                "solver": {k: v for k, v in self.solver.items() if not k.startswith("lam")},
+                "settings": self.settings}
+
+
+def _unique_times(t):
+    keep = np.r_[True, np.diff(t) > 1e-12]
+    return t[keep], keep
+
+
+def _make_plan(prob, x, info, robot: Robot) -> Plan:
+    out = dict(zip(prob.names, (np.array(v, float) for v in prob.unpack(x)), strict=True))
+    P = _col.phase_functions(robot)
+    T, PH, S, SD, U, SDD, F, TG = [], [], [], [], [], [], [], []
+    t0 = 0.0
+    dur = {}
+    for p in _col.PHASES:
+        Tp = float(out[f"T_{p}"].ravel()[0])
+        dur[p] = Tp
+        Sp, SDp, Up = out[f"s_{p}"], out[f"sd_{p}"], out[f"tau_{p}"]
+        K = Sp.shape[1]
+        T.append(t0 + np.linspace(0.0, Tp, K))
+        PH += [p] * K
+        for j in range(K):
+            if p == "flight":
+                sdd = np.array(P.flight(Sp[:, j], SDp[:, j], Up[:, j])).ravel()
+                f, tg = np.zeros(2), 0.0
+            else:
+                r = getattr(P, p)(Sp[:, j], SDp[:, j], Up[:, j])
+                sdd, f, tg = (np.array(v).ravel() for v in r)
+                tg = float(tg[0])
+            SDD.append(sdd)
+            F.append(f)
+            TG.append(tg)
+        S.append(Sp.T)
+        SD.append(SDp.T)
+        U.append(Up.T)
+        t0 += Tp
+    lim = servo_limits(robot)
+    pmax = np.where(np.isfinite(lim.stall_torque * lim.no_load_speed),
+                    lim.stall_torque * lim.no_load_speed / 4.0, np.inf)
+    push = dur["flat"] + dur["stance"]
+    wb = float(np.sum(pmax)) * push
+    s0 = np.vstack(S)[0]
+    from ..kinematics import com_position
+    from ..state import s_to_theta
+    y0 = float(com_position(robot, s_to_theta(s0))[1])
+    mg = robot.total_mass * robot.gravity
+    flight_ends = "apex" if prob.objective == "height" else "touchdown"
+    return Plan(
+        robot=robot, objective=prob.objective, durations=dur, t=np.concatenate(T),
+        phase=np.array(PH), s=np.vstack(S), sd=np.vstack(SD), tau=np.vstack(U),
+        sdd=np.array(SDD), ground_force=np.array(F), ground_torque=np.array(TG),
+        apex=float(out["apex"].ravel()[0]), jump_height=float(out["jump_height"].ravel()[0]),
+        liftoff_com=out["liftoff_com"].ravel(), liftoff_com_vel=out["liftoff_com_vel"].ravel(),
+        flight_time=dur["flight"], flight_ends=flight_ends,
+        distance=float(out["distance"].ravel()[0]) if "distance" in out else None,
+        landing_impulse=out["impulse"].ravel() if "impulse" in out else None,
+        effort=float(out["effort"].ravel()[0]), servo_work=float(out["work"].ravel()[0]),
+        work_bound=wb, apex_bound=y0 + wb / mg, start_com_height=y0,
+        solver={k: v for k, v in info.items()},
+        settings={**prob.settings, "mesh": [prob.mesh.flat, prob.mesh.stance, prob.mesh.flight]},
+        x=x)
+
+
+def _check_target(name, v):
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
+            or not math.isfinite(v) or v <= 0:
+        raise InputError(f"{name} = {v!r}: must be a finite number > 0 (m)")
+    return float(v)
+
+
+def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float | None = None,
+         distance: float | None = None, mu: float | None = None, mesh: _col.Mesh | None = None,
+         q_start=None, q_land=None, margin: float = 0.0, progress: bool | int = True,
+         warm: Plan | None = None, max_iter: int = 3000, tol: float = 1e-8) -> Plan:
+    """Plan a jump of ``robot`` within its servo limits (Hermite-Simpson collocation, Ipopt).
+
+    Parameters
+    ----------
+    robot : Robot or str (a built-in name or a robot file)
+    objective : {"height", "distance", "soft"}
+        ``height``: the highest jump, the COM's rise in flight (apex minus lift-off height),
+        the flight ending at the apex; with ``apex``: the COM apex height ``apex`` (m above
+        the ground) at the least effort (integral of the squared torques). ``distance``:
+        the farthest touchdown of the foot tip (m from the start tip), landing in the
+        posture ``q_land`` (default: the start posture) at rest; with ``distance``: that
+        distance at least effort. ``soft``: the least landing impulse (sticking map) with
+        the COM apex at least ``apex`` (required) and the distance ``distance`` if given.
+    mu : friction coefficient of the ground (default :data:`jumpbot.jumps.DEFAULT_MU`)
+    mesh : :class:`~jumpbot.planning.collocation.Mesh` (intervals per phase)
+    q_start : (m,) rad or None: the start posture (at rest, foot flat); None: free
+    margin : fraction of the servo envelope kept in reserve for the tracking controller
+    progress : True (a line per Ipopt iteration on stderr), an int k (every k-th), False
+    warm : a Plan of the same robot and objective to start from (its mesh may differ)
+
+    Raises
+    ------
+    InputError
+        Bad arguments (one line naming the field).
+    InfeasibleTarget
+        A target ``apex`` or ``distance`` the robot cannot reach; the message and the
+        ``best`` attribute give the best reachable value.
+    """
+    from ..jumps import DEFAULT_MU
+
+    robot = load_robot(robot)
+    if not isinstance(objective, str) or objective not in OBJECTIVES:
+        raise InputError(f"objective = {objective!r}: must be one of {', '.join(OBJECTIVES)}")
+    if robot.n < 2:
+        raise InputError(f"robot {robot.name!r}: one link; a jump plan needs n >= 2 links")
+    if robot.has_com_offset:
+        raise InputError(f"robot {robot.name!r}: off-line centres of mass (com_offset != 0) "
+                         "are not planned (the whole-jump simulator does not replay them)")
+    if robot.stance_pivot != "passive":
+        raise InputError(f"robot {robot.name!r}: stance_pivot = {robot.stance_pivot!r}; the "
+                         "planner models a passive foot-tip pivot")
+    lim = servo_limits(robot)
+    if not np.all(np.isfinite(lim.stall_torque)):
+        k = int(np.flatnonzero(~np.isfinite(lim.stall_torque))[0])
+        raise InputError(f"robot {robot.name!r}: joint {k + 1} ({robot.joints[k].name}) has no "
+                         "actuator (stall_torque, no_load_speed): a jump plan needs servo "
+                         "limits on every joint")
+    apex = _check_target("apex", apex)
+    distance = _check_target("distance", distance)
+    if objective == "height" and distance is not None:
+        raise InputError("distance: only the distance and soft objectives take it")
+    if objective == "distance" and apex is not None:
+        raise InputError("apex: the distance objective does not take it (use soft)")
+    if objective == "soft" and apex is None:
+        raise InputError("apex = None: the soft objective needs the apex (m) the jump must "
+                         "reach (softest landing of which jump?)")
+    mu = DEFAULT_MU if mu is None else mu
+    if isinstance(mu, bool) or not isinstance(mu, (int, float)) or not math.isfinite(mu) \
+            or mu <= 0:
+        raise InputError(f"mu = {mu!r}: must be a finite number > 0")
+    if not isinstance(margin, (int, float)) or not 0.0 <= margin < 0.5:
+        raise InputError(f"margin = {margin!r}: must be a number in [0, 0.5)")
+    mesh = _col.Mesh() if mesh is None else mesh
+    if not isinstance(mesh, _col.Mesh) or min(mesh.flat, mesh.stance, mesh.flight) < 2:
+        raise InputError(f"mesh = {mesh!r}: must be a jumpbot.planning.Mesh with >= 2 "
+                         "intervals per phase")
+    m = robot.n - 1
+    lo, hi = robot.joint_lower, robot.joint_upper
+    for name, q in (("q_start", q_start), ("q_land", q_land)):
+        if q is not None:
+            a = np.asarray(q, dtype=float)
+            if a.shape != (m,) or not np.all(np.isfinite(a)) or np.any(a < lo) or np.any(a > hi):
+                raise InputError(f"{name} = {np.asarray(q).tolist()}: expected {m} finite joint "
+                                 f"angles within the joint limits {lo.tolist()} .. "
+                                 f"{hi.tolist()} rad")
+    q_start = None if q_start is None else np.asarray(q_start, dtype=float)
+    q_land = None if q_land is None else np.asarray(q_land, dtype=float)
+    guess = None
+    if warm is not None:
+        if not isinstance(warm, Plan) or warm.robot.n != robot.n:
+            raise InputError("warm: must be a Plan of a robot with the same number of links")
+        guess = _guess_from(warm, mesh)
+    if objective == "distance" and q_land is None:
+        q_land = "start"
+    prob = _col.build(robot, objective, mesh=mesh, mu=float(mu), apex=apex, distance=distance,
+                      q_start=q_start, q_land=q_land, margin=float(margin), guess=guess)
+    x, info = _col.solve(prob, max_iter=max_iter, tol=tol, progress=progress,
+                         label=f"plan {objective}")
+    if not info["success"] or info["max_violation"] > 1e-6:
+        target = apex if objective == "height" else distance
+        if target is not None or objective == "soft":
+            raise _infeasible(robot, objective, apex, distance, mu, mesh, q_start, margin,
+                              progress, info)
+        raise InputError(f"jump plan of {robot.name!r} ({objective}): Ipopt did not converge "
+                         f"({info['status']}, {info['iterations']} iterations, constraint "
+                         f"violation {info['max_violation']:.2g}); try another mesh or q_start")
+    return _make_plan(prob, x, info, robot)
+
+
+def _infeasible(robot, objective, apex, distance, mu, mesh, q_start, margin, progress, info):
+    """The best reachable value of the quantity a target asked for, as an InfeasibleTarget."""
+    if objective == "height" or (objective == "soft" and distance is None):
+        prob = _col.build(robot, "height", mesh=mesh, mu=mu, apex=None, distance=None,
+                          q_start=q_start, margin=margin, measure="apex")
+        x, inf2 = _col.solve(prob, progress=progress, label="plan best apex")
+        best = _make_plan(prob, x, inf2, robot)
+        what, asked, value = "apex", apex, best.apex
+    else:
+        best = plan(robot, "distance", mu=mu, mesh=mesh, q_start=q_start, margin=margin,
+                    progress=progress)
+        what, asked, value = "distance", distance, best.distance
+    raise InfeasibleTarget(
+        f"{what} = {asked:g} m: not reachable by {robot.name!r} within its servo limits "
+        f"(Ipopt: {info['status']}); the best reachable {what} is {value:.4g} m",
+        best=value, best_plan=best)
+
+
+def _guess_from(warm: Plan, mesh: _col.Mesh) -> dict:
+    """A start for the NLP from another plan, resampled onto ``mesh``'s points."""
+    out = {}
+    for p in _col.PHASES:
+        idx = np.flatnonzero(warm.phase == p)
+        tt = warm.t[idx] - warm.t[idx][0]
+        T = warm.durations[p]
+        K = 2 * mesh.of(p) + 1
+        tn = np.linspace(0.0, T, K)
+
+        def res(a):
+            return np.array([np.interp(tn, tt, a[:, i]) for i in range(a.shape[1])])
+
+        out[p] = (T, res(warm.s[idx]), res(warm.sd[idx]), res(warm.tau[idx]))
+    return out
