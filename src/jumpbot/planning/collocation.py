@@ -175,7 +175,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
           clearance: float = 0.005, regularization: float = 1e-4, guess=None,
           measure: str = "rise", cop_margin: float = 0.1, limit_margin: float = 0.01,
           friction_margin: float = 0.25, force_margin: float = 0.1,
-          smoothing: float = 1e-3) -> Problem:
+          smoothing: float = 1e-3, min_rise: float = 0.01) -> Problem:
     """Build the NLP of one jump (see the module docstring).
 
     objective : "height" (the highest apex; with ``apex``: that apex at least effort),
@@ -191,6 +191,8 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         simulator starts sliding, or ends a flat foot's run, the instant the cone is left).
     force_margin : the normal force stays above force_margin m g except in the last
         interval of the stance (lift-off is where it reaches zero).
+    min_rise : m, the least rise of the COM in flight of a distance plan (without it the
+        farthest "jump" is a fall forward off the toe).
     smoothing : weight of the squared torque change between neighbouring points.
     limit_margin : rad kept from each joint limit (the simulator's stops start at the limit).
     measure : "rise" (the height objective maximises the COM's rise in flight) or "apex"
@@ -336,7 +338,9 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
             nlp.con(ys[1:], clearance, np.inf, "touchdown: the tip first")
             tip_vy = v_lo[1] - g * t - relv[1]
             nlp.le(tip_vy + 0.05, "touchdown: the tip moving down")
-            tip_end = (cx - rel[0], ca.vertcat(v_lo[0] - relv[0], tip_vy),
+            # the distance is counted toward the toe: -x, the way the foot tip points from
+            # the heel when the foot lies flat at theta_1 = 0 (the tip at the origin)
+            tip_end = (-(cx - rel[0]), ca.vertcat(v_lo[0] - relv[0], tip_vy),
                        ca.vertcat(v_lo[0], v_lo[1] - g * t))
         else:
             nlp.con(ys[0:1], 0.0 if j > 0 else -1e-9, np.inf, "flight: tip above the ground")
@@ -371,6 +375,8 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         names += ["distance", "impulse", "touchdown_com_vel"]
         outs += [dist, Fimp, com_v]
         if objective == "distance":
+            # a jump, not a fall off the toe: the COM rises at least min_rise in flight
+            nlp.con((rise - min_rise) / reach, 0.0, np.inf, "jump height >= min_rise")
             if q_land is not None:
                 target = fb["S"][1:, 0] if isinstance(q_land, str) else q_land  # "start"
                 nlp.eq(lb["S"][1:, -1] - target, "landing posture")

@@ -58,7 +58,8 @@ class Plan:
     apex : m, COM apex height above the ground; jump_height : m, the COM's rise in flight
     liftoff_com, liftoff_com_vel : (2,) m, m/s (relative to the start foot tip)
     flight_time : s, lift-off to the end of the plan (``flight_ends``: apex or touchdown)
-    distance : m or None, foot-tip travel to touchdown; landing_impulse : (2,) N s or None
+    distance : m or None, foot-tip travel to touchdown toward the toe (-x: the foot lies
+        flat at theta_1 = 0 with its tip at the origin); landing_impulse : (2,) N s or None
     effort : N^2 m^2 s; servo_work : J (the servos' work in the push-off)
     work_bound : J, sum_i stall_i w0_i / 4 times the push-off time
     apex_bound : m, the start COM height plus work_bound / (m g)
@@ -218,7 +219,7 @@ class Plan:
                    and e.t > lift.t), None)
         if td is not None:
             i = int(np.searchsorted(traj.t, td.t))
-            rep["distance"] = float(traj.foot_pos[i, 0] - traj.foot_pos[0, 0])
+            rep["distance"] = -float(traj.foot_pos[i, 0] - traj.foot_pos[0, 0])  # toward -x
             rep["touchdown_q"] = traj.q[i].tolist()
             rep["flight_time"] = td.t - lift.t
             rep["landing_impulse"] = [td.data.get("impulse_x"), td.data.get("impulse_y")]

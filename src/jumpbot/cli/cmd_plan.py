@@ -1,0 +1,139 @@
+"""``jumpbot plan``: plan a jump within the servo limits, replay it, write the plan and figures."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from ..errors import InputError
+from ..outputs import OutputFolder
+from ._common import add_robot_argument, finite_float, print_table, robot_from_args, to_jsonable
+
+FILES = ("plan.json", "plan.csv", "replay.json", "motion.png", "torques.png", "replay.png")
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "plan", help="plan the highest, farthest or softest jump within the servo limits",
+        description="Plan a jump by multi-phase Hermite-Simpson collocation (CasADi, Ipopt) "
+        "over flat foot, pinned stance on the foot tip and flight, within the servo "
+        "envelope, the joint limits, the friction cone and the foot, then replay it in the "
+        "whole-jump simulator (jumpbot jump's model, servo limits on). Writes into --out: "
+        "plan.json (durations, predictions, the servo work bound, the solver's numbers), "
+        "plan.csv (t, phase, q, qd, tau at the collocation points), replay.json (plan "
+        "against replay) and figures (motion.png, torques.png against the servo envelope, "
+        "replay.png). An unreachable --apex or --distance exits 1 with the best reachable "
+        "value.")
+    add_robot_argument(p)
+    p.add_argument("--objective", choices=("height", "distance", "soft"), default="height",
+                   help="height: the highest jump (the COM's rise in flight); distance: the "
+                        "farthest touchdown; soft: the least landing impulse (default height)")
+    p.add_argument("--apex", type=finite_float, default=None, metavar="H",
+                   help="target COM apex height, m above the ground (height: reached at least "
+                        "effort; soft: the least apex)")
+    p.add_argument("--distance", type=finite_float, default=None, metavar="D",
+                   help="target distance of the foot tip, m (distance, soft)")
+    p.add_argument("--mu", type=finite_float, default=0.8,
+                   help="ground friction coefficient, > 0 (default 0.8)")
+    p.add_argument("--mesh", default=None, metavar="F,S,L",
+                   help="intervals of the flat, stance and flight phases (default 16,6,8)")
+    p.add_argument("--no-replay", action="store_true", help="skip the replay")
+    p.add_argument("--quiet", action="store_true", help="no Ipopt progress lines")
+    p.add_argument("--out", default="out/plan", help="output folder (default out/plan)")
+    p.set_defaults(func=run)
+
+
+def _progress(msg: str) -> None:
+    print(f"jumpbot plan: {msg}", file=sys.stderr, flush=True)
+
+
+def _mesh(text):
+    from ..planning import Mesh
+
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        vals = [int(x) for x in parts]
+    except ValueError:
+        vals = []
+    if len(vals) != 3 or min(vals) < 2:
+        raise InputError(f"--mesh = {text!r}: must be three integers >= 2, e.g. 16,6,8")
+    return Mesh(*vals)
+
+
+def run(args) -> int:
+    from ..planning import InfeasibleTarget, plan
+
+    if args.mu <= 0:
+        raise InputError(f"--mu = {args.mu}: must be > 0")
+    for name in ("apex", "distance"):
+        v = getattr(args, name)
+        if v is not None and v <= 0:
+            raise InputError(f"--{name} = {v}: must be > 0 (m)")
+    mesh = _mesh(args.mesh)
+    robot = robot_from_args(args)
+    _progress(f"planning the {args.objective} jump of {robot.name} (Ipopt)...")
+    t0 = time.perf_counter()
+    try:
+        pl = plan(robot, args.objective, apex=args.apex, distance=args.distance, mu=args.mu,
+                  mesh=mesh, progress=False if args.quiet else 10)
+    except InfeasibleTarget as exc:
+        print(f"jumpbot plan: infeasible: {exc}", file=sys.stderr)
+        return 1
+    _progress(f"solved in {time.perf_counter() - t0:.2f} s ({pl.solver['status']}, "
+              f"{pl.solver['iterations']} iterations)")
+    comparison = None
+    traj = None
+    if not args.no_replay:
+        _progress("replaying in the whole-jump simulator...")
+        traj = pl.replay()
+        comparison = pl.compare(traj)
+    options = {k: getattr(args, k) for k in ("robot", "objective", "apex", "distance", "mu",
+                                               "mesh", "no_replay")}
+    with OutputFolder(args.out, command="plan", options=options, replaces=FILES) as folder:
+        folder.write_json("plan.json", to_jsonable(pl.summary()))
+        folder.write_text("plan.csv", _csv(pl))
+        if comparison is not None:
+            folder.write_json("replay.json", to_jsonable(comparison))
+        _progress("figures...")
+        from ..viz import plan_plots
+        plan_plots.write_figures(pl, traj, folder)
+    rows = [("push-off (flat, stance)", 1e3 * pl.push_time, "ms"),
+            ("apex height (COM)", pl.apex, "m"),
+            ("jump height (COM rise in flight)", 1e3 * pl.jump_height, "mm"),
+            ("flight time (to " + pl.flight_ends + ")", 1e3 * pl.flight_time, "ms"),
+            ("servo work in the push-off", pl.servo_work, "J"),
+            ("servo work bound (stall w0 / 4 each)", pl.work_bound, "J"),
+            ("apex bound from that work", pl.apex_bound, "m")]
+    if pl.distance is not None:
+        rows.append(("distance (foot tip, toward the toe)", 1e3 * pl.distance, "mm"))
+    if comparison is not None:
+        rep = comparison["replayed"]
+        if rep.get("apex") is not None:
+            rows.append(("replayed apex", rep["apex"], "m"))
+        if rep.get("distance") is not None and pl.distance is not None:
+            rows.append(("replayed distance", 1e3 * rep["distance"], "mm"))
+    print(f"{args.objective} plan of {robot.name}: {pl.solver['status']}")
+    print_table(rows)
+    if comparison is not None:
+        err = comparison["relative_error"]
+        print("replay: " + comparison["status"] + "; " + ", ".join(
+            f"{k} {100 * v:+.2f} %" for k, v in err.items() if k != "touchdown_q_max_abs"))
+    print(f"wrote {Path(args.out)}/: plan.json, plan.csv"
+          + ("" if comparison is None else ", replay.json") + ", 3 figures (with manifest.json)")
+    return 0
+
+
+def _csv(pl) -> str:
+    m = pl.robot.n - 1
+    head = ["t", "phase", "theta_1"] + [f"q_{i + 1}" for i in range(m)] + ["omega_1"] + \
+        [f"qd_{i + 1}" for i in range(m)] + [f"tau_{i + 1}" for i in range(m)] + ["F_x", "F_y"]
+    lines = [",".join(head)]
+    for k in range(len(pl.t)):
+        vals = [f"{pl.t[k]:.9g}", str(pl.phase[k])] + [f"{v:.9g}" for v in pl.s[k]] + \
+            [f"{v:.9g}" for v in pl.sd[k]] + [f"{v:.9g}" for v in pl.tau[k]] + \
+            [f"{v:.9g}" for v in pl.ground_force[k]]
+        lines.append(",".join(vals))
+    return "\n".join(lines) + "\n"
