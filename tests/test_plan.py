@@ -1,0 +1,102 @@
+"""Jump plans (jumpbot.planning): the servo envelope between the nodes, the replay in the
+whole-jump simulator, mesh refinement and bad input. The equations are checked against
+the kernels in tests/test_plan_equations.py."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+import jumpbot
+from jumpbot.planning import InfeasibleTarget, Mesh, plan
+
+SLOW = os.environ.get("JUMPBOT_SLOW_TESTS") == "1"
+
+
+@pytest.fixture(scope="module")
+def height_plan():
+    return plan("paper", "height", progress=False)
+
+
+def test_height_plan_solves_and_states_its_bound(height_plan):
+    p = height_plan
+    assert p.solver["success"] and p.solver["max_violation"] < 1e-6
+    assert p.jump_height > 0.0 and p.apex > p.liftoff_com[1]
+    # the servos cannot deliver more than stall w0 / 4 each over the push-off
+    assert 0.0 < p.servo_work <= p.work_bound
+    assert p.apex < p.apex_bound
+    assert 0.0 < p.bound_fraction < 1.0
+
+
+def test_torques_within_envelope_between_nodes(height_plan):
+    # 10x the collocation density, through the Hermite-Simpson interpolants
+    assert height_plan.envelope_excess(per_interval=10) < 1e-6
+
+
+def test_height_replay_reaches_planned_apex(height_plan):
+    traj = height_plan.replay()
+    c = height_plan.compare(traj)
+    assert c["replayed"]["apex"] is not None, c["status"]
+    assert abs(c["relative_error"]["apex"]) < 0.02, c
+    assert abs(c["relative_error"]["jump_height"]) < 0.05, c
+
+
+@pytest.mark.xfail(reason="distance plans do not replay yet: the simulated flat foot rolls "
+                          "onto its tip long before the planned roll (see the report)",
+                   strict=False)
+def test_distance_replay_reaches_planned_distance():
+    p = plan("paper", "distance", progress=False)
+    c = p.compare(p.replay())
+    assert abs(c["relative_error"]["distance"]) < 0.02, c
+
+
+@pytest.mark.skipif(not SLOW, reason="two fine solves (minutes on 2 cores): JUMPBOT_SLOW_TESTS=1")
+def test_mesh_refinement_changes_optimum_little(height_plan):
+    fine = plan("paper", "height", mesh=Mesh().refined(2), progress=False, warm=height_plan)
+    assert abs(fine.jump_height - height_plan.jump_height) < 0.01 * height_plan.jump_height
+    assert abs(fine.apex - height_plan.apex) < 0.01 * height_plan.apex
+
+
+def test_infeasible_apex_reports_best_reachable(height_plan):
+    with pytest.raises(InfeasibleTarget) as exc:
+        plan("paper", "height", apex=0.5, progress=False, max_iter=300)
+    assert "0.5" in str(exc.value) and "best reachable apex" in str(exc.value)
+    assert exc.value.best is not None and exc.value.best < 0.5
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(objective="jump"), "objective = 'jump'"),
+    (dict(objective="height", apex=-1.0), "apex = -1.0"),
+    (dict(objective="height", apex=float("nan")), "apex = nan"),
+    (dict(objective="height", distance=0.1), "distance"),
+    (dict(objective="soft"), "apex = None"),
+    (dict(objective="height", mu=0.0), "mu = 0.0"),
+    (dict(objective="height", margin=0.7), "margin = 0.7"),
+    (dict(objective="height", mesh=Mesh(1, 2, 2)), "mesh"),
+    (dict(objective="height", q_start=[0.0]), "q_start"),
+    (dict(objective="height", q_start=[3.0, 0.0]), "q_start"),
+])
+def test_bad_input_one_line(kw, words):
+    with pytest.raises(jumpbot.InputError) as exc:
+        plan("paper", progress=False, **kw)
+    msg = str(exc.value)
+    assert words in msg and "\n" not in msg
+
+
+def test_robot_without_servos_refused():
+    with pytest.raises(jumpbot.InputError, match="no actuator"):
+        plan("humanoid4", progress=False)
+
+
+def test_cli_usage_errors_exit_2(tmp_path):
+    from jumpbot.cli import main
+    for argv in (["plan", "--objective", "fly"], ["plan", "--mesh", "3,x,4"],
+                 ["plan", "--apex", "-2"]):
+        try:
+            code = main(argv + ["--out", str(tmp_path / "p")])
+        except SystemExit as exc:
+            code = exc.code
+        assert code == 2
+        assert not (tmp_path / "p").exists()
