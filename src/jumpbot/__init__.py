@@ -52,8 +52,12 @@ _STUDIES = ("load_study", "run_study", "track_batch", "design")
 
 
 def __getattr__(name: str):
-    """Studies (:mod:`jumpbot.studies`: pandas, Dask) load on first use, not at import."""
+    """Studies (:mod:`jumpbot.studies`: pandas, Dask) and :func:`jumpbot.plan`
+    (:mod:`jumpbot.planning`: CasADi) load on first use, not at import."""
     if name in _STUDIES:
         from . import studies
         return getattr(studies, name)
+    if name == "plan":  # jump planning (CasADi) loads on first use too
+        from .planning import plan
+        return plan
     raise AttributeError(f"module 'jumpbot' has no attribute {name!r}")
