@@ -71,6 +71,9 @@ def register(sub) -> None:
                         "factors; per link a:b:c), payload (kg), payload_at, viscous "
                         "(N m s/rad), coulomb (N m), coulomb_velocity (rad/s) (default none)")
     p.add_argument("--servo", action="store_true", help="apply the servo limits in the plant")
+    p.add_argument("--joint-stops", action="store_true",
+                   help="the joint limits as hard stops in the plant (a stiff spring and "
+                   "damper beyond each; default: the limits are only checked)")
     p.add_argument("--save", metavar="FILE.npz", help="save the trajectory arrays")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -108,7 +111,8 @@ def run(args) -> int:
                          "omega_1 (rad/s)")
     plant = Plant(args.plant, foot_angle=args.foot_angle, base0=base0)
     tr = track(robot, settings, args.reference, args.duration, plant,
-               q0=args.q0, qd0=args.qd0, uncertainty=args.uncertainty, servo=args.servo)
+               q0=args.q0, qd0=args.qd0, uncertainty=args.uncertainty, servo=args.servo,
+               joint_stops=args.joint_stops)
     m = tr.metrics()
     if save is not None:
         arrays = {k: getattr(tr, k) for k in (

@@ -68,7 +68,7 @@ def _take(ws, o, k):
 @nb.njit(**_JIT)
 def workspace_size(n, R):
     """Length of the scratch array :func:`evaluate` needs."""
-    return 8 * (n + 1) * (n + 1) + 40 * n + 4 * n * R + 64
+    return 8 * (n + 1) * (n + 1) + 41 * n + 4 * n * R + 64
 
 
 @nb.njit(**_JIT)
@@ -159,6 +159,68 @@ def fuzzy_basis(x, kind, center, a, out):
 def servo_clip(tau, w, stall, w0):
     """The delivered torque: the command clipped to the servo's limits (:mod:`.servo`)."""
     return min(max(tau, _servo.lower(w, stall, w0)), _servo.upper(w, stall, w0))
+
+
+@nb.njit(inline="always", **_JIT)
+def joint_torques(s, sd, tau_cmd, servo, stall, w0, visc, coul, eps, stops, lower, upper, kst,
+                  cst, tau, tstop, tnet):
+    """The plant's joints (the one definition, for tracking and whole jumps): the delivered
+    torque tau (the command through the servo limits when ``servo`` = 1), joint friction
+    visc qd + coul tanh(qd / eps) against it and, with ``stops`` = 1, the joint stops'
+    spring and damper beyond the limits (:mod:`jumpbot.joint_stops`); tnet = tau - friction
+    + tau_stop is what acts on the links. s, sd (n,) = (theta_1, q) and rates; tau_cmd, tau,
+    tstop, tnet (m,). Returns (friction power, stop damper power, stop spring energy)."""
+    p_fric = 0.0
+    p_stop = 0.0
+    e_stop = 0.0
+    for i in range(s.shape[0] - 1):
+        w = sd[1 + i]
+        tau[i] = tau_cmd[i]
+        if servo == 1:
+            tau[i] = servo_clip(tau_cmd[i], w, stall[i], w0[i])
+        fr = visc[i] * w + coul[i] * np.tanh(w / eps)
+        ts = 0.0
+        if stops == 1:
+            dhi = s[1 + i] - upper[i]
+            dlo = lower[i] - s[1 + i]
+            if dhi > 0.0:
+                ts = -kst[i] * dhi - cst[i] * w
+                e_stop += 0.5 * kst[i] * dhi * dhi
+                p_stop += cst[i] * w * w
+            elif dlo > 0.0:
+                ts = kst[i] * dlo - cst[i] * w
+                e_stop += 0.5 * kst[i] * dlo * dlo
+                p_stop += cst[i] * w * w
+        tstop[i] = ts
+        tnet[i] = tau[i] - fr + ts
+        p_fric += fr * w
+    return p_fric, p_stop, e_stop
+
+
+@nb.njit(inline="always", **_JIT)
+def plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd):
+    """The plant's accelerations sdd (n,) in s = (theta_1, q) from the net joint
+    torques tnet (m,) and the terms of :func:`_terms_ws` (Mq, bq with link 1 held when
+    ``lo`` = 1; Ms, bs of the whole chain otherwise, link 1 unactuated). Returns the torque
+    the ground must give link 1 to hold it (lo = 1; the theta_1 row's residual, read before
+    Mq is factored in place), else 0."""
+    m = tnet.shape[0]
+    n = m + 1
+    tg = 0.0
+    if lo == 1:
+        for i in range(m):
+            sdd[i + 1] = tnet[i] - bq[i]
+        sdd[0] = 0.0
+        tg = bs[0]
+        cholesky_solve(Mq, sdd[1:], 0)
+        for j in range(n):
+            tg += Ms[0, j] * sdd[j]
+    else:
+        sdd[0] = -bs[0]
+        for i in range(m):
+            sdd[i + 1] = tnet[i] - bs[i + 1]
+        cholesky_solve(Ms, sdd, 0)
+    return tg
 
 
 @nb.njit(inline="always", **_JIT)
@@ -290,6 +352,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     tau_cmd, o = _take(ws, o, m)
     tau, o = _take(ws, o, m)
     tnet, o = _take(ws, o, m)
+    tstop, o = _take(ws, o, m)
     sdd, o = _take(ws, o, n)
     rest = ws[o:]
     for i in range(n):
@@ -298,20 +361,15 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     if lo == 1:
         s[0] = sc[0]
         sd[0] = 0.0
-    qdot = sd[1:]
     refs.evaluate(R, Ri, sw, t, qr, vr, ar)
     # ---- controller (its own model) ----
     nz = m * R_
     W = y[2 * n:2 * n + nz].reshape((m, R_))
     dW = dy[2 * n:2 * n + nz].reshape((m, R_))
     control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, rest, tau_cmd, dW, rho_hat, a_c)
-    # ---- servo and friction (plant side) ----
-    eps = sc[1]
-    for i in range(m):
-        tau[i] = tau_cmd[i]
-        if ints[3] == 1:
-            tau[i] = servo_clip(tau_cmd[i], qdot[i], stall[i], w0[i])
-        tnet[i] = tau[i] - visc[i] * qdot[i] - coul[i] * np.tanh(qdot[i] / eps)
+    # ---- servo, friction and the joint stops (plant side) ----
+    joint_torques(s, sd, tau_cmd, ints[3], stall, w0, visc, coul, sc[1], ints[6], vecs[12],
+                  vecs[13], vecs[14], vecs[15], tau, tstop, tnet)
     # ---- plant ----
     o = 0
     bq, o = _take(rest, o, m)
@@ -321,16 +379,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     Ms, o = _take(rest, o, n * n)
     Ms = Ms.reshape((n, n))
     _terms_ws(s, sd, Kpl, Ipl, gbpl, lo, Mq, bq, Ms, bs, rest[o:])
-    if lo == 1:
-        for i in range(m):
-            sdd[i + 1] = tnet[i] - bq[i]
-        sdd[0] = 0.0
-        cholesky_solve(Mq, sdd[1:], 0)
-    else:
-        sdd[0] = -bs[0]
-        for i in range(m):
-            sdd[i + 1] = tnet[i] - bs[i + 1]
-        cholesky_solve(Ms, sdd, 0)
+    plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd)
     for i in range(n):
         dy[i] = sd[i]
         dy[n + i] = sdd[i]
@@ -351,7 +400,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
 
 
 # -- the closed loop as a system of the integrator (kernels/dopri.py) ---------------------
-PARAMS = types.Tuple((types.UniTuple(dopri.f8m, 6), types.UniTuple(dopri.f8a, 12), dopri.i8a,
+PARAMS = types.Tuple((types.UniTuple(dopri.f8m, 6), types.UniTuple(dopri.f8a, 16), dopri.i8a,
                       dopri.f8a, dopri.f8a, dopri.f8a, dopri.i8a, dopri.f8a))
 """(mats, vecs, ints, ws, aux, R, Ri, sw): see :func:`pack`."""
 _SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
@@ -385,7 +434,7 @@ def _c(a, dtype=float):  # fresh writable C arrays: one numba type for every cas
 
 def pack(*, plant, model, lo, law, Kp, Kv, P, Gamma_inv, basis, W_max, W_band,
          compensator_sign, robust_gain, adapt, visc, coul, coulomb_velocity, stall,
-         no_load_speed, servo, foot_angle, reference):
+         no_load_speed, servo, foot_angle, reference, stops=None):
     """The closed loop's parameters (type :data:`PARAMS`); this function owns the layout.
 
     plant, model : (K, I, gb) of the true robot and of the controller's model
@@ -395,6 +444,8 @@ def pack(*, plant, model, lo, law, Kp, Kv, P, Gamma_inv, basis, W_max, W_band,
         sets (R of them; R = 0 without a compensator)
     visc, coul (m,) joint friction; stall, no_load_speed (m,) servo limits (inf: none)
     reference : (R, Ri) of :func:`jumpbot.kernels.references.pack`
+    stops : None, or (lower, upper, k, c) (m,) each: the joint stops in the plant
+        (:func:`jumpbot.joint_stops.stop_arrays`)
     """
     Kpl, Ipl, gbpl = plant
     Kmo, Imo, gbmo = model
@@ -405,9 +456,13 @@ def pack(*, plant, model, lo, law, Kp, Kv, P, Gamma_inv, basis, W_max, W_band,
     w0 = np.where(np.isfinite(no_load_speed), no_load_speed, 1e300)
     scalars = [foot_angle, coulomb_velocity, W_max, W_band, compensator_sign, robust_gain]
     mats = tuple(_c(a) for a in (Kpl, Kmo, Kp, Kv, P, Gamma_inv))
+    m = n - 1
+    lower, upper, kst, cst = (np.full(m, -1e300), np.full(m, 1e300), np.zeros(m),
+                              np.zeros(m)) if stops is None else stops
     vecs = tuple(_c(a) for a in (Ipl, gbpl, Imo, gbmo, visc, coul, stall, w0, scalars,
-                                 kinds, centers, slopes))
-    ints = np.array([n, lo, law, int(servo), int(adapt), R], dtype=np.int64)
+                                 kinds, centers, slopes, lower, upper, kst, cst))
+    ints = np.array([n, lo, law, int(servo), int(adapt), R, int(stops is not None)],
+                    dtype=np.int64)
     ws = np.zeros(workspace_size(n, R))
     aux = np.zeros(N_AUX * (n - 1))
     Rr, Ri = reference

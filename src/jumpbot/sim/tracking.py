@@ -35,6 +35,7 @@ from ..control.pd import PDGravity
 from ..control.riccati import RICCATI_FORMS, as_gain_matrix, solve_riccati
 from ..dynamics import forward_dynamics
 from ..errors import InputError, SimulationError
+from ..joint_stops import stop_arrays
 from ..kernels import closed_loop as _loop
 from ..kinematics import com_position, com_velocity
 from ..model import Robot, load_robot
@@ -222,16 +223,25 @@ class ClosedLoop:
     limits: object             # the plant's servo limits (jumpbot.servo)
     y0: np.ndarray             # the initial state (s, sd, controller state)
 
-    def compiled_pack(self, servo: bool):
-        """The parameters of the compiled closed loop (:func:`jumpbot.kernels.closed_loop.pack`)."""
+    def compiled_pack(self, servo: bool, joint_stops: bool = False):
+        """The parameters of the compiled closed loop (:func:`jumpbot.kernels.closed_loop.pack`);
+        with ``joint_stops`` the joint limits are stops in the plant (:mod:`jumpbot.joint_stops`,
+        each on the joint's own inertia at the start posture)."""
         m = self.robot.n - 1
+        stops = None
+        if joint_stops:
+            n = self.robot.n
+            base = None if self.plant.kind == "flat" else \
+                np.array([self.y0[0], self.y0[n]])
+            Mq = self.plant_model.terms(self.y0[1:n], np.zeros(m), base)[0]
+            stops = stop_arrays(self.true_robot, np.diag(Mq))
         return _loop.pack(plant=self.plant_model.arrays(), model=self.controller.model.arrays(),
                           lo=self.plant_model.lo, visc=self.visc, coul=self.coul,
                           coulomb_velocity=self.uncertainty.coulomb_velocity,
                           stall=self.limits.stall_torque,
                           no_load_speed=self.limits.no_load_speed, servo=servo,
                           foot_angle=self.plant.foot_angle, reference=self.reference.pack(m),
-                          **self.controller.compiled_law())
+                          stops=stops, **self.controller.compiled_law())
 
 
 def closed_loop_setup(robot: Robot, controller, reference, plant: Plant, uncertainty=None,
@@ -274,8 +284,8 @@ def closed_loop_setup(robot: Robot, controller, reference, plant: Plant, uncerta
 
 def track(robot: Robot | str, controller="computed_torque", reference="paper",
           duration: float = 20.0, plant: str | Plant = "flat", q0=None, qd0=None, *,
-          uncertainty=None, servo: bool = False, solver: Solver | None = None, W_star=None,
-          case: str | None = None) -> Trajectory:
+          uncertainty=None, servo: bool = False, joint_stops: bool = False,
+          solver: Solver | None = None, W_star=None, case: str | None = None) -> Trajectory:
     """Simulate joint-space tracking control of ``robot`` and return the :class:`Trajectory`.
 
     Parameters
@@ -296,6 +306,10 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         How the plant differs from ``robot`` (None: exact). See :mod:`jumpbot.uncertainty`.
     servo : bool
         Apply the servo limits of the robot file in the plant (see :mod:`jumpbot.servo`).
+    joint_stops : bool
+        The joint limits as hard stops in the plant: a stiff spring and damper beyond each
+        (:mod:`jumpbot.joint_stops`; compiled path only). Default False: the limits are only
+        checked (the validity flags say when a joint passes one).
     solver : Solver, optional
         Method, tolerances, step and event caps, output times.
     W_star : (m, R), optional
@@ -337,13 +351,16 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
                          "Python function)")
     use_compiled = method == "compiled" or (method == "auto"
                                             and _compiled_ok(ctrl, ref, plant.kind))
+    if joint_stops and not use_compiled:
+        raise InputError("joint_stops runs on the compiled path only: use a built-in controller "
+                         "with a reference object and method 'auto' or 'compiled'")
     if isinstance(ref, Program) and not use_compiled:
         raise InputError("a reference Program (switched at events) runs on the compiled path "
                          "only: use a built-in controller and method 'auto' or 'compiled'")
     t_start = time.perf_counter()
     status_msg, t_fail, events = None, None, []
     if use_compiled:
-        P = loop.compiled_pack(servo)
+        P = loop.compiled_pack(servo, joint_stops)
         (Y, n_saved, status, t_last, _, ev_t, ev_i, ev_y, _, n_ev, nfev, nacc,
          nrej) = _loop.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
                              solver.max_events)
@@ -377,7 +394,7 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         aux = np.array([aux_fn(t, y) for t, y in zip(T, Y)]).reshape(len(T), 8 * m)
     info.update({"wall_time_s": time.perf_counter() - t_start, "rtol": solver.rtol,
                  "atol": solver.atol, "uncertainty": unc.describe(),
-                 "servo_limits": bool(servo),
+                 "servo_limits": bool(servo), "joint_stops": bool(joint_stops),
                  "status": "duration reached" if status_msg is None else status_msg})
     traj = _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case, info,
                      W_star, settings.Q, events)
