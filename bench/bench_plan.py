@@ -9,7 +9,9 @@ Hessian of the Lagrangian):
 2. Ipopt warm: from the plan of a neighbouring problem (the servos' stall torque 5 % lower),
    primal and dual (Ipopt's warm_start_init_point).
 3. SciPy SLSQP (what a user would try first): from the same first guess as 1, up to
-   SLSQP_MAXITER iterations.
+   SLSQP_MAXITER iterations (each one a dense least-squares subproblem of all the
+   constraints: seconds; uncapped it ran past 500 s without converging), so the line shows
+   the time per iteration and how far it got.
 
 Reported: wall time, iterations, status and the jump height reached (a solver that stops
 early shows it here). No target: the numbers are the result. Run alone as
@@ -35,7 +37,7 @@ import jumpbot  # noqa: E402
 from jumpbot.model import Actuator  # noqa: E402
 from jumpbot.planning import collocation as col  # noqa: E402
 
-SLSQP_MAXITER = 500
+SLSQP_MAXITER = 30
 
 
 def _jump_height(prob, x):
@@ -102,7 +104,10 @@ def main() -> int:
     viol = float(np.max(np.r_[0.0, prob.lbg - gv, gv - prob.ubg]))
     print(f"  SciPy SLSQP  {dt:7.2f} s  {r.nit:4d} iterations  "
           f"{('ok' if r.success else 'failed: ' + r.message)[:28]:28s} jump height "
-          f"{1e3 * _jump_height(prob, r.x):.3f} mm (constraint violation {viol:.2g})")
+          f"{1e3 * _jump_height(prob, r.x):.3f} mm (constraint violation {viol:.2g}; "
+          f"{dt / max(r.nit, 1):.2f} s per iteration, capped at {SLSQP_MAXITER}: Ipopt's "
+          f"{info['iterations']} iterations would take it "
+          f"{info['iterations'] * dt / max(r.nit, 1):.0f} s)")
     return 0
 
 
