@@ -629,18 +629,6 @@ def test_bad_jump_numbers(kw, word):
     _one_line(exc, word)
 
 
-def test_off_line_com_is_refused_not_simulated_wrongly():
-    """Whole jumps do not model com_offset yet (the rest of jumpbot does): a clear refusal,
-    also from the command line, rather than a jump with half the offset physics."""
-    import dataclasses
-    links = list(PAPER.links)
-    links[2] = dataclasses.replace(links[2], com_offset=0.01)
-    robot = dataclasses.replace(PAPER, links=tuple(links))
-    with pytest.raises(InputError) as exc:
-        jumpbot.jump(robot, passive((0.0, 0.0)), 0.1, start="stance")
-    _one_line(exc, "com_offset = 0.01")
-
-
 def test_flight_start_below_ground():
     s = np.array([1.0, 0.4, -0.2])
     start = drop(PAPER, s, np.zeros(3), -0.01)

@@ -692,12 +692,17 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
                    zeno_speed, flat_angle, SLIP_FLOOR * true_robot.total_mass * true_robot.gravity,
                    1.0])
     pm = (c(Kf_pl), c(Ks_pl), c(KP), c(KV))
-    pv = (c(I_pl), c(gb_pl), c(np.asarray(true_robot.barycentric_offsets)),
+    # the whole COM's arms in polar form (kernels/jump.py _RHO): b u(theta) + b' u'(theta)
+    # = rho u(theta + phi); without com_offset rho = hypot(b, 0) = b and phi = 0 exactly
+    b, bp = (np.asarray(a) for a in (true_robot.barycentric_offsets,
+                                     true_robot.barycentric_perpendicular_offsets))
+    off = bool(true_robot.has_com_offset)
+    pv = (c(I_pl), c(gb_pl), c(np.hypot(b, bp)),
           c(np.asarray(true_robot.lengths)), c(visc), c(coul), c(stall), c(w0), sc, c(lower),
           c(upper), c(kst), c(cst), np.array(_packs(true_robot).impact, dtype=float), c(laws),
-          zn.copy())
+          zn.copy(), c(np.arctan2(bp, b)))
     pints = np.array([n, phase, int(servo), 1 if contact == "sticking" else 0, int(stops), 0, 0,
-                      R, 0, 0], dtype=np.int64)
+                      R, 0, 0, int(off)], dtype=np.int64)
     Rf, Ri = program.reference_program().pack(m)
     ws = np.zeros(_cl.workspace_size(n, R) + 16 * n + 16)
     aux = np.zeros(_k.aux_size(n))
@@ -726,13 +731,14 @@ def _hybrid_law(robot, program):
 
 
 def _arrays(robot, plant):
-    """(K, I, gb) of the kernels for the flight or stance chain (as JointSpaceModel.arrays,
-    which refuses a robot of one link; a jump of a rod is fine)."""
+    """(K, I, gb) of the kernels for the flight or stance chain: :meth:`Robot.chain_arrays`
+    (as JointSpaceModel.arrays, which refuses a robot of one link; a jump of a rod is fine),
+    with off-line COMs the extended layout K = [K | N], gb = [m g b | m g b']. Flight's gb
+    is n zeros (the COM falls freely; the kernels read no gravity torque from it)."""
+    K, I, gb = (np.asarray(a) for a in robot.chain_arrays(plant))
     if plant == "flight":
-        return (np.asarray(robot.flight_inertia_coeffs), np.asarray(robot.inertias),
-                np.zeros(robot.n))
-    return (np.asarray(robot.stance_inertia_coeffs), np.asarray(robot.inertias),
-            robot.total_mass * robot.gravity * np.asarray(robot.barycentric_offsets))
+        return K, I, np.zeros(robot.n)
+    return K, I, gb
 
 
 def _joint_inertias(robot, s0):
@@ -810,21 +816,13 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
     Raises
     ------
     InputError
-        Bad program, numbers or start state; a robot with an off-line centre of mass
-        (``com_offset`` != 0), which whole jumps do not model yet.
+        Bad program, numbers or start state; ``uncertainty`` on a robot with an off-line
+        centre of mass (``com_offset`` != 0): the perturbed plant would lose the offsets.
     SimulationError
         The integration failed (``partial`` holds what was computed).
     """
     t_start = time.perf_counter()
     robot = load_robot(robot)
-    if robot.has_com_offset:
-        # the whole-jump kernel's COM <-> foot-tip conversions, slide and guards still take
-        # every COM on its link's joint-to-joint line: refuse rather than simulate wrongly
-        k = int(np.flatnonzero(robot.perpendicular_offsets)[0])
-        raise InputError(f"robot {robot.name!r}: link {k + 1} ({robot.links[k].name}) has "
-                         f"com_offset = {robot.perpendicular_offsets[k]:g} m; whole jumps do "
-                         "not model off-line centres of mass yet (flight, stance, flat, "
-                         "impact and track do): set com_offset = 0 to jump it")
     n, m = robot.n, robot.n - 1
     if program is None:
         program = default_program(robot)
@@ -865,6 +863,15 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
                          f"{-pts[lowest, 1]:.3g} m below the ground")
     unc = _uncertainty(uncertainty)
     true_robot = unc.apply(robot) if not unc.is_exact else robot
+    if robot.has_com_offset and not np.array_equal(true_robot.perpendicular_offsets,
+                                                   robot.perpendicular_offsets):
+        # Uncertainty.apply rebuilds the links from length, com_ratio, mass and inertia
+        # alone: its plant would lose the off-line COMs and jump a different robot
+        k = int(np.flatnonzero(robot.perpendicular_offsets)[0])
+        raise InputError(f"uncertainty = {unc.describe()!r}: the perturbed plant drops link "
+                         f"{k + 1}'s com_offset = {robot.perpendicular_offsets[k]:g} m "
+                         f"(robot {robot.name!r}); jump a robot with off-line centres of mass "
+                         "with uncertainty=None")
     visc, coul = unc.friction(m)
     P = _pack(robot, true_robot, program, m, servo=servo, visc=visc, coul=coul,
               eps=unc.coulomb_velocity, e=e, mu=mu, zeno_speed=zeno_speed, contact=contact,

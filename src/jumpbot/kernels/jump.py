@@ -22,9 +22,20 @@ Equations (the paper's eq. 5 in flight, eq. 10 in stance, in s coordinates as in
 :mod:`.closed_loop`): flight uses the inertia coefficients about the COM with no gravity
 term (the COM falls freely, X'' = (0, -g)); stance those about the foot tip with gravity,
 theta_1 free; flat the same with theta_1 held. In contact the ground force is
-F = m (c'' + g e_y) with c'' = sum_j b_j (alpha_j u'(theta_j) - omega_j^2 u(theta_j)), and
+F = m (c'' + g e_y) with c'' = sum_j rho_j (alpha_j u'(psi_j) - omega_j^2 u(psi_j)), and
 the ground's torque on the flat foot about the tip is the residual of the theta_1 row,
 tau_ground = (M_s s'')_0 + b_s0; the centre of pressure lies tau_ground / F_y from the tip.
+
+Off-line centres of mass (``com_offset``). The whole COM lies at
+sum_j (b_j u(theta_j) + b'_j u'(theta_j)) = sum_j rho_j u(psi_j) from the foot tip, with
+rho_j = hypot(b_j, b'_j), psi_j = theta_j + phi_j, phi_j = atan2(b'_j, b_j): every COM
+quantity here (the COM <-> tip conversions, c'', the slide's tip constraint and friction
+power, the tip's accelerations) takes rho and psi; without offsets rho = b and phi = 0, the
+same arithmetic operation for operation. The joints and link ends (the guards of the
+heights, the heel strike's lever l_1 cos theta_1) stay on the link lines. The chain terms
+(:func:`.chain.chain_terms_into` via :func:`.closed_loop._terms_ws`) get the extended
+layout [K | N] and [m g b | m g b'] of :meth:`jumpbot.Robot.chain_arrays` with the
+unshifted angles theta, and the touchdown map the impact pack with its offsets.
 
 Guards (all non-terminal; a reset that ends the run returns 1):
 
@@ -125,18 +136,21 @@ f8, i8 = dopri.f8, dopri.i8
 f8a, f8m, i8a = dopri.f8a, dopri.f8m, dopri.i8a
 _CM = types.UniTuple(f8m, 6)
 _CV = types.UniTuple(f8a, 12)
-PARAMS = types.Tuple((_CM, _CM, _CV, _CV, i8a, types.UniTuple(f8m, 4), types.UniTuple(f8a, 16),
+PARAMS = types.Tuple((_CM, _CM, _CV, _CV, i8a, types.UniTuple(f8m, 4), types.UniTuple(f8a, 17),
                       i8a, f8a, f8a, f8a, i8a, f8a, f8m, f8m, f8a))
 """(controller mats flight, stance; controller vecs flight, stance; controller ints;
 plant mats; plant vecs; plant ints; ws; aux; R; Ri; sw; log; ctx; scratch): see :func:`pack`."""
 _SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
 
-# plant vecs (P[6]) and their scalars sc (P[6][8])
-(_I, _GB, _B, _L, _VISC, _COUL, _STALL, _W0, _SC, _LOWER, _UPPER, _KSTOP, _CSTOP, _IMP, _SEG,
- _ZEROS) = range(16)
+# plant vecs (P[6]) and their scalars sc (P[6][8]). The whole COM lies at
+# sum_j rho_j u(theta_j + phi_j) from the foot tip (rho_j = |(b_j, b'_j)|, phi_j =
+# atan2(b'_j, b_j): b_j u(theta_j) + b'_j u'(theta_j) in polar form; rho = b and phi = 0
+# without com_offset): _RHO and _PHI. The joints and link ends stay on the link lines (_L).
+(_I, _GB, _RHO, _L, _VISC, _COUL, _STALL, _W0, _SC, _LOWER, _UPPER, _KSTOP, _CSTOP, _IMP, _SEG,
+ _ZEROS, _PHI) = range(17)
 _G, _MASS, _EPS, _E, _MU, _ZENO, _FLATANGLE, _SLIPFLOOR, _SIGMA = range(9)
 # plant ints (P[7])
-_N, _PHASE, _SERVO, _CONTACT, _STOPS, _NLOG, _BOUNCES, _R, _NEV, _NG = range(10)
+_N, _PHASE, _SERVO, _CONTACT, _STOPS, _NLOG, _BOUNCES, _R, _NEV, _NG, _OFF = range(11)
 N_PHYS_GUARDS_EXTRA = 6  # guards n+1 .. n+6 above the n+1 height guards
 
 
@@ -300,20 +314,21 @@ def evaluate(t, y, dy, P):
         dy[oX + 1] = y[oX + 3]
         dy[oX + 2] = Fx / sc[_MASS]
         dy[oX + 3] = Fy / sc[_MASS] - sc[_G]
-        # the friction's power at the sliding tip: v_tip = v_cm + sum_j b_j omega_j (sin, -cos)
-        b = pv[_B]
+        # the friction's power at the sliding tip:
+        # v_tip = v_cm + sum_j rho_j omega_j (sin, -cos)(theta_j + phi_j)
+        rho, phi = pv[_RHO], pv[_PHI]
         th = 0.0
         om = 0.0
         vt = y[oX + 2]
         for j in range(n):
             th += s[j]
             om += sd[j]
-            vt += b[j] * np.sin(th) * om
+            vt += rho[j] * np.sin(th + phi[j]) * om
         p_fric -= Fx * vt
     else:
         for k in range(4):
             dy[oX + k] = 0.0
-        b = pv[_B]
+        rho, phi = pv[_RHO], pv[_PHI]
         th = 0.0
         om = 0.0
         al = 0.0
@@ -323,10 +338,10 @@ def evaluate(t, y, dy, P):
             th += s[j]
             om += sd[j]
             al += sdd[j]
-            c = np.cos(th)
-            sn = np.sin(th)
-            ax += b[j] * (-sn * al - c * om * om)
-            ay += b[j] * (c * al - sn * om * om)
+            c = np.cos(th + phi[j])
+            sn = np.sin(th + phi[j])
+            ax += rho[j] * (-sn * al - c * om * om)
+            ay += rho[j] * (c * al - sn * om * om)
         Fx = sc[_MASS] * ax
         Fy = sc[_MASS] * (ay + sc[_G])
     dy[oE + m] = p_fric
@@ -353,10 +368,11 @@ def evaluate(t, y, dy, P):
 def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     """The foot tip sliding on the ground with Coulomb friction F_x = sigma mu F_y: the
     flight equations about the COM (eq. 5) with the ground force at the tip, and the tip's
-    height held at 0. M alpha = r + F_y q, q_j = b_j (sigma mu sin theta_j - cos theta_j)
-    (the tip's generalized force); m c_y'' = F_y - m g; c_y'' = sum_j b_j (cos theta_j
-    alpha_j - sin theta_j omega_j^2). With ``held`` (the flat foot sliding) the ground's
-    couple tau_g on link 1 holds alpha_1 = 0 too. Fills sdd, returns (F_y, tau_g)."""
+    height held at 0. With psi_j = theta_j + phi_j (the COM's arms rho_j u(psi_j), see
+    _RHO): M alpha = r + F_y q, q_j = rho_j (sigma mu sin psi_j - cos psi_j) (the tip's
+    generalized force); m c_y'' = F_y - m g; the tip's height c_y - sum_j rho_j sin psi_j
+    has zero second derivative. With ``held`` (the flat foot sliding) the ground's couple
+    tau_g on link 1 holds alpha_1 = 0 too. Fills sdd, returns (F_y, tau_g)."""
     pm, pv = P[5], P[6]
     sc = pv[_SC]
     n = s.shape[0]
@@ -377,12 +393,18 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     for i in range(n - 1):
         tz[i] = tnet[i]
     chain_terms_into(th, om, tz, 0.0, pm[0], pv[_I], pv[_ZEROS], Mv, r, c, sn)
-    b = pv[_B]
+    rho, phi = pv[_RHO], pv[_PHI]
+    if P[7][_OFF] != 0:   # the COM's arms turned by phi_j (c, sn: those of theta_j)
+        c = w[8 * n + n * n:9 * n + n * n]
+        sn = w[9 * n + n * n:10 * n + n * n]
+        for j in range(n):
+            c[j] = np.cos(th[j] + phi[j])
+            sn[j] = np.sin(th[j] + phi[j])
     smu = sc[_SIGMA] * sc[_MU]
     rhs0 = sc[_G]
     for j in range(n):
-        q[j] = b[j] * (smu * sn[j] - c[j])
-        rhs0 -= b[j] * sn[j] * om[j] * om[j]
+        q[j] = rho[j] * (smu * sn[j] - c[j])
+        rhs0 -= rho[j] * sn[j] * om[j] * om[j]
     ae = w[7 * n + n * n:8 * n + n * n]
     for j in range(n):
         ae[j] = 0.0
@@ -394,9 +416,9 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     den = 1.0 / sc[_MASS]
     bce = 0.0
     for j in range(n):
-        rhs0 += b[j] * c[j] * r[j]
-        den -= b[j] * c[j] * q[j]
-        bce += b[j] * c[j] * ae[j]
+        rhs0 += rho[j] * c[j] * r[j]
+        den -= rho[j] * c[j] * q[j]
+        bce += rho[j] * c[j] * ae[j]
     tg = 0.0
     if held:  # [aq_1 ae_1; den -bce] (F_y, tau_g) = (-a0_1, rhs0)
         det = -q[0] * bce - ae[0] * den
@@ -440,16 +462,16 @@ def _tip(y, P, th, om, out):
     out[2] = 0.0
     out[3] = 0.0
     if _com_based(pints[_PHASE]):
-        b = pv[_B]
+        rho, phi = pv[_RHO], pv[_PHI]
         out[2] = y[oX + 2]
         out[3] = y[oX + 3]
         for j in range(n):
-            c = np.cos(th[j])
-            sn = np.sin(th[j])
-            out[0] -= b[j] * c
-            out[1] -= b[j] * sn
-            out[2] += b[j] * sn * om[j]
-            out[3] -= b[j] * c * om[j]
+            c = np.cos(th[j] + phi[j])
+            sn = np.sin(th[j] + phi[j])
+            out[0] -= rho[j] * c
+            out[1] -= rho[j] * sn
+            out[2] += rho[j] * sn * om[j]
+            out[3] -= rho[j] * c * om[j]
 
 
 @nb.njit(_SIG, **_JIT)
@@ -566,12 +588,13 @@ def _tip_normal_acc_flight(t, y, P, th, om):
     pints[_PHASE] = FLIGHT
     evaluate(t, y, scr[ny:2 * ny], P)
     pints[_PHASE] = keep
-    b = pv[_B]
+    rho, phi = pv[_RHO], pv[_PHI]
     a = -pv[_SC][_G]
     al = 0.0
     for j in range(n):
         al += aux[8 * m + j]
-        a -= b[j] * (np.cos(th[j]) * al - np.sin(th[j]) * om[j] * om[j])
+        psi = th[j] + phi[j]
+        a -= rho[j] * (np.cos(psi) * al - np.sin(psi) * om[j] * om[j])
     return a
 
 
@@ -774,18 +797,18 @@ def _com_from_tip(y, P, th, om):
         return
     n = pints[_N]
     _, oX, _ = _offsets(n, pints[_R])
-    b = pv[_B]
+    rho, phi = pv[_RHO], pv[_PHI]
     cx = y[oX]
     cy = y[oX + 1]
     vx = 0.0
     vy = 0.0
     for j in range(n):
-        c = np.cos(th[j])
-        sn = np.sin(th[j])
-        cx += b[j] * c
-        cy += b[j] * sn
-        vx -= b[j] * sn * om[j]
-        vy += b[j] * c * om[j]
+        c = np.cos(th[j] + phi[j])
+        sn = np.sin(th[j] + phi[j])
+        cx += rho[j] * c
+        cy += rho[j] * sn
+        vx -= rho[j] * sn * om[j]
+        vy += rho[j] * c * om[j]
     y[oX] = cx
     y[oX + 1] = cy
     y[oX + 2] = vx
@@ -795,13 +818,13 @@ def _com_from_tip(y, P, th, om):
 @nb.njit(**_JIT)
 def _tip_acceleration_x(t, y, P):
     """The tip's horizontal acceleration in the current (slide) phase, at rest velocity of
-    the tip: x_tip'' = x_cm'' + sum_j b_j (sin theta_j alpha_j + cos theta_j omega_j^2)."""
+    the tip: x_tip'' = x_cm'' + sum_j rho_j (sin psi_j alpha_j + cos psi_j omega_j^2)."""
     pv, pints, aux, scr = P[6], P[7], P[9], P[15]
     n = pints[_N]
     m = n - 1
     ny = y.shape[0]
     evaluate(t, y, scr[ny:2 * ny], P)
-    b = pv[_B]
+    rho, phi = pv[_RHO], pv[_PHI]
     a = aux[8 * m + n] / pv[_SC][_MASS]
     th = 0.0
     om = 0.0
@@ -810,7 +833,8 @@ def _tip_acceleration_x(t, y, P):
         th += pv[_SC][_FLATANGLE] if (j == 0 and _held(pints[_PHASE])) else y[j]
         om += 0.0 if (j == 0 and _held(pints[_PHASE])) else y[n + j]
         al += aux[8 * m + j]
-        a += b[j] * (np.sin(th) * al + np.cos(th) * om * om)
+        psi = th + phi[j]
+        a += rho[j] * (np.sin(psi) * al + np.cos(psi) * om * om)
     return a
 
 
