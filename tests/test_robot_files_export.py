@@ -26,6 +26,7 @@ import pytest
 
 import jumpbot
 from jumpbot.robot_files import URDF_INF, to_mjcf, to_urdf
+from jumpbot.servo import servo_limits
 from tests.reference.chains import random_state, reference_robots
 from tests.reference.tolerance import close
 
@@ -310,7 +311,7 @@ def test_cli_export_errors(capsys, argv, words):
 def same_robot(a, b, tol=1e-12, skip_top_length=False):
     """``a`` and ``b`` equal to ``tol`` (relative) in every number, names and flags exact."""
     def near(x, y):
-        return abs(x - y) <= tol * max(1.0, abs(x))
+        return x == y or abs(x - y) <= tol * max(1.0, abs(x))   # x == y: inf (no limit)
 
     assert a.name == b.name and a.stance_pivot == b.stance_pivot and a.n == b.n
     assert near(a.gravity, b.gravity)
@@ -537,3 +538,100 @@ def test_import_free_root(name, tmp_path):
     assert pin.buildModelFromUrdf(str(tmp_path / "f.urdf")).joints[1].shortname() == \
         "JointModelFreeFlyer"
     same_robot(dataclasses.replace(robot, gravity=9.81), jumpbot.load_robot(tmp_path / "f.urdf"))
+
+
+# -- MJCF motors without jumpbot's no-load speed: the box limit alone --------------------
+
+def _motor_leg(motor: str, custom: str = "") -> str:
+    """A two-link MJCF leg (planar root) whose knee carries ``motor``."""
+    return ('<mujoco model="leg"><compiler angle="radian"/><option gravity="0 -9.81 0"/>'
+            f'<custom>{custom}</custom><worldbody>'
+            '<body name="foot"><joint name="rx" type="slide" axis="1 0 0"/>'
+            '<joint name="ry" type="slide" axis="0 1 0"/>'
+            '<joint name="rz" type="hinge" axis="0 0 1"/>'
+            '<inertial pos="0.1 0.01 0" mass="1" diaginertia="0.01 0.01 0.01"/>'
+            '<body name="shin" pos="0.2 0 0"><joint name="knee" type="hinge" axis="0 0 1"/>'
+            '<inertial pos="0.1 0 0" mass="1" diaginertia="0.01 0.01 0.01"/></body>'
+            f'</body></worldbody><actuator>{motor}</actuator></mujoco>')
+
+
+@pytest.mark.parametrize("motor, stall", [
+    ('<motor joint="knee" gear="3" ctrlrange="-2 2"/>', 6.0),
+    ('<motor joint="knee" gear="3" forcerange="-0.5 0.5"/>', 1.5),
+    ('<motor joint="knee" gear="-3" ctrlrange="-2 2" forcerange="-0.5 0.7"/>', 1.5),
+    ('<motor joint="knee" gear="2" ctrlrange="-0.25 4"/>', 0.5),
+])
+def test_mjcf_motor_without_no_load_speed_is_the_box(tmp_path, motor, stall):
+    """No ``no_load_speed`` numeric: stall = gear x the largest force MuJoCo lets the motor
+    exert both ways (its ctrlrange and forcerange), no torque-speed line; MuJoCo's own
+    joint force at a saturated control is that stall torque."""
+    path = tmp_path / "leg.xml"
+    path.write_text(_motor_leg(motor))
+    robot = jumpbot.load_robot(path)
+    act = robot.joints[0].actuator
+    assert act.stall_torque == pytest.approx(stall, rel=1e-15)
+    assert act.no_load_speed == math.inf
+    lo, hi = servo_limits(robot).bounds(np.array([1e3]))
+    assert hi[0] == stall and lo[0] == -stall            # the box at any speed
+    model = mujoco.MjModel.from_xml_path(str(path))
+    data = mujoco.MjData(model)
+    for u in (100.0, -100.0):
+        data.ctrl[0] = u
+        mujoco.mj_forward(model, data)
+        assert abs(data.qfrc_actuator[3]) >= stall * (1 - 1e-15)
+    # the same file with jumpbot's numeric gets its torque-speed line back
+    path.write_text(_motor_leg(motor, '<numeric name="no_load_speed:knee" data="6.5"/>'))
+    assert jumpbot.load_robot(path).joints[0].actuator == jumpbot.Actuator(act.stall_torque, 6.5)
+
+
+@pytest.mark.parametrize("motor, custom, words", [
+    ('<motor joint="knee" gear="3"/>', "", ["actuator", "no forcerange or ctrlrange"]),
+    ('<position joint="knee" kp="10" ctrlrange="-1 1"/>', "", ["no forcerange", "bias"]),
+    ('<motor joint="knee" ctrlrange="-1 1"/>', '<numeric name="no_load_speed:knee" data="-2"/>',
+     ["no_load_speed:knee", "-2", "> 0"]),
+    ('<motor joint="knee" ctrlrange="-1 1"/>',
+     '<numeric name="no_load_speed:knee" data="2 3"/>', ["no_load_speed:knee", "one number"]),
+])
+def test_mjcf_motor_refusals(tmp_path, motor, custom, words):
+    path = tmp_path / "leg.xml"
+    path.write_text(_motor_leg(motor, custom))
+    with pytest.raises(jumpbot.errors.RobotFileError) as exc:
+        jumpbot.load_robot(path)
+    msg = str(exc.value)
+    assert "\n" not in msg and msg.startswith(str(path))
+    for w in words:
+        assert w in msg, msg
+
+
+def test_box_only_actuator_round_trips(tmp_path):
+    """no_load_speed = inf (the box alone) in a Robot, its dict, TOML, MJCF and URDF."""
+    paper = jumpbot.load_robot("paper")
+    box = jumpbot.Actuator(1.0787, math.inf)
+    joints = (paper.joints[0], dataclasses.replace(paper.joints[1], actuator=box))
+    robot = dataclasses.replace(paper, joints=joints)
+    assert jumpbot.robot_from_dict(robot.to_dict()).joints[1].actuator == box
+    mj = to_mjcf(robot)
+    assert "no_load_speed:knee" not in mj and "no_load_speed:ankle" in mj
+    (tmp_path / "b.xml").write_text(mj)
+    same_robot(robot, jumpbot.load_robot(tmp_path / "b.xml"))
+    (tmp_path / "b.urdf").write_text(to_urdf(robot))
+    same_robot(dataclasses.replace(robot, gravity=9.81), jumpbot.load_robot(tmp_path / "b.urdf"))
+
+
+@pytest.mark.parametrize("value, ok", [("inf", True), ("-inf", False), ("nan", False),
+                                       ("0.0", False)])
+def test_toml_no_load_speed_may_be_inf(tmp_path, value, ok):
+    from importlib import resources
+
+    text = resources.files("jumpbot.robots").joinpath("paper.toml").read_text()
+    assert text.count("no_load_speed = 8.055") == 2
+    path = tmp_path / "p.toml"
+    path.write_text(text.replace("no_load_speed = 8.055", f"no_load_speed = {value}", 1))
+    if ok:
+        robot = jumpbot.load_robot(path)
+        assert robot.joints[0].actuator.no_load_speed == math.inf
+        return
+    with pytest.raises(jumpbot.errors.RobotFileError) as exc:
+        jumpbot.load_robot(path)
+    msg = str(exc.value)
+    assert "\n" not in msg and "no_load_speed" in msg and "inf" in msg and "joints[1]" in msg

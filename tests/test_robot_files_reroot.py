@@ -27,6 +27,7 @@ import pytest
 
 import jumpbot
 from jumpbot.errors import InputError, RobotFileError
+from jumpbot.servo import servo_limits
 from tests.reference.chains import random_robot, random_state
 from tests.reference.file_model import FileModel
 from tests.reference.tolerance import close
@@ -269,9 +270,31 @@ def test_hopper_as_shipped_is_refused_in_one_line():
         jumpbot.load_robot(HOPPER, contact=TOE)
     msg = str(exc.value)
     assert "\n" not in msg and "thigh_joint" in msg and "armature" in msg and "ignore=" in msg
-    with pytest.raises(RobotFileError) as exc:
-        jumpbot.load_robot(HOPPER, contact=TOE, ignore=("armature", "damping"))
-    assert "no-load speed" in str(exc.value) and "actuators" in str(exc.value)
+
+
+def test_hopper_motors_load_as_the_box_limit():
+    """hopper.xml's motors (gear 200, ctrlrange +-1) have no no-load speed: each joint's
+    actuator is the box |tau| <= 200 N m with no torque-speed line, which is what MuJoCo
+    lets the motor exert (checked on MuJoCo's model of the file)."""
+    import mujoco
+
+    robot = jumpbot.load_robot(HOPPER, contact=TOE, ignore=("armature", "damping"))
+    acts = {j.name: j.actuator for j in robot.joints}
+    assert all(a is not None and a.stall_torque == pytest.approx(200.0)
+               and a.no_load_speed == math.inf for a in acts.values()), acts
+    lim = servo_limits(robot)
+    qd = np.array([-50.0, 0.0, 80.0])
+    lo, hi = lim.bounds(qd)
+    assert np.all(hi == 200.0) and np.all(lo == -200.0)     # at any speed
+    ref = FileModel(HOPPER, robot)
+    m, d = ref.model, ref.data
+    d.ctrl[:] = 7.0                                          # far beyond the ctrlrange
+    mujoco.mj_forward(m, d)
+    for a in range(m.nu):
+        jid = int(m.actuator_trnid[a, 0])
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, jid)
+        assert abs(d.qfrc_actuator[m.jnt_dofadr[jid]]) == pytest.approx(
+            acts[name].stall_torque, rel=1e-12)
 
 
 def test_hopper_rerooted_at_the_toe():

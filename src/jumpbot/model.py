@@ -37,7 +37,9 @@ class Actuator:
     stall_torque : float
         Torque at zero speed, N m (> 0).
     no_load_speed : float
-        Speed at zero torque, rad/s (> 0).
+        Speed at zero torque, rad/s (> 0), or ``math.inf``: no torque-speed line, the box
+        |tau| <= stall_torque alone (a torque-limited motor whose speed limit is not known,
+        e.g. an MJCF ``<motor>`` without jumpbot's ``no_load_speed`` numeric).
     """
 
     stall_torque: float
@@ -443,6 +445,22 @@ def _number(where: str, fieldname: str, value: object) -> float:
     return v
 
 
+def _no_load_speed(where: str, value: object) -> float:
+    """An actuator's no-load speed: a finite number, or +inf (the box limit alone)."""
+    allowed = "must be a finite number > 0, or inf (no torque-speed line)"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise _fail(where, "actuator.no_load_speed", value, allowed)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise _fail(where, "actuator.no_load_speed", value, allowed) from None
+    if v == math.inf:
+        return v
+    if not math.isfinite(v):
+        raise _fail(where, "actuator.no_load_speed", value, allowed)
+    return v
+
+
 def _name(where: str, fieldname: str, value: object) -> str:
     if not isinstance(value, str) or not value:
         raise _fail(where, fieldname, value, "must be a non-empty string")
@@ -514,9 +532,12 @@ def _validate_robot(robot: Robot, where: str) -> None:
             raise _fail(w, "lower", lo, f"must be below upper = {hi}")
         if j.actuator is not None:
             for key in ("stall_torque", "no_load_speed"):
-                v = _number(w, f"actuator.{key}", getattr(j.actuator, key))
+                v = getattr(j.actuator, key)
+                v = _no_load_speed(w, v) if key == "no_load_speed" else \
+                    _number(w, f"actuator.{key}", v)
                 if v <= 0:
-                    raise _fail(w, f"actuator.{key}", v, "must be > 0")
+                    raise _fail(w, f"actuator.{key}", v, "must be > 0" + (
+                        " (inf: no torque-speed line)" if key == "no_load_speed" else ""))
     _validate_whole(robot, where, g)
 
 
@@ -651,7 +672,7 @@ def robot_from_dict(data: dict[str, Any], source: str = "<memory>") -> Robot:
             a = _check_keys(f"{w}.actuator", raw["actuator"], _ACTUATOR_KEYS, _ACTUATOR_KEYS)
             act = Actuator(
                 stall_torque=_number(w, "actuator.stall_torque", a["stall_torque"]),
-                no_load_speed=_number(w, "actuator.no_load_speed", a["no_load_speed"]),
+                no_load_speed=_no_load_speed(w, a["no_load_speed"]),
             )
         joints.append(Joint(
             name=raw["name"],

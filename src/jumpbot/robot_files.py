@@ -18,7 +18,8 @@ The root is planar, at the foot tip (link 1's proximal end):
   ``<option gravity="0 -g 0">``; each limited joint has ``range`` with ``limited="true"``;
   each actuated joint a ``<motor>`` with gear 1 and ``ctrlrange`` = ``forcerange`` =
   +-stall torque (MuJoCo has no torque-speed line: the no-load speed is kept in a
-  ``<custom><numeric name="no_load_speed:JOINT">``). Every link has a capsule geom along
+  ``<custom><numeric name="no_load_speed:JOINT">``, left out when it is inf, the box
+  alone). Every link has a capsule geom along
   it that collides with the floor (a plane through the origin with normal +y) but not
   with the other links; a site ``foot_tip`` marks the contact point.
 * URDF: a ``planar`` joint (normal +z) from a massless root link ``world`` to link 1 (in
@@ -28,8 +29,8 @@ The root is planar, at the foot tip (link 1's proximal end):
   a joint with no actuator, written as the largest double, 1.8e308: URDF parsers refuse
   ``inf``), an unlimited
   one ``continuous`` (Pinocchio: ``JointModelRUBZ``, ``q = (cos q_i, sin q_i)``);
-  ``<limit effort velocity>`` = stall torque and no-load speed where there is an actuator.
-  URDF has no gravity: set Pinocchio's ``model.gravity.linear = (0, -g, 0)`` after loading
+  ``<limit effort velocity>`` = stall torque and no-load speed where there is an actuator
+  (an inf no-load speed, the box alone, as the largest double too). URDF has no gravity: set Pinocchio's ``model.gravity.linear = (0, -g, 0)`` after loading
   (``model.gravity.linear[:] = [0, -robot.gravity, 0]``); the value is in a comment at the
   top of the file.
 
@@ -147,8 +148,9 @@ def to_mjcf(robot) -> str:
         motors.append(f'<motor name={q(jt.name)} joint={q(jt.name)} gear="1" '
                       f'ctrllimited="true" ctrlrange="-{s} {s}" '
                       f'forcelimited="true" forcerange="-{s} {s}"/>')
-        numerics.append(f'<numeric name={q("no_load_speed:" + jt.name)} '
-                        f'data="{_f(jt.actuator.no_load_speed)}"/>')
+        if math.isfinite(jt.actuator.no_load_speed):  # inf (box only): no numeric
+            numerics.append(f'<numeric name={q("no_load_speed:" + jt.name)} '
+                            f'data="{_f(jt.actuator.no_load_speed)}"/>')
     numerics.append(f'<text name="jumpbot:stance_pivot" data={q(robot.stance_pivot)}/>')
     return (
         f"<mujoco model={q(robot.name)}>\n"
@@ -219,8 +221,9 @@ def to_urdf(robot) -> str:
             attrs += [f'lower="{"-" + URDF_INF if jt.lower is None else _f(jt.lower)}"',
                       f'upper="{URDF_INF if jt.upper is None else _f(jt.upper)}"']
         if jt.actuator is not None:
+            w0 = jt.actuator.no_load_speed   # inf (the box alone): the largest double
             attrs += [f'effort="{_f(jt.actuator.stall_torque)}"',
-                      f'velocity="{_f(jt.actuator.no_load_speed)}"']
+                      f'velocity="{_f(w0) if math.isfinite(w0) else URDF_INF}"']
         elif limited:  # URDF requires effort and velocity in <limit>: none known
             attrs += [f'effort="{URDF_INF}"', f'velocity="{URDF_INF}"']
         limit = f"<limit {' '.join(attrs)}/>" if attrs else ""
@@ -594,9 +597,13 @@ def from_mjcf(path, source: str | None = None, contact=None, ignore=()):
     common axis, the first body with a planar root (slide, slide, hinge), a free joint, or
     one hinge (the foot pivot); the foot tip is the root hinge's anchor (the body's origin
     under a free joint). Masses, COMs and inertias from the bodies; ``range`` of limited
-    joints; a motor on a joint gives ``stall_torque = |gear| * min(|forcerange|)`` (or of
-    ``ctrlrange``) and needs a ``<numeric name="no_load_speed:JOINT">``; the top link ends at
-    a site named ``<body>:tip`` (else twice as far as its COM).
+    joints; a motor on a joint gives ``stall_torque = |gear| * min(|forcerange|,
+    |gain| * |ctrlrange|)`` (the largest joint torque MuJoCo lets it exert; ``ctrlrange``
+    only for a motor without bias or activation dynamics) and the no-load speed of a
+    ``<numeric name="no_load_speed:JOINT">`` (rad/s); without that numeric (MuJoCo's motors
+    have no torque-speed line) ``no_load_speed = inf``: the servo is the box
+    |tau| <= stall_torque alone. The top link ends at a site named ``<body>:tip`` (else
+    twice as far as its COM).
     """
     import mujoco
     import numpy as np
@@ -692,21 +699,39 @@ def from_mjcf(path, source: str | None = None, contact=None, ignore=()):
         if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT or j not in by_id:
             raise _err(source, f"actuator {aname!r}: jumpbot needs actuators on the hinge "
                                "joints above the foot")
+        # MuJoCo clamps the actuator's force (forcerange) and, for a motor (force = gain
+        # ctrl), its control (ctrlrange); the joint torque is gear times the force
         gear = abs(float(model.actuator_gear[a, 0]))
+        force = math.inf
         if model.actuator_forcelimited[a]:
-            stall = float(np.min(np.abs(model.actuator_forcerange[a])))
-        elif model.actuator_ctrllimited[a]:
-            stall = gear * float(np.min(np.abs(model.actuator_ctrlrange[a])))
-        else:
-            raise _err(source, f"actuator {aname!r}: no forcerange or ctrlrange: jumpbot "
-                               "needs the stall torque")
+            force = float(np.min(np.abs(model.actuator_forcerange[a])))
+        motor = (model.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
+                 and model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE
+                 and model.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_NONE)
+        if motor and model.actuator_ctrllimited[a]:
+            force = min(force, abs(float(model.actuator_gainprm[a, 0]))
+                        * float(np.min(np.abs(model.actuator_ctrlrange[a]))))
+        if not math.isfinite(force):
+            raise _err(source, f"actuator {aname!r}: no forcerange" + (
+                           " or ctrlrange" if motor else " (a servo with a bias or "
+                           "activation: its ctrlrange bounds no force)") + ": jumpbot needs "
+                       "the stall torque (gear x the largest force)")
+        stall = gear * force
+        # MuJoCo's motors have no torque-speed line: without jumpbot's numeric the no-load
+        # speed is unknown, and the actuator is the box |tau| <= stall alone
         key = f"no_load_speed:{by_id[j][0]}"
         nid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, key)
-        if nid < 0:
-            raise _err(source, f"actuator {aname!r}: no no-load speed: add <custom><numeric "
-                               f"name=\"{key}\" data=\"RAD_PER_S\"/></custom>, or load with "
-                               "ignore=('actuators',) to drop the actuators")
-        by_id[j][4] = Actuator(stall, float(model.numeric_data[model.numeric_adr[nid]]))
+        speed = math.inf
+        if nid >= 0:
+            if model.numeric_size[nid] != 1:
+                raise _err(source, f"numeric {key!r}: {int(model.numeric_size[nid])} values: "
+                                   "jumpbot needs one number, the no-load speed in rad/s")
+            speed = float(model.numeric_data[model.numeric_adr[nid]])
+            if not speed > 0:
+                raise _err(source, f"numeric {key!r}: data = {speed:g}: the no-load speed "
+                                   "must be > 0 rad/s (or inf, or leave the numeric out: no "
+                                   "torque-speed line)")
+        by_id[j][4] = Actuator(stall, speed)
     names = [lk[0] for lk in links]
     tips = {}
     for s_ in range(model.nsite):
@@ -741,7 +766,8 @@ def from_urdf(path, source: str | None = None, gravity: float = 9.81, contact=No
     (the foot pivot). URDF has no gravity: it is taken as ``gravity`` m/s^2 along -z when z
     lies in the plane of motion, else along -y (jumpbot's own layout, normal +z). Limits
     from ``<limit lower upper>``, actuators from ``effort`` (stall torque) and ``velocity``
-    (no-load speed) where both are finite and below 1e300; the top link ends at the frame
+    (no-load speed) where the effort is finite and below 1e300 and the velocity positive (a
+    velocity of 1e300 or more: no torque-speed line, the box alone); the top link ends at the frame
     of a link on a fixed joint named ``<link>:tip`` (else twice as far as its COM).
     """
     import numpy as np
@@ -836,8 +862,8 @@ def from_urdf(path, source: str | None = None, gravity: float = 9.81, contact=No
                 lo = None if abs(lo) >= 1e300 else lo
                 hi = None if abs(hi) >= 1e300 else hi
             eff, vel = float(model.effortLimit[iv]), float(model.velocityLimit[iv])
-            act = (Actuator(eff, vel) if 0 < eff < 1e300 and 0 < vel < 1e300
-                   and "actuators" not in ign else None)
+            act = (Actuator(eff, vel if vel < 1e300 else math.inf)
+                   if 0 < eff < 1e300 and 0 < vel and "actuators" not in ign else None)
             joints.append((model.names[j], axis(j), lo, hi, act))
             refs.append(0.0)
         M = data.oMi[j]
