@@ -6,10 +6,12 @@ real robot file from a pip package (gymnasium's MuJoCo ``hopper.xml``).
   robot R in a random reference posture: ``load_robot(path, contact=(foot, toe))`` must give
   R back to 1e-12 (lengths, COMs, offsets, inertias, limits in jumpbot's joint angles), and
   its ``file_map`` must take jumpbot's joint angles and torques to the file's.
-* MuJoCo's own model of the same files (tests/reference/file_model.py) against jumpbot in
-  every phase (flight, pinned stance, flat foot) and in the impact map (frictionless with
-  restitution, sticking), to 1e-9: coordinate-free quantities (absolute angular
-  accelerations, ground force, centre of pressure, kinetic energy, link COMs).
+* MuJoCo's own model of the MJCF files and Pinocchio's of the URDF files
+  (tests/reference/file_model.py: ``mujoco.MjSpec``, ``pin.buildModelFromUrdf``) against
+  jumpbot in every phase (flight, pinned stance, flat foot) and in the impact map
+  (frictionless with restitution, sticking), to 1e-9: coordinate-free quantities (absolute
+  angular accelerations, ground force, centre of pressure, kinetic energy, link COMs); the
+  same for the hand-written ROS-layout URDF of tests/test_robot_files_export.py.
 * ``hopper.xml`` as gymnasium ships it: refused with one line for its armature; loaded
   re-rooted at the toe with ``ignore=("armature", "damping", "actuators")`` and compared
   with MuJoCo's model of the file (armature and damping removed, contacts off) in every
@@ -29,7 +31,7 @@ import jumpbot
 from jumpbot.errors import InputError, RobotFileError
 from jumpbot.servo import servo_limits
 from tests.reference.chains import random_robot, random_state
-from tests.reference.file_model import FileModel
+from tests.reference.file_model import FileModel, PinocchioFileModel
 from tests.reference.tolerance import close
 from tests.test_robot_files_export import same_robot
 
@@ -214,6 +216,29 @@ def test_torso_down_mjcf_agrees_with_mujoco_in_every_phase(n, seed, tmp_path):
     path.write_text(text)
     back = jumpbot.load_robot(path, contact=_toe(robot))
     check_every_phase(back, FileModel(path, back), rng)
+
+
+@pytest.mark.parametrize("n, seed", CHAINS[1:])
+def test_torso_down_urdf_agrees_with_pinocchio_in_every_phase(n, seed, tmp_path):
+    robot, rng = _chain(n, seed)
+    text, _ = torso_down(robot, rng, "urdf")
+    path = tmp_path / "leg.urdf"
+    path.write_text(text)
+    back = jumpbot.load_robot(path, contact=_toe(robot))
+    assert back.has_com_offset
+    check_every_phase(back, PinocchioFileModel(path, back), rng)
+
+
+def test_ros_layout_urdf_agrees_with_pinocchio_in_every_phase(tmp_path):
+    """The hand-written ROS-layout URDF (x-z plane, prismatic-prismatic-revolute root,
+    turned origins, a joint about -y) in every phase and the impact map."""
+    from tests.test_robot_files_export import _ROS_URDF
+
+    path = tmp_path / "ros_leg.urdf"
+    path.write_text(_ROS_URDF)
+    robot = jumpbot.load_robot(path)
+    check_every_phase(robot, PinocchioFileModel(path, robot), np.random.default_rng(3),
+                      states=4)
 
 
 def check_every_phase(robot, ref, rng, states=3):

@@ -180,3 +180,178 @@ class FileModel:
     def link_coms(self):
         """(n, 2): each jumpbot link's COM from MuJoCo's xipos, in jumpbot's plane."""
         return self.map.from_world(self.data.xipos[self.bodies])
+
+
+class PinocchioFileModel:
+    """Pinocchio's model of the URDF ``path`` (``pin.buildModelFromUrdf``) next to jumpbot's
+    ``robot`` read from it; the same interface and quantities as :class:`FileModel`.
+
+    URDF has no gravity: Pinocchio's is set to jumpbot's, ``-g ey`` in the file's frame (the
+    one thing taken from jumpbot's reading besides the FileMap). The contact point becomes an
+    operational frame on its link; the state is mapped as in :class:`FileModel` (joint angles
+    through the FileMap, the root's translations solved from the contact point's position,
+    every rate from Pinocchio's frame Jacobians); continuous joints' (cos, sin) coordinates
+    and the planar root's (x, y, cos, sin) are filled from the angles.
+    """
+
+    def __init__(self, path, robot):
+        import pinocchio as pin
+
+        self.pin = pin
+        m = pin.buildModelFromUrdf(str(path))
+        fm = robot.file_map
+        self.robot, self.map = robot, fm
+        m.gravity.linear = -robot.gravity * np.asarray(fm.ey, float)
+        body, local = fm.contact
+        fid = m.getFrameId(body)
+        f = m.frames[fid]
+        place = f.placement * pin.SE3(np.eye(3), np.asarray(local, float))
+        self.contact_frame = m.addFrame(pin.Frame("jumpbot_contact", f.parentJoint, fid, place,
+                                                  pin.FrameType.OP_FRAME))
+        self.link_frames = [m.getFrameId(name) for name in fm.links]
+        self.link_joints = [m.frames[k].parentJoint for k in self.link_frames]
+        self.model, self.data = m, m.createData()
+        self.jid = {m.names[j]: j for j in range(1, m.njoints)}
+        self.normal = np.cross(fm.ex, fm.ey)
+        self.nv = m.nv
+        # the coordinates that translate the chain: the planar root's x, y and prismatic joints
+        self.slides = []
+        for j in range(1, m.njoints):
+            kind = m.joints[j].shortname()
+            if kind == "JointModelPlanar":
+                self.slides += [m.joints[j].idx_q, m.joints[j].idx_q + 1]
+            elif "Prismatic" in kind or kind in ("JointModelPX", "JointModelPY", "JointModelPZ"):
+                self.slides.append(m.joints[j].idx_q)
+        self.q = pin.neutral(m)
+        self.v = np.zeros(m.nv)
+
+    def _set_angle(self, q, name, a):
+        jm = self.model.joints[self.jid[name]]
+        i = jm.idx_q
+        if jm.shortname() == "JointModelPlanar":
+            q[i + 2:i + 4] = np.cos(a), np.sin(a)
+        elif jm.nq == 2:
+            q[i:i + 2] = np.cos(a), np.sin(a)
+        else:
+            q[i] = a
+
+    def _kinematics(self, q, v=None):
+        pin, m, d = self.pin, self.model, self.data
+        if v is None:
+            pin.forwardKinematics(m, d, q)
+        else:
+            pin.forwardKinematics(m, d, q, v, np.zeros(m.nv))
+        pin.updateFramePlacements(m, d)
+        pin.computeJointJacobians(m, d, q)
+
+    def _jac(self, frame):
+        pin = self.pin
+        return pin.getFrameJacobian(self.model, self.data, frame, pin.LOCAL_WORLD_ALIGNED)
+
+    def angular_rows(self):
+        return np.array([self.normal @ self._jac(k)[3:] for k in self.link_frames])
+
+    def contact_jacobian(self):
+        return self._jac(self.contact_frame)[:3]
+
+    def set_state(self, theta, omega, tip=(0.0, 0.0), tip_vel=(0.0, 0.0)):
+        fm = self.map
+        theta = np.asarray(theta, float)
+        q = self.pin.neutral(self.model)
+        for name, a in fm.joint_angles_to_file(np.diff(theta)).items():
+            self._set_angle(q, name, float(a))
+        self._set_angle(q, fm.root_joint, (theta[fm.root_link] - fm.root_offset) / fm.root_sign)
+        target = fm.to_world(np.asarray(tip, float))
+
+        def contact_at(qq):
+            self._kinematics(qq)
+            return self.data.oMf[self.contact_frame].translation.copy()
+
+        p0 = contact_at(q)   # the contact point is affine in the translations
+        cols = []
+        for k in self.slides:
+            qq = q.copy()
+            qq[k] += 1.0
+            cols.append(contact_at(qq) - p0)
+        step = np.linalg.lstsq(np.array(cols).T, target - p0, rcond=None)[0]
+        q[self.slides] += step
+        self._kinematics(q)
+        A = np.vstack([self.angular_rows(), fm.ex @ self.contact_jacobian(),
+                       fm.ey @ self.contact_jacobian()])
+        v = np.linalg.solve(A, np.concatenate([np.asarray(omega, float),
+                                               np.asarray(tip_vel, float)]))
+        self.q, self.v = q, v
+        self._kinematics(q, v)
+        return q.copy(), v.copy()
+
+    def joint_forces(self, tau):
+        f = np.zeros(self.nv)
+        for name, val in self.map.torques_to_file(tau).items():
+            f[self.model.joints[self.jid[name]].idx_v] = val
+        return f
+
+    def mass_bias(self):
+        pin, m, d = self.pin, self.model, self.data
+        M = pin.crba(m, d, self.q)
+        M = np.triu(M) + np.triu(M, 1).T
+        b = pin.rnea(m, d, self.q, self.v, np.zeros(m.nv))
+        self._kinematics(self.q, self.v)  # crba/rnea leave other accelerations in data
+        return M, b
+
+    def flight(self, theta, omega, tau, com_vel_tip=(0.0, 0.0)):
+        self.set_state(theta, omega, tip_vel=com_vel_tip)
+        M, b = self.mass_bias()
+        return self.angular_rows() @ np.linalg.solve(M, self.joint_forces(tau) - b)
+
+    def _constraint(self, flat):
+        pin, m, d, fm = self.pin, self.model, self.data, self.map
+        jp = self.contact_jacobian()
+        # J-dot v: the contact frame's classical acceleration at zero joint accelerations
+        # (data holds forwardKinematics(q, v, 0))
+        acc = pin.getFrameClassicalAcceleration(m, d, self.contact_frame,
+                                                pin.LOCAL_WORLD_ALIGNED).linear
+        J = [fm.ex @ jp, fm.ey @ jp]
+        Jdv = [fm.ex @ acc, fm.ey @ acc]
+        if flat:
+            J.append(self.angular_rows()[0])
+            Jdv.append(self.normal @ pin.getFrameClassicalAcceleration(
+                m, d, self.link_frames[0], pin.LOCAL_WORLD_ALIGNED).angular)
+        return np.array(J), np.array(Jdv)
+
+    def contact(self, theta, omega, tau, flat=False, tau_ground=0.0):
+        self.set_state(theta, omega)
+        M, b = self.mass_bias()
+        J, Jdv = self._constraint(flat)
+        k = J.shape[0]
+        f = self.joint_forces(tau) - b
+        if tau_ground:
+            f = f + tau_ground * self.angular_rows()[0]
+        K = np.block([[M, -J.T], [J, np.zeros((k, k))]])
+        sol = np.linalg.solve(K, np.concatenate([f, -Jdv]))
+        qacc, lam = sol[:self.nv], sol[self.nv:]
+        return self.angular_rows() @ qacc, lam[:2], (lam[2] if flat else tau_ground)
+
+    def impact(self, theta, omega, tip_vel, restitution=0.0, sticking=False):
+        self.set_state(theta, omega, tip_vel=tip_vel)
+        M, _ = self.mass_bias()
+        J, _ = self._constraint(False)
+        v = self.v.copy()
+        Minv_JT = np.linalg.solve(M, J.T)
+        A = J @ Minv_JT
+        if sticking:
+            lam = np.linalg.solve(A, -J @ v)
+        else:
+            lam = np.array([0.0, -(1.0 + restitution) * (J[1] @ v) / A[1, 1]])
+        vp = v + Minv_JT @ lam
+        return self.angular_rows() @ vp, lam, J @ vp
+
+    def kinetic_energy(self):
+        M, _ = self.mass_bias()
+        return 0.5 * self.v @ M @ self.v
+
+    def link_coms(self):
+        """(n, 2): each jumpbot link's COM from Pinocchio's inertias (each link the one
+        body with mass on its joint), in jumpbot's plane."""
+        d, m = self.data, self.model
+        pts = [d.oMi[j].act(m.inertias[j].lever) for j in self.link_joints]
+        return self.map.from_world(np.array(pts))
