@@ -559,6 +559,7 @@ def _motor_leg(motor: str, custom: str = "") -> str:
     ('<motor joint="knee" gear="3" ctrlrange="-2 2"/>', 6.0),
     ('<motor joint="knee" gear="3" forcerange="-0.5 0.5"/>', 1.5),
     ('<motor joint="knee" gear="-3" ctrlrange="-2 2" forcerange="-0.5 0.7"/>', 1.5),
+    ('<motor joint="knee" gear="2" ctrlrange="-0.1 2" forcerange="-0.5 0.5"/>', 0.2),
     ('<motor joint="knee" gear="2" ctrlrange="-0.25 4"/>', 0.5),
 ])
 def test_mjcf_motor_without_no_load_speed_is_the_box(tmp_path, motor, stall):
@@ -575,10 +576,12 @@ def test_mjcf_motor_without_no_load_speed_is_the_box(tmp_path, motor, stall):
     assert hi[0] == stall and lo[0] == -stall            # the box at any speed
     model = mujoco.MjModel.from_xml_path(str(path))
     data = mujoco.MjData(model)
+    exerted = []
     for u in (100.0, -100.0):
         data.ctrl[0] = u
         mujoco.mj_forward(model, data)
-        assert abs(data.qfrc_actuator[3]) >= stall * (1 - 1e-15)
+        exerted.append(abs(data.qfrc_actuator[3]))
+    assert min(exerted) == pytest.approx(stall, rel=1e-15)     # the weaker direction
     # the same file with jumpbot's numeric gets its torque-speed line back
     path.write_text(_motor_leg(motor, '<numeric name="no_load_speed:knee" data="6.5"/>'))
     assert jumpbot.load_robot(path).joints[0].actuator == jumpbot.Actuator(act.stall_torque, 6.5)
