@@ -128,6 +128,10 @@ def test_the_foot_stays_on_the_ground_and_the_energy_balance_closes(whole_jumps,
         assert np.max(np.abs(tr.foot_vel[slide, 1])) <= 1e-9 * _scale(tr.foot_vel[slide, 0])
         Fx, Fy = tr.ground_force[slide, 0], tr.ground_force[slide, 1]
         assert np.allclose(np.abs(Fx), 0.3 * np.abs(Fy), rtol=1e-12, atol=1e-12)
+        # ... against the sliding (the direction chosen from the tip's acceleration)
+        vx = tr.foot_vel[slide, 0]
+        moving = np.abs(vx) > 1e-6
+        assert moving.sum() >= 3 and np.all(Fx[moving] * vx[moving] < 0)
     # E(t) - E(0) = servo work - friction, impact and stop losses (the slides' friction
     # power is -F_x v_tip with the tip's velocity through the off-line COMs)
     E = tr.kinetic_energy + tr.potential_energy + tr.stop_energy
@@ -135,6 +139,19 @@ def test_the_foot_stays_on_the_ground_and_the_energy_balance_closes(whole_jumps,
                       - tr.loss_stops)
     scale = float(np.max(np.abs(E)) + np.max(np.sum(np.abs(tr.work_servo), axis=1)))
     assert np.max(np.abs(bal)) <= 1e-6 * scale, (np.max(np.abs(bal)), scale)
+    # every event: the COM does not jump (the base point changes between the COM and the
+    # foot tip at touchdowns, lift-offs, slides and sticks); a touchdown finds the foot tip
+    # (from the integrated COM through jumpbot.kinematics) on the ground
+    for ev in tr.events:
+        idx = np.flatnonzero(tr.t == ev.t)
+        if idx.size < 2:
+            continue
+        i, j = idx[0], idx[-1]
+        # (a contact event is found GROUND_SKIN = 1e-10 m below the ground, and the tip
+        # set on it)
+        assert np.max(np.abs(tr.com_pos[j] - tr.com_pos[i])) <= 1e-9, (ev, tr.com_pos[[i, j]])
+        if ev.kind in ("touchdown", "bounce"):
+            assert abs(tr.foot_pos[i, 1]) <= 1e-9, (ev, tr.foot_pos[i])
     # flight: the COM's parabola, the angular momentum about the COM constant
     for seg in flight_segments(tr):
         H = tr.angular_momentum_com[seg]
