@@ -30,7 +30,8 @@ The root is planar, at the foot tip (link 1's proximal end):
   ``inf``), an unlimited
   one ``continuous`` (Pinocchio: ``JointModelRUBZ``, ``q = (cos q_i, sin q_i)``);
   ``<limit effort velocity>`` = stall torque and no-load speed where there is an actuator
-  (an inf no-load speed, the box alone, as the largest double too). URDF has no gravity: set Pinocchio's ``model.gravity.linear = (0, -g, 0)`` after loading
+  (an inf no-load speed, the box alone, as the largest double too). URDF has no gravity:
+  set Pinocchio's ``model.gravity.linear = (0, -g, 0)`` after loading
   (``model.gravity.linear[:] = [0, -robot.gravity, 0]``); the value is in a comment at the
   top of the file.
 
