@@ -360,3 +360,70 @@ def test_uncertainty_on_an_offset_robot_is_refused_in_one_line():
                      uncertainty="default")
     msg = str(exc.value)
     assert "\n" not in msg and "com_offset" in msg and "uncertainty" in msg
+
+
+# --------------------------------------------------------------------------------------
+# 6. the kernel's tip accelerations (the slide's friction direction, the Zeno rule)
+# --------------------------------------------------------------------------------------
+
+def _kernel_state(robot, phase, s, sd, sigma=1.0):
+    """(P, y) of the jump kernel for one state (tests/test_jump_slide.py's layout); the
+    base point is the COM with the foot tip at the origin and at rest."""
+    from jumpbot import jumps as J
+    from jumpbot.kernels import jump as K
+    from jumpbot.kinematics import com_position, com_velocity
+    from jumpbot.references import StepReference
+
+    m, n = robot.n - 1, robot.n
+    prog = J.JumpProgram((J.Stage(StepReference(tuple(s[1:]))),))
+    P = J._pack(robot, robot, prog, m, servo=False, visc=np.zeros(m), coul=np.zeros(m),
+                eps=0.01, e=0.0, mu=0.6, zeno_speed=1e-3, contact="sticking", stops=False,
+                s0=np.r_[0.0, s[1:]], phase=phase, flat_angle=0.0, max_events=10)
+    y = np.zeros(K.n_state(n, 0))
+    y[:n], y[n:2 * n] = s, sd
+    theta, omega = s_to_theta(s), s_to_theta(sd)
+    y[2 * n:2 * n + 2] = com_position(robot, theta)
+    y[2 * n + 2:2 * n + 4] = com_velocity(robot, theta, omega)
+    P[6][8][8] = sigma
+    return P, y
+
+
+def _tip_acc(robot, y, P):
+    """The foot tip's acceleration from the kernel's own right-hand side (COM acceleration
+    and joint accelerations) through jumpbot.kinematics: independent of the kernel's
+    COM <-> tip arithmetic."""
+    from jumpbot.kernels import jump as K
+    from jumpbot.kinematics import com_acceleration
+
+    n = robot.n
+    dy = np.zeros_like(y)
+    K.evaluate(0.0, y, dy, P)
+    theta, omega = s_to_theta(y[:n]), s_to_theta(y[n:2 * n])
+    alpha = np.cumsum(dy[n:2 * n])
+    return dy[2 * n + 2:2 * n + 4] - com_acceleration(robot, theta, omega, alpha)
+
+
+@pytest.mark.parametrize("name", ["paper", "humanoid4"])
+@pytest.mark.parametrize("sigma", [1.0, -1.0])
+def test_kernel_tip_accelerations(name, sigma):
+    """The sliding tip's horizontal acceleration (which picks the friction's direction at a
+    slide's start) and the flying tip's vertical one (the Zeno rule, a foot driven back
+    into the ground) as the kernel computes them, against the tip's acceleration through
+    jumpbot.kinematics, to 1e-10."""
+    from jumpbot.kernels import jump as K
+
+    robot = ROBOTS[name]
+    n = robot.n
+    rng = np.random.default_rng(17)
+    for _ in range(3):
+        s = np.r_[rng.uniform(0.3, 1.2), rng.uniform(-0.8, 0.8, n - 1)]
+        sd = rng.uniform(-2.0, 2.0, n)
+        P, y = _kernel_state(robot, K.SLIDE, s, sd, sigma)
+        want = _tip_acc(robot, y, P)
+        assert abs(want[1]) <= 1e-10 * _scale(want)                # the slide holds it down
+        assert abs(K._tip_acceleration_x(0.0, y, P) - want[0]) <= 1e-10 * _scale(want)
+        P, y = _kernel_state(robot, K.FLIGHT, s, sd)
+        want = _tip_acc(robot, y, P)
+        th, om = s_to_theta(s), s_to_theta(sd)
+        got = K._tip_normal_acc_flight(0.0, y, P, th, om)
+        assert abs(got - want[1]) <= 1e-10 * _scale(want), (got, want)
