@@ -6,10 +6,12 @@ real robot file from a pip package (gymnasium's MuJoCo ``hopper.xml``).
   robot R in a random reference posture: ``load_robot(path, contact=(foot, toe))`` must give
   R back to 1e-12 (lengths, COMs, offsets, inertias, limits in jumpbot's joint angles), and
   its ``file_map`` must take jumpbot's joint angles and torques to the file's.
-* MuJoCo's own model of the same files (tests/reference/file_model.py) against jumpbot in
-  every phase (flight, pinned stance, flat foot) and in the impact map (frictionless with
-  restitution, sticking), to 1e-9: coordinate-free quantities (absolute angular
-  accelerations, ground force, centre of pressure, kinetic energy, link COMs).
+* MuJoCo's own model of the MJCF files and Pinocchio's of the URDF files
+  (tests/reference/file_model.py: ``mujoco.MjSpec``, ``pin.buildModelFromUrdf``) against
+  jumpbot in every phase (flight, pinned stance, flat foot) and in the impact map
+  (frictionless with restitution, sticking), to 1e-9: coordinate-free quantities (absolute
+  angular accelerations, ground force, centre of pressure, kinetic energy, link COMs); the
+  same for the hand-written ROS-layout URDF of tests/test_robot_files_export.py.
 * ``hopper.xml`` as gymnasium ships it: refused with one line for its armature; loaded
   re-rooted at the toe with ``ignore=("armature", "damping", "actuators")`` and compared
   with MuJoCo's model of the file (armature and damping removed, contacts off) in every
@@ -27,8 +29,9 @@ import pytest
 
 import jumpbot
 from jumpbot.errors import InputError, RobotFileError
+from jumpbot.servo import servo_limits
 from tests.reference.chains import random_robot, random_state
-from tests.reference.file_model import FileModel
+from tests.reference.file_model import FileModel, PinocchioFileModel
 from tests.reference.tolerance import close
 from tests.test_robot_files_export import same_robot
 
@@ -215,6 +218,29 @@ def test_torso_down_mjcf_agrees_with_mujoco_in_every_phase(n, seed, tmp_path):
     check_every_phase(back, FileModel(path, back), rng)
 
 
+@pytest.mark.parametrize("n, seed", CHAINS[1:])
+def test_torso_down_urdf_agrees_with_pinocchio_in_every_phase(n, seed, tmp_path):
+    robot, rng = _chain(n, seed)
+    text, _ = torso_down(robot, rng, "urdf")
+    path = tmp_path / "leg.urdf"
+    path.write_text(text)
+    back = jumpbot.load_robot(path, contact=_toe(robot))
+    assert back.has_com_offset
+    check_every_phase(back, PinocchioFileModel(path, back), rng)
+
+
+def test_ros_layout_urdf_agrees_with_pinocchio_in_every_phase(tmp_path):
+    """The hand-written ROS-layout URDF (x-z plane, prismatic-prismatic-revolute root,
+    turned origins, a joint about -y) in every phase and the impact map."""
+    from tests.test_robot_files_export import _ROS_URDF
+
+    path = tmp_path / "ros_leg.urdf"
+    path.write_text(_ROS_URDF)
+    robot = jumpbot.load_robot(path)
+    check_every_phase(robot, PinocchioFileModel(path, robot), np.random.default_rng(3),
+                      states=4)
+
+
 def check_every_phase(robot, ref, rng, states=3):
     """jumpbot against MuJoCo's model of the file (FileModel) in every phase, to 1e-9."""
     n = robot.n
@@ -269,9 +295,31 @@ def test_hopper_as_shipped_is_refused_in_one_line():
         jumpbot.load_robot(HOPPER, contact=TOE)
     msg = str(exc.value)
     assert "\n" not in msg and "thigh_joint" in msg and "armature" in msg and "ignore=" in msg
-    with pytest.raises(RobotFileError) as exc:
-        jumpbot.load_robot(HOPPER, contact=TOE, ignore=("armature", "damping"))
-    assert "no-load speed" in str(exc.value) and "actuators" in str(exc.value)
+
+
+def test_hopper_motors_load_as_the_box_limit():
+    """hopper.xml's motors (gear 200, ctrlrange +-1) have no no-load speed: each joint's
+    actuator is the box |tau| <= 200 N m with no torque-speed line, which is what MuJoCo
+    lets the motor exert (checked on MuJoCo's model of the file)."""
+    import mujoco
+
+    robot = jumpbot.load_robot(HOPPER, contact=TOE, ignore=("armature", "damping"))
+    acts = {j.name: j.actuator for j in robot.joints}
+    assert all(a is not None and a.stall_torque == pytest.approx(200.0)
+               and a.no_load_speed == math.inf for a in acts.values()), acts
+    lim = servo_limits(robot)
+    qd = np.array([-50.0, 0.0, 80.0])
+    lo, hi = lim.bounds(qd)
+    assert np.all(hi == 200.0) and np.all(lo == -200.0)     # at any speed
+    ref = FileModel(HOPPER, robot)
+    m, d = ref.model, ref.data
+    d.ctrl[:] = 7.0                                          # far beyond the ctrlrange
+    mujoco.mj_forward(m, d)
+    for a in range(m.nu):
+        jid = int(m.actuator_trnid[a, 0])
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, jid)
+        assert abs(d.qfrc_actuator[m.jnt_dofadr[jid]]) == pytest.approx(
+            acts[name].stall_torque, rel=1e-12)
 
 
 def test_hopper_rerooted_at_the_toe():
