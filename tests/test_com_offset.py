@@ -260,3 +260,46 @@ def test_shock_study_impulses_against_pinocchio():
         else:
             lam = np.array([0.0, -(1 + row["restitution"]) * (J[1] @ v) / A[1, 1]])
         close([row["impulse_t"], row["impulse_n"]], lam, floor=1e-6)
+
+
+# -- the uncertain plant keeps the offsets ------------------------------------------------------
+
+@pytest.mark.parametrize("payload", [0.0, 0.02])
+def test_uncertain_plant_keeps_the_offsets_and_adds_the_payload_in_the_plane(payload):
+    """Uncertainty.apply on an offset robot: the plant's whole-body COM and kinetic energy
+    (foot tip at rest) are the nominal links' scaled by mass, plus the payload as a point
+    mass on the top link's line, computed here from the nominal geometry (it used to drop
+    the offsets and simulate another robot)."""
+    from jumpbot.kinematics import (
+        com_position,
+        joint_positions,
+        link_com_positions,
+        link_com_velocities,
+    )
+    from jumpbot.quantities import kinetic_energy
+    from jumpbot.uncertainty import Uncertainty
+
+    nom = PAPER_OFF
+    mass = (1.1, 0.9, 1.2)
+    unc = Uncertainty(mass=mass, inertia=(0.8, 1.1, 1.05), payload=payload, payload_at=0.7)
+    true = unc.apply(nom)
+    assert np.all(true.perpendicular_offsets[:-1] == nom.perpendicular_offsets[:-1])
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        th, om = rng.uniform(-np.pi, np.pi, 3), rng.uniform(-3, 3, 3)
+        c = link_com_positions(nom, th)                 # (n, 2), foot tip at the origin
+        v = link_com_velocities(nom, th, om)
+        m = nom.masses * np.array(mass)
+        pts = joint_positions(nom, th)                  # (n + 1, 2): the top end last
+        p = pts[-2] + 0.7 * (pts[-1] - pts[-2])         # the payload, on the top link's line
+        # the payload's velocity: the top link turns at om[-1] (absolute rates) about its
+        # lower joint, whose velocity is the top COM's less om x (c - joint)
+        rc, rp = c[-1] - pts[-2], p - pts[-2]
+        vj = v[-1] - om[-1] * np.array([-rc[1], rc[0]])
+        vp = vj + om[-1] * np.array([-rp[1], rp[0]])
+        M = m.sum() + payload
+        com = (m @ c + payload * p) / M
+        assert_allclose(com_position(true, th), com, rtol=0, atol=1e-14)
+        inertia = nom.inertias * np.array((0.8, 1.1, 1.05))
+        ke = 0.5 * (m @ (v ** 2).sum(axis=1) + inertia @ om ** 2 + payload * vp @ vp)
+        assert_allclose(kinetic_energy(true, th, om), ke, rtol=1e-13)

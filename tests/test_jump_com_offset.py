@@ -21,8 +21,8 @@ the joint-to-joint lines (``com_offset``), against what is checked independently
    humanoid4 recorded before off-line COMs entered the kernel), and a robot with tiny
    offsets (1e-9 of the lengths) jumps as the zero-offset one, to 1e-6;
 5. a torso-down MJCF file with off-line COMs jumps from the command line
-   (``--robot FILE --contact-body``) as ``jumpbot.jump`` jumps the robot read from it; an
-   uncertainty (whose plant would drop the offsets) is refused in one line.
+   (``--robot FILE --contact-body``) as ``jumpbot.jump`` jumps the robot read from it; with
+   an uncertainty the jump is that of the perturbed plant, offsets kept.
 """
 
 from __future__ import annotations
@@ -354,12 +354,26 @@ def test_cli_jumps_a_torso_down_file_with_offsets(tmp_path):
         assert summary[k] == pytest.approx(tr.info["jump"][k], rel=1e-12, abs=1e-12), k
 
 
-def test_uncertainty_on_an_offset_robot_is_refused_in_one_line():
-    with pytest.raises(InputError) as exc:
-        jumpbot.jump(PAPER_OFF, passive((0.0, 0.0)), 0.1, start="stance",
-                     uncertainty="default")
-    msg = str(exc.value)
-    assert "\n" not in msg and "com_offset" in msg and "uncertainty" in msg
+def test_an_uncertain_offset_robot_jumps_its_true_plant():
+    """With an uncertainty the plant is Uncertainty.apply's robot, offsets kept (it used to
+    drop them, so such jumps were refused): every phase agrees with forward_dynamics of that
+    robot (no friction in this uncertainty: the delivered torque is the joint torque)."""
+    from jumpbot.uncertainty import parse_uncertainty
+
+    spec = "mass=1.15,inertia=0.9,payload=0.01"
+    tr = jumpbot.jump(PAPER_OFF, jumpbot.default_program(PAPER_OFF), joint_stops=False,
+                      uncertainty=spec, solver=TIGHT)
+    true = parse_uncertainty(spec).apply(PAPER_OFF)
+    assert true.has_com_offset
+    assert true.perpendicular_offsets[0] == PAPER_OFF.perpendicular_offsets[0]
+    checked = dict.fromkeys(("flight", "stance", "flat"), 0)
+    for i, ph in enumerate(tr.phase):
+        if ph not in checked:
+            continue
+        res = jumpbot.forward_dynamics(true, ph, tr.theta[i], tr.omega[i], tr.tau[i])
+        assert np.max(np.abs(tr.qdd[i] - np.diff(res.alpha))) <= 1e-9 * _scale(tr.qdd)
+        checked[ph] += 1
+    assert checked["flight"] >= 5 and checked["flat"] >= 5, checked
 
 
 # --------------------------------------------------------------------------------------

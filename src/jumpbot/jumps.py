@@ -816,8 +816,7 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
     Raises
     ------
     InputError
-        Bad program, numbers or start state; ``uncertainty`` on a robot with an off-line
-        centre of mass (``com_offset`` != 0): the perturbed plant would lose the offsets.
+        Bad program, numbers or start state.
     SimulationError
         The integration failed (``partial`` holds what was computed).
     """
@@ -863,15 +862,6 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
                          f"{-pts[lowest, 1]:.3g} m below the ground")
     unc = _uncertainty(uncertainty)
     true_robot = unc.apply(robot) if not unc.is_exact else robot
-    if robot.has_com_offset and not np.array_equal(true_robot.perpendicular_offsets,
-                                                   robot.perpendicular_offsets):
-        # Uncertainty.apply rebuilds the links from length, com_ratio, mass and inertia
-        # alone: its plant would lose the off-line COMs and jump a different robot
-        k = int(np.flatnonzero(robot.perpendicular_offsets)[0])
-        raise InputError(f"uncertainty = {unc.describe()!r}: the perturbed plant drops link "
-                         f"{k + 1}'s com_offset = {robot.perpendicular_offsets[k]:g} m "
-                         f"(robot {robot.name!r}); jump a robot with off-line centres of mass "
-                         "with uncertainty=None")
     visc, coul = unc.friction(m)
     P = _pack(robot, true_robot, program, m, servo=servo, visc=visc, coul=coul,
               eps=unc.coulomb_velocity, e=e, mu=mu, zeno_speed=zeno_speed, contact=contact,

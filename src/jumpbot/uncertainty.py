@@ -123,17 +123,23 @@ class Uncertainty:
             if not 0.0 <= alpha <= 1.0:
                 raise InputError(f"uncertainty com = {cs[i]}: moves link {i + 1}'s COM ratio to "
                                  f"{alpha:.4g}, outside [0, 1]")
+            # the perpendicular offset scales with the link, as its length does
             links.append(Link(name=lk.name, length=lk.length * ls[i], com_ratio=alpha,
-                              mass=lk.mass * ms[i], inertia=lk.inertia * Is[i]))
+                              mass=lk.mass * ms[i], inertia=lk.inertia * Is[i],
+                              com_offset=lk.com_offset * ls[i]))
         if self.payload > 0:
+            # a point mass on the top link's line: the COM (along a, across b') and the
+            # inertia about it move by the parallel-axis theorem in the plane
             top = links[-1]
-            a = top.com_ratio * top.length
+            a, b = top.com_ratio * top.length, top.com_offset
             p = self.payload_at * top.length
             M = top.mass + self.payload
             c = (top.mass * a + self.payload * p) / M
-            inertia = top.inertia + top.mass * (a - c) ** 2 + self.payload * (p - c) ** 2
+            d = top.mass * b / M
+            inertia = (top.inertia + top.mass * ((a - c) ** 2 + (b - d) ** 2)
+                       + self.payload * ((p - c) ** 2 + d ** 2))
             links[-1] = Link(name=top.name, length=top.length, com_ratio=c / top.length,
-                             mass=M, inertia=inertia)
+                             mass=M, inertia=inertia, com_offset=d)
         return dataclasses.replace(robot, name=f"{robot.name} (true plant)", links=tuple(links),
                                    source=robot.source)
 
