@@ -39,7 +39,6 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import jumpbot
-from jumpbot.errors import InputError
 from jumpbot.kinematics import foot_from_com, foot_velocity
 from jumpbot.state import FlightState, s_to_theta
 from tests.reference import pinocchio_model as pm
