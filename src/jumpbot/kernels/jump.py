@@ -106,7 +106,14 @@ from numba import types
 from . import dopri
 from . import references as refs
 from .chain import chain_terms_into, cholesky_factor, cholesky_solve, cholesky_substitute
-from .closed_loop import _take, _terms_ws, control_law, servo_clip, workspace_size
+from .closed_loop import (
+    _take,
+    _terms_ws,
+    control_law,
+    joint_torques,
+    plant_accelerations,
+    workspace_size,
+)
 from .impact import impact_one_frictionless, impact_one_sticking, result_size
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
@@ -265,34 +272,12 @@ def evaluate(t, y, dy, P):
         control_law(s, sd, W, qr, vr, ar, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat, a_c)
     else:
         control_law(s, sd, W, qr, vr, ar, cms, cvs, cints, rest, tau_cmd, dW, rho_hat, a_c)
-    visc, coul, stall, w0 = pv[_VISC], pv[_COUL], pv[_STALL], pv[_W0]
-    lower, upper, kst, cst = pv[_LOWER], pv[_UPPER], pv[_KSTOP], pv[_CSTOP]
-    eps = sc[_EPS]
-    p_fric = 0.0
-    p_stop = 0.0
-    e_stop = 0.0
+    # ---- servo, friction and the joint stops (the tracking plant's definition) ----
+    p_fric, p_stop, e_stop = joint_torques(
+        s, sd, tau_cmd, pints[_SERVO], pv[_STALL], pv[_W0], pv[_VISC], pv[_COUL], sc[_EPS],
+        pints[_STOPS], pv[_LOWER], pv[_UPPER], pv[_KSTOP], pv[_CSTOP], tau, tstop, tnet)
     for i in range(m):
-        w = sd[1 + i]
-        tau[i] = tau_cmd[i]
-        if pints[_SERVO] == 1:
-            tau[i] = servo_clip(tau_cmd[i], w, stall[i], w0[i])
-        fr = visc[i] * w + coul[i] * np.tanh(w / eps)
-        ts = 0.0
-        if pints[_STOPS] == 1:
-            dhi = s[1 + i] - upper[i]
-            dlo = lower[i] - s[1 + i]
-            if dhi > 0.0:
-                ts = -kst[i] * dhi - cst[i] * w
-                e_stop += 0.5 * kst[i] * dhi * dhi
-                p_stop += cst[i] * w * w
-            elif dlo > 0.0:
-                ts = kst[i] * dlo - cst[i] * w
-                e_stop += 0.5 * kst[i] * dlo * dlo
-                p_stop += cst[i] * w * w
-        tstop[i] = ts
-        tnet[i] = tau[i] - fr + ts
-        dy[oE + i] = tau[i] * w          # the servo's power
-        p_fric += fr * w
+        dy[oE + i] = tau[i] * sd[1 + i]          # the servo's power
     # ---- the plant of the phase (eq. 5 in flight, eq. 10 in contact) ----
     o = 0
     bq, o = _take(rest, o, m)
@@ -310,22 +295,9 @@ def evaluate(t, y, dy, P):
         _terms_ws(s, sd, pm[0], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
     else:
         _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
-    if _sliding(ph):
-        pass
-    elif lo == 1:
-        for i in range(m):
-            sdd[i + 1] = tnet[i] - bq[i]
-        sdd[0] = 0.0
-        # the ground's torque on the foot: the theta_1 row's residual (before Ms is factored)
-        tg = bs[0]
-        cholesky_solve(Mq, sdd[1:], 0)
-        for j in range(n):
-            tg += Ms[0, j] * sdd[j]
-    else:
-        sdd[0] = -bs[0]
-        for i in range(m):
-            sdd[i + 1] = tnet[i] - bs[i + 1]
-        cholesky_solve(Ms, sdd, 0)
+    if not _sliding(ph):
+        # with the foot held (lo = 1) tg is the ground's torque on it: the theta_1 row's residual
+        tg = plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd)
     for i in range(n):
         dy[i] = sd[i]
         dy[n + i] = sdd[i]
