@@ -33,6 +33,7 @@ import numpy as np
 
 from . import servo as _servo
 from .errors import InputError, SimulationError
+from .joint_stops import STOP_DAMPING_RATIO, STOP_FREQUENCY, stop_arrays  # noqa: F401 (jumpbot.jumps.STOP_* stay)
 from .kernels import dopri
 from .kernels import jump as _k
 from .kernels.packs import packs as _packs
@@ -61,10 +62,6 @@ START_PHASES = ("flat", "stance")
 ZENO_SPEED = 1e-3
 """m/s: a foot that leaves the ground slower than this after a touchdown has reached the end
 of its bounces (the geometric sequence's accumulation point is computed, stance starts)."""
-STOP_FREQUENCY = 50.0
-"""Hz: each joint stop is a spring of natural frequency 50 Hz on the joint's own inertia
-(at the start posture), damped at 0.5 of critical."""
-STOP_DAMPING_RATIO = 0.5
 DEFAULT_MU = 0.8
 TOE_POINT = 0.02
 """rad: the default program points the toe by this much (the ankle angle less) after the
@@ -681,13 +678,9 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
     limits = _servo.servo_limits(true_robot)
     stall = np.where(np.isfinite(limits.stall_torque), limits.stall_torque, 1e300)
     w0 = np.where(np.isfinite(limits.no_load_speed), limits.no_load_speed, 1e300)
-    lower = np.where(np.isfinite(true_robot.joint_lower), true_robot.joint_lower, -1e300)
-    upper = np.where(np.isfinite(true_robot.joint_upper), true_robot.joint_upper, 1e300)
-    # the stops: k = (2 pi f)^2 M_ii, c = 2 zeta sqrt(k M_ii), M the joint-space mass matrix
-    # of the stance chain at the start posture
-    Mjj = _joint_inertias(true_robot, s0)
-    kst = (2 * np.pi * stop_frequency) ** 2 * Mjj
-    cst = 2 * STOP_DAMPING_RATIO * np.sqrt(kst * Mjj)
+    # the stops (jumpbot.joint_stops) on the joints' inertias in the stance chain at the start
+    lower, upper, kst, cst = stop_arrays(true_robot, _joint_inertias(true_robot, s0),
+                                         stop_frequency)
     sc = np.array([true_robot.gravity, true_robot.total_mass, eps, e, -1.0 if mu is None else mu,
                    zeno_speed, flat_angle, SLIP_FLOOR * true_robot.total_mass * true_robot.gravity,
                    1.0])
@@ -785,7 +778,7 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
         controller's model)
     joint_stops : bool
         Joint limits as stops in the plant (a stiff spring and damper, see
-        :data:`STOP_FREQUENCY`); False: the limits are only checked.
+        :mod:`jumpbot.joint_stops`); False: the limits are only checked.
     zeno_speed : float, m/s (>= 0)
         See :data:`ZENO_SPEED`.
     start : "flat", "stance", or a FlatState, StanceState or FlightState
