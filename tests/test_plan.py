@@ -53,8 +53,9 @@ def test_distance_replay_reaches_planned_distance():
 
 
 @pytest.mark.skipif(not SLOW, reason="a fine solve (a minute on 2 cores): JUMPBOT_SLOW_TESTS=1")
-@pytest.mark.xfail(reason="measured: 2x refinement moves the apex 0.78 % but the jump height "
-                          "4.2 %", strict=False)
+@pytest.mark.xfail(reason="measured: the optimum converges at first order; 2x refinement moves "
+                          "the apex 0.82 % but the jump height 4.2 % (4x: 2.0 % more)",
+                   strict=False)
 def test_mesh_refinement_changes_optimum_little(height_plan):
     fine = plan("paper", "height", mesh=Mesh().refined(2), progress=False, warm=height_plan)
     assert abs(fine.jump_height - height_plan.jump_height) < 0.01 * height_plan.jump_height

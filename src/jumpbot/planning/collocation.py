@@ -53,6 +53,11 @@ SUBPOINTS = (0.1, 0.2, 0.3, 0.4, 0.6, 0.7, 0.8, 0.9)
 imposed through the interpolants (ten points per interval: the envelope check's density)."""
 
 
+RELEASE = 0.25
+"""The last fraction of the pinned stance (before lift-off) where the normal force may fall
+below the margin to zero (on the default mesh: its last three points)."""
+
+
 @dataclass(frozen=True)
 class Mesh:
     """Intervals per phase (Hermite-Simpson: 2 N + 1 points each)."""
@@ -190,10 +195,15 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
     friction_margin : the plan's forces stay within (1 - friction_margin) mu of the cone (the
         simulator starts sliding, or ends a flat foot's run, the instant the cone is left).
     force_margin : the normal force stays above force_margin m g except in the last
-        interval of the stance (lift-off is where it reaches zero).
+        quarter of the stance (:data:`RELEASE`; lift-off is where it reaches zero). A
+        fraction of the phase, not a number of intervals, so that refining the mesh
+        refines the same problem.
     min_rise : m, the least rise of the COM in flight of a distance plan (without it the
         farthest "jump" is a fall forward off the toe).
-    smoothing : weight of the squared torque change between neighbouring points.
+    smoothing : weight of the torque's roughness: the squared change between neighbouring
+        points per stall^2, times the phase's intervals over the default mesh's (so it is
+        the same integral of the squared torque rate on every mesh, and the default mesh's
+        value is the sum itself).
     limit_margin : rad kept from each joint limit (the simulator's stops start at the limit).
     measure : "rise" (the height objective maximises the COM's rise in flight) or "apex"
         (the COM's apex height above the ground).
@@ -281,7 +291,8 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         # (a bang-bang chatter at the mesh's scale would satisfy the contact constraints at
         # the points and break them in between, where the simulator also goes)
         dU = U[:, 1:] - U[:, :-1]
-        rough += ca.sumsqr(dU / np.where(np.isfinite(stall), stall, 1.0)[:, None])
+        rough += ca.sumsqr(dU / np.where(np.isfinite(stall), stall, 1.0)[:, None]) \
+            * (N / Mesh().of(p))
         # contact and ground
         for j in range(K):
             s, sd = S[:, j], SD[:, j]
@@ -291,7 +302,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                 last = j == K - 1
                 if p == "stance" and last:
                     nlp.eq(F[1] / (M * g), "lift-off: F_y = 0")
-                elif p == "stance" and j >= K - 3:
+                elif p == "stance" and j / (K - 1) > 1.0 - RELEASE:
                     nlp.con(F[1] / (M * g), 0.0, np.inf, f"{p} F_y >= 0")
                 else:
                     # pressed by force_margin m g before the last interval: the simulator
