@@ -378,7 +378,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
             nlp.eq((apex_h - apex) / reach, "apex = target")
             J = effort / stall_sq + smoothing * rough
     else:
-        dist, tip_v, com_v = tip_end[0], tip_end[1], tip_end[2]
+        dist, com_v = tip_end[0], tip_end[2]
         Fimp, _, _ = P.impact(lb["S"][:, -1], lb["SD"][:, -1], com_v)
         nlp.con(Fimp[1], 0.0, np.inf, "landing impulse F_y >= 0")
         nlp.le(Fimp[0] - mu * Fimp[1], "landing impulse in the friction cone")
@@ -418,7 +418,8 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                    ubg=np.concatenate(nlp.ubg), gname=nlp.gname, unpack=unpack,
                    names=tuple(names), scale_objective=reach,
                    settings=dict(cop_margin=cop_margin, limit_margin=limit_margin,
-                                 friction_margin=friction_margin, force_margin=force_margin, mu=mu_ground, apex=apex, distance=distance, margin=margin,
+                                 friction_margin=friction_margin, force_margin=force_margin,
+                                 mu=mu_ground, apex=apex, distance=distance, margin=margin,
                                  clearance=clearance, regularization=regularization,
                                  q_start=None if q_start is None else list(q_start),
                                  q_land=q_land if q_land is None or isinstance(q_land, str)

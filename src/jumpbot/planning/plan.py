@@ -131,7 +131,8 @@ class Plan:
                 for k in range(N):
                     a, b, c = 2 * k, 2 * k + 1, 2 * k + 2
                     last = k == N - 1
-                    sig = np.linspace(0.0, 1.0, per_interval + 1)[:per_interval + (1 if last else 0)]
+                    sig = np.linspace(0.0, 1.0, per_interval + 1)
+                    sig = sig[:per_interval + (1 if last else 0)]
                     for sg in sig:
                         xx, xd, uu = _col.interpolate(x[a], x[b], x[c], f[a], f[b], f[c], u[a],
                                                       u[b], u[c], h, sg)
@@ -458,7 +459,7 @@ def _guess_from(warm: Plan, mesh: _col.Mesh) -> dict:
         K = 2 * mesh.of(p) + 1
         tn = np.linspace(0.0, T, K)
 
-        def res(a):
+        def res(a, tn=tn, tt=tt):
             return np.array([np.interp(tn, tt, a[:, i]) for i in range(a.shape[1])])
 
         out[p] = (T, res(warm.s[idx]), res(warm.sd[idx]), res(warm.tau[idx]))
