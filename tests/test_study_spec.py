@@ -28,7 +28,7 @@ def _with(**changes):
 
 @pytest.mark.parametrize("data, words", [
     (_with(colour="red"), ["unknown key 'colour'", "scenario"]),
-    (_with(scenario="plan"), ["scenario = 'plan'", "track, impact, jump"]),
+    (_with(scenario="walk"), ["scenario = 'walk'", "track, impact, jump, plan"]),
     (_with(samples=0), ["samples = 0", ">= 1"]),
     (_with(samples=-3), ["samples = -3"]),
     (_with(samples=2.5), ["samples = 2.5"]),

@@ -484,4 +484,101 @@ class JumpScenario(Scenario):
         return out
 
 
-SCENARIOS = {s.name: s for s in (TrackScenario(), ImpactScenario(), JumpScenario())}
+# --------------------------------------------------------------------------------------
+# plan
+# --------------------------------------------------------------------------------------
+
+class PlanScenario(Scenario):
+    """Jump plans (:func:`jumpbot.planning.plan`), one Ipopt solve per sample, each replayed
+    in the whole-jump simulator: how high the robot can jump as its servos or its build
+    change. ``stall`` and ``speed`` scale every servo's stall torque and no-load speed; the
+    uncertainty fields change the robot that is planned for (planned and replayed on the
+    same robot). A sample whose solve fails (no convergence, an unreachable ``apex``) is a
+    row with its error."""
+
+    name = "plan"
+    defaults = {"robot": "paper", "objective": "height", "apex": 0.0, "mu": 0.8,
+                "mesh": [16, 6, 8], "uncertainty": "none", "replay": True}
+    metrics = ("jump_height", "apex", "flight_time", "push_off_time", "servo_work",
+               "work_bound", "bound_fraction", "iterations", "solve_time",
+               "replayed_apex", "replay_apex_error")
+    numeric = {"stall": "> 0", "speed": "> 0", "mu": ">= 0", "apex": ">= 0", **_UNC_SCALARS}
+    strings = {"objective": ("height", "distance")}
+    patterns = ((r"(mass|inertia|length|com)_\d+", "> 0", "mass_<i>, inertia_<i>, "
+                 "length_<i>, com_<i> (link i)"),)
+
+    def check_fixed(self, src, fixed):
+        out = super().check_fixed(src, fixed)
+        mesh = out["mesh"]
+        if (not isinstance(mesh, list) or len(mesh) != 3
+                or not all(isinstance(k, int) and not isinstance(k, bool) and k >= 2
+                           for k in mesh)):
+            raise InputError(f"{src}: fixed.mesh = {mesh!r}: must be three whole numbers >= 2 "
+                             "(intervals of the flat foot, the foot tip and the flight)")
+        if out["objective"] not in self.strings["objective"]:
+            raise InputError(f"{src}: fixed.objective = {out['objective']!r}: one of "
+                             f"{', '.join(self.strings['objective'])}")
+        return out
+
+    def build(self, fixed, row):
+        from ..model import Actuator, load_robot
+        robot = load_robot(fixed["robot"])
+        unc = _uncertainty(fixed["uncertainty"], row, robot.n)
+        if not unc.is_exact:
+            robot = unc.apply(robot)
+        k_stall, k_speed = float(row.get("stall", 1.0)), float(row.get("speed", 1.0))
+        joints = []
+        for j in robot.joints:
+            if j.actuator is None:
+                raise InputError(f"robot {robot.name!r}: joint {j.name!r} has no actuator; a "
+                                 "plan needs servo limits on every joint")
+            act = Actuator(j.actuator.stall_torque * k_stall, j.actuator.no_load_speed * k_speed)
+            joints.append(dataclasses.replace(j, actuator=act))
+        apex = float(row.get("apex", fixed["apex"]))
+        return {"robot": dataclasses.replace(robot, joints=tuple(joints)),
+                "objective": row.get("objective", fixed["objective"]),
+                "apex": apex if apex > 0 else None, "mu": float(row.get("mu", fixed["mu"]))}
+
+    def run(self, fixed, rows, metrics, threads=1):
+        from ..planning import plan
+        from ..planning.collocation import Mesh
+        mesh = Mesh(*fixed["mesh"])
+        runs, errs = self.build_all(fixed, rows)
+        out = []
+        for kw, err in zip(runs, errs, strict=True):
+            if kw is None:
+                out.append({**_nan_metrics(metrics), "valid": False, "error": err})
+                continue
+            try:
+                p = plan(kw["robot"], kw["objective"], apex=kw["apex"], mu=kw["mu"], mesh=mesh,
+                         progress=False)
+            except JumpbotError as exc:
+                out.append({**_nan_metrics(metrics), "valid": False,
+                            "error": " ".join(str(exc).split())})
+                continue
+            vals = {"jump_height": p.jump_height, "apex": p.apex, "flight_time": p.flight_time,
+                    "push_off_time": p.durations["flat"] + p.durations["stance"],
+                    "servo_work": p.servo_work, "work_bound": p.work_bound,
+                    "bound_fraction": p.bound_fraction,
+                    "iterations": float(p.solver["iterations"]),
+                    "solve_time": float(p.solver["solve_time_s"]),
+                    "replayed_apex": math.nan, "replay_apex_error": math.nan}
+            error = None
+            if fixed["replay"]:
+                try:
+                    c = p.compare(p.replay())
+                    ra = c["replayed"]["apex"]
+                    if ra is not None:
+                        vals["replayed_apex"] = float(ra)
+                        vals["replay_apex_error"] = float(c["relative_error"]["apex"])
+                    else:   # the plan holds; the simulated jump did not fly
+                        error = f"replay: no flight ({' '.join(str(c['status']).split())})"
+                except JumpbotError as exc:
+                    error = "replay: " + " ".join(str(exc).split())
+            out.append({**{m: vals[m] for m in metrics}, "valid": error is None,
+                        "error": error})
+        return out
+
+
+SCENARIOS = {s.name: s for s in (TrackScenario(), ImpactScenario(), JumpScenario(),
+                                 PlanScenario())}
