@@ -102,3 +102,20 @@ def test_cli_usage_errors_exit_2(tmp_path):
             code = exc.code
         assert code == 2
         assert not (tmp_path / "p").exists()
+
+
+def test_cli_writes_the_folder_and_an_infeasible_target_keeps_the_old_one(tmp_path, capsys):
+    from jumpbot.cli import main
+    from jumpbot.outputs import verify
+
+    out = tmp_path / "p"
+    assert main(["plan", "--mesh", "8,3,4", "--quiet", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "jump height" in text and text.strip().splitlines()[-2].startswith("validity")
+    assert verify(out) == []
+    before = (out / "plan.json").read_bytes()
+    # the folder (and its lock) is taken before the solve; an unreachable apex leaves it
+    assert main(["plan", "--mesh", "8,3,4", "--quiet", "--apex", "0.6", "--out",
+                 str(out)]) == 1
+    assert "infeasible" in capsys.readouterr().err
+    assert (out / "plan.json").read_bytes() == before and verify(out) == []

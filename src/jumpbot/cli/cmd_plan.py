@@ -74,32 +74,34 @@ def run(args) -> int:
             raise InputError(f"--{name} = {v}: must be > 0 (m)")
     mesh = _mesh(args.mesh)
     robot = robot_from_args(args)
-    _progress(f"planning the {args.objective} jump of {robot.name} (Ipopt)...")
-    t0 = time.perf_counter()
+    options = {k: getattr(args, k) for k in ("robot", "contact_body", "ignore", "objective",
+                                               "apex", "distance", "mu", "mesh", "no_replay")}
+    comparison = None
+    traj = None
     try:
-        pl = plan(robot, args.objective, apex=args.apex, distance=args.distance, mu=args.mu,
-                  mesh=mesh, progress=False if args.quiet else 10)
+        # the folder (and its lock) first: a second run on it is refused before the solve;
+        # an infeasible target leaves the old folder as it was
+        with OutputFolder(args.out, command="plan", options=options, replaces=FILES) as folder:
+            _progress(f"planning the {args.objective} jump of {robot.name} (Ipopt)...")
+            t0 = time.perf_counter()
+            pl = plan(robot, args.objective, apex=args.apex, distance=args.distance,
+                      mu=args.mu, mesh=mesh, progress=False if args.quiet else 10)
+            _progress(f"solved in {time.perf_counter() - t0:.2f} s ({pl.solver['status']}, "
+                      f"{pl.solver['iterations']} iterations)")
+            if not args.no_replay:
+                _progress("replaying in the whole-jump simulator...")
+                traj = pl.replay()
+                comparison = pl.compare(traj)
+            folder.write_json("plan.json", to_jsonable(pl.summary()))
+            folder.write_text("plan.csv", _csv(pl))
+            if comparison is not None:
+                folder.write_json("replay.json", to_jsonable(comparison))
+            _progress("figures...")
+            from ..viz import plan_plots
+            plan_plots.write_figures(pl, traj, folder)
     except InfeasibleTarget as exc:
         print(f"jumpbot plan: infeasible: {exc}", file=sys.stderr)
         return 1
-    _progress(f"solved in {time.perf_counter() - t0:.2f} s ({pl.solver['status']}, "
-              f"{pl.solver['iterations']} iterations)")
-    comparison = None
-    traj = None
-    if not args.no_replay:
-        _progress("replaying in the whole-jump simulator...")
-        traj = pl.replay()
-        comparison = pl.compare(traj)
-    options = {k: getattr(args, k) for k in ("robot", "objective", "apex", "distance", "mu",
-                                               "mesh", "no_replay")}
-    with OutputFolder(args.out, command="plan", options=options, replaces=FILES) as folder:
-        folder.write_json("plan.json", to_jsonable(pl.summary()))
-        folder.write_text("plan.csv", _csv(pl))
-        if comparison is not None:
-            folder.write_json("replay.json", to_jsonable(comparison))
-        _progress("figures...")
-        from ..viz import plan_plots
-        plan_plots.write_figures(pl, traj, folder)
     rows = [("push-off (flat, stance)", 1e3 * pl.push_time, "ms"),
             ("apex height (COM)", pl.apex, "m"),
             ("jump height (COM rise in flight)", 1e3 * pl.jump_height, "mm"),
@@ -121,6 +123,7 @@ def run(args) -> int:
         err = comparison["relative_error"]
         print("replay: " + comparison["status"] + "; " + ", ".join(
             f"{k} {100 * v:+.2f} %" for k, v in err.items() if k != "touchdown_q_max_abs"))
+        print(traj.info["validity_line"])
     print(f"wrote {Path(args.out)}/: plan.json, plan.csv"
           + ("" if comparison is None else ", replay.json") + ", 3 figures (with manifest.json)")
     return 0
