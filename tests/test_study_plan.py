@@ -52,6 +52,7 @@ def test_rows_are_the_plans_of_the_scaled_servos():
 def test_replayed_rows_carry_the_replay_error():
     out = SCEN.run(_fixed(replay=True), [{"stall": 1.0}], SCEN.metrics)[0]
     assert out["error"] is None, out
+    assert out["violations"] >= 0 and out["valid"] == (out["violations"] == 0)
     assert out["replay_apex_error"] == pytest.approx(
         (out["replayed_apex"] - out["apex"]) / out["apex"], rel=1e-9, abs=1e-12)
 

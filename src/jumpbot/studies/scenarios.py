@@ -494,14 +494,15 @@ class PlanScenario(Scenario):
     change. ``stall`` and ``speed`` scale every servo's stall torque and no-load speed; the
     uncertainty fields change the robot that is planned for (planned and replayed on the
     same robot). A sample whose solve fails (no convergence, an unreachable ``apex``) is a
-    row with its error."""
+    row with its error; with ``replay``, ``valid`` also needs the replay free of validity
+    violations (``violations`` counts them; NaN without a replay)."""
 
     name = "plan"
     defaults = {"robot": "paper", "objective": "height", "apex": 0.0, "mu": 0.8,
                 "mesh": [16, 6, 8], "uncertainty": "none", "replay": True}
     metrics = ("jump_height", "apex", "flight_time", "push_off_time", "servo_work",
                "work_bound", "bound_fraction", "iterations", "solve_time",
-               "replayed_apex", "replay_apex_error")
+               "replayed_apex", "replay_apex_error", "violations")
     numeric = {"stall": "> 0", "speed": "> 0", "mu": ">= 0", "apex": ">= 0", **_UNC_SCALARS}
     strings = {"objective": ("height", "distance")}
     patterns = ((r"(mass|inertia|length|com)_\d+", "> 0", "mass_<i>, inertia_<i>, "
@@ -562,11 +563,14 @@ class PlanScenario(Scenario):
                     "bound_fraction": p.bound_fraction,
                     "iterations": float(p.solver["iterations"]),
                     "solve_time": float(p.solver["solve_time_s"]),
-                    "replayed_apex": math.nan, "replay_apex_error": math.nan}
+                    "replayed_apex": math.nan, "replay_apex_error": math.nan,
+                    "violations": math.nan}
             error = None
             if fixed["replay"]:
                 try:
-                    c = p.compare(p.replay())
+                    traj = p.replay()
+                    c = p.compare(traj)
+                    vals["violations"] = float(len(traj.info.get("validity", [])))
                     ra = c["replayed"]["apex"]
                     if ra is not None:
                         vals["replayed_apex"] = float(ra)
@@ -575,7 +579,10 @@ class PlanScenario(Scenario):
                         error = f"replay: no flight ({' '.join(str(c['status']).split())})"
                 except JumpbotError as exc:
                     error = "replay: " + " ".join(str(exc).split())
-            out.append({**{m: vals[m] for m in metrics}, "valid": error is None,
+            # valid: the replay flew and broke nothing (jump's validity: ground, pulling
+            # contact, centre of pressure, friction, joint limits)
+            out.append({**{m: vals[m] for m in metrics},
+                        "valid": error is None and not vals["violations"] > 0,
                         "error": error})
         return out
 
