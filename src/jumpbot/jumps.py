@@ -854,6 +854,10 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
         raise InputError(f"start: point {lowest} of the chain (the end of link {lowest}) is "
                          f"{-pts[lowest, 1]:.3g} m below the ground")
     unc = _uncertainty(uncertainty)
+    if unc.exact_coulomb:
+        raise InputError("uncertainty coulomb_velocity = 0 (exact Coulomb friction): whole jumps "
+                         "smooth the joints' Coulomb term; give a coulomb_velocity > 0 rad/s "
+                         "(track and studies take 0)")
     true_robot = unc.apply(robot) if not unc.is_exact else robot
     visc, coul = unc.friction(m)
     P = _pack(robot, true_robot, program, m, servo=servo, visc=visc, coul=coul,

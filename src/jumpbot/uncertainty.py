@@ -79,7 +79,13 @@ class Uncertainty:
     coulomb : float or tuple
         Joint Coulomb friction, N m (>= 0), smoothed as coulomb * tanh(qd / coulomb_velocity).
     coulomb_velocity : float
-        Smoothing velocity of the Coulomb term, rad/s (> 0).
+        Smoothing velocity of the Coulomb term, rad/s (>= 0). 0: exact Coulomb friction
+        instead, a joint sticks while holding it needs at most ``coulomb`` and slides with
+        ``coulomb`` against its motion otherwise, the switches found as events
+        (:func:`jumpbot.track` and studies on the compiled path; not in whole jumps). The
+        smoothed law near qd = 0 is a damper of coulomb / coulomb_velocity N m s/rad: stiff,
+        so the exact law is much cheaper to integrate (8.5x fewer steps on the Section 4
+        hybrid case with 0.01 N m).
     """
 
     mass: float | tuple[float, ...] = 1.0
@@ -101,9 +107,9 @@ class Uncertainty:
             raise InputError(f"uncertainty payload = {self.payload!r}: must be >= 0 kg")
         if not 0.0 <= self.payload_at <= 1.0:
             raise InputError(f"uncertainty payload_at = {self.payload_at!r}: must be in [0, 1]")
-        if self.coulomb_velocity <= 0:
+        if self.coulomb_velocity < 0:
             raise InputError(f"uncertainty coulomb_velocity = {self.coulomb_velocity!r}: "
-                             "must be > 0 rad/s")
+                             "must be >= 0 rad/s (0: exact Coulomb friction)")
 
     @property
     def is_exact(self) -> bool:
@@ -167,7 +173,15 @@ class Uncertainty:
         """Friction torque opposing the joint rates qd (..., m), N m."""
         qd = np.asarray(qd, dtype=float)
         visc, coul = self.friction(qd.shape[-1])
+        if self.coulomb_velocity == 0:
+            # sliding; a stuck joint's friction is its holding torque (its power is 0)
+            return visc * qd + coul * np.sign(qd)
         return visc * qd + coul * np.tanh(qd / self.coulomb_velocity)
+
+    @property
+    def exact_coulomb(self) -> bool:
+        """True for exact Coulomb friction (``coulomb_velocity`` = 0) on some joint."""
+        return self.coulomb_velocity == 0 and bool(np.any(np.asarray(self.coulomb) > 0))
 
     def describe(self) -> str:
         """One line for reports."""
@@ -182,7 +196,8 @@ class Uncertainty:
                 f"length x{f(self.length)}, COM ratio x{f(self.com)}; payload "
                 f"{self.payload:g} kg at {self.payload_at:g} of the top link; friction "
                 f"{f(self.viscous)} N m s/rad viscous + {f(self.coulomb)} N m Coulomb "
-                f"(tanh, {self.coulomb_velocity:g} rad/s)")
+                + ("(exact: stick and slip)" if self.coulomb_velocity == 0 else
+                   f"(tanh, {self.coulomb_velocity:g} rad/s)"))
 
 
 DEFAULT_UNCERTAINTY = Uncertainty(mass=1.02, inertia=1.02, length=1.0, com=1.0, payload=0.005,

@@ -29,7 +29,8 @@ def register(sub) -> None:
                         "the exact model; put 'default,' first to change the default instead (e.g. "
                         "'default,payload=0.01'). Keys: mass, inertia, length, com (scale "
                         "factors; per link a:b:c), payload (kg), payload_at, viscous "
-                        "(N m s/rad), coulomb (N m), coulomb_velocity (rad/s) (default default)")
+                        "(N m s/rad), coulomb (N m), coulomb_velocity (rad/s; 0: exact stick and "
+                        "slip, not smoothed) (default default)")
     p.add_argument("--angle-zero", choices=("foot", "upright"), default="foot",
                    help="reading of the paper's angles for the runs and figures: 'foot' (q = 0 "
                         "puts the shank along the foot, the numbers as printed are jumpbot's "

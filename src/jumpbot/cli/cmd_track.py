@@ -69,7 +69,8 @@ def register(sub) -> None:
                         "'default,' first to change the default instead (e.g. "
                         "'default,payload=0.01'). Keys: mass, inertia, length, com (scale "
                         "factors; per link a:b:c), payload (kg), payload_at, viscous "
-                        "(N m s/rad), coulomb (N m), coulomb_velocity (rad/s) (default none)")
+                        "(N m s/rad), coulomb (N m), coulomb_velocity (rad/s; 0: exact stick and "
+                        "slip, not smoothed) (default none)")
     p.add_argument("--servo", action="store_true", help="apply the servo limits in the plant")
     p.add_argument("--joint-stops", action="store_true",
                    help="the joint limits as hard stops in the plant (a stiff spring and "

@@ -68,7 +68,7 @@ def _take(ws, o, k):
 @nb.njit(**_JIT)
 def workspace_size(n, R):
     """Length of the scratch array :func:`evaluate` needs."""
-    return 8 * (n + 1) * (n + 1) + 41 * n + 4 * n * R + 64
+    return 9 * (n + 1) * (n + 1) + 42 * n + 4 * n * R + 64
 
 
 @nb.njit(**_JIT)
@@ -223,6 +223,76 @@ def plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd):
     return tg
 
 
+NO_COULOMB = 2.0
+"""Friction mode of a joint without Coulomb friction (exact friction, see :func:`pack`)."""
+
+
+@nb.njit(**_JIT)
+def _stuck_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd, modes, hold, w):
+    """:func:`plant_accelerations` with the joints whose mode is 0 (stuck by Coulomb
+    friction) locked: their rows and columns of the mass matrix replaced by the identity,
+    so their accelerations are 0 and the others' follow from the reduced system; hold (m,)
+    gets, for each locked joint, the friction torque that holds it, the residual of its own
+    row (tnet - b - M sdd)_i (0 for the others). w: scratch of (n + 1)^2 numbers."""
+    m = tnet.shape[0]
+    n = m + 1
+    if lo == 1:
+        N, k0, A, r = m, 0, Mq, sdd[1:]
+        sdd[0] = 0.0
+        for i in range(m):
+            r[i] = tnet[i] - bq[i]
+    else:
+        N, k0, A, r = n, 1, Ms, sdd
+        r[0] = -bs[0]
+        for i in range(m):
+            r[i + 1] = tnet[i] - bs[i + 1]
+    Mc = w[:N * N].reshape((N, N))
+    rc = w[N * N:N * N + N]
+    for i in range(N):
+        rc[i] = r[i]
+        for j in range(N):
+            Mc[i, j] = A[i, j]
+    for i in range(m):
+        if modes[i] == 0.0:
+            k = k0 + i
+            for j in range(N):
+                A[k, j] = 0.0
+                A[j, k] = 0.0
+            A[k, k] = 1.0
+            r[k] = 0.0
+    cholesky_solve(A, r, 0)
+    for i in range(m):
+        hold[i] = 0.0
+        if modes[i] == 0.0:
+            k = k0 + i
+            acc = rc[k]
+            for j in range(N):
+                acc -= Mc[k, j] * r[j]
+            hold[i] = acc
+
+
+@nb.njit(inline="always", **_JIT)
+def _memo_store(t, y, fv, m):
+    o = 2 * m
+    fv[o] = t
+    fv[o + 1] = 1.0
+    for i in range(y.shape[0]):
+        fv[o + 2 + i] = y[i]
+
+
+@nb.njit(inline="always", **_JIT)
+def _memo_hit(t, y, fv, m):
+    """True when fv's holding torques are :func:`evaluate`'s for exactly (t, y) (the guards
+    at the integrator's stages reuse the stage's own evaluation)."""
+    o = 2 * m
+    if fv[o + 1] != 1.0 or fv[o] != t:
+        return False
+    for i in range(y.shape[0]):
+        if fv[o + 2 + i] != y[i]:
+            return False
+    return True
+
+
 @nb.njit(inline="always", **_JIT)
 def control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, ws, tau_cmd, dW, rho_hat, a_c):
     """The built-in control laws, on the controller's own model (the one definition).
@@ -328,7 +398,9 @@ def control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, ws, tau_cmd, dW, rho_hat
 @nb.njit(inline="always", **_JIT)
 def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     """Right-hand side dy = f(t, y) and aux = (tau_cmd, tau, qdd, rho_hat, a_c, q_d, qd_d,
-    qdd_d), each (m,); the reference program (R, Ri, sw) of :mod:`.references`.
+    qdd_d, tau_net), each (m,), tau_net the net torque of each joint on the links (tau less
+    friction, a stuck joint's holding torque, plus the stop's); the reference program
+    (R, Ri, sw) of :mod:`.references`.
 
     ``ws`` is scratch space of length workspace_size(n, R) (nothing is allocated here).
     """
@@ -370,6 +442,17 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     # ---- servo, friction and the joint stops (plant side) ----
     joint_torques(s, sd, tau_cmd, ints[3], stall, w0, visc, coul, sc[1], ints[6], vecs[12],
                   vecs[13], vecs[14], vecs[15], tau, tstop, tnet)
+    exact = ints[7]
+    fv = vecs[16]
+    mo = y.shape[0] - m    # the friction modes' slots in y (exact Coulomb friction)
+    stuck = False
+    if exact == 1:         # coul (vecs[5]) is zero then: joint_torques added viscous only
+        for i in range(m):
+            md = y[mo + i]
+            if md == 0.0:
+                stuck = True
+            elif md != NO_COULOMB:
+                tnet[i] -= fv[i] * md          # sliding: c_i against the motion
     # ---- plant ----
     o = 0
     bq, o = _take(rest, o, m)
@@ -379,7 +462,14 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     Ms, o = _take(rest, o, n * n)
     Ms = Ms.reshape((n, n))
     _terms_ws(s, sd, Kpl, Ipl, gbpl, lo, Mq, bq, Ms, bs, rest[o:])
-    plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd)
+    if stuck:
+        _stuck_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd, y[mo:mo + m], fv[m:2 * m],
+                             rest[o:])
+    else:
+        plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd)
+        if exact == 1:
+            for i in range(m):
+                fv[m + i] = 0.0
     for i in range(n):
         dy[i] = sd[i]
         dy[n + i] = sdd[i]
@@ -388,6 +478,8 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
         dy[n] = 0.0
     for k in range(2 * n + nz, y.shape[0]):
         dy[k] = 0.0
+    if exact == 1:
+        _memo_store(t, y, fv, m)
     for i in range(m):
         aux[i] = tau_cmd[i]
         aux[m + i] = tau[i]
@@ -397,14 +489,16 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
         aux[5 * m + i] = qr[i]
         aux[6 * m + i] = vr[i]
         aux[7 * m + i] = ar[i]
+        # the net joint torque on the links: delivered - friction (a stuck joint's hold) + stop
+        aux[8 * m + i] = tnet[i] - (fv[m + i] if exact == 1 else 0.0)
 
 
 # -- the closed loop as a system of the integrator (kernels/dopri.py) ---------------------
-PARAMS = types.Tuple((types.UniTuple(dopri.f8m, 6), types.UniTuple(dopri.f8a, 16), dopri.i8a,
+PARAMS = types.Tuple((types.UniTuple(dopri.f8m, 6), types.UniTuple(dopri.f8a, 17), dopri.i8a,
                       dopri.f8a, dopri.f8a, dopri.f8a, dopri.i8a, dopri.f8a))
 """(mats, vecs, ints, ws, aux, R, Ri, sw): see :func:`pack`."""
 _SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
-N_AUX = 8  # aux holds 8 series of m numbers (see evaluate)
+N_AUX = 9  # aux holds 9 series of m numbers (see evaluate)
 
 
 @nb.njit(_SIG, **_JIT)
@@ -412,19 +506,95 @@ def rhs(t, y, dy, P):
     evaluate(t, y, dy, P[4], P[0], P[1], P[2], P[3], P[5], P[6], P[7])
 
 
+@nb.njit(inline="always", **_JIT)
+def _holds(t, y, P):
+    """The holding torques of the stuck joints at (t, y) (P's friction vector), evaluating
+    the right-hand side unless its last evaluation was at exactly (t, y)."""
+    m = P[2][0] - 1
+    fv = P[1][16]
+    if not _memo_hit(t, y, fv, m):
+        o = 2 * m + 2 + y.shape[0]
+        evaluate(t, y, fv[o:o + y.shape[0]], P[4], P[0], P[1], P[2], P[3], P[5], P[6], P[7])
+    return fv[m:2 * m]
+
+
 @nb.njit(_SIG, **_JIT)
 def guard(t, y, g, P):
-    """The reference program's switch triggers (on the joint angles y[1:n])."""
+    """The reference program's switch triggers (on the joint angles y[1:n]); with exact
+    Coulomb friction one more guard per joint after them: mode x qd while it slides (the
+    rate reaching 0) and c - |holding torque| while it is stuck (the holding torque reaching
+    the friction limit); both fire on the way down."""
     n = P[2][0]
     refs.triggers(P[5], P[6], P[7], t, y[1:n], g, 0)
+    if P[2][7] == 1:
+        m = n - 1
+        G0 = P[6][0] - 1
+        mo = y.shape[0] - m
+        fv = P[1][16]
+        hold = fv[m:2 * m]
+        for i in range(m):
+            if y[mo + i] == 0.0:
+                hold = _holds(t, y, P)
+                break
+        for i in range(m):
+            md = y[mo + i]
+            if md == NO_COULOMB:
+                g[G0 + i] = 1.0
+            elif md == 0.0:
+                g[G0 + i] = fv[i] - abs(hold[i])
+            else:
+                g[G0 + i] = md * y[n + 1 + i]
+
+
+@nb.njit(**_JIT)
+def settle_friction(t, y, P):
+    """Make the friction modes in y consistent at (t, y): a stuck joint whose holding torque
+    exceeds its Coulomb limit c_i slides, in the direction of that torque (the one that
+    exceeds it most first, then the rest again, as one release changes the others' holding
+    torques). Joints without Coulomb friction get NO_COULOMB."""
+    m = P[2][0] - 1
+    fv = P[1][16]
+    mo = y.shape[0] - m
+    for i in range(m):
+        if fv[i] == 0.0:
+            y[mo + i] = NO_COULOMB
+    for _ in range(m + 1):
+        hold = _holds(t, y, P)
+        worst, k = 0.0, -1
+        for i in range(m):
+            if y[mo + i] == 0.0:
+                excess = abs(hold[i]) - fv[i]
+                if excess > worst:
+                    worst, k = excess, i
+        if k < 0:
+            return
+        y[mo + k] = 1.0 if hold[k] > 0.0 else -1.0
 
 
 @nb.njit(_RESET_SIG, **_JIT)
 def reset(t, y, i, P):
-    """Trigger i starts segment i + 1 of the reference program; the run goes on."""
+    """Trigger i < G0 starts segment i + 1 of the reference program. With exact Coulomb
+    friction, guard G0 + j is joint j's: a sliding joint whose rate reached 0 sticks (its
+    rate set to exactly 0) unless holding it needs more than c_j, then it slides the other
+    way; a stuck joint whose holding torque reached c_j slides in its direction. The run
+    goes on."""
     n = P[2][0]
-    refs.capture(P[5], P[6], P[7], i + 1, t, y[1:n], y[n + 1:2 * n])
-    refs.switch(P[7], i + 1, t)
+    m = n - 1
+    G0 = P[6][0] - 1
+    if i < G0:
+        refs.capture(P[5], P[6], P[7], i + 1, t, y[1:n], y[n + 1:2 * n])
+        refs.switch(P[7], i + 1, t)
+        P[1][16][2 * m + 1] = 0.0     # the right-hand side changed: no memo
+        return 0
+    j = i - G0
+    mo = y.shape[0] - m
+    if y[mo + j] == 0.0:
+        hold = _holds(t, y, P)
+        y[mo + j] = 1.0 if hold[j] > 0.0 else -1.0
+    else:
+        y[n + 1 + j] = 0.0
+        y[mo + j] = 0.0
+    settle_friction(t, y, P)
     return 0
 
 
@@ -442,7 +612,12 @@ def pack(*, plant, model, lo, law, Kp, Kv, P, Gamma_inv, basis, W_max, W_band,
     law : PD, COMPUTED_TORQUE or HYBRID; Kp, Kv (m, m); P (2m, 2m) and Gamma_inv (m, m)
         of the hybrid law (zeros otherwise); basis = (kinds, centers, slopes) of the fuzzy
         sets (R of them; R = 0 without a compensator)
-    visc, coul (m,) joint friction; stall, no_load_speed (m,) servo limits (inf: none)
+    visc, coul (m,) joint friction: visc qd + coul tanh(qd / coulomb_velocity); with
+        ``coulomb_velocity`` = 0 exact Coulomb friction instead: a joint slides with
+        c_i against its motion or sticks while holding it needs at most c_i, the switches
+        events of the integrator (:func:`guard`, :func:`reset`; the modes, 1 or -1
+        sliding that way, 0 stuck, NO_COULOMB without, are the state's last m entries)
+    stall, no_load_speed (m,) servo limits (inf: none)
     reference : (R, Ri) of :func:`jumpbot.kernels.references.pack`
     stops : None, or (lower, upper, k, c) (m,) each: the joint stops in the plant
         (:func:`jumpbot.joint_stops.stop_arrays`)
@@ -454,15 +629,23 @@ def pack(*, plant, model, lo, law, Kp, Kv, P, Gamma_inv, basis, W_max, W_band,
     kinds, centers, slopes = basis if R else (np.zeros(1), np.zeros(1), np.ones(1))
     stall = np.where(np.isfinite(stall), stall, 1e300)
     w0 = np.where(np.isfinite(no_load_speed), no_load_speed, 1e300)
-    scalars = [foot_angle, coulomb_velocity, W_max, W_band, compensator_sign, robust_gain]
+    exact = coulomb_velocity == 0.0
+    # exact friction: joint_torques's smoothed term gets coul = 0 (and any finite width)
+    scalars = [foot_angle, 1.0 if exact else coulomb_velocity, W_max, W_band,
+               compensator_sign, robust_gain]
     mats = tuple(_c(a) for a in (Kpl, Kmo, Kp, Kv, P, Gamma_inv))
     m = n - 1
     lower, upper, kst, cst = (np.full(m, -1e300), np.full(m, 1e300), np.zeros(m),
                               np.zeros(m)) if stops is None else stops
+    ny = 2 * n + m * R + m
+    fric = np.zeros(2 * m + 2 + 2 * ny)     # c (m), holding torques (m), memo, scratch
+    if exact:
+        fric[:m] = coul
+        coul = np.zeros(m)                  # joint_torques then adds the viscous part only
     vecs = tuple(_c(a) for a in (Ipl, gbpl, Imo, gbmo, visc, coul, stall, w0, scalars,
-                                 kinds, centers, slopes, lower, upper, kst, cst))
-    ints = np.array([n, lo, law, int(servo), int(adapt), R, int(stops is not None)],
-                    dtype=np.int64)
+                                 kinds, centers, slopes, lower, upper, kst, cst, fric))
+    ints = np.array([n, lo, law, int(servo), int(adapt), R, int(stops is not None),
+                     int(exact)], dtype=np.int64)
     ws = np.zeros(workspace_size(n, R))
     aux = np.zeros(N_AUX * (n - 1))
     Rr, Ri = reference
@@ -470,12 +653,18 @@ def pack(*, plant, model, lo, law, Kp, Kv, P, Gamma_inv, basis, W_max, W_band,
 
 
 def n_triggers(P) -> int:
-    """Number of guards of the closed loop (the reference program's triggers)."""
+    """Number of guards of the closed loop (the reference program's triggers, then with
+    exact Coulomb friction one per joint)."""
+    return reference_triggers(P) + (int(P[2][0]) - 1) * int(P[2][7])
+
+
+def reference_triggers(P) -> int:
+    """Number of the reference program's triggers (the first guards)."""
     return int(P[6][0]) - 1
 
 
 def directions(P) -> np.ndarray:
-    out = np.zeros(n_triggers(P), dtype=np.int64)
+    out = np.full(n_triggers(P), -1, dtype=np.int64)
     refs.trigger_directions(P[6], out, 0)
     return out
 
@@ -485,13 +674,32 @@ def restart(P) -> None:
     P[7][:] = refs.new_switch_state()
 
 
-def solve(P, y0, t_eval, rtol, atol, max_steps, max_events):
-    """Integrate the closed loop (see :func:`jumpbot.kernels.dopri.solver`)."""
+def solve(P, y0, t_eval, rtol, atol, max_steps, max_events, interpolate=False):
+    """Integrate the closed loop (see :func:`jumpbot.kernels.dopri.solver`).
+
+    With exact Coulomb friction (``coulomb_velocity`` = 0 in :func:`pack`) y0 ends in m
+    friction-mode slots (their values are ignored: the modes start from y0's joint rates,
+    a joint at rest stuck unless holding it needs more than its c_i), and the guards are
+    checked at the integrator's stages (dopri ``samples`` = 0), where the holding torques
+    are the stage's own evaluation. ``interpolate``: see :func:`jumpbot.kernels.dopri.solver`
+    (output samples from the steps' dense output instead of steps landing on each)."""
     restart(P)
     G = n_triggers(P)
+    samples = dopri.EVENT_SAMPLES
+    if P[2][7] == 1:
+        y0 = np.array(y0, dtype=float)
+        m = int(P[2][0]) - 1
+        n = m + 1
+        P[1][16][2 * m + 1] = 0.0
+        mo = y0.shape[0] - m
+        for i in range(m):
+            w = y0[n + 1 + i]
+            y0[mo + i] = 0.0 if w == 0.0 else float(np.sign(w))
+        settle_friction(float(t_eval[0]), y0, P)
+        samples = 0
     return dopri.solver(PARAMS)(rhs, guard, reset, y0, t_eval, rtol, atol, 0.0,
                                 int(max_steps), directions(P), np.zeros(G, dtype=np.int64),
-                                int(max_events), dopri.EVENT_SAMPLES, 0, P)
+                                int(max_events), samples, int(bool(interpolate)), P)
 
 
 @nb.njit(**_JIT)
@@ -502,7 +710,8 @@ def _aux_series(t, Y, P, ev_t, ev_i):
     k = 0
     for i in range(t.shape[0]):
         while k < ev_t.shape[0] and ev_t[k] <= t[i]:
-            refs.switch(P[7], ev_i[k] + 1, ev_t[k])
+            if ev_i[k] < P[6][0] - 1:     # friction events change y's modes, not P
+                refs.switch(P[7], ev_i[k] + 1, ev_t[k])
             k += 1
         evaluate(t[i], Y[i], dy, P[4], P[0], P[1], P[2], P[3], P[5], P[6], P[7])
         out[i] = P[4]
@@ -510,8 +719,9 @@ def _aux_series(t, Y, P, ev_t, ev_i):
 
 
 def aux_series(t, Y, P, ev_t, ev_i):
-    """aux of :func:`evaluate` at every saved state, (len(t), 8 m): (tau_cmd, tau, qdd,
-    rho_hat, a_c, q_d, qd_d, qdd_d), with the reference program switched at the events."""
+    """aux of :func:`evaluate` at every saved state, (len(t), 9 m): (tau_cmd, tau, qdd,
+    rho_hat, a_c, q_d, qd_d, qdd_d, tau_net), with the reference program switched at the
+    events."""
     restart(P)
     return _aux_series(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y),
                        P, np.ascontiguousarray(ev_t, dtype=float),

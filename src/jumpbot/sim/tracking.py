@@ -237,7 +237,8 @@ class ClosedLoop:
             stops = stop_arrays(self.true_robot, np.diag(Mq))
         return _loop.pack(plant=self.plant_model.arrays(), model=self.controller.model.arrays(),
                           lo=self.plant_model.lo, visc=self.visc, coul=self.coul,
-                          coulomb_velocity=self.uncertainty.coulomb_velocity,
+                          coulomb_velocity=(0.0 if self.uncertainty.exact_coulomb else
+                                            self.uncertainty.coulomb_velocity or 1.0),
                           stall=self.limits.stall_torque,
                           no_load_speed=self.limits.no_load_speed, servo=servo,
                           foot_angle=self.plant.foot_angle, reference=self.reference.pack(m),
@@ -278,14 +279,35 @@ def closed_loop_setup(robot: Robot, controller, reference, plant: Plant, uncerta
     b0 = np.array([plant.foot_angle, 0.0]) if plant.kind == "flat" else \
         np.asarray(plant.base0, dtype=float)
     y0 = np.concatenate([[b0[0]], q0, [b0[1]], qd0, ctrl.initial_state()])
+    if unc.exact_coulomb:   # the joints' friction modes (kernels/closed_loop.py: pack)
+        y0 = np.concatenate([y0, np.zeros(m)])
     return ClosedLoop(robot, plant, ctrl, settings, ref, unc, true_robot, plant_model, visc,
                       coul, limits, y0)
+
+
+def _events(ev_t, ev_i, ev_y_after, G0, m, kind):
+    """The Events of a compiled tracking run: reference switches (guards < G0) and, with
+    exact Coulomb friction, a joint that sticks or starts to slide (guard G0 + j; its mode,
+    the state's last m entries after the event, says which)."""
+    out = []
+    for t, i, ya in zip(ev_t, ev_i, ev_y_after):
+        i = int(i)
+        if i < G0:
+            out.append(Event(float(t), "reference switch", kind, kind,
+                             {"trigger": i, "segment": i + 1}))
+            continue
+        j = i - G0
+        mode = float(ya[len(ya) - m + j])
+        out.append(Event(float(t), "stick" if mode == 0.0 else "slip", kind, kind,
+                         {"joint": j} if mode == 0.0 else {"joint": j, "direction": mode}))
+    return out
 
 
 def track(robot: Robot | str, controller="computed_torque", reference="paper",
           duration: float = 20.0, plant: str | Plant = "flat", q0=None, qd0=None, *,
           uncertainty=None, servo: bool = False, joint_stops: bool = False,
-          solver: Solver | None = None, W_star=None, case: str | None = None) -> Trajectory:
+          solver: Solver | None = None, W_star=None, case: str | None = None,
+          dense_output: bool = False) -> Trajectory:
     """Simulate joint-space tracking control of ``robot`` and return the :class:`Trajectory`.
 
     Parameters
@@ -312,6 +334,12 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         checked (the validity flags say when a joint passes one).
     solver : Solver, optional
         Method, tolerances, step and event caps, output times.
+    dense_output : bool
+        Compiled path: True takes the output samples inside a step from its 4th-order dense
+        output, so the steps go their own way (the Section 4 hybrid case: 351 steps instead
+        of 2,008 on the 100/s grid); False (default) lands a step on every output time, as
+        before. The samples' error is of the order of the tolerances. (SciPy's path always
+        interpolates ``t_eval``.)
     W_star : (m, R), optional
         The ideal weights, for V; default 0 when the plant is exact, else unknown (V = nan).
     case : str, optional
@@ -357,21 +385,28 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
     if isinstance(ref, Program) and not use_compiled:
         raise InputError("a reference Program (switched at events) runs on the compiled path "
                          "only: use a built-in controller and method 'auto' or 'compiled'")
+    if unc.exact_coulomb and not use_compiled:
+        raise InputError("uncertainty coulomb_velocity = 0 (exact Coulomb friction, stick and "
+                         "slip as events) runs on the compiled path only: use a built-in "
+                         "controller with a reference object and method 'auto' or 'compiled', "
+                         "or a coulomb_velocity > 0")
     t_start = time.perf_counter()
     status_msg, t_fail, events = None, None, []
     if use_compiled:
         P = loop.compiled_pack(servo, joint_stops)
-        (Y, n_saved, status, t_last, _, ev_t, ev_i, ev_y, _, n_ev, nfev, nacc,
+        (Y, n_saved, status, t_last, _, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev, nacc,
          nrej) = _loop.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
-                             solver.max_events)
+                             solver.max_events, dense_output)
         Y = Y[:n_saved]
         T = t_eval[:n_saved]
         ev_t, ev_i = ev_t[:n_ev], ev_i[:n_ev]
         aux = _loop.aux_series(T, Y, P, ev_t, ev_i)
-        events = [Event(float(t), "reference switch", plant.kind, plant.kind,
-                        {"trigger": int(i), "segment": int(i) + 1}) for t, i in zip(ev_t, ev_i)]
+        events = _events(ev_t, ev_i, ev_y_after[:n_ev], _loop.reference_triggers(P), m,
+                         plant.kind)
         info = {"method": "compiled Dormand-Prince 5(4)", "nfev": int(nfev),
                 "steps": int(nacc), "rejected": int(nrej)}
+        if unc.exact_coulomb:
+            Y = Y[:, :-m]     # the friction modes: in the events
         if status not in (0, 4):
             from ..kernels.dopri import STATUS
             t_fail = float(t_last)
@@ -510,7 +545,10 @@ def _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case
         V = np.full(N, np.nan)
     # the motion in the world: the foot tip at the origin on the ground plants; in flight
     # the COM is not integrated by the joint-space plant (nan)
-    tau_net = tau - unc.friction_torque(qd) if N else tau
+    # the net joint torques on the links: the compiled path's own (a stuck joint's holding
+    # torque, the stops' torque included); the SciPy path has neither
+    tau_net = aux[:, 8 * m:9 * m] if aux.shape[1] >= 9 * m else \
+        (tau - unc.friction_torque(qd) if N else tau)
     nan2 = np.full((N, 2), np.nan)
     if plant.kind == "flight" or N == 0:
         com_pos = com_vel = foot_pos = foot_vel = nan2
