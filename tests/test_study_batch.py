@@ -52,8 +52,9 @@ def test_study_metrics_equal_the_trajectory_metrics():
     assert df["sample"].tolist() == [0, 1, 2] and df["error"].isna().all()
     for _, row in df.iterrows():
         unc = parse_uncertainty(f"default,mass={row['mass']!r}")
+        # the study's default: output samples from the steps' dense output
         tr = track(robot, ControllerSettings("hybrid", Kp=row["Kp"], Kv=1.0), "paper",
-                   DURATION, Plant("flat"), uncertainty=unc, servo=True)
+                   DURATION, Plant("flat"), uncertainty=unc, servo=True, dense_output=True)
         half = DURATION / 2
         assert row["rms"] == pytest.approx(math.sqrt(np.mean(tr.rms_error() ** 2)),
                                            rel=0, abs=1e-9)

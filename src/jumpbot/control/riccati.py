@@ -30,6 +30,8 @@ Asking for it raises an :class:`~jumpbot.errors.InputError` that says so.
 
 from __future__ import annotations
 
+import dataclasses
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,17 +54,18 @@ def as_gain_matrix(name: str, value, m: int, *, allow_zero: bool = False) -> np.
                          f"{m} x {m} matrix") from None
     if a.ndim == 0:
         a = np.full(m, float(a))
+    d = None
     if a.ndim == 1:
         if a.size != m:
             raise InputError(f"{name} has {a.size} entries: expected {m} (one per joint)")
-        a = np.diag(a)
+        d, a = a, np.diag(a)
     if a.shape != (m, m):
         raise InputError(f"{name} has shape {a.shape}: expected a number, ({m},) or ({m}, {m})")
     if not np.all(np.isfinite(a)):
         raise InputError(f"{name} = {a.tolist()}: must be finite")
-    if not np.allclose(a, a.T, rtol=1e-12, atol=1e-12):
+    if d is None and not (a == a.T).all() and not np.allclose(a, a.T, rtol=1e-12, atol=1e-12):
         raise InputError(f"{name} = {a.tolist()}: must be symmetric")
-    w = np.linalg.eigvalsh(a)
+    w = d if d is not None else np.linalg.eigvalsh(a)   # a diagonal's eigenvalues: itself
     if (w.min() < 0) if allow_zero else (w.min() <= 0):
         raise InputError(f"{name} = {a.tolist()}: must be positive "
                          f"{'semi-' if allow_zero else ''}definite (smallest eigenvalue "
@@ -130,6 +133,22 @@ def solve_riccati(Kp, Kv, Q, form: str = "care", attenuation: float | None = Non
     Kp = as_gain_matrix("Kp", Kp, m)
     Kv = as_gain_matrix("Kv", Kv, m)
     Q = as_gain_matrix("Q", Q, 2 * m)
+    # a study builds thousands of controllers with the same gains: solve each equation once
+    key = (form, m, Kp.tobytes(), Kv.tobytes(), Q.tobytes(), attenuation, robust_weight)
+    hit = _SOLVED.get(key)
+    if hit is not None:
+        return dataclasses.replace(hit, P=hit.P.copy())
+    sol = _solve(Kp, Kv, Q, m, form, attenuation, robust_weight)
+    if len(_SOLVED) >= 512:
+        _SOLVED.clear()
+    _SOLVED[key] = sol
+    return dataclasses.replace(sol, P=sol.P.copy())
+
+
+_SOLVED: dict = {}
+
+
+def _solve(Kp, Kv, Q, m, form, attenuation, robust_weight) -> RiccatiSolution:
     A, B = error_dynamics(Kp, Kv)
     robust = 0.0
     if form == "care":

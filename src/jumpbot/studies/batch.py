@@ -111,18 +111,19 @@ def prepare_run(robot: Robot, run: TrackRun, ref, plant: Plant, servo: bool):
     return loop.compiled_pack(servo), loop.y0, loop.limits
 
 
-def _one(P, y0, t_eval, solver):
+def _one(P, y0, t_eval, solver, dense_output=False):
     """Integrate one pack (the compiled solver releases the GIL) and its output series."""
     (Y, n_saved, status, t_last, _, ev_t, ev_i, _, _, n_ev, nfev, nacc,
      nrej) = _loop.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
-                         solver.max_events)
+                         solver.max_events, dense_output)
     aux = _loop.aux_series(t_eval[:n_saved], Y[:n_saved], P, ev_t[:n_ev], ev_i[:n_ev])
     return Y, int(n_saved), int(status), float(t_last), aux, (int(nfev), int(nacc), int(nrej))
 
 
 def track_batch(robot: Robot | str, runs, reference="paper", duration: float = 20.0,
                 plant: str | Plant = "flat", *, servo: bool = False,
-                solver: Solver | None = None, threads: int = 1) -> BatchResult:
+                solver: Solver | None = None, threads: int = 1,
+                dense_output: bool = False) -> BatchResult:
     """Integrate many tracking runs of one scenario in one compiled, threaded call.
 
     Parameters
@@ -137,6 +138,8 @@ def track_batch(robot: Robot | str, runs, reference="paper", duration: float = 2
     threads : int
         Threads sharing the samples (the compiled integrator releases the GIL, so each
         thread runs on its own core).
+    dense_output : bool
+        As in :func:`jumpbot.track` (output samples from the steps' dense output).
 
     Returns
     -------
@@ -158,7 +161,7 @@ def track_batch(robot: Robot | str, runs, reference="paper", duration: float = 2
     runs = list(runs)
     B, N, n = len(runs), t_eval.size, robot.n
     packs = [prepare_run(robot, r, ref, plant, servo) for r in runs]
-    work = lambda p: _one(p[0], p[1], t_eval, solver)  # noqa: E731
+    work = lambda p: _one(p[0], p[1], t_eval, solver, dense_output)  # noqa: E731
     threads = max(1, min(int(threads), B))
     if threads == 1:
         outs = [work(p) for p in packs]

@@ -188,7 +188,7 @@ class TrackScenario(Scenario):
                 "uncertainty": "none", "Kp": 2.0, "Kv": 1.0, "Q": 10.0, "Gamma": 8.0,
                 "riccati": "care", "attenuation": 0.0, "W_max": 50.0, "q0": None,
                 "qd0": None, "rtol": 1e-9, "atol": 1e-11, "max_steps": 2_000_000,
-                "output_rate": 100.0}
+                "output_rate": 100.0, "dense_output": True}
     metrics = ("rms", "rms_second_half", "rms_second_half_worst_joint", "max_error",
                "final_error", "peak_torque", "peak_torque_ratio", "saturated_fraction",
                "joint_limit_violation", "steps")
@@ -259,7 +259,8 @@ class TrackScenario(Scenario):
         runs, errors = self.build_all(fixed, rows)
         good = [r for r in runs if r is not None]
         res = track_batch(robot, good, fixed["reference"], fixed["duration"], plant,
-                          servo=bool(fixed["servo"]), solver=solver, threads=threads)
+                          servo=bool(fixed["servo"]), solver=solver, threads=threads,
+                          dense_output=bool(fixed["dense_output"]))
         out, k = [], 0
         lo, hi = np.asarray(robot.joint_lower), np.asarray(robot.joint_upper)
         for err in errors:
