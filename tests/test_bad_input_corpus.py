@@ -392,7 +392,7 @@ PY_ERRORS = [
     ("uncertainty-payload-nan", _unc("payload=nan"), ("payload", "finite")),
     ("uncertainty-payload-negative", _unc("payload=-1"), ("payload", ">= 0")),
     ("uncertainty-payload-at", _unc("payload_at=2"), ("payload_at", "[0, 1]")),
-    ("uncertainty-coulomb-velocity", _unc("coulomb_velocity=0"), ("coulomb_velocity", "> 0")),
+    ("uncertainty-coulomb-velocity", _unc("coulomb_velocity=-0.01"), ("coulomb_velocity", ">= 0")),
     ("uncertainty-not-a-string", _unc(5), ("uncertainty", "string")),
     ("uncertainty-mass-zero", lambda: jumpbot.uncertainty.parse_uncertainty("mass=0").apply(
         PAPER), ("mass", "> 0")),
