@@ -45,7 +45,7 @@ from ..model import Robot
 from ..servo import servo_limits
 from .equations import phase_functions
 
-__all__ = ["Mesh", "Problem", "build", "interpolate", "PHASES"]
+__all__ = ["Mesh", "Problem", "build", "interpolate", "integrated_position", "PHASES"]
 
 PHASES = ("flat", "stance", "flight")
 SUBPOINTS = (0.1, 0.2, 0.3, 0.4, 0.6, 0.7, 0.8, 0.9)
@@ -92,6 +92,24 @@ def interpolate(x0, xm, x1, f0, fm, f1, u0, um, u1, h, sig):
     xdot = f0 * w0 + fm * wm + f1 * w1
     del xm
     return x, xdot, u0 * w0 + um * wm + u1 * w1
+
+
+def integrated_position(s0, v0, vm, v1, a0, am, a1, h, sig):
+    """The position whose rate is the Hermite-Simpson state's velocity part: s0 plus the
+    integral of the cubic velocity (through v0, vm, v1 with the rate the quadratic through
+    a0, am, a1) from the interval's start to ``sig``; a quartic.
+
+    The cubic position of :func:`interpolate` has the quadratic through the velocities at
+    the nodes and midpoint as its rate, not the cubic velocity itself, so position, velocity
+    and acceleration there are not one function and its derivatives. This quartic is: its
+    rate is the velocity, its second derivative the acceleration, and at the interval's end
+    it is the node's position (Simpson's rule, which the collocation imposes, is exact on
+    the cubic velocity).
+    """
+    del vm
+    a = (-3 * a0 + 4 * am - a1)
+    c = (2 * a0 - 4 * am + 2 * a1)
+    return s0 + h * (v0 * sig + h * (a0 * sig**2 / 2 + a * sig**3 / 6 + c * sig**4 / 12))
 
 
 class _NLP:

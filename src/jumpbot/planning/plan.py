@@ -113,10 +113,14 @@ class Plan:
         """The COM's rise from the start to the apex over what the work bound allows."""
         return (self.apex - self.start_com_height) / (self.apex_bound - self.start_com_height)
 
-    def dense(self, per_interval: int = 10, phases=_col.PHASES):
+    def dense(self, per_interval: int = 10, phases=_col.PHASES, positions: str = "hermite"):
         """The plan on ``per_interval`` points per collocation interval, through the
         Hermite-Simpson interpolants (cubic state, quadratic torque): (t, phase, s, sd,
-        sdd, tau)."""
+        sdd, tau). ``positions="integrated"``: s is instead the integral of the cubic
+        velocity (:func:`~jumpbot.planning.collocation.integrated_position`), so that s,
+        sd and sdd are one function and its derivatives (what a reference table needs)."""
+        if positions not in ("hermite", "integrated"):
+            raise InputError(f"positions = {positions!r}: must be 'hermite' or 'integrated'")
         n = self.robot.n
         T, PH, S, SD, SDD, U = [], [], [], [], [], []
         t0 = 0.0
@@ -136,6 +140,10 @@ class Plan:
                     for sg in sig:
                         xx, xd, uu = _col.interpolate(x[a], x[b], x[c], f[a], f[b], f[c], u[a],
                                                       u[b], u[c], h, sg)
+                        if positions == "integrated":
+                            xx = xx.copy()
+                            xx[:n] = _col.integrated_position(x[a, :n], *x[[a, b, c], n:],
+                                                              *f[[a, b, c], n:], h, sg)
                         T.append(t0 + (k + sg) * h)
                         PH.append(p)
                         S.append(xx[:n])
@@ -169,7 +177,7 @@ class Plan:
         from ..references import CaptureReference, Switch, TabulatedReference
 
         m = self.robot.n - 1
-        t, ph, S, SD, SDD, _ = self.dense(per_interval)
+        t, ph, S, SD, SDD, _ = self.dense(per_interval, positions="integrated")
         push = ph != "flight"
         tp, keep = _unique_times(t[push])
         push_ref = TabulatedReference(tp, S[push][keep, 1:], SD[push][keep, 1:],
