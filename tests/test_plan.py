@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pytest
 
 import jumpbot
@@ -42,13 +43,36 @@ def test_height_replay_reaches_planned_apex(height_plan):
     assert abs(c["relative_error"]["jump_height"]) < 0.05, c
 
 
-@pytest.mark.xfail(reason="distance plans do not replay yet: the simulated flat foot rolls "
-                          "onto its tip long before the planned roll (see the report)",
-                   strict=False)
 def test_distance_replay_reaches_planned_distance():
     p = plan("paper", "distance", progress=False)
     c = p.compare(p.replay())
+    assert c["replayed"].get("distance") is not None, c["status"]
     assert abs(c["relative_error"]["distance"]) < 0.02, c
+    assert abs(c["relative_error"]["apex"]) < 0.02, c
+    # lands in the planned posture
+    assert c["relative_error"]["touchdown_q_max_abs"] < 0.02, c
+
+
+def test_reference_table_is_the_plans_interpolant(height_plan):
+    # q, qd and qdd of the replay's tables are one function and its derivatives (the
+    # position integrated from the cubic velocity): the quintic tables through them then
+    # reproduce the plan at any density, and the positions agree with the plan's points
+    from jumpbot.planning import collocation as col
+
+    p = height_plan
+    t, ph, S, SD, SDD, _ = p.dense(12, positions="integrated")
+    for phase in col.PHASES:
+        k = ph == phase
+        tt, q, qd, qdd = t[k], S[k], SD[k], SDD[k]
+        dt = np.diff(tt)
+        # trapezoid rules on the samples: rate of the position, rate of the velocity
+        np.testing.assert_allclose(np.diff(q, axis=0), 0.5 * dt[:, None] * (qd[1:] + qd[:-1]),
+                                   atol=2e-5)
+        np.testing.assert_allclose(np.diff(qd, axis=0),
+                                   0.5 * dt[:, None] * (qdd[1:] + qdd[:-1]), atol=2e-3)
+        nodes = np.flatnonzero(p.phase == phase)[::2]
+        np.testing.assert_allclose(np.interp(p.t[nodes], tt, q[:, 1]), p.s[nodes, 1],
+                                   atol=1e-12)
 
 
 @pytest.mark.skipif(not SLOW, reason="a fine solve (a minute on 2 cores): JUMPBOT_SLOW_TESTS=1")

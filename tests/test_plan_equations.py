@@ -80,6 +80,25 @@ def test_flat_foot_matches_kernel(robot):
         _close(tg, ref.ground_torque)
 
 
+def test_contact_force_of_a_motion_matches_kernel(robot):
+    # the ground force and torque a motion needs (the planner's between-the-points contact
+    # conditions): on the kernel's own flat and pinned solutions, whatever the torques
+    P = phase_functions(robot)
+    for kind, seed in (("flat", 3), ("stance", 4)):
+        for s, sd, tau in _states(robot, seed=seed):
+            if kind == "flat":
+                s[0] = sd[0] = 0.0
+            ref = jumpbot.forward_dynamics(robot, kind, s_to_theta(s), s_to_theta(sd), tau)
+            alpha = np.asarray(ref.alpha, float)
+            sdd = np.r_[alpha[0], np.diff(alpha)]   # theta = E s
+            F, tg = _ev(P.contact, s, sd, sdd)
+            _close(F, ref.ground_force)
+            # a sum of the n rows' terms: its round-off is that of the force times the reach
+            scale = max(1.0, float(np.abs(F).max()) * float(np.sum(robot.lengths)))
+            np.testing.assert_allclose(tg, np.ravel(ref.ground_torque), rtol=0,
+                                       atol=10 * ALGEBRA * scale)
+
+
 def test_chain_points_match_kinematics(robot):
     P = phase_functions(robot)
     for s, sd, _ in _states(robot, seed=3):

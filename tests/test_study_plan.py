@@ -83,10 +83,16 @@ def test_a_plan_study_file_parses_and_refuses_bad_ranges():
         parse_study({"scenario": "plan", "vary": {"stall": {"values": [0.0, 1.0]}}})
 
 
-def test_a_replay_that_does_not_fly_is_said():
-    # measured: the coarse mesh's plan for 0.9 x stall tips over in the simulator before it
-    # lifts off; the row keeps the plan's numbers and says why it is not valid
+def test_a_replay_that_does_not_fly_is_said(monkeypatch):
+    # a replay that ends before lift-off (plans replay since their tables are the plan's
+    # own interpolant, so the run is cut short here): the row keeps the plan's numbers and
+    # says why it is not valid
+    from jumpbot.planning.plan import Plan
+
+    replay = Plan.replay
+    monkeypatch.setattr(Plan, "replay", lambda self, **kw: replay(self, duration=0.01,
+                                                                 require_progress=False, **kw))
     out = SCEN.run(_fixed(replay=True), [{"stall": 0.9}], SCEN.metrics)[0]
     assert out["jump_height"] > 0
-    assert out["valid"] is False and out["error"].startswith("replay: no flight (ended: ")
+    assert out["valid"] is False and out["error"].startswith("replay: no flight (")
     assert math.isnan(out["replayed_apex"])

@@ -26,9 +26,18 @@ plant's model, :mod:`jumpbot.servo`: braking has the box only), at the nodes, mi
 and at tenths of every interval (the interpolants); joint limits at every
 point; in contact the normal force >= 0 and the friction cone |F_x| <= mu F_y; while flat
 the centre of pressure on the foot, 0 <= tau_ground <= l_1 F_y, and zero at the end (the
-foot rolls onto its tip); lift-off where F_y = 0; every point of the chain above the
+foot rolls onto its tip); lift-off where F_y = 0, the flight's first torques lifting the
+tip (the pinned stance would need the ground to pull); every point of the chain above the
 ground (a clearance for the joints); in flight the COM's parabola from the lift-off state
 (exact; not collocated).
+
+Between the points. The contact conditions (normal force, friction cone, centre of
+pressure) and the flight's ground clearance are imposed at the same tenths of every
+interval as the servo limits, on the motion the replay follows: the position integrated
+from the cubic velocity (:func:`integrated_position`), that velocity and the quadratic
+acceleration, which are the jump program's reference tables; the ground force there is
+the one that motion needs (``PhaseFunctions.contact``), the force computed torque on the
+exact model makes the simulated ground exert.
 """
 
 from __future__ import annotations
@@ -299,12 +308,25 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                 work += h / 6 * (pw[0] + 4 * pw[1] + pw[2])
             # the servo limits at the quarter points, through the interpolants
             for sig in SUBPOINTS:
-                x, _, u = interpolate(X[:, a], X[:, b_], X[:, c], f0, fm, f1, U[:, a], U[:, b_],
-                                      U[:, c], h, sig)
+                x, xd, u = interpolate(X[:, a], X[:, b_], X[:, c], f0, fm, f1, U[:, a], U[:, b_],
+                                       U[:, c], h, sig)
                 _servo_rows(nlp, u, x[n + 1:], stall, w0, p)
+                if p != "flight":
+                    # the contact conditions between the points too, on the ground force the
+                    # motion itself needs: the reference tables are these interpolants (the
+                    # position integrated from the velocity), and computed torque on the
+                    # exact model realises their accelerations, so this is the force the
+                    # replay's ground exerts (not the forward dynamics of the interpolated
+                    # torque, which differs from it by the collocation defect)
+                    sx = integrated_position(S[:, a], SD[:, a], SD[:, b_], SD[:, c],
+                                             f0[n:], fm[n:], f1[n:], h, sig)
+                    Fi, tgi = P.contact(sx, x[n:], xd[n:])
+                    _contact_rows(nlp, Fi, tgi, p, (k + sig) / N,
+                                  p == "flat" and k == N - 1 and sig > 0.5, mu, M * g,
+                                  force_margin, cop_margin * l1, l1, " (between the points)")
         for j in range(K):
             _servo_rows(nlp, U[:, j], SD[1:, j], stall, w0, p)
-        blocks[p] = dict(T=T, S=S, SD=SD, U=U, F=F_all, tg=tg_all, N=N)
+        blocks[p] = dict(T=T, S=S, SD=SD, U=U, F=F_all, tg=tg_all, N=N, f=f_all)
         # torque smoothness: the squared change between neighbouring points, per stall^2
         # (a bang-bang chatter at the mesh's scale would satisfy the contact constraints at
         # the points and break them in between, where the simulator also goes)
@@ -320,25 +342,16 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                 last = j == K - 1
                 if p == "stance" and last:
                     nlp.eq(F[1] / (M * g), "lift-off: F_y = 0")
-                elif p == "stance" and j / (K - 1) > 1.0 - RELEASE:
-                    nlp.con(F[1] / (M * g), 0.0, np.inf, f"{p} F_y >= 0")
+                    nlp.le((F[0] - mu * F[1]) / (M * g), f"{p} friction")
+                    nlp.le((-F[0] - mu * F[1]) / (M * g), f"{p} friction")
+                elif p == "flat" and last:
+                    nlp.eq(tg / (M * g * l1), "flat end: centre of pressure at the tip")
+                    _contact_rows(nlp, F, None, p, 1.0, True, mu, M * g, force_margin,
+                                  cop_margin * l1, l1, "")
                 else:
-                    # pressed by force_margin m g before the last interval: the simulator
-                    # lifts off wherever the normal force reaches zero
-                    nlp.con(F[1] / (M * g), force_margin, np.inf, f"{p} F_y >= margin")
-                nlp.le((F[0] - mu * F[1]) / (M * g), f"{p} friction")
-                nlp.le((-F[0] - mu * F[1]) / (M * g), f"{p} friction")
+                    _contact_rows(nlp, F, tg, p, j / (K - 1), False, mu, M * g, force_margin,
+                                  cop_margin * l1, l1, "")
                 if p == "flat":
-                    if last:
-                        nlp.eq(tg / (M * g * l1), "flat end: centre of pressure at the tip")
-                    else:
-                        # inside the foot by cop_margin l_1 until the end: the simulator rolls
-                        # the foot (or tips it) as soon as the centre of pressure reaches an edge
-                        e = cop_margin * l1
-                        nlp.con((tg - e * F[1]) / (M * g * l1), 0.0, np.inf,
-                                "centre of pressure inside the foot (tip side)")
-                        nlp.le((tg - (l1 - e) * F[1]) / (M * g * l1),
-                               "centre of pressure inside the foot (heel side)")
                     nlp.con(py[2:], clearance, np.inf, "flat clearance")
                 else:
                     nlp.con(py[1:2], 0.0, np.inf, "stance: the heel above the ground")
@@ -374,6 +387,30 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         else:
             nlp.con(ys[0:1], 0.0 if j > 0 else -1e-9, np.inf, "flight: tip above the ground")
             nlp.con(ys[1:], clearance if j > 0 else 0.0, np.inf, "flight clearance")
+        if j % 2 == 0 and j < Kf - 1:
+            # between the points too (the table the replay follows): the tip above the
+            # ground, the rest of the chain above it by the clearance
+            k, Nf = j // 2, lb["N"]
+            f0, fm, f1 = lb["f"][j], lb["f"][j + 1], lb["f"][j + 2]
+            Xf = ca.vertcat(lb["S"], lb["SD"])
+            for sig in SUBPOINTS:
+                x, _, _ = interpolate(Xf[:, j], Xf[:, j + 1], Xf[:, j + 2], f0, fm, f1, 0, 0, 0,
+                                      Tf / Nf, sig)
+                sx = integrated_position(lb["S"][:, j], lb["SD"][:, j], lb["SD"][:, j + 1],
+                                         lb["SD"][:, j + 2], f0[n:], fm[n:], f1[n:], Tf / Nf,
+                                         sig)
+                ti = Tf * (k + sig) / Nf
+                _, pyi, _, _, reli, _ = P.points(sx, x[n:])
+                ysi = pyi + c_lo[1] + v_lo[1] * ti - 0.5 * g * ti * ti - reli[1]
+                nlp.con(ysi[0:1], 0.0, np.inf, "flight: tip above the ground (between the points)")
+                nlp.con(ysi[1:], clearance, np.inf, "flight clearance (between the points)")
+    # lift-off: the flight's first torques must lift the tip, i.e. hold it down only by a
+    # pull of the ground (the normal force the pinned stance would need under them, by
+    # force_margin m g below zero): at the stance's end the normal force is zero, so with
+    # the torque free to jump there the tip's acceleration in flight has either sign, and a
+    # tip that accelerates down touches down again at once (the simulator's lift-off)
+    F_pull, _ = P.contact(lb["S"][:, 0], lb["SD"][:, 0], lb["f"][0][n:])
+    nlp.le(F_pull[1] / (M * g) + force_margin, "lift-off: the flight's torques lift the tip")
     t_end = Tf
     apex_h = c_lo[1] + v_lo[1] ** 2 / (2 * g)
     nlp.con(v_lo[1], 0.0, np.inf, "lift-off upwards")
@@ -442,6 +479,27 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                                  q_start=None if q_start is None else list(q_start),
                                  q_land=q_land if q_land is None or isinstance(q_land, str)
                                  else list(q_land), measure=measure))
+
+
+def _contact_rows(nlp, F, tg, p, phi, rolling, mu, mg, force_margin, e, l1, where):
+    """The contact conditions at one point of the flat or pinned stance, ``phi`` of the way
+    through the phase: the normal force above force_margin m g (in the stance's last
+    :data:`RELEASE` only >= 0: lift-off is where it reaches zero), the friction cone, and
+    while flat (``tg`` given) the centre of pressure e inside either end of the foot
+    (``rolling``, after the last interval's midpoint: only inside the foot, it reaches the
+    tip at the phase's end: the simulator rolls the foot, or tips it, as soon as the centre
+    of pressure reaches an edge)."""
+    if p == "stance" and phi > 1.0 - RELEASE:
+        nlp.con(F[1] / mg, 0.0, np.inf, f"{p} F_y >= 0{where}")
+    else:
+        nlp.con(F[1] / mg, force_margin, np.inf, f"{p} F_y >= margin{where}")
+    nlp.le((F[0] - mu * F[1]) / mg, f"{p} friction{where}")
+    nlp.le((-F[0] - mu * F[1]) / mg, f"{p} friction{where}")
+    if p == "flat" and tg is not None:
+        nlp.con((tg - (0.0 if rolling else e) * F[1]) / (mg * l1), 0.0, np.inf,
+                f"centre of pressure inside the foot (tip side){where}")
+        nlp.le((tg - (l1 - e) * F[1]) / (mg * l1),
+               f"centre of pressure inside the foot (heel side){where}")
 
 
 def _servo_rows(nlp, u, w, stall, w0, p):

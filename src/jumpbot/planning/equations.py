@@ -164,6 +164,11 @@ class PhaseFunctions:
     flat : (s, sd, tau) -> (sdd (n), ground_force (2), ground_torque (1)); link 1 held,
         s_1 and sd_1 must be 0 (sdd_1 = 0)
     stance : the same, pinned at the foot tip with a passive pivot (ground torque 0)
+    contact : (s, sd, sdd) -> (ground_force (2), ground_torque (1)): what the ground must
+        exert for the motion (s, sd, sdd) with the foot tip at rest, whatever the torques
+        (inverse dynamics of the whole chain: the COM's acceleration and the sum of the
+        stance rows, in which the joint torques cancel); on a flat or pinned solution it
+        equals the forward functions' force and torque
     flight : (s, sd, tau) -> sdd (n); the COM falls freely
     points : (s, sd) -> (px, py, vx, vy (n+1 each), com (2), com_vel (2)) relative to the tip
     impact : (s, sd, com_vel) -> (impulse (2), sd_plus (n), com_vel_plus (2)), sticking
@@ -191,6 +196,21 @@ class PhaseFunctions:
             F = ca.vertcat(m * out[n], m * (out[n + 1] + g))   # F = m (c'' + g e_y)
             setattr(self, name, ca.Function(name, [s, sd, tau], [sdd, F, out[n + 2]],
                                             ["s", "sd", "tau"], ["sdd", "F", "tau_ground"]))
+        # the ground's force and torque that a motion (s, sd, sdd) on the ground needs, the
+        # torques not entering: F = m (c'' + g e_y), and the sum of the stance rows of
+        # M alpha = r (the joint torques cancel in it, the ground's torque on link 1 stays)
+        sdd = ca.SX.sym("sdd", n)
+        al = _theta(sdd)
+        M = np.empty((n, n), dtype=object)
+        r = np.empty(n, dtype=object)
+        cs, sn = np.empty(n, dtype=object), np.empty(n, dtype=object)
+        terms(_obj(th, n), _obj(om, n), np.zeros(n - 1), 0.0, Ks, I, gb, gb, n, False, False,
+              M, r, cs, sn)
+        tg = sum(M[j, k] * al[k] for j in range(n) for k in range(n)) - sum(r[j] for j in range(n))
+        ax = sum(b[j] * (-sn[j] * al[j] - cs[j] * om[j] * om[j]) for j in range(n))
+        ay = sum(b[j] * (cs[j] * al[j] - sn[j] * om[j] * om[j]) for j in range(n))
+        self.contact = ca.Function("contact", [s, sd, sdd], [ca.vertcat(m * ax, m * (ay + g)), tg],
+                                   ["s", "sd", "sdd"], ["F", "tau_ground"])
         M = np.empty((n, n), dtype=object)
         r = np.empty(n, dtype=object)
         terms(_obj(th, n), _obj(om, n), _obj(tau, n - 1), 0.0, Kf, I, np.zeros(n),
