@@ -169,9 +169,11 @@ class Plan:
         ``flight`` (the planned flight, from the lift-off the simulation finds; until the
         apex for a height plan, the landing otherwise), then capture stages that hold the
         landing posture (toe pointed for a height plan), absorb on the toe and stand. The
-        tables are the plan's interpolants sampled ``per_interval`` times per interval
-        (q, qd and qdd = the dynamics' accelerations). The default controller is the
-        program default (computed torque, K_p = 400, K_v = 40).
+        tables are the plan's interpolants sampled ``per_interval`` times per interval:
+        qd the cubic velocity, qdd its rate (the quadratic through the dynamics'
+        accelerations) and q its integral (``dense(positions="integrated")``), so that the
+        quintic tables reproduce the interpolant itself at any density. The default
+        controller is the program default (computed torque, K_p = 400, K_v = 40).
         """
         from ..jumps import LAND_TIME, TOE_POINT, JumpProgram, Stage
         from ..references import CaptureReference, Switch, TabulatedReference
