@@ -9,7 +9,11 @@ Two measurements in one run, all from Python (issue 2's speed targets):
    stance against ``pin.forwardDynamics(model, data, q, v, tau, J, gamma)``, Pinocchio's
    contact solve with the foot tip's 2-row Jacobian handed to it (constant for this model,
    whose base is at the foot tip; drift gamma = 0); the flat foot against ``pin.aba`` of a
-   fixed-base model of links 2..n (link 1 welded to the ground). timeit, best of REPEAT
+   fixed-base model of links 2..n (link 1 welded to the ground), the issue's target; and,
+   for scale, against the Pinocchio call that returns what the flat call returns (the
+   accelerations and the ground's force and torque on the foot): ``pin.forwardDynamics``
+   on the floating-base model with link 1's pose held (3 rows: x, y, angle; no drift),
+   its ``lambda_c`` the ground force and torque. timeit, best of REPEAT
    runs (the contenders' runs interleaved, calls per run calibrated to >= 0.2 s), in
    microseconds per call. Target: jumpbot / Pinocchio <= 1.0 on every line.
 2. a batch of 100,000 random states: one jumpbot batch call against a Python loop of
@@ -113,6 +117,15 @@ def main() -> int:
     vf = np.ascontiguousarray(np.diff(om_f))
     fl = jumpbot.forward_dynamics(robot, "flat", th_f, om_f, tau)
     flat_diff = np.max(np.abs(fl.alpha[1:] - np.cumsum(pin.aba(fmodel, fdata, qf, vf, tau))))
+    # the same outputs from Pinocchio: link 1 held on the floating-base model
+    J3 = np.zeros((3, n + 2))
+    J3[0, 0] = J3[1, 1] = J3[2, 2] = 1.0
+    gamma3 = np.zeros(3)
+    qh, vh = pm.to_pinocchio(th_f, om_f)
+    a_h = pin.forwardDynamics(pmodel, pdata, qh, vh, tau_pin, J3, gamma3)
+    held_diff = max(np.max(np.abs(fl.alpha - pm.absolute_rates(a_h))),
+                    np.max(np.abs(fl.ground_force - pdata.lambda_c[:2])),
+                    abs(float(fl.ground_torque) - float(pdata.lambda_c[2])))
     fd = jumpbot.forward_dynamics
     fd(robot, "flight", theta, omega, tau, com_vel=com_vel)
 
@@ -126,8 +139,10 @@ def main() -> int:
         lambda: pin.forwardDynamics(pmodel, pdata, qs, vs, tau_pin, J2, gamma),
         lambda: fd(robot, "flat", th_f, om_f, tau),
         lambda: pin.aba(fmodel, fdata, qf, vf, tau),
+        lambda: pin.forwardDynamics(pmodel, pdata, qh, vh, tau_pin, J3, gamma3),
     ])
-    t_jb, t_top, t_topv, t_pin, t_mj, t_st, t_pst, t_fl, t_pfl = (1e6 * t for t in times)
+    t_jb, t_top, t_topv, t_pin, t_mj, t_st, t_pst, t_fl, t_pfl, t_phl = \
+        (1e6 * t for t in times)
 
     # -- 2. a batch ---------------------------------------------------------------------------
     TH = rng.uniform(-np.pi, np.pi, (BATCH, n))
@@ -192,12 +207,14 @@ def main() -> int:
         ("stance: pin.forwardDynamics(model, data, q, v, tau, J, 0)", t_pst, 1.0, ""),
         ('flat:   forward_dynamics(robot, "flat", ...)', t_fl, r_fl, tgt(r_fl)),
         ("flat:   pin.aba of the fixed-base model of links 2..n", t_pfl, 1.0, ""),
+        ("flat:   pin.forwardDynamics, link 1 held (the same outputs)", t_phl, t_phl / t_pfl,
+         f"(flat / this: {t_fl / t_phl:.2f})"),
     ]
     for name, t, r, tg in rows:
         print(f"   {name:<60} {t:9.3f} {r:7.2f}  {tg}")
     print("   (ratios: flight / pin.aba, stance / pin.forwardDynamics, flat / fixed-base aba)")
     print(f"   max |alpha - alpha_pin| flight {single_diff:.2e}, stance {stance_diff:.2e} "
-          f"(alpha and ground force), flat {flat_diff:.2e}")
+          f"(alpha and ground force), flat {flat_diff:.2e} (held: {held_diff:.2e})")
     print()
     print(f"2. a batch of {BATCH:,} random states (best of {BATCH_REPEAT}, interleaved)")
     print(f"   {'call':<52} {'s':>9} {'speed-up':>10}  target")
@@ -218,7 +235,7 @@ def main() -> int:
         if r > SINGLE_TARGET:
             print(f"   FAIL: {k} single call {r:.2f} x its Pinocchio equivalent "
                   f"(target <= {SINGLE_TARGET:.1f})")
-    ok_single = ok_single and max(stance_diff, flat_diff) < 1e-9
+    ok_single = ok_single and max(stance_diff, flat_diff, held_diff) < 1e-9
     strict = os.environ.get("JUMPBOT_BENCH_STRICT", "") == "1"
     return 1 if strict and not (ok_single and ok_batch) else 0
 

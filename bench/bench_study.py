@@ -12,7 +12,11 @@ What is timed, in one run of this script, on the same samples:
 The case: ``paper``, hybrid controller (K_p = 2, K_v = 1, Q = 10, Gamma = 8), the paper's
 reference, flat foot, servo limits on, 20 s, default tolerances (rtol 1e-9); masses and
 inertias x U(0.8, 1.2), payload U(0, 0.02) kg, joint viscous friction U(0, 0.004) N m s/rad
-and Coulomb friction U(0, 0.01) N m, drawn at random with seed 0. The target of the issue:
+and Coulomb friction U(0, 0.01) N m, drawn at random with seed 0. The Coulomb friction is
+exact (``coulomb_velocity = 0``: stick and slip as events) and the output samples come from
+the steps' dense output (the study's default), in the study, the batch and the serial loop
+alike; the same runs with the smoothed law (tanh, 0.01 rad/s) landing a step on every
+sample, the setting before, are timed on the serial loop's samples for comparison. The target of the issue:
 10,000 such runs in at most 120 s on this 2-core machine; RUNS is 10,000 with
 ``JUMPBOT_BENCH_STUDY_RUNS=10000`` (about 20 min here), else 200 and the time of 10,000 is
 projected from the measured rate (printed as such).
@@ -22,6 +26,7 @@ Run alone as ``python bench/bench_study.py``; ``bench/run.py`` runs it with the 
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import tempfile
@@ -44,7 +49,8 @@ TARGET_RUNS, TARGET_S = 10_000, 120.0
 STUDY = {
     "scenario": "track", "samples": RUNS, "seed": 0, "sampling": "random",
     "chunk_size": CHUNK, "metrics": ["rms_second_half", "peak_torque", "steps"],
-    "fixed": {"controller": "hybrid", "duration": 20.0, "servo": True},
+    "fixed": {"controller": "hybrid", "duration": 20.0, "servo": True,
+              "uncertainty": "coulomb_velocity=0", "dense_output": True},
     "vary": {"mass": {"range": [0.8, 1.2]}, "inertia": {"range": [0.8, 1.2]},
              "payload": {"range": [0.0, 0.02]}, "viscous": {"range": [0.0, 0.004]},
              "coulomb": {"range": [0.0, 0.01]}},
@@ -72,11 +78,17 @@ def main() -> int:
 
     t0 = time.perf_counter()
     serial = [track(robot, r.controller, "paper", 20.0, Plant("flat"), q0=r.q0,
-                    uncertainty=r.uncertainty, servo=True) for r in runs]
+                    uncertainty=r.uncertainty, servo=True, dense_output=True) for r in runs]
     t_serial = (time.perf_counter() - t0) / SERIAL
     t0 = time.perf_counter()
-    batch = track_batch(robot, runs, "paper", 20.0, servo=True, threads=2)
+    batch = track_batch(robot, runs, "paper", 20.0, servo=True, threads=2, dense_output=True)
     t_batch = (time.perf_counter() - t0) / SERIAL
+    t0 = time.perf_counter()
+    smooth = [track(robot, r.controller, "paper", 20.0, Plant("flat"), q0=r.q0,
+                    uncertainty=dataclasses.replace(r.uncertainty, coulomb_velocity=0.01),
+                    servo=True) for r in runs]
+    t_smooth = (time.perf_counter() - t0) / SERIAL
+    smooth_steps = np.mean([tr.info["steps"] for tr in smooth])
     same = all(np.max(np.abs(batch.q[b, :tr.t.size] - tr.q)) <= 1e-9
                for b, tr in enumerate(serial))
     steps = batch.steps.mean()
@@ -91,6 +103,8 @@ def main() -> int:
     ok = same and projected <= TARGET_S and res.failed == 0
 
     print(f"   {'path':<52} {'runs':>6} {'wall s':>9} {'s per run':>10} {'vs loop':>8}")
+    print(f"   {'serial loop, smoothed friction, steps on the grid':<52} {SERIAL:6d} "
+          f"{t_smooth * SERIAL:9.2f} {t_smooth:10.4f} {t_serial / t_smooth:8.2f}")
     print(f"   {'serial loop of jumpbot.track':<52} {SERIAL:6d} {t_serial * SERIAL:9.2f} "
           f"{t_serial:10.4f} {1.0:8.2f}")
     print(f"   {'track_batch, 2 threads (same runs, equal to 1e-9: ' + str(same) + ')':<52} "
@@ -98,7 +112,8 @@ def main() -> int:
     print(f"   {'run_study, LocalCluster 2 workers, chunks of %d' % CHUNK:<52} {RUNS:6d} "
           f"{t_study:9.2f} {per_study:10.4f} {t_serial / per_study:8.2f}")
     chunk_t = res.results.groupby("chunk")["chunk_wall_time_s"].first().to_numpy() / CHUNK
-    print(f"   mean accepted steps per 20 s run: {steps:.0f}; failed samples: {res.failed}; "
+    print(f"   mean accepted steps per 20 s run: {steps:.0f} (smoothed friction, steps on the "
+          f"grid: {smooth_steps:.0f}); failed samples: {res.failed}; "
           f"inside the workers {np.median(chunk_t):.4f} s per run (median chunk; first "
           f"chunks {chunk_t[0]:.4f}, {chunk_t[1] if chunk_t.size > 1 else float('nan'):.4f}),"
           f" the rest is the cluster's start-up and the machine's other load")
