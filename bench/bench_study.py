@@ -16,9 +16,9 @@ and Coulomb friction U(0, 0.01) N m, drawn at random with seed 0. The Coulomb fr
 exact (``coulomb_velocity = 0``: stick and slip as events) and the output samples come from
 the steps' dense output (the study's default), in the study, the batch and the serial loop
 alike; the same runs with the smoothed law (tanh, 0.01 rad/s) landing a step on every
-sample, the setting before, are timed on the serial loop's samples for comparison. The target of the issue:
-10,000 such runs in at most 120 s on this 2-core machine; RUNS is 10,000 with
-``JUMPBOT_BENCH_STUDY_RUNS=10000`` (about 20 min here), else 200 and the time of 10,000 is
+sample, the setting before, are timed on the serial loop's samples for comparison. The
+target of the issue: 10,000 such runs in at most 120 s on this 2-core machine; RUNS is 10,000
+with ``JUMPBOT_BENCH_STUDY_RUNS=10000`` (about 100 s here), else 200 and the time of 10,000 is
 projected from the measured rate (printed as such).
 
 Run alone as ``python bench/bench_study.py``; ``bench/run.py`` runs it with the rest.

@@ -31,7 +31,6 @@ Asking for it raises an :class:`~jumpbot.errors.InputError` that says so.
 from __future__ import annotations
 
 import dataclasses
-
 from dataclasses import dataclass
 
 import numpy as np

@@ -290,7 +290,7 @@ def _events(ev_t, ev_i, ev_y_after, G0, m, kind):
     exact Coulomb friction, a joint that sticks or starts to slide (guard G0 + j; its mode,
     the state's last m entries after the event, says which)."""
     out = []
-    for t, i, ya in zip(ev_t, ev_i, ev_y_after):
+    for t, i, ya in zip(ev_t, ev_i, ev_y_after, strict=True):
         i = int(i)
         if i < G0:
             out.append(Event(float(t), "reference switch", kind, kind,
