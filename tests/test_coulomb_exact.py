@@ -187,3 +187,32 @@ def test_dense_output_samples_agree_with_steps_landing_on_them():
         np.testing.assert_allclose(b.q, a.q, rtol=0, atol=1e-7)
         np.testing.assert_allclose(b.tau, a.tau, rtol=0, atol=1e-6)
         assert b.info["steps"] < a.info["steps"]
+
+
+def test_a_stuck_joint_on_the_pinned_foot_makes_one_rigid_pendulum():
+    """The stance plant (link 1 free about the pinned foot tip): a joint held by friction
+    leaves one rigid body swinging about the tip, theta_1'' = -g sum_i m_i x_i / I_tip with
+    I_tip and the COM arms from the link data (SciPy integrates that pendulum here)."""
+    from scipy.integrate import solve_ivp
+    robot = _arm(9.81)
+    (l1, r1, m1, I1), (l2, r2, m2, I2) = [(k.length, k.com_ratio, k.mass, k.inertia)
+                                         for k in robot.links]
+    q0, th0, T = 0.7, 1.2, 0.4
+    arm2 = np.hypot(l1 + r2 * l2 * math.cos(q0), r2 * l2 * math.sin(q0))
+    I_tip = I1 + m1 * (r1 * l1) ** 2 + I2 + m2 * arm2 ** 2
+
+    def pendulum(t, y):
+        th = y[0]
+        x = m1 * r1 * l1 * math.cos(th) + m2 * (l1 * math.cos(th) + r2 * l2 * math.cos(th + q0))
+        return [y[1], -robot.gravity * x / I_tip]
+
+    t = np.linspace(0.0, T, 401)
+    ref = solve_ivp(pendulum, (0, T), [th0, 0.0], t_eval=t, rtol=1e-12, atol=1e-14).y
+    tr = track(robot, ControllerSettings("pd", Kp=0.1, Kv=0.01), StepReference(target=(q0,)),
+               T, Plant("stance", base0=(th0, 0.0)), q0=[q0],
+               uncertainty=Uncertainty(coulomb=1.0, coulomb_velocity=0.0),
+               solver=Solver(rtol=1e-11, atol=1e-13, t_eval=t))
+    assert np.all(tr.q[:, 0] == q0) and np.all(tr.qd[:, 0] == 0.0)
+    np.testing.assert_allclose(tr.theta[:, 0], ref[0], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(tr.omega[:, 0], ref[1], rtol=0, atol=1e-7)
+    assert abs(tr.theta[-1, 0] - th0) > 0.1     # it did swing
