@@ -53,6 +53,21 @@ def test_distance_replay_reaches_planned_distance():
     assert c["relative_error"]["touchdown_q_max_abs"] < 0.02, c
 
 
+def test_soft_plan_replays_its_apex_and_landing_impulse():
+    """The softest landing of a jump to a given apex: the replay reaches the apex and its
+    touchdown impulse (the simulator's sticking impact map) is the plan's (the planner's
+    CasADi impact map), both to 2 %."""
+    from jumpbot.jumps import jump_summary
+    p = plan("paper", "soft", apex=0.172, progress=False)
+    tr = p.replay()
+    c = p.compare(tr)
+    assert c["replayed"]["apex"] is not None, c["status"]
+    assert abs(c["relative_error"]["apex"]) < 0.02, c
+    planned = float(np.hypot(*p.landing_impulse))
+    assert planned > 0
+    assert jump_summary(tr)["peak_ground_impulse"] == pytest.approx(planned, rel=0.02)
+
+
 def test_reference_table_is_the_plans_interpolant(height_plan):
     # q, qd and qdd of the replay's tables are one function and its derivatives (the
     # position integrated from the cubic velocity): the quintic tables through them then
