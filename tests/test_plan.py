@@ -53,6 +53,17 @@ def test_distance_replay_reaches_planned_distance():
     assert c["relative_error"]["touchdown_q_max_abs"] < 0.02, c
 
 
+def test_apex_target_plan_replays():
+    """An apex target at least effort leaves the toe nearly at rest (the flight at its lower
+    bound): the replay still lifts off at the planned time and reaches the apex, because
+    the push-off's table runs on past the planned lift-off."""
+    p = plan("paper", "height", apex=0.172, progress=False)
+    c = p.compare(p.replay())
+    assert c["replayed"]["apex"] is not None, c["status"]
+    assert abs(c["relative_error"]["apex"]) < 0.02, c
+    assert abs(c["relative_error"]["liftoff_time"]) < 0.02, c
+
+
 def test_soft_plan_replays_its_apex_and_landing_impulse():
     """The softest landing of a jump to a given apex: the replay reaches the apex and its
     touchdown impulse (the simulator's sticking impact map) is the plan's (the planner's

@@ -165,7 +165,8 @@ class Plan:
     def to_program(self, per_interval: int = 6, controller=None):
         """A :class:`jumpbot.JumpProgram` that tracks this plan.
 
-        Stages: ``push-off`` (the flat and stance phases as one table, until lift-off),
+        Stages: ``push-off`` (the flat and stance phases as one table, and on into the
+        flight's first interval, until lift-off),
         ``flight`` (the planned flight, from the lift-off the simulation finds; until the
         apex for a height plan, the landing otherwise), then capture stages that hold the
         landing posture (toe pointed for a height plan), absorb on the toe and stand. The
@@ -180,7 +181,14 @@ class Plan:
 
         m = self.robot.n - 1
         t, ph, S, SD, SDD, _ = self.dense(per_interval, positions="integrated")
+        # the push-off's table runs on into the planned flight's first interval: the normal
+        # force reaches 0 at the planned lift-off only in the limit, and a replay that has
+        # not lifted off by the table's end would otherwise meet a reference at rest there
+        # (computed torque brakes, the normal force rises again, no lift-off: an apex target
+        # at least effort, which leaves the toe nearly at rest, never took off)
+        fl_idx = np.flatnonzero(ph == "flight")
         push = ph != "flight"
+        push[fl_idx[:per_interval + 1]] = True
         tp, keep = _unique_times(t[push])
         push_ref = TabulatedReference(tp, S[push][keep, 1:], SD[push][keep, 1:],
                                       SDD[push][keep, 1:])
