@@ -169,6 +169,9 @@ def test_exact_friction_is_refused_where_it_is_not_built():
     # without Coulomb friction the width means nothing: the smooth path, no friction events
     tr = _section4(Uncertainty(viscous=0.001, coulomb_velocity=0.0), 0.5)
     assert len(tr.events) == 0
+    py = _section4(Uncertainty(viscous=0.001, coulomb_velocity=0.0), 0.5, Solver(method="DOP853"))
+    assert np.all(np.isfinite(py.q))
+    np.testing.assert_allclose(py.q, tr.q, rtol=0, atol=1e-7)
 
 
 def test_dense_output_samples_agree_with_steps_landing_on_them():

@@ -179,6 +179,13 @@ class Uncertainty:
         return visc * qd + coul * np.tanh(qd / self.coulomb_velocity)
 
     @property
+    def smoothing_width(self) -> float:
+        """The tanh law's width, rad/s: ``coulomb_velocity``, or 1 where it is 0 (there the
+        smoothed law only ever meets zero Coulomb terms: exact friction has its own path,
+        and a width of 0 would make 0 * tanh(0 / 0) a NaN)."""
+        return float(self.coulomb_velocity) or 1.0
+
+    @property
     def exact_coulomb(self) -> bool:
         """True for exact Coulomb friction (``coulomb_velocity`` = 0) on some joint."""
         return self.coulomb_velocity == 0 and bool(np.any(np.asarray(self.coulomb) > 0))

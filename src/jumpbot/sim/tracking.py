@@ -238,7 +238,7 @@ class ClosedLoop:
         return _loop.pack(plant=self.plant_model.arrays(), model=self.controller.model.arrays(),
                           lo=self.plant_model.lo, visc=self.visc, coul=self.coul,
                           coulomb_velocity=(0.0 if self.uncertainty.exact_coulomb else
-                                            self.uncertainty.coulomb_velocity or 1.0),
+                                            self.uncertainty.smoothing_width),
                           stall=self.limits.stall_torque,
                           no_load_speed=self.limits.no_load_speed, servo=servo,
                           foot_angle=self.plant.foot_angle, reference=self.reference.pack(m),
@@ -415,7 +415,7 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
                                                     int(status), "")
     else:
         rhs, aux_fn = _python_rhs(ctrl, ref, plant_model, m, n, visc, coul,
-                                  unc.coulomb_velocity, limits, servo, plant.foot_angle)
+                                  unc.smoothing_width, limits, servo, plant.foot_angle)
         ivp_method = "DOP853" if method == "auto" else method
         T, Y, nfev, nsteps, status_msg, t_fail, _ = solve_ivp_stepwise(
             rhs, y0, t_eval, ivp_method, solver.rtol, solver.atol, int(solver.max_steps))
