@@ -8,18 +8,16 @@ A landing, checked from the physics of the run rather than recorded numbers:
   distance from the foot tip between 0 and the foot's length);
 - the validity check finds no pulling ground and no centre of pressure off the foot.
 
-humanoid4 lands. paper does not yet: its two-joint push-off cannot keep the angular
-momentum about the COM at zero, the foot rolls onto its tip while the knee servo saturates,
-and the chain pivots forward about the tip; the capture point at the heel strike lies
-beyond the foot (see the xfail's reason). The paper test is strict, so it reports XPASS
-(a failure) the day a program makes paper land, and the mark must then go.
+Both land. paper's default program is the deepest of its squats that lands in its own
+nominal simulation (jumpbot.jumps.lands, crouch 0.32, a 2.3 mm hop): the deeper ones ask
+the knee for 1.4 to 1.7 times the MG995's no-load speed, the foot rolls onto its tip early
+and the landing tips. The check below is this file's own, stricter than ``lands`` (it also
+reads the validity check), and it sees the deepest squat's fall.
 """
 
 from __future__ import annotations
 
 import math
-
-import pytest
 
 import jumpbot
 
@@ -59,23 +57,24 @@ def test_humanoid4_default_jump_lands():
     assert landing_problems(tr, "humanoid4") == []
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "issue 8, open: paper's default jump falls after the landing. Two joints cannot keep "
-    "the push-off's angular momentum about the COM at zero; the CoP reaches the foot tip as "
-    "the knee servo saturates (0.24 s), the chain pivots about the tip and leaves with "
-    "vx ~ +0.1 m/s and H ~ -0.006 kg m^2/s, and the capture point at the heel strike is "
-    "beyond the 6 cm foot. A push-off that keeps the foot flat (no saturation, CoP inside) "
-    "ends with the foot rotating heel-down at lift-off, which the model has no heel pivot "
-    "for ('fell'/'tipped')."))
 def test_paper_default_jump_lands():
     tr = jumpbot.jump("paper")
     assert landing_problems(tr, "paper") == []
 
 
-def test_the_check_sees_todays_paper_fall():
-    """The check itself: today's paper run is reported as not landing, for the reasons the
-    run shows (a terminal event, not a flat foot at the end)."""
-    tr = jumpbot.jump("paper")
+def test_the_check_sees_the_deepest_squats_fall():
+    """The check itself: paper's deepest squat (land_check off) tips at the heel strike,
+    and the check reports it, for the reasons the run shows."""
+    tr = jumpbot.jump("paper", jumpbot.default_program("paper", land_check=False))
     problems = landing_problems(tr, "paper")
     assert any("terminal events" in p for p in problems)
     assert any("status" in p for p in problems)
+
+
+def test_land_check_picks_a_shallower_squat_for_paper_only():
+    """humanoid4's deepest squat lands, so land_check leaves it; paper's does not, so the
+    program with land_check is another (shallower) squat."""
+    for name, same in (("humanoid4", True), ("paper", False)):
+        a = jumpbot.default_program(name)
+        b = jumpbot.default_program(name, land_check=False)
+        assert (a.stages[0].reference.times[-1] == b.stages[0].reference.times[-1]) == same

@@ -40,6 +40,7 @@ from scipy.integrate import solve_ivp
 
 import jumpbot
 from jumpbot.kinematics import foot_from_com, foot_velocity
+from jumpbot.references import CaptureReference
 from jumpbot.state import FlightState, s_to_theta
 from tests.reference import pinocchio_model as pm
 from tests.test_jumps import TIGHT, _check_impacts, drop, flight_segments, momentum_scale, passive
@@ -70,10 +71,13 @@ def _scale(a):
 def whole_jumps():
     """The default program's jump of each robot (no stops: the delivered servo torque is the
     whole joint torque), and of paper with mu = 0.3 (it slides)."""
-    runs = {name: jumpbot.jump(r, jumpbot.default_program(r), joint_stops=False, solver=TIGHT)
+    # the deepest squats (land_check off): their jumps roll, slide and strike the heel
+    runs = {name: jumpbot.jump(r, jumpbot.default_program(r, land_check=False),
+                               joint_stops=False, solver=TIGHT)
             for name, r in ROBOTS.items()}
-    runs["paper_mu"] = jumpbot.jump(PAPER_OFF, jumpbot.default_program(PAPER_OFF), mu=0.3,
-                                    joint_stops=False, solver=TIGHT)
+    runs["paper_mu"] = jumpbot.jump(PAPER_OFF, jumpbot.default_program(PAPER_OFF,
+                                                                      land_check=False),
+                                    mu=0.3, joint_stops=False, solver=TIGHT)
     # humanoid4's jump lands flat-footed: its pinned stance from a drop on the toe
     runs["humanoid4_drop"] = _drop_run("humanoid4", "sticking", 0.0)[1]
     return runs
@@ -279,11 +283,26 @@ BEFORE = {
 }
 
 
+def _program_as_recorded(robot):
+    """The default program as it was when BEFORE was recorded: its landing stages kept the
+    joints' rates at the impacts and had no CoP margin (both came later, issue 8), and its
+    squat was the deepest within the joint limits (``land_check=False``)."""
+    prog = jumpbot.default_program(robot, land_check=False)
+    st = []
+    for s in prog.stages:
+        r = s.reference
+        if isinstance(r, CaptureReference):
+            s = dataclasses.replace(s, reference=CaptureReference(r.target, r.duration, True),
+                                    cop_margin=None)
+        st.append(s)
+    return dataclasses.replace(prog, stages=tuple(st))
+
+
 @pytest.mark.parametrize("name", ["paper", "humanoid4"])
 def test_zero_offset_jump_is_unchanged(name):
     robot = jumpbot.load_robot(name)
     assert not robot.has_com_offset
-    tr = jumpbot.jump(robot, jumpbot.default_program(robot), solver=TIGHT)
+    tr = jumpbot.jump(robot, _program_as_recorded(robot), solver=TIGHT)
     t_lift, apex, theta_end, loss = BEFORE[name]
     lift = next(e.t for e in tr.events if e.kind == "liftoff")
     assert abs(lift - t_lift) <= 1e-10

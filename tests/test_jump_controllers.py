@@ -29,7 +29,11 @@ HYBRID = ControllerSettings("hybrid", Kp=400.0, Kv=40.0, Gamma=0.5)
 
 def _run(name, controller, uncertainty="mass=1.2", **kw):
     robot = jumpbot.load_robot(name)
-    prog = dataclasses.replace(default_program(robot), controller=controller)
+    # without the landing stages' CoP margin: the limit changes the law's command on the
+    # flat foot (tests/test_landing_control.py checks it), and this file checks the law
+    prog = default_program(robot)
+    stages = tuple(dataclasses.replace(st, cop_margin=None) for st in prog.stages)
+    prog = dataclasses.replace(prog, stages=stages, controller=controller)
     return robot, jumpbot.jump(robot, program=prog, duration=1.0, uncertainty=uncertainty,
                                require_progress=False, **kw)
 

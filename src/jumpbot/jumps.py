@@ -69,6 +69,9 @@ apex, so the foot tip, not the heel, meets the ground first."""
 LAND_TIME = 0.6
 """s: after touchdown the default program bends toward the tucked posture in this time
 while on the toe, and rises back to standing in this time once the foot is flat."""
+COP_MARGIN = 0.05
+"""Fraction of the foot's length: the default program's landing stages keep the centre of
+pressure this far inside both ends of the flat foot (:attr:`Stage.cop_margin`)."""
 SLIP_FLOOR = 0.01
 """Fraction of the weight below which a contact's normal force counts as opening: the slip
 check (a terminal ``slip`` event) is armed only above it (see :mod:`jumpbot.kernels.jump`);
@@ -99,12 +102,21 @@ class Stage:
         hybrid law's adaptive weights are one state through the whole jump (they start at
         zero), so every hybrid stage of a program has the same settings.
     name : str
+    cop_margin : float or None
+        m. With a number, while the foot is flat on the ground the controller's ankle
+        torque is limited so that the centre of pressure stays this far inside both of
+        the foot's ends (computed from the robot's own
+        model, as a foot's force sensor would measure it; :func:`jumpbot.kernels.jump.
+        _limit_cop`). Without it (None) a stiff controller can ask for an ankle torque the
+        ground cannot hold: the foot rolls, or tips (a terminal event). Between 0 and half
+        the foot's length.
     """
 
     reference: _Law
     until: Switch | None = None
     controller: ControllerSettings | str | None = None
     name: str = ""
+    cop_margin: float | None = None
 
 
 @dataclass(frozen=True)
@@ -129,6 +141,13 @@ class JumpProgram:
             if not isinstance(st, Stage):
                 raise InputError(f"jump program stage {k + 1}: a {type(st).__name__}, must be "
                                  "a jumpbot.jump.Stage")
+            cm = st.cop_margin
+            if cm is not None and (isinstance(cm, bool) or not isinstance(
+                    cm, (int, float, np.integer, np.floating)) or not math.isfinite(cm)
+                    or cm < 0):
+                raise InputError(f"jump program stage {k + 1} ({st.name or 'unnamed'}): "
+                                 f"cop_margin = {cm!r}: must be a distance >= 0 m, or None "
+                                 "(off)")
             if k < len(stages) - 1 and st.until is None:
                 raise InputError(f"jump program stage {k + 1} ({st.name or 'unnamed'}): "
                                  "until = None, but a later stage follows: say when it starts")
@@ -164,9 +183,11 @@ class JumpProgram:
             [[stages]]
             reference = {kind = "step", target = [1.0, 0.3]}
 
+        A stage may also give ``cop_margin`` (m; see :class:`Stage`).
         Reference kinds: ``step`` (target, initial, t_step), ``squat`` (stand, crouch,
-        period), ``capture`` (target, duration: from the joints' state when the stage
-        starts), ``table`` (times, q and optionally qd, qdd: rates default to a smooth
+        period), ``capture`` (target, duration, keep_rates: from the joints' state when the
+        stage starts; keep_rates = false starts at rest, for a stage that starts at an
+        impact), ``table`` (times, q and optionally qd, qdd: rates default to a smooth
         quintic through the points with zero end rates). Triggers: ``time`` (value, s after
         the stage started), ``joint`` (joint 0-based, value rad, direction), ``event``
         (event: liftoff, touchdown, landing, apex, flat), ``phase`` (the phase entered:
@@ -186,15 +207,17 @@ class JumpProgram:
             w = f"{where}: stages[{k + 1}]"
             if not isinstance(sd, dict):
                 raise InputError(f"{w}: must be a table")
-            bad = set(sd) - {"name", "reference", "until", "controller"}
+            bad = set(sd) - {"name", "reference", "until", "controller", "cop_margin"}
             if bad:
                 raise InputError(f"{w}: unknown key {sorted(bad)[0]!r}: allowed are name, "
-                                 "reference, until, controller")
+                                 "reference, until, controller, cop_margin")
             ref = _reference_from_dict(sd.get("reference"), f"{w}.reference")
             until = _switch_from_dict(sd["until"], f"{w}.until") if "until" in sd else None
             ctrl = _controller_from_dict(sd["controller"], f"{w}.controller") \
                 if "controller" in sd else None
-            stages.append(Stage(ref, until, ctrl, str(sd.get("name", ""))))
+            cm = None if "cop_margin" not in sd else float(
+                _floats(f"{w}.cop_margin", sd["cop_margin"]))
+            stages.append(Stage(ref, until, ctrl, str(sd.get("name", "")), cm))
         kw = {}
         if "controller" in d:
             kw["controller"] = _controller_from_dict(d["controller"], f"{where}.controller")
@@ -219,7 +242,8 @@ def _reference_from_dict(d, w):
         raise InputError(f"{w} = {d!r}: a table with a kind (step, squat, table)")
     kind = d["kind"]
     keys = {"step": {"target", "initial", "t_step"}, "squat": {"stand", "crouch", "period"},
-            "table": {"times", "q", "qd", "qdd"}, "capture": {"target", "duration"}}
+            "table": {"times", "q", "qd", "qdd"},
+            "capture": {"target", "duration", "keep_rates"}}
     if kind not in keys:
         raise InputError(f"{w}.kind = {kind!r}: must be one of step, squat, table, capture")
     bad = set(d) - keys[kind] - {"kind"}
@@ -236,8 +260,11 @@ def _reference_from_dict(d, w):
     if kind == "capture":
         if "target" not in d:
             raise InputError(f"{w}: a capture reference needs target")
+        keep = d.get("keep_rates", True)
+        if not isinstance(keep, bool):
+            raise InputError(f"{w}.keep_rates = {keep!r}: must be true or false")
         return CaptureReference(tuple(_floats(f"{w}.target", d["target"], 1)),
-                                float(_floats(f"{w}.duration", d.get("duration", 0.3))))
+                                float(_floats(f"{w}.duration", d.get("duration", 0.3))), keep)
     if kind == "squat":
         return SquatReference(*(None if d.get(k) is None else tuple(_floats(f"{w}.{k}", d[k], 1))
                                 for k in ("stand", "crouch")),
@@ -504,22 +531,48 @@ def com_height_reference(robot: Robot, heights, durations, foot_angle: float = 0
 
 
 def default_program(robot: Robot | str, push_time: float | None = None,
-                    extend_time: float | None = None, crouch: float = 0.8) -> JumpProgram:
+                    extend_time: float | None = None, crouch: float = 0.8,
+                    land_check: bool = True) -> JumpProgram:
     """Squat, extend until lift-off, hold a landing posture in flight, absorb and stand
-    (built once per robot and arguments, then kept: it solves small optimisations).
-    See :func:`_default_program`."""
-    return _default_program(load_robot(robot), push_time, extend_time, crouch)
+    (built once per robot and arguments, then kept: it solves small optimisations and, with
+    ``land_check``, simulates its candidates). See :func:`_default_program`."""
+    if not isinstance(land_check, bool):
+        raise InputError(f"land_check = {land_check!r}: must be True or False")
+    return _default_program(load_robot(robot), push_time, extend_time, crouch, land_check)
+
+
+SQUAT_DEPTHS = (1.0, 0.6, 0.4, 0.25)
+"""The default program's squats, as fractions of its ``crouch``, deepest first."""
+
+
+def lands(robot: Robot, program: JumpProgram, duration: float = 1.5) -> bool:
+    """True when :func:`jump` with ``program`` (its defaults: exact model, sticking contact,
+    e = 0, mu = 0.8) runs to ``duration`` and ends with the foot flat on the ground, the
+    COM above the foot, after a real flight."""
+    tr = jump(robot, program, duration)
+    kinds = [e.kind for e in tr.events]
+    if tr.info["status"] != "duration reached" or "liftoff" not in kinds \
+            or "touchdown" not in kinds[kinds.index("liftoff"):] or tr.phase[-1] != "flat":
+        return False
+    along = (tr.com_pos[-1, 0] - tr.foot_pos[-1, 0]) * math.cos(tr.theta[-1, 0])
+    return 0.0 <= along <= float(robot.lengths[0])
 
 
 @functools.lru_cache(maxsize=64)
 def _default_program(robot: Robot, push_time: float | None = None,
-                     extend_time: float | None = None, crouch: float = 0.8) -> JumpProgram:
+                     extend_time: float | None = None, crouch: float = 0.8,
+                     land_check: bool = True) -> JumpProgram:
     """Squat, extend until lift-off, draw the legs up in flight, land on the toe and stand.
 
     Push-off (:func:`com_height_reference`): the COM goes straight down above the middle of
     the flat foot from a standing posture (0.1 of the way down from the highest) to a
-    crouch (``crouch`` of the way down to the lowest; less where the path would leave the
-    joint limits) in ``push_time`` s and back up in ``extend_time`` s, until lift-off. By
+    crouch (a fraction of the way down to the lowest) in ``push_time`` s and back up in
+    ``extend_time`` s, until lift-off. The fraction is the first of ``crouch`` times
+    :data:`SQUAT_DEPTHS` whose path stays within the joint limits and, with ``land_check``,
+    whose jump :func:`lands` (simulated with the jump's defaults); if none lands, the first
+    within the joint limits. For ``paper`` the deepest two squats (0.8, 0.48) ask the knee
+    for 1.4 to 1.7 times the MG995's no-load speed: the servo saturates, the foot rolls onto
+    its toe early, and the landing tips; 0.32 lands (a hop of 2.3 mm). By
     default the times follow from the depth d of the squat: the quintic's peak acceleration
     5.77 d / T^2 is 0.3 g going down (the foot stays loaded) and 2 g at the end of the
     extension (which is what lifts the robot off).
@@ -530,28 +583,39 @@ def _default_program(robot: Robot, push_time: float | None = None,
     whose push-off rolls the foot onto its toe, the ankle holds its lift-off angle instead.
 
     Landing: toward the tucked posture while on the toe, and back up to standing once the
-    foot is flat (:data:`LAND_TIME` each). Every stage after the push-off starts from the
-    joints' state at its switch (:class:`~jumpbot.references.CaptureReference`).
+    foot is flat (:data:`LAND_TIME` each), with the centre of pressure kept
+    :data:`COP_MARGIN` of the foot inside its ends (:attr:`Stage.cop_margin`). Every stage
+    after the push-off starts from the joints' state at its switch
+    (:class:`~jumpbot.references.CaptureReference`); the two landing stages start at an
+    impact (the touchdown, the heel strike), so from the joints' angles at rest
+    (``keep_rates=False``): the impact's jump in the rates is damped, not kept.
     """
     robot = load_robot(robot)
     q_stand = stand_posture(robot, 0.1)
     h_top = _com_x_and_height(robot, q_stand)[1]
     g = robot.gravity
     peak = 10 / math.sqrt(3)  # the rest-to-rest quintic's peak |acceleration| / (d / T^2)
-    for c in (crouch, 0.6 * crouch, 0.4 * crouch, 0.25 * crouch):  # the deepest path allowed
-        h_low = _com_x_and_height(robot, stand_posture(robot, c))[1]
+    programs = []
+    for f in SQUAT_DEPTHS:   # the deepest paths first
+        h_low = _com_x_and_height(robot, stand_posture(robot, f * crouch))[1]
         depth = h_top - h_low
         T1 = push_time if push_time is not None else math.sqrt(peak * depth / (0.3 * g))
         T2 = extend_time if extend_time is not None else math.sqrt(peak * depth / (2.0 * g))
         try:
             push = com_height_reference(robot, [h_top, h_low, h_top], [T1, T2])
-            break
         except InputError:
-            push = None
-    if push is None:
+            continue
+        programs.append(_program_from_push(robot, push))
+        if not land_check or lands(robot, programs[-1]):
+            return programs[-1]
+    if not programs:
         raise InputError(f"robot {robot.name!r}: no push-off squat within the joint limits; "
                          "write the program's stages yourself")
-    push_time = T1
+    return programs[0]
+
+
+def _program_from_push(robot: Robot, push: TabulatedReference) -> JumpProgram:
+    """The default program's stages around its push-off table ``push``."""
     q_stand, q_crouch = push.q_d[0], push.q_d[len(push.times) // 2]   # the path's own
     # every stage after the push-off starts from the joints' state at its switch
     # (CaptureReference), so a lift-off or a touchdown never meets a jerk of the reference
@@ -570,10 +634,20 @@ def _default_program(robot: Robot, push_time: float | None = None,
               name="rise"),
         Stage(CaptureReference(tuple(hold_ankle(q_land)), 0.1), Switch("event", event="landing"),
               name="fall"),
-        Stage(CaptureReference(tuple(q_tuck), LAND_TIME), Switch("event", event="flat"),
-              name="toe landing"),
-        Stage(CaptureReference(tuple(q_stand), LAND_TIME), None, name="stand"),
+        *landing_stages(robot, q_tuck, q_stand),
     ), name="default")
+
+
+def landing_stages(robot: Robot, q_toe, q_flat) -> tuple[Stage, Stage]:
+    """The two stages after a touchdown on the toe: toward ``q_toe`` while on the toe, then
+    toward ``q_flat`` once the foot is flat (:data:`LAND_TIME` each). Both start at an
+    impact, so from the joints' angles at rest (``keep_rates=False``), and both keep the
+    centre of pressure :data:`COP_MARGIN` of the foot inside its ends."""
+    margin = COP_MARGIN * float(robot.lengths[0]) if robot.n > 1 else None
+    return (Stage(CaptureReference(tuple(q_toe), LAND_TIME, keep_rates=False),
+                  Switch("event", event="flat"), name="toe landing", cop_margin=margin),
+            Stage(CaptureReference(tuple(q_flat), LAND_TIME, keep_rates=False), None,
+                  name="stand", cop_margin=margin))
 
 
 # --------------------------------------------------------------------------------------
@@ -639,7 +713,16 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
         return np.array(a, dtype=dtype, order="C", copy=True)
 
     S = len(program.stages)
-    laws = np.zeros(S)
+    laws = np.zeros(2 * S)   # the stages' laws, then their CoP margins (-1: off)
+    for k, st in enumerate(program.stages):
+        if st.cop_margin is not None and m < 1:
+            raise InputError(f"jump program stage {k + 1}: cop_margin = {st.cop_margin!r}, "
+                             "but the robot has no ankle joint to limit")
+        if st.cop_margin is not None and 2 * st.cop_margin >= robot.lengths[0]:
+            raise InputError(f"jump program stage {k + 1}: cop_margin = {st.cop_margin!r} "
+                             f"m: must be less than half the foot's length "
+                             f"({robot.lengths[0]:g} m)")
+        laws[S + k] = -1.0 if st.cop_margin is None else float(st.cop_margin)
     KP = np.zeros((S, m * m))
     KV = np.zeros((S, m * m))
     from .kernels import closed_loop as _cl
@@ -683,7 +766,7 @@ def _pack(robot, true_robot, program, m, *, servo, visc, coul, eps, e, mu, zeno_
                                          stop_frequency)
     sc = np.array([true_robot.gravity, true_robot.total_mass, eps, e, -1.0 if mu is None else mu,
                    zeno_speed, flat_angle, SLIP_FLOOR * true_robot.total_mass * true_robot.gravity,
-                   1.0])
+                   1.0, laws[S]])
     pm = (c(Kf_pl), c(Ks_pl), c(KP), c(KV))
     # the whole COM's arms in polar form (kernels/jump.py _RHO): b u(theta) + b' u'(theta)
     # = rho u(theta + phi); without com_offset rho = hypot(b, 0) = b and phi = 0 exactly

@@ -172,10 +172,19 @@ class CaptureReference(_Law):
     controller starts on its reference instead of jerking toward one it is far from. A
     target of NaN for a joint brings it back to where it was when the segment started. As
     the first segment (or called from Python) it starts from q = 0, at rest.
+
+    ``keep_rates = False`` starts from the joints' angles at rest instead (zero rate and
+    acceleration): for a segment that starts at an impact (a touchdown, a heel strike),
+    where the joint rates jump. A quintic that kept the jumped rates (and the previous
+    segment's acceleration) can run far past its target: after the touchdown of paper's
+    distance plan (ankle rate 12 rad/s) the ankle's reference went to -7.3 rad on its way
+    to 1.3 rad in 0.6 s, and the controller chased it with the servos saturated. From
+    rest, the controller damps the jump instead.
     """
 
     target: tuple[float, ...]
     duration: float = 0.3
+    keep_rates: bool = True
 
     def segment(self, m):
         tg = np.asarray(self.target, dtype=float)
@@ -185,7 +194,11 @@ class CaptureReference(_Law):
                              f"expected {m} numbers (rad; nan: hold that joint where it was)")
         if not (np.isfinite(self.duration) and self.duration > 0):
             raise InputError(f"capture reference duration = {self.duration!r}: must be > 0 s")
-        return _k.CAPTURE, np.concatenate([[self.duration], tg, np.zeros(3 * m)])
+        if not isinstance(self.keep_rates, (bool, np.bool_)):
+            raise InputError(f"capture reference keep_rates = {self.keep_rates!r}: must be "
+                             "True or False")
+        return _k.CAPTURE, np.concatenate([[self.duration], tg, np.zeros(3 * m),
+                                           [float(self.keep_rates)]])
 
 
 _TRIGGERS = ("time", "joint", "event")

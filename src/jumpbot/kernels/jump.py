@@ -155,7 +155,7 @@ _SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
 # without com_offset): _RHO and _PHI. The joints and link ends stay on the link lines (_L).
 (_I, _GB, _RHO, _L, _VISC, _COUL, _STALL, _W0, _SC, _LOWER, _UPPER, _KSTOP, _CSTOP, _IMP, _SEG,
  _ZEROS, _PHI) = range(17)
-_G, _MASS, _EPS, _E, _MU, _ZENO, _FLATANGLE, _SLIPFLOOR, _SIGMA = range(9)
+_G, _MASS, _EPS, _E, _MU, _ZENO, _FLATANGLE, _SLIPFLOOR, _SIGMA, _COPMARGIN = range(10)
 # plant ints (P[7])
 _N, _PHASE, _SERVO, _CONTACT, _STOPS, _NLOG, _BOUNCES, _R, _NEV, _NG, _OFF = range(11)
 N_PHYS_GUARDS_EXTRA = 6  # guards n+1 .. n+6 above the n+1 height guards
@@ -272,6 +272,8 @@ def evaluate(t, y, dy, P):
         control_law(s, sd, W, qr, vr, ar, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat, a_c)
     else:
         control_law(s, sd, W, qr, vr, ar, cms, cvs, cints, rest, tau_cmd, dW, rho_hat, a_c)
+    if sc[_COPMARGIN] >= 0.0 and ph == FLAT:
+        _limit_cop(s, sd, tau_cmd, P, rest)
     # ---- servo, friction and the joint stops (the tracking plant's definition) ----
     p_fric, p_stop, e_stop = joint_torques(
         s, sd, tau_cmd, pints[_SERVO], pv[_STALL], pv[_W0], pv[_VISC], pv[_COUL], sc[_EPS],
@@ -333,22 +335,7 @@ def evaluate(t, y, dy, P):
     else:
         for k in range(4):
             dy[oX + k] = 0.0
-        rho, phi = pv[_RHO], pv[_PHI]
-        th = 0.0
-        om = 0.0
-        al = 0.0
-        ax = 0.0
-        ay = 0.0
-        for j in range(n):
-            th += s[j]
-            om += sd[j]
-            al += sdd[j]
-            c = np.cos(th + phi[j])
-            sn = np.sin(th + phi[j])
-            ax += rho[j] * (-sn * al - c * om * om)
-            ay += rho[j] * (c * al - sn * om * om)
-        Fx = sc[_MASS] * ax
-        Fy = sc[_MASS] * (ay + sc[_G])
+        Fx, Fy = _contact_force(s, sd, sdd, pv)
     dy[oE + m] = p_fric
     dy[oE + m + 1] = 0.0
     dy[oE + m + 2] = p_stop
@@ -368,6 +355,93 @@ def evaluate(t, y, dy, P):
     aux[8 * m + n + 2] = tg
     aux[8 * m + n + 3] = e_stop
     _memo_store(t, y, P)
+
+
+@nb.njit(inline="always", **_JIT)
+def _contact_force(s, sd, sdd, pv):
+    """(F_x, F_y): the ground force on the chain with its tip fixed, F = m (c'' + g e_y),
+    c'' = sum_j rho_j (alpha_j u'(psi_j) - omega_j^2 u(psi_j)) (see the module's text)."""
+    sc = pv[_SC]
+    rho, phi = pv[_RHO], pv[_PHI]
+    th = 0.0
+    om = 0.0
+    al = 0.0
+    ax = 0.0
+    ay = 0.0
+    for j in range(s.shape[0]):
+        th += s[j]
+        om += sd[j]
+        al += sdd[j]
+        c = np.cos(th + phi[j])
+        sn = np.sin(th + phi[j])
+        ax += rho[j] * (-sn * al - c * om * om)
+        ay += rho[j] * (c * al - sn * om * om)
+    return sc[_MASS] * ax, sc[_MASS] * (ay + sc[_G])
+
+
+@nb.njit(**_JIT)
+def _held_ground(s, sd, tnet, P, w):
+    """(tau_ground cos theta_1, F_y): what the ground gives link 1 held at rest at angle
+    s[0] (the flat foot, eq. 10 with theta_1 fixed) while the joints take the net torques
+    tnet; the centre of pressure lies (tau_ground cos theta_1) / F_y from the tip (guard
+    n+3). The robot's own model, as a foot's force sensor would measure it."""
+    pm, pv = P[5], P[6]
+    n = s.shape[0]
+    m = n - 1
+    o = 0
+    sv, o = _take(w, o, n)
+    bq, o = _take(w, o, m)
+    bs, o = _take(w, o, n)
+    Mq, o = _take(w, o, m * m)
+    Ms, o = _take(w, o, n * n)
+    sdd, o = _take(w, o, n)
+    Mq = Mq.reshape((m, m))
+    Ms = Ms.reshape((n, n))
+    for i in range(n):
+        sv[i] = sd[i]
+    sv[0] = 0.0
+    _terms_ws(s, sv, pm[1], pv[_I], pv[_GB], 1, Mq, bq, Ms, bs, w[o:])
+    tg = plant_accelerations(1, tnet, bq, bs, Mq, Ms, sdd)
+    return tg * np.cos(s[0]), _contact_force(s, sv, sdd, pv)[1]
+
+
+@nb.njit(**_JIT)
+def _limit_cop(s, sd, tau_cmd, P, w):
+    """The controller's command with the ankle's torque limited so that the centre of
+    pressure of the foot, held flat, stays ``margin`` (sc[_COPMARGIN], m) inside both of
+    its ends: the ground can hold the foot only there (beyond, the foot rolls or tips). The
+    ground's torque and normal force are affine in the ankle's torque tau_0, so the torque
+    that puts the CoP on the violated bound b solves tau_g cos theta_1 - b F_y = 0 exactly.
+    Nothing changes where the CoP is inside. Where the normal force is not positive (a
+    ground that would have to pull: the run started so, or an instant before lift-off) the
+    ground can hold no torque at all, and the law asks for tau_g = 0: the limit the window
+    [b F_y, (l1 - b) F_y] closes on as F_y -> 0+, so the command stays continuous (switching
+    the limit off there made the integrator's steps collapse). Flat foot
+    only: applied on the tip too (to keep the ankle from lifting the heel), the same law is
+    a stiff feedback on the tiny foot's angle, and the integrator's steps collapsed (2
+    million steps within 50 ms of paper's height-plan landing).
+    """
+    pv = P[6]
+    sc = pv[_SC]
+    b = sc[_COPMARGIN]
+    l1 = pv[_L][0]
+    g0, F0 = _held_ground(s, sd, tau_cmd, P, w)
+    Fp = max(F0, 0.0)   # a ground that would pull holds no torque either: tau_g = 0
+    if g0 < b * Fp:
+        bound = b
+    elif g0 > (l1 - b) * Fp:
+        bound = l1 - b
+    else:
+        return
+    tau_cmd[0] += 1.0
+    g1, F1 = _held_ground(s, sd, tau_cmd, P, w)
+    tau_cmd[0] -= 1.0
+    if F0 <= 0.0:   # continuous with F_y -> 0+, where the window closes on tau_g = 0
+        bound = 0.0
+    f0 = g0 - bound * F0
+    df = (g1 - bound * F1) - f0
+    if df != 0.0:
+        tau_cmd[0] -= f0 / df
 
 
 @nb.njit(**_JIT)
@@ -558,7 +632,9 @@ def _segment_gains(P, k):
         for j in range(m):
             cmf[2][i, j] = pm[2][k, i * m + j]
             cmf[3][i, j] = pm[3][k, i * m + j]
+    S = pv[_SEG].shape[0] // 2   # the segments' laws, then their CoP margins
     cints[2] = int(pv[_SEG][k])
+    pv[_SC][_COPMARGIN] = pv[_SEG][S + k]
 
 
 @nb.njit(**_JIT)

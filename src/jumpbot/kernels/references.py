@@ -23,10 +23,11 @@ SQUAT   (period, stand (m), crouch (m)): stand + (crouch - stand)(1 - cos(2 pi t
 TABLE   (N, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m)): the quintic Hermite interpolant
         of the samples, so qd_d and qdd_d are exactly its derivatives (held constant
         outside [times[0], times[-1]]: q_d at the end value, rates zero)
-CAPTURE (T, target (m), q0 (m), v0 (m), a0 (m)): the quintic from the joints' own angles
-        q0 and rates v0 at the instant the segment starts, and the acceleration a0 the
-        previous segment asked for then (all written by :func:`capture`), to ``target`` at
-        rest after T s, held afterwards (a NaN target: back to q0)
+CAPTURE (T, target (m), q0 (m), v0 (m), a0 (m), keep): the quintic from the joints' own
+        angles q0 and rates v0 at the instant the segment starts, and the acceleration a0
+        the previous segment asked for then (all written by :func:`capture`), to ``target``
+        at rest after T s, held afterwards (a NaN target: back to q0); keep = 0 starts from
+        q0 at rest instead (v0 = a0 = 0), for a segment that starts at an impact
 """
 
 from __future__ import annotations
@@ -162,7 +163,8 @@ def _capture_law(p, o, t, m, qd, vd, ad):
 def capture(R, Ri, sw, k, t, q, v):
     """Segment k is about to start at t (``sw`` still holds the segment before it) with the
     joints at q, rates v: a CAPTURE segment keeps them and the acceleration the segment
-    before asked for at t. Call before :func:`switch`."""
+    before asked for at t (or, with its keep flag 0, q at rest). Call before
+    :func:`switch`."""
     o = _HEAD + _ROW * k
     if Ri[o] != CAPTURE:
         return
@@ -172,10 +174,11 @@ def capture(R, Ri, sw, k, t, q, v):
     vr = np.empty(m)
     ar = np.empty(m)
     evaluate(R, Ri, sw, t, qr, vr, ar)
+    keep = R[off + 1 + 4 * m] != 0.0
     for i in range(m):
         R[off + 1 + m + i] = q[i]
-        R[off + 1 + 2 * m + i] = v[i]
-        R[off + 1 + 3 * m + i] = ar[i]
+        R[off + 1 + 2 * m + i] = v[i] if keep else 0.0
+        R[off + 1 + 3 * m + i] = ar[i] if keep else 0.0
 
 
 @nb.njit(inline="always", **_JIT)

@@ -169,14 +169,16 @@ class Plan:
         flight's first interval, until lift-off),
         ``flight`` (the planned flight, from the lift-off the simulation finds; until the
         apex for a height plan, the landing otherwise), then capture stages that hold the
-        landing posture (toe pointed for a height plan), absorb on the toe and stand. The
+        landing posture (toe pointed for a height plan), absorb on the toe and stand
+        (:func:`jumpbot.jumps.landing_stages`: from rest after each impact, the centre of
+        pressure kept inside the flat foot). The
         tables are the plan's interpolants sampled ``per_interval`` times per interval:
         qd the cubic velocity, qdd its rate (the quadratic through the dynamics'
         accelerations) and q its integral (``dense(positions="integrated")``), so that the
         quintic tables reproduce the interpolant itself at any density. The default
         controller is the program default (computed torque, K_p = 400, K_v = 40).
         """
-        from ..jumps import LAND_TIME, TOE_POINT, JumpProgram, Stage
+        from ..jumps import TOE_POINT, JumpProgram, Stage, landing_stages
         from ..references import CaptureReference, Switch, TabulatedReference
 
         m = self.robot.n - 1
@@ -207,9 +209,7 @@ class Plan:
         else:
             stages = (Stage(push_ref, Switch("event", event="liftoff"), name="push-off"),
                       Stage(flight_ref, Switch("event", event="landing"), name="flight"))
-        stages += (Stage(CaptureReference(tuple(q_start), LAND_TIME),
-                         Switch("event", event="flat"), name="toe landing"),
-                   Stage(CaptureReference(tuple(q_start), LAND_TIME), None, name="stand"))
+        stages += landing_stages(self.robot, q_start, q_start)
         return JumpProgram(stages, name=f"plan ({self.objective})", **kw)
 
     def replay(self, duration: float | None = None, **jump_kwargs):
