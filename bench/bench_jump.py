@@ -285,7 +285,9 @@ def one_jump(robot):
 
 def batch(robot):
     t0 = time.perf_counter()
-    progs = [jumpbot.default_program(robot, crouch=c, extend_time=te) for c, te in PROGRAMS]
+    # land_check off: these squats are the programs, as given (not the ones that land)
+    progs = [jumpbot.default_program(robot, crouch=c, extend_time=te, land_check=False)
+             for c, te in PROGRAMS]
     t_build = time.perf_counter() - t0
     runs = []
     for i in range(N_BATCH):
