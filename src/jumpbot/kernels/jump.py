@@ -92,6 +92,10 @@ Heel strike (stance, the far end of link 1 reaching the ground): an impulse at t
 along the normal reverses its normal velocity times e (the pinned tip takes the rest);
 below ``zeno_speed`` (or e = 0) the foot is flat (theta_1 set to the nearest of 0 and pi).
 
+Centre-of-pressure limit (a stage's ``cop_margin`` >= 0, ``sc[_COPMARGIN]``): on the flat
+foot the controller's ankle command is limited so that the CoP stays the margin inside both
+ends of the foot (:func:`_limit_cop`), before the servo limits.
+
 Joint stops (optional, ``stops`` = 1): beyond a limit a spring and damper,
 tau = -k delta - c qd, act on the joint (k, c per joint from :func:`pack`); the spring's
 energy is part of the mechanical energy, the damper's work a loss.
