@@ -38,6 +38,10 @@ def register(sub) -> None:
                    help="ground friction coefficient, > 0 (default 0.8)")
     p.add_argument("--mesh", default=None, metavar="F,S,L",
                    help="intervals of the flat, stance and flight phases (default 16,6,8)")
+    p.add_argument("--land-capture", type=finite_float, default=None, metavar="C",
+                   help="distance, soft: after the touchdown the COM's capture point lies "
+                        "within [C, 1 - C] of the foot's length from its tip, 0 <= C < 0.5 "
+                        "(a landing the robot can stop on its foot; default: unconstrained)")
     p.add_argument("--no-replay", action="store_true", help="skip the replay")
     p.add_argument("--quiet", action="store_true", help="no Ipopt progress lines")
     p.add_argument("--out", default="out/plan", help="output folder (default out/plan)")
@@ -72,10 +76,18 @@ def run(args) -> int:
         v = getattr(args, name)
         if v is not None and v <= 0:
             raise InputError(f"--{name} = {v}: must be > 0 (m)")
+    lc = args.land_capture
+    if lc is not None and not 0.0 <= lc < 0.5:
+        raise InputError(f"--land-capture = {lc}: must be a fraction in [0, 0.5) of the foot's "
+                         "length")
+    if lc is not None and args.objective == "height":
+        raise InputError("--land-capture: the height plan ends at its apex; only --objective "
+                         "distance or soft (which end at touchdown) take it")
     mesh = _mesh(args.mesh)
     robot = robot_from_args(args)
     options = {k: getattr(args, k) for k in ("robot", "contact_body", "ignore", "objective",
-                                               "apex", "distance", "mu", "mesh", "no_replay")}
+                                               "apex", "distance", "mu", "mesh", "no_replay",
+                                               "land_capture")}
     comparison = None
     traj = None
     try:
@@ -85,7 +97,8 @@ def run(args) -> int:
             _progress(f"planning the {args.objective} jump of {robot.name} (Ipopt)...")
             t0 = time.perf_counter()
             pl = plan(robot, args.objective, apex=args.apex, distance=args.distance,
-                      mu=args.mu, mesh=mesh, progress=False if args.quiet else 10)
+                      mu=args.mu, mesh=mesh, progress=False if args.quiet else 10,
+                      land_capture=args.land_capture)
             _progress(f"solved in {time.perf_counter() - t0:.2f} s ({pl.solver['status']}, "
                       f"{pl.solver['iterations']} iterations)")
             if not args.no_replay:

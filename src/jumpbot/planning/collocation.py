@@ -207,7 +207,8 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
           clearance: float = 0.005, regularization: float = 1e-4, guess=None,
           measure: str = "rise", cop_margin: float = 0.1, limit_margin: float = 0.01,
           friction_margin: float = 0.25, force_margin: float = 0.1,
-          smoothing: float = 1e-3, min_rise: float = 0.01) -> Problem:
+          smoothing: float = 1e-3, min_rise: float = 0.01,
+          land_capture: float | None = None) -> Problem:
     """Build the NLP of one jump (see the module docstring).
 
     objective : "height" (the highest apex; with ``apex``: that apex at least effort),
@@ -237,6 +238,11 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
     regularization : weight of the effort term (sum of tau^2 integrated, per N^2 m^2 s)
         added to the height and distance objectives so the flight torques are defined.
     guess : None or a dict phase -> (T, S (n, 2N+1), SD, U (m, 2N+1)) to start from.
+    land_capture : None, or a fraction c in [0, 0.5) (touchdown plans only): after the
+        touchdown impulse the COM's capture point (the linear inverted pendulum's,
+        x_rel + v_x sqrt(h / g), with x_rel and h the COM's place above the tip) lies
+        within [c l_1, (1 - c) l_1] of the tip, over the foot once it is flat: a landing the
+        robot can stop on its foot.
     """
     P = phase_functions(robot)
     mu_ground = mu
@@ -440,6 +446,12 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         nlp.le(-Fimp[0] - mu * Fimp[1], "landing impulse in the friction cone")
         names += ["distance", "impulse", "touchdown_com_vel"]
         outs += [dist, Fimp, com_v]
+        if land_capture is not None:
+            _, _, _, _, rel_td, _ = P.points(lb["S"][:, -1], lb["SD"][:, -1])
+            vx_plus = com_v[0] + Fimp[0] / M
+            cp = rel_td[0] + vx_plus * ca.sqrt(rel_td[1] / g)
+            nlp.con(cp / l1, land_capture, 1.0 - land_capture,
+                    "touchdown: the capture point over the foot")
         if objective == "distance":
             # a jump, not a fall off the toe: the COM rises at least min_rise in flight
             nlp.con((rise - min_rise) / reach, 0.0, np.inf, "jump height >= min_rise")
@@ -473,6 +485,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                    ubg=np.concatenate(nlp.ubg), gname=nlp.gname, unpack=unpack,
                    names=tuple(names), scale_objective=reach,
                    settings=dict(cop_margin=cop_margin, limit_margin=limit_margin,
+                                 land_capture=land_capture,
                                  friction_margin=friction_margin, force_margin=force_margin,
                                  mu=mu_ground, apex=apex, distance=distance, margin=margin,
                                  clearance=clearance, regularization=regularization,

@@ -349,7 +349,8 @@ def _check_target(name, v):
 def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float | None = None,
          distance: float | None = None, mu: float | None = None, mesh: _col.Mesh | None = None,
          q_start=None, q_land=None, margin: float = 0.0, progress: bool | int = True,
-         warm: Plan | None = None, max_iter: int = 3000, tol: float = 1e-8) -> Plan:
+         warm: Plan | None = None, max_iter: int = 3000, tol: float = 1e-8,
+         land_capture: float | None = None) -> Plan:
     """Plan a jump of ``robot`` within its servo limits (Hermite-Simpson collocation, Ipopt).
 
     Parameters
@@ -369,6 +370,12 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
     margin : fraction of the servo envelope kept in reserve for the tracking controller
     progress : True (a line per Ipopt iteration on stderr), an int k (every k-th), False
     warm : a Plan of the same robot and objective to start from (its mesh may differ)
+    land_capture : None, or a fraction c in [0, 0.5) (distance and soft): after the
+        touchdown impulse the COM's capture point (linear inverted pendulum) lies within
+        [c, 1 - c] of the foot's length from the tip, over the foot once it comes down flat.
+        Without it a plan lands wherever its objective puts the COM (the replays of paper's
+        plans then tip or fall after the landing); with 0.25 paper's distance plan replays
+        and stands.
 
     Raises
     ------
@@ -412,6 +419,15 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
         raise InputError(f"mu = {mu!r}: must be a finite number > 0")
     if not isinstance(margin, (int, float)) or not 0.0 <= margin < 0.5:
         raise InputError(f"margin = {margin!r}: must be a number in [0, 0.5)")
+    if land_capture is not None:
+        if isinstance(land_capture, bool) or not isinstance(land_capture, (int, float)) \
+                or not 0.0 <= land_capture < 0.5:
+            raise InputError(f"land_capture = {land_capture!r}: must be None or a fraction "
+                             "in [0, 0.5) of the foot's length")
+        if objective == "height":
+            raise InputError("land_capture: the height plan ends at its apex; only the "
+                             "distance and soft plans (which end at touchdown) take it")
+        land_capture = float(land_capture)
     mesh = _col.Mesh() if mesh is None else mesh
     if not isinstance(mesh, _col.Mesh) or min(mesh.flat, mesh.stance, mesh.flight) < 2:
         raise InputError(f"mesh = {mesh!r}: must be a jumpbot.planning.Mesh with >= 2 "
@@ -435,21 +451,23 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
     if objective == "distance" and q_land is None:
         q_land = "start"
     prob = _col.build(robot, objective, mesh=mesh, mu=float(mu), apex=apex, distance=distance,
-                      q_start=q_start, q_land=q_land, margin=float(margin), guess=guess)
+                      q_start=q_start, q_land=q_land, margin=float(margin), guess=guess,
+                      land_capture=land_capture)
     x, info = _col.solve(prob, max_iter=max_iter, tol=tol, progress=progress,
                          label=f"plan {objective}")
     if not info["success"] or info["max_violation"] > 1e-6:
         target = apex if objective == "height" else distance
         if target is not None or objective == "soft":
             raise _infeasible(robot, objective, apex, distance, mu, mesh, q_start, margin,
-                              progress, info)
+                              progress, info, land_capture)
         raise InputError(f"jump plan of {robot.name!r} ({objective}): Ipopt did not converge "
                          f"({info['status']}, {info['iterations']} iterations, constraint "
                          f"violation {info['max_violation']:.2g}); try another mesh or q_start")
     return _make_plan(prob, x, info, robot)
 
 
-def _infeasible(robot, objective, apex, distance, mu, mesh, q_start, margin, progress, info):
+def _infeasible(robot, objective, apex, distance, mu, mesh, q_start, margin, progress, info,
+                land_capture=None):
     """The best reachable value of the quantity a target asked for, as an InfeasibleTarget."""
     if objective == "height" or (objective == "soft" and distance is None):
         prob = _col.build(robot, "height", mesh=mesh, mu=mu, apex=None, distance=None,
@@ -459,7 +477,7 @@ def _infeasible(robot, objective, apex, distance, mu, mesh, q_start, margin, pro
         what, asked, value = "apex", apex, best.apex
     else:
         best = plan(robot, "distance", mu=mu, mesh=mesh, q_start=q_start, margin=margin,
-                    progress=progress)
+                    progress=progress, land_capture=land_capture)
         what, asked, value = "distance", distance, best.distance
     raise InfeasibleTarget(
         f"{what} = {asked:g} m: not reachable by {robot.name!r} within its servo limits "

@@ -1,0 +1,61 @@
+"""Issue 9: a plan that lands. ``land_capture`` puts the COM's capture point (after the
+touchdown impulse) over the foot; the replay in the whole-jump simulator, with the
+landing stages of jumpbot.jumps.landing_stages, then stands on its foot. Checked from the
+replay's physics (tests/test_default_landing.landing_problems), not from the plan."""
+
+from __future__ import annotations
+
+import pytest
+
+from jumpbot.errors import InputError
+from jumpbot.planning import plan
+
+from .test_default_landing import landing_problems
+
+
+@pytest.fixture(scope="module")
+def distance_plans():
+    return {c: plan("paper", "distance", progress=False, land_capture=c) for c in (None, 0.25)}
+
+
+def test_distance_plan_with_land_capture_replays_and_lands(distance_plans):
+    p = distance_plans[0.25]
+    assert p.settings["land_capture"] == 0.25
+    tr = p.replay(duration=float(p.t[-1]) + 1.0)
+    c = p.compare(tr)
+    assert landing_problems(tr, "paper") == [], c
+    assert abs(c["relative_error"]["distance"]) < 0.02, c
+    assert abs(c["relative_error"]["apex"]) < 0.02, c
+    assert c["relative_error"]["touchdown_q_max_abs"] < 0.02, c
+
+
+def test_without_land_capture_the_distance_plan_does_not_land(distance_plans):
+    """The same objective without the constraint goes a little farther (12.5 mm against
+    11.5) and its replay does not stand after the landing: the constraint is what lands."""
+    free, held = distance_plans[None], distance_plans[0.25]
+    assert free.distance > held.distance
+    tr = free.replay(duration=float(free.t[-1]) + 1.0)
+    assert landing_problems(tr, "paper") != []
+
+
+@pytest.mark.parametrize("bad", [-0.1, 0.5, True, float("nan")])
+def test_land_capture_bad_values(bad):
+    with pytest.raises(InputError, match="land_capture"):
+        plan("paper", "distance", progress=False, land_capture=bad)
+
+
+def test_land_capture_needs_a_touchdown():
+    with pytest.raises(InputError, match="land_capture"):
+        plan("paper", "height", progress=False, land_capture=0.25)
+
+
+@pytest.mark.parametrize("args", [["--objective", "distance", "--land-capture", "0.7"],
+                                  ["--objective", "height", "--land-capture", "0.2"]])
+def test_cli_land_capture_usage_errors_exit_2(tmp_path, args):
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "jumpbot", "plan", "--robot", "paper", *args,
+                        "--out", str(tmp_path / "p"), "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    assert "--land-capture" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "p").exists()
