@@ -276,15 +276,7 @@ def evaluate(t, y, dy, P):
         control_law(s, sd, W, qr, vr, ar, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat, a_c)
     else:
         control_law(s, sd, W, qr, vr, ar, cms, cvs, cints, rest, tau_cmd, dW, rho_hat, a_c)
-    if sc[_COPMARGIN] >= 0.0 and ph == FLAT:
-        _limit_cop(s, sd, tau_cmd, P, rest)
-    # ---- servo, friction and the joint stops (the tracking plant's definition) ----
-    p_fric, p_stop, e_stop = joint_torques(
-        s, sd, tau_cmd, pints[_SERVO], pv[_STALL], pv[_W0], pv[_VISC], pv[_COUL], sc[_EPS],
-        pints[_STOPS], pv[_LOWER], pv[_UPPER], pv[_KSTOP], pv[_CSTOP], tau, tstop, tnet)
-    for i in range(m):
-        dy[oE + i] = tau[i] * sd[1 + i]          # the servo's power
-    # ---- the plant of the phase (eq. 5 in flight, eq. 10 in contact) ----
+    # ---- the plant of the phase (eq. 5 in flight, eq. 10 in contact): its terms ----
     o = 0
     bq, o = _take(rest, o, m)
     bs, o = _take(rest, o, n)
@@ -293,15 +285,24 @@ def evaluate(t, y, dy, P):
     Ms, o = _take(rest, o, n * n)
     Ms = Ms.reshape((n, n))
     lo = cints[1]
+    if ph == FLIGHT:
+        _terms_ws(s, sd, pm[0], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
+    elif not _sliding(ph):
+        _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
+    if sc[_COPMARGIN] >= 0.0 and ph == FLAT:
+        _limit_cop(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, rest[o:])
+    # ---- servo, friction and the joint stops (the tracking plant's definition) ----
+    p_fric, p_stop, e_stop = joint_torques(
+        s, sd, tau_cmd, pints[_SERVO], pv[_STALL], pv[_W0], pv[_VISC], pv[_COUL], sc[_EPS],
+        pints[_STOPS], pv[_LOWER], pv[_UPPER], pv[_KSTOP], pv[_CSTOP], tau, tstop, tnet)
+    for i in range(m):
+        dy[oE + i] = tau[i] * sd[1 + i]          # the servo's power
+    # ---- ... and its accelerations ----
     Fslide = 0.0
     tg = 0.0
     if _sliding(ph):
         Fslide, tg = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == FLAT_SLIDE)
-    elif ph == FLIGHT:
-        _terms_ws(s, sd, pm[0], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
     else:
-        _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
-    if not _sliding(ph):
         # with the foot held (lo = 1) tg is the ground's torque on it: the theta_1 row's residual
         tg = plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd)
     for i in range(n):
@@ -384,33 +385,25 @@ def _contact_force(s, sd, sdd, pv):
 
 
 @nb.njit(**_JIT)
-def _held_ground(s, sd, tnet, P, w):
-    """(tau_ground cos theta_1, F_y): what the ground gives link 1 held at rest at angle
-    s[0] (the flat foot, eq. 10 with theta_1 fixed) while the joints take the net torques
-    tnet; the centre of pressure lies (tau_ground cos theta_1) / F_y from the tip (guard
-    n+3). The robot's own model, as a foot's force sensor would measure it."""
-    pm, pv = P[5], P[6]
+def _held_ground(s, sd, tnet, bq, bs, Mq, Ms, pv, w):
+    """(tau_ground cos theta_1, F_y): what the ground gives the flat foot (link 1 held, eq. 10
+    with theta_1 fixed; bq, bs, Mq, Ms the plant's terms of :func:`evaluate`, Mq left as it
+    is) while the joints take the net torques tnet; the centre of pressure lies
+    (tau_ground cos theta_1) / F_y from the tip (guard n+3). The robot's own model, as a
+    foot's force sensor would measure it."""
     n = s.shape[0]
     m = n - 1
-    o = 0
-    sv, o = _take(w, o, n)
-    bq, o = _take(w, o, m)
-    bs, o = _take(w, o, n)
-    Mq, o = _take(w, o, m * m)
-    Ms, o = _take(w, o, n * n)
-    sdd, o = _take(w, o, n)
-    Mq = Mq.reshape((m, m))
-    Ms = Ms.reshape((n, n))
-    for i in range(n):
-        sv[i] = sd[i]
-    sv[0] = 0.0
-    _terms_ws(s, sv, pm[1], pv[_I], pv[_GB], 1, Mq, bq, Ms, bs, w[o:])
-    tg = plant_accelerations(1, tnet, bq, bs, Mq, Ms, sdd)
-    return tg * np.cos(s[0]), _contact_force(s, sv, sdd, pv)[1]
+    Mc = w[0:m * m].reshape((m, m))
+    sdd = w[m * m:m * m + n]
+    for i in range(m):
+        for j in range(m):
+            Mc[i, j] = Mq[i, j]
+    tg = plant_accelerations(1, tnet, bq, bs, Mc, Ms, sdd)
+    return tg * np.cos(s[0]), _contact_force(s, sd, sdd, pv)[1]
 
 
 @nb.njit(**_JIT)
-def _limit_cop(s, sd, tau_cmd, P, w):
+def _limit_cop(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, w):
     """The controller's command with the ankle's torque limited so that the centre of
     pressure of the foot, held flat, stays ``margin`` (sc[_COPMARGIN], m) inside both of
     its ends: the ground can hold the foot only there (beyond, the foot rolls or tips). The
@@ -425,11 +418,10 @@ def _limit_cop(s, sd, tau_cmd, P, w):
     a stiff feedback on the tiny foot's angle, and the integrator's steps collapsed (2
     million steps within 50 ms of paper's height-plan landing).
     """
-    pv = P[6]
     sc = pv[_SC]
     b = sc[_COPMARGIN]
     l1 = pv[_L][0]
-    g0, F0 = _held_ground(s, sd, tau_cmd, P, w)
+    g0, F0 = _held_ground(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, w)
     Fp = max(F0, 0.0)   # a ground that would pull holds no torque either: tau_g = 0
     if g0 < b * Fp:
         bound = b
@@ -438,7 +430,7 @@ def _limit_cop(s, sd, tau_cmd, P, w):
     else:
         return
     tau_cmd[0] += 1.0
-    g1, F1 = _held_ground(s, sd, tau_cmd, P, w)
+    g1, F1 = _held_ground(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, w)
     tau_cmd[0] -= 1.0
     if F0 <= 0.0:   # continuous with F_y -> 0+, where the window closes on tau_g = 0
         bound = 0.0
