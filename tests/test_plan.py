@@ -4,15 +4,11 @@ the kernels in tests/test_plan_equations.py."""
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 import pytest
 
 import jumpbot
 from jumpbot.planning import InfeasibleTarget, Mesh, plan
-
-SLOW = os.environ.get("JUMPBOT_SLOW_TESTS") == "1"
 
 
 @pytest.fixture(scope="module")
@@ -41,6 +37,12 @@ def test_height_replay_reaches_planned_apex(height_plan):
     assert c["replayed"]["apex"] is not None, c["status"]
     assert abs(c["relative_error"]["apex"]) < 0.02, c
     assert abs(c["relative_error"]["jump_height"]) < 0.05, c
+    # the torque jumps at lift-off, and the table makes that jump at the planned instant
+    # (plan._split): with the repeated sample dropped the reference's acceleration ramped
+    # over a sample interval instead and the replay lifted off 0.07 % late, its jump
+    # height 0.26 % short
+    assert abs(c["relative_error"]["liftoff_time"]) < 1e-4, c
+    assert abs(c["relative_error"]["jump_height"]) < 1e-3, c
 
 
 def test_distance_replay_reaches_planned_distance():
@@ -86,7 +88,7 @@ def test_reference_table_is_the_plans_interpolant(height_plan):
     from jumpbot.planning import collocation as col
 
     p = height_plan
-    t, ph, S, SD, SDD, _ = p.dense(12, positions="integrated")
+    t, ph, S, SD, SDD, _ = p.dense(40, positions="integrated")
     for phase in col.PHASES:
         k = ph == phase
         tt, q, qd, qdd = t[k], S[k], SD[k], SDD[k]
@@ -101,12 +103,11 @@ def test_reference_table_is_the_plans_interpolant(height_plan):
                                    atol=1e-12)
 
 
-@pytest.mark.skipif(not SLOW, reason="a fine solve (a minute on 2 cores): JUMPBOT_SLOW_TESTS=1")
-@pytest.mark.xfail(reason="measured: the optimum converges at first order; 2x refinement moves "
-                          "the apex 0.82 % but the jump height 4.2 % (4x: 2.0 % more)",
-                   strict=False)
 def test_mesh_refinement_changes_optimum_little(height_plan):
+    """The jump height and apex move less than 1 % from the default mesh to 2x (they moved
+    4.2 % while the lift-off condition F_y = 0 sat on the stance's own last torque)."""
     fine = plan("paper", "height", mesh=Mesh().refined(2), progress=False, warm=height_plan)
+    assert fine.solver["success"]
     assert abs(fine.jump_height - height_plan.jump_height) < 0.01 * height_plan.jump_height
     assert abs(fine.apex - height_plan.apex) < 0.01 * height_plan.apex
 

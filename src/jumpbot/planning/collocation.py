@@ -2,7 +2,7 @@
 
 Contact sequence (known in advance): ``flat`` (the foot flat on the ground, link 1 held;
 the centre of pressure moves to the foot tip), ``stance`` (on the foot tip, a passive pivot;
-the heel rises; it ends at lift-off, the normal force reaching zero), ``flight`` (the COM
+the heel rises; it ends at lift-off, where the torques jump to the flight's), ``flight`` (the COM
 on its parabola; it ends at the apex, or at touchdown of the foot tip). Each phase has its
 own free duration T_p and N_p equal intervals of length h = T_p / N_p.
 
@@ -18,7 +18,9 @@ node and at every interval's midpoint; per interval, with f = (sd, sdd(x, u)) fr
 so x(t) is the cubic whose derivative is the quadratic through f_0, f_m, f_1; the torque
 is the quadratic through u_0, u_m, u_1 (:func:`interpolate`, which the plan's output
 and the 10x-density checks use too). Phases join with the state continuous (no impact
-at lift-off) and the torque free to jump.
+at lift-off); the torque is continuous where the foot rolls onto its tip (the centre of
+pressure reaches the tip continuously there, as the simulator's flat foot needs) and free
+to jump at lift-off.
 
 Constraints: the servo box |tau| <= stall, |omega| <= no-load speed and the torque-speed
 line while driving, tau <= stall (1 - omega / w0) and -tau <= stall (1 + omega / w0) (the
@@ -26,10 +28,18 @@ plant's model, :mod:`jumpbot.servo`: braking has the box only), at the nodes, mi
 and at tenths of every interval (the interpolants); joint limits at every
 point; in contact the normal force >= 0 and the friction cone |F_x| <= mu F_y; while flat
 the centre of pressure on the foot, 0 <= tau_ground <= l_1 F_y, and zero at the end (the
-foot rolls onto its tip); lift-off where F_y = 0, the flight's first torques lifting the
-tip (the pinned stance would need the ground to pull); every point of the chain above the
+foot rolls onto its tip); on the tip the heel rising (theta_1' >= 0); lift-off: F_y >= 0
+under the stance's last torques and the flight's first torques lifting the tip (under them
+the pinned stance would need the ground to pull); every point of the chain above the
 ground (a clearance for the joints); in flight the COM's parabola from the lift-off state
 (exact; not collocated).
+
+Why the torque jumps at lift-off. In continuous time the optimal torque stays on the servo
+envelope to the instant of lift-off and jumps there. Imposing F_y = 0 on the stance's own
+torque at its last node instead makes the quadratic torque leave the envelope over the last
+interval, a loss of work of the order of one interval: the optimum then converged at first
+order in the mesh (paper's jump height +4.2 % from the default mesh to 2x, +2.0 % more to
+4x). With the jump, 2x moves it +0.3 % and 4x +0.06 % more.
 
 Between the points. The contact conditions (normal force, friction cone, centre of
 pressure) and the flight's ground clearance are imposed at the same tenths of every
@@ -208,7 +218,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
           measure: str = "rise", cop_margin: float = 0.1, limit_margin: float = 0.01,
           friction_margin: float = 0.25, force_margin: float = 0.1,
           smoothing: float = 1e-3, min_rise: float = 0.01,
-          land_capture: float | None = None) -> Problem:
+          land_capture: float | None = None, push_time: float = 3e-3) -> Problem:
     """Build the NLP of one jump (see the module docstring).
 
     objective : "height" (the highest apex; with ``apex``: that apex at least effort),
@@ -237,6 +247,12 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         (the COM's apex height above the ground).
     regularization : weight of the effort term (sum of tau^2 integrated, per N^2 m^2 s)
         added to the height and distance objectives so the flight torques are defined.
+    push_time : weight of the push-off's duration (flat and stance), per 0.1 s, in the
+        objective. The jump height hardly depends on how long the foot stays on its toe
+        (a free duration: 81, 165 and 79 ms on three meshes at 1e-4, the height within
+        0.2 %); a long stance is a balance on a passive pivot that only the exact model
+        holds (a coarse mesh's replay fell). At 3e-3 the stance takes about 80 ms on every
+        mesh and the height gives up 0.1 %.
     guess : None or a dict phase -> (T, S (n, 2N+1), SD, U (m, 2N+1)) to start from.
     land_capture : None, or a fraction c in [0, 0.5) (touchdown plans only): after the
         touchdown impulse the COM's capture point (the linear inverted pendulum's,
@@ -284,6 +300,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                 lbS[1:, 0] = ubS[1:, 0] = q_start
         if p == "stance":
             lbS[0] = 0.0                             # the heel above the ground
+            lbSD[0] = 0.0                            # and rising (no rocking on the toe)
             ubS[0] = np.pi
         S = nlp.var(f"s_{p}", (n, K), lbS, ubS, gS)
         SD = nlp.var(f"sd_{p}", (n, K), lbSD, ubSD, gSD)
@@ -347,7 +364,9 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                 F, tg = F_all[j], tg_all[j]
                 last = j == K - 1
                 if p == "stance" and last:
-                    nlp.eq(F[1] / (M * g), "lift-off: F_y = 0")
+                    # lift-off: the torque jumps here to the flight's (which lift the tip,
+                    # below); the stance's own torque only keeps the tip pressed
+                    nlp.con(F[1] / (M * g), 0.0, np.inf, "lift-off: F_y >= 0 before it")
                     nlp.le((F[0] - mu * F[1]) / (M * g), f"{p} friction")
                     nlp.le((-F[0] - mu * F[1]) / (M * g), f"{p} friction")
                 elif p == "flat" and last:
@@ -367,6 +386,11 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
     fb, sb, lb = blocks["flat"], blocks["stance"], blocks["flight"]
     nlp.eq(ca.vertcat(sb["S"][:, 0], sb["SD"][:, 0]) - ca.vertcat(fb["S"][:, -1], fb["SD"][:, -1]),
            "flat -> stance")
+    # the foot rolls where the centre of pressure reaches the tip: the torque does not jump
+    # there (a jump would move the centre of pressure off the tip at once, and the
+    # simulator's flat foot, which rolls only when it gets there, would tip over its heel)
+    per_stall = 1.0 / np.where(np.isfinite(stall), stall, 1.0)
+    nlp.eq((sb["U"][:, 0] - fb["U"][:, -1]) * per_stall, "flat -> stance: the torque continuous")
     nlp.eq(ca.vertcat(lb["S"][:, 0], lb["SD"][:, 0]) - ca.vertcat(sb["S"][:, -1], sb["SD"][:, -1]),
            "stance -> flight")
     _, _, _, _, c_lo, v_lo = P.points(sb["S"][:, -1], sb["SD"][:, -1])
@@ -424,8 +448,9 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         nlp.eq(v_lo[1] - g * t_end, "flight ends at the apex")
     reach = float(np.sum(robot.lengths))
     # the regularisation: the effort (defines the flight torques, which the apex does not
-    # depend on) and the push-off time (a slow crouch changes no jump but the accuracy)
-    reg = regularization * (effort + (fb["T"] + sb["T"]) / 0.1) + smoothing * rough
+    # depend on) and the push-off time (a slow crouch or a long balance on the toe changes
+    # the jump little, but the replay's accuracy and robustness)
+    reg = regularization * effort + push_time * (fb["T"] + sb["T"]) / 0.1 + smoothing * rough
     stall_sq = float(np.sum(np.where(np.isfinite(stall), stall, 1.0) ** 2))
     names = ["apex", "effort", "work", "liftoff_com", "liftoff_com_vel"]
     outs = [apex_h, effort, work, c_lo, v_lo]

@@ -191,9 +191,8 @@ class Plan:
         fl_idx = np.flatnonzero(ph == "flight")
         push = ph != "flight"
         push[fl_idx[:per_interval + 1]] = True
-        tp, keep = _unique_times(t[push])
-        push_ref = TabulatedReference(tp, S[push][keep, 1:], SD[push][keep, 1:],
-                                      SDD[push][keep, 1:])
+        push_ref = TabulatedReference(*_split(t[push], S[push][:, 1:], SD[push][:, 1:],
+                                              SDD[push][:, 1:]))
         fl = ph == "flight"
         tf = t[fl] - self.push_time
         flight_ref = TabulatedReference(tf, S[fl, 1:], SD[fl, 1:], SDD[fl, 1:])
@@ -277,9 +276,34 @@ class Plan:
                 "settings": self.settings}
 
 
-def _unique_times(t):
-    keep = np.r_[True, np.diff(t) > 1e-12]
-    return t[keep], keep
+SPLIT = 1e-7
+"""s: where two phases meet (a time the table holds twice) the second sample is put this
+much later. At lift-off the planned torque, and so the reference's acceleration, jumps: the
+quintic between the two samples makes that jump within SPLIT, so the replay lifts off at
+the planned instant (with one of the two samples dropped, the acceleration ramped over a
+whole sample interval and the replay lifted off up to a few tenths of a millisecond late).
+The second sample's angles and rates are carried on from the first's over SPLIT (the two
+phases' agree only to the solver's tolerance, and a difference e over SPLIT would ask for
+an acceleration of order e / SPLIT^2)."""
+
+
+def _split(t, q, qd, qdd):
+    """(t, q, qd, qdd) with every repeated time moved SPLIT later, its angles and rates
+    continued from the sample before (the mean of the two accelerations over SPLIT); a
+    repeated sample whose accelerations agree with the one before is dropped instead (where
+    the flat foot rolls onto its tip: split there too, the roll's event landed inside the
+    SPLIT and its sample showed the centre of pressure 0.07 mm past the tip)."""
+    t, q, qd, qdd = (np.array(a, dtype=float) for a in (t, q, qd, qdd))
+    rep = np.flatnonzero(np.diff(t) <= 1e-12)
+    same = np.all(np.abs(qdd[rep + 1] - qdd[rep]) <= 1e-6 * (1.0 + np.abs(qdd[rep])), axis=1)
+    keep = np.ones(t.size, dtype=bool)
+    keep[rep[same] + 1] = False         # the flat foot's roll: the accelerations agree
+    for i in rep[~same]:
+        a = 0.5 * (qdd[i] + qdd[i + 1])
+        t[i + 1] = t[i] + SPLIT
+        q[i + 1] = q[i] + SPLIT * qd[i] + 0.5 * SPLIT**2 * a
+        qd[i + 1] = qd[i] + SPLIT * a
+    return t[keep], q[keep], qd[keep], qdd[keep]
 
 
 def _make_plan(prob, x, info, robot: Robot) -> Plan:
