@@ -39,9 +39,10 @@ def register(sub) -> None:
     p.add_argument("--mesh", default=None, metavar="F,S,L",
                    help="intervals of the flat, stance and flight phases (default 16,6,8)")
     p.add_argument("--land-capture", type=finite_float, default=None, metavar="C",
-                   help="distance, soft: after the touchdown the COM's capture point lies "
-                        "within [C, 1 - C] of the foot's length from its tip, 0 <= C < 0.5 "
-                        "(a landing the robot can stop on its foot; default: unconstrained)")
+                   help="after the touchdown the COM's capture point lies within [C, 1 - C] "
+                        "of the foot's length from its tip, 0 <= C < 0.5 (a landing the "
+                        "robot can stop on its foot; a height plan then flies on to the "
+                        "touchdown, landing in its start posture; default: unconstrained)")
     p.add_argument("--no-replay", action="store_true", help="skip the replay")
     p.add_argument("--quiet", action="store_true", help="no Ipopt progress lines")
     p.add_argument("--out", default="out/plan", help="output folder (default out/plan)")
@@ -80,9 +81,6 @@ def run(args) -> int:
     if lc is not None and not 0.0 <= lc < 0.5:
         raise InputError(f"--land-capture = {lc}: must be a fraction in [0, 0.5) of the foot's "
                          "length")
-    if lc is not None and args.objective == "height":
-        raise InputError("--land-capture: the height plan ends at its apex; only --objective "
-                         "distance or soft (which end at touchdown) take it")
     mesh = _mesh(args.mesh)
     robot = robot_from_args(args)
     options = {k: getattr(args, k) for k in ("robot", "contact_body", "ignore", "objective",

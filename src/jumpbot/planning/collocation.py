@@ -226,7 +226,8 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         at least effort), "soft" (the least landing impulse, sticking map, with the apex
         at least ``apex`` and, given, the distance ``distance``).
     q_start : fixed start posture (m,) or None (free, at rest); q_land : the joint angles at
-        touchdown (distance: default the start posture; soft: free).
+        touchdown (distance and a landing height plan: default the start posture; soft:
+        free).
     margin : fraction of the servo envelope kept in reserve (0: plan on the envelope).
     cop_margin : while flat (before its last node) the centre of pressure stays this
         fraction of the foot's length inside either end of the foot.
@@ -254,7 +255,8 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         holds (a coarse mesh's replay fell). At 3e-3 the stance takes about 80 ms on every
         mesh and the height gives up 0.1 %.
     guess : None or a dict phase -> (T, S (n, 2N+1), SD, U (m, 2N+1)) to start from.
-    land_capture : None, or a fraction c in [0, 0.5) (touchdown plans only): after the
+    land_capture : None, or a fraction c in [0, 0.5) (a height plan with it flies on to the
+        touchdown instead of ending at its apex, landing in ``q_land``): after the
         touchdown impulse the COM's capture point (the linear inverted pendulum's,
         x_rel + v_x sqrt(h / g), with x_rel and h the COM's place above the tip) lies
         within [c l_1, (1 - c) l_1] of the tip, over the foot once it is flat: a landing the
@@ -271,7 +273,8 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
     lower = np.where(np.isfinite(robot.joint_lower), robot.joint_lower + limit_margin, -2 * np.pi)
     upper = np.where(np.isfinite(robot.joint_upper), robot.joint_upper - limit_margin, 2 * np.pi)
     l1 = float(robot.lengths[0])
-    flight_end = "apex" if objective == "height" else "touchdown"
+    # a height plan ends at its apex unless it is to land (land_capture)
+    flight_end = "apex" if objective == "height" and land_capture is None else "touchdown"
     G = _guess(robot, q_start, mesh, flight_end)
     nlp = _NLP()
     Tb = {"flat": (0.02, 0.4), "stance": (0.005, 0.3), "flight": (0.01, 1.0)}
@@ -457,13 +460,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
     rise = v_lo[1] ** 2 / (2 * g)       # the COM's rise in flight: the jump height
     names.append("jump_height")
     outs.append(rise)
-    if objective == "height":
-        if apex is None:
-            J = -(rise if measure == "rise" else apex_h) / reach + reg
-        else:
-            nlp.eq((apex_h - apex) / reach, "apex = target")
-            J = effort / stall_sq + smoothing * rough
-    else:
+    if flight_end == "touchdown":
         dist, com_v = tip_end[0], tip_end[2]
         Fimp, _, _ = P.impact(lb["S"][:, -1], lb["SD"][:, -1], com_v)
         nlp.con(Fimp[1], 0.0, np.inf, "landing impulse F_y >= 0")
@@ -477,23 +474,29 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
             cp = rel_td[0] + vx_plus * ca.sqrt(rel_td[1] / g)
             nlp.con(cp / l1, land_capture, 1.0 - land_capture,
                     "touchdown: the capture point over the foot")
-        if objective == "distance":
-            # a jump, not a fall off the toe: the COM rises at least min_rise in flight
-            nlp.con((rise - min_rise) / reach, 0.0, np.inf, "jump height >= min_rise")
-            if q_land is not None:
-                target = fb["S"][1:, 0] if isinstance(q_land, str) else q_land  # "start"
-                nlp.eq(lb["S"][1:, -1] - target, "landing posture")
-                nlp.eq(lb["SD"][1:, -1], "landing posture at rest")
-            if distance is None:
-                J = -dist / reach + reg
-            else:
-                nlp.eq((dist - distance) / reach, "distance = target")
-                J = effort / stall_sq + smoothing * rough
-        else:  # soft
-            nlp.con((apex_h - apex) / reach, 0.0, np.inf, "apex >= target")
-            if distance is not None:
-                nlp.eq((dist - distance) / reach, "distance = target")
-            J = ca.sumsqr(Fimp) / (M * math.sqrt(g * reach)) ** 2 + reg
+        if objective != "soft" and q_land is not None:
+            target = fb["S"][1:, 0] if isinstance(q_land, str) else q_land  # "start"
+            nlp.eq(lb["S"][1:, -1] - target, "landing posture")
+            nlp.eq(lb["SD"][1:, -1], "landing posture at rest")
+    if objective == "height":
+        if apex is None:
+            J = -(rise if measure == "rise" else apex_h) / reach + reg
+        else:
+            nlp.eq((apex_h - apex) / reach, "apex = target")
+            J = effort / stall_sq + smoothing * rough
+    elif objective == "distance":
+        # a jump, not a fall off the toe: the COM rises at least min_rise in flight
+        nlp.con((rise - min_rise) / reach, 0.0, np.inf, "jump height >= min_rise")
+        if distance is None:
+            J = -dist / reach + reg
+        else:
+            nlp.eq((dist - distance) / reach, "distance = target")
+            J = effort / stall_sq + smoothing * rough
+    else:  # soft
+        nlp.con((apex_h - apex) / reach, 0.0, np.inf, "apex >= target")
+        if distance is not None:
+            nlp.eq((dist - distance) / reach, "distance = target")
+        J = ca.sumsqr(Fimp) / (M * math.sqrt(g * reach)) ** 2 + reg
     for p in PHASES:
         bl = blocks[p]
         names += [f"T_{p}", f"s_{p}", f"sd_{p}", f"tau_{p}"]
@@ -510,7 +513,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                    ubg=np.concatenate(nlp.ubg), gname=nlp.gname, unpack=unpack,
                    names=tuple(names), scale_objective=reach,
                    settings=dict(cop_margin=cop_margin, limit_margin=limit_margin,
-                                 land_capture=land_capture,
+                                 land_capture=land_capture, flight_end=flight_end,
                                  friction_margin=friction_margin, force_margin=force_margin,
                                  mu=mu_ground, apex=apex, distance=distance, margin=margin,
                                  clearance=clearance, regularization=regularization,

@@ -344,7 +344,7 @@ def _make_plan(prob, x, info, robot: Robot) -> Plan:
     from ..state import s_to_theta
     y0 = float(com_position(robot, s_to_theta(s0))[1])
     mg = robot.total_mass * robot.gravity
-    flight_ends = "apex" if prob.objective == "height" else "touchdown"
+    flight_ends = prob.settings["flight_end"]
     return Plan(
         robot=robot, objective=prob.objective, durations=dur, t=np.concatenate(T),
         phase=np.array(PH), s=np.vstack(S), sd=np.vstack(SD), tau=np.vstack(U),
@@ -394,12 +394,13 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
     margin : fraction of the servo envelope kept in reserve for the tracking controller
     progress : True (a line per Ipopt iteration on stderr), an int k (every k-th), False
     warm : a Plan of the same robot and objective to start from (its mesh may differ)
-    land_capture : None, or a fraction c in [0, 0.5) (distance and soft): after the
-        touchdown impulse the COM's capture point (linear inverted pendulum) lies within
-        [c, 1 - c] of the foot's length from the tip, over the foot once it comes down flat.
-        Without it a plan lands wherever its objective puts the COM (the replays of paper's
-        plans then tip or fall after the landing); with 0.25 paper's distance plan replays
-        and stands.
+    land_capture : None, or a fraction c in [0, 0.5): after the touchdown impulse the
+        COM's capture point (linear inverted pendulum) lies within [c, 1 - c] of the foot's
+        length from the tip, over the foot once it comes down flat. A height plan with it
+        flies on to the touchdown (landing in ``q_land``, default the start posture, at
+        rest) instead of ending at its apex. Without it a plan lands wherever its objective
+        puts the COM (the replays of paper's plans then tip or fall after the landing); with
+        0.25 paper's height and distance plans replay and stand.
 
     Raises
     ------
@@ -448,9 +449,6 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
                 or not 0.0 <= land_capture < 0.5:
             raise InputError(f"land_capture = {land_capture!r}: must be None or a fraction "
                              "in [0, 0.5) of the foot's length")
-        if objective == "height":
-            raise InputError("land_capture: the height plan ends at its apex; only the "
-                             "distance and soft plans (which end at touchdown) take it")
         land_capture = float(land_capture)
     mesh = _col.Mesh() if mesh is None else mesh
     if not isinstance(mesh, _col.Mesh) or min(mesh.flat, mesh.stance, mesh.flight) < 2:
@@ -472,7 +470,8 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
         if not isinstance(warm, Plan) or warm.robot.n != robot.n:
             raise InputError("warm: must be a Plan of a robot with the same number of links")
         guess = _guess_from(warm, mesh)
-    if objective == "distance" and q_land is None:
+    if q_land is None and (objective == "distance"
+                           or (objective == "height" and land_capture is not None)):
         q_land = "start"
     prob = _col.build(robot, objective, mesh=mesh, mu=float(mu), apex=apex, distance=distance,
                       q_start=q_start, q_land=q_land, margin=float(margin), guess=guess,
