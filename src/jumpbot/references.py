@@ -130,12 +130,21 @@ class TabulatedReference(_Law):
         quintic polynomial through all six numbers, so its rate and acceleration are the
         derivatives of its value (computed torque on an exact model then follows the
         error equation exactly). Outside [times[0], times[-1]] it holds the end value.
+    tau_ff : (N, m) N m or None
+        A feed-forward torque (a planner's), joined linearly between the samples. The
+        ``pd`` law then commands tau_ff - K_p e - K_v e' in place of its gravity
+        compensation while the table runs (outside its times it compensates gravity
+        again); ``computed_torque`` and ``hybrid`` compute theirs from their model (on the
+        exact model that is the same torque wherever the state is on the reference).
+        Compiled path only (:func:`jumpbot.track` with a built-in controller,
+        :func:`jumpbot.jump`).
     """
 
     times: np.ndarray
     q_d: np.ndarray
     qd_d: np.ndarray
     qdd_d: np.ndarray
+    tau_ff: np.ndarray | None = None
 
     @classmethod
     def sample(cls, reference, times, m: int) -> TabulatedReference:
@@ -150,7 +159,8 @@ class TabulatedReference(_Law):
             raise InputError("tabulated reference times: expected >= 2 increasing finite "
                              f"times (s), got shape {t.shape}")
         arrays = []
-        for name in ("q_d", "qd_d", "qdd_d"):
+        names = ("q_d", "qd_d", "qdd_d") + (() if self.tau_ff is None else ("tau_ff",))
+        for name in names:
             a = np.asarray(getattr(self, name), dtype=float)
             if a.ndim == 1 and m == 1:
                 a = a[:, None]
@@ -158,7 +168,11 @@ class TabulatedReference(_Law):
                 raise InputError(f"tabulated reference {name}: expected shape ({t.size}, {m}) "
                                  f"of finite numbers, got {a.shape}")
             arrays.append(a.ravel())
-        return _k.TABLE, np.concatenate([[t.size], t, *arrays])
+        return _k.TABLE, np.concatenate([[t.size, float(self.tau_ff is not None)], t, *arrays])
+
+    @property
+    def has_feedforward(self) -> bool:
+        return self.tau_ff is not None
 
 
 @dataclass(frozen=True)
@@ -274,6 +288,13 @@ class Program:
     def __call__(self, t: float, m: int = 2):
         """The first segment at time t (switches need a simulation's events)."""
         return self.first(t, m)
+
+
+def has_feedforward(reference) -> bool:
+    """True for a TabulatedReference with a feed-forward torque, or a Program holding one."""
+    if isinstance(reference, Program):
+        return any(has_feedforward(r) for r in (reference.first, *(r for _, r in reference.then)))
+    return isinstance(reference, TabulatedReference) and reference.tau_ff is not None
 
 
 def is_compiled(reference) -> bool:

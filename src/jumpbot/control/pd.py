@@ -6,7 +6,10 @@ G_q is the gravity term of the controller's own :class:`~jumpbot.control.base.Jo
 (b_q at zero rates). Here K_p (N m/rad) and K_v (N m s/rad) are torque gains, unlike the
 acceleration gains of computed torque. With an exact model and a constant reference the
 closed loop is asymptotically stable (the classic Takegaki-Arimoto result); with a moving
-reference it lags.
+reference it lags. While the reference is a table with a feed-forward torque (a plan's,
+:class:`~jumpbot.references.TabulatedReference` ``tau_ff``) the law is PD about it:
+
+    tau = tau_ff(t) - K_p e - K_v e'
 """
 
 from __future__ import annotations

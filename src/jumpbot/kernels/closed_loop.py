@@ -68,7 +68,7 @@ def _take(ws, o, k):
 @nb.njit(**_JIT)
 def workspace_size(n, R):
     """Length of the scratch array :func:`evaluate` needs."""
-    return 9 * (n + 1) * (n + 1) + 42 * n + 4 * n * R + 64
+    return 9 * (n + 1) * (n + 1) + 43 * n + 4 * n * R + 64
 
 
 @nb.njit(**_JIT)
@@ -294,11 +294,14 @@ def _memo_hit(t, y, fv, m):
 
 
 @nb.njit(inline="always", **_JIT)
-def control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, ws, tau_cmd, dW, rho_hat, a_c):
+def control_law(s, sd, W, qr, vr, ar, ff, hff, mats, vecs, ints, ws, tau_cmd, dW, rho_hat,
+                a_c):
     """The built-in control laws, on the controller's own model (the one definition).
 
     s, sd (n,): (theta_1, q) and rates; W (m, R): adaptive weights (R = 0 without);
-    qr, vr, ar (m,): the reference. Fills tau_cmd, dW (m, R), rho_hat, a_c (m,).
+    qr, vr, ar (m,): the reference; ff (m,), hff: the reference's feed-forward torque and
+    whether it has one now (:func:`..references.feedforward`; the PD law uses it in place
+    of its gravity compensation). Fills tau_cmd, dW (m, R), rho_hat, a_c (m,).
     ``ws``: scratch of length workspace_size(n, R).
     """
     n = ints[0]
@@ -334,10 +337,15 @@ def control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, ws, tau_cmd, dW, rho_hat
         rho_hat[i] = 0.0
         a_c[i] = 0.0
     if ckind == PD:
-        # PD + gravity compensation: tau = G_q(q) - Kp e - Kv e'
-        for i in range(n):
-            z0[i] = 0.0
-        _terms_ws(s, z0, Kmo, Imo, gbmo, lo, Mq, bq, Ms, bs, wt)
+        # PD + gravity compensation: tau = G_q(q) - Kp e - Kv e'; with a feed-forward
+        # torque (a plan's) tau = tau_ff - Kp e - Kv e'
+        if hff:
+            for i in range(m):
+                bq[i] = ff[i]
+        else:
+            for i in range(n):
+                z0[i] = 0.0
+            _terms_ws(s, z0, Kmo, Imo, gbmo, lo, Mq, bq, Ms, bs, wt)
         _mv_into(Kp, e, v)
         _mv_into(Kv, ed, tmp)
         for i in range(m):
@@ -419,6 +427,7 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
     qr, o = _take(ws, o, m)
     vr, o = _take(ws, o, m)
     ar, o = _take(ws, o, m)
+    ff, o = _take(ws, o, m)
     rho_hat, o = _take(ws, o, m)
     a_c, o = _take(ws, o, m)
     tau_cmd, o = _take(ws, o, m)
@@ -434,11 +443,13 @@ def evaluate(t, y, dy, aux, mats, vecs, ints, ws, R, Ri, sw):
         s[0] = sc[0]
         sd[0] = 0.0
     refs.evaluate(R, Ri, sw, t, qr, vr, ar)
+    hff = refs.feedforward(R, Ri, sw, t, ff)
     # ---- controller (its own model) ----
     nz = m * R_
     W = y[2 * n:2 * n + nz].reshape((m, R_))
     dW = dy[2 * n:2 * n + nz].reshape((m, R_))
-    control_law(s, sd, W, qr, vr, ar, mats, vecs, ints, rest, tau_cmd, dW, rho_hat, a_c)
+    control_law(s, sd, W, qr, vr, ar, ff, hff, mats, vecs, ints, rest, tau_cmd, dW, rho_hat,
+                a_c)
     # ---- servo, friction and the joint stops (plant side) ----
     joint_torques(s, sd, tau_cmd, ints[3], stall, w0, visc, coul, sc[1], ints[6], vecs[12],
                   vecs[13], vecs[14], vecs[15], tau, tstop, tnet)
@@ -740,7 +751,9 @@ def reference_samples(reference, t, m):
 
 @nb.njit(**_JIT)
 def _control_output(s, sd, W, qr, vr, ar, P, tau, dW, rho_hat, a_c):
-    control_law(s, sd, W, qr, vr, ar, P[0], P[1], P[2], P[3], tau, dW, rho_hat, a_c)
+    ff = np.zeros(qr.shape[0])
+    control_law(s, sd, W, qr, vr, ar, ff, False, P[0], P[1], P[2], P[3], tau, dW, rho_hat,
+                a_c)
 
 
 def control_output(P, s, sd, W, q_d, qd_d, qdd_d):

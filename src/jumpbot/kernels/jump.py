@@ -251,6 +251,7 @@ def evaluate(t, y, dy, P):
     qr, o = _take(ws, o, m)
     vr, o = _take(ws, o, m)
     ar, o = _take(ws, o, m)
+    ff, o = _take(ws, o, m)
     rho_hat, o = _take(ws, o, m)
     a_c, o = _take(ws, o, m)
     tau_cmd, o = _take(ws, o, m)
@@ -266,6 +267,7 @@ def evaluate(t, y, dy, P):
         s[0] = sc[_FLATANGLE]
         sd[0] = 0.0
     refs.evaluate(R, Ri, sw, t, qr, vr, ar)
+    hff = refs.feedforward(R, Ri, sw, t, ff)
     nz = m * Rr
     W = y[oW:oW + nz].reshape((m, Rr))
     dW = dy[oW:oW + nz].reshape((m, Rr))
@@ -273,9 +275,11 @@ def evaluate(t, y, dy, P):
         dy[oW + i] = 0.0
     cints[1] = 1 if _held(ph) else 0
     if ph == FLIGHT:
-        control_law(s, sd, W, qr, vr, ar, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat, a_c)
+        control_law(s, sd, W, qr, vr, ar, ff, hff, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat,
+                    a_c)
     else:
-        control_law(s, sd, W, qr, vr, ar, cms, cvs, cints, rest, tau_cmd, dW, rho_hat, a_c)
+        control_law(s, sd, W, qr, vr, ar, ff, hff, cms, cvs, cints, rest, tau_cmd, dW, rho_hat,
+                    a_c)
     # ---- the plant of the phase (eq. 5 in flight, eq. 10 in contact): its terms ----
     o = 0
     bq, o = _take(rest, o, m)

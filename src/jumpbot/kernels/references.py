@@ -20,9 +20,11 @@ Kinds and their parameters (m joints):
 PAPER   (A, w, phase): q_d,i = A sin(w t + i phase)
 STEP    (t_step, before (m), after (m))
 SQUAT   (period, stand (m), crouch (m)): stand + (crouch - stand)(1 - cos(2 pi t / T)) / 2
-TABLE   (N, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m)): the quintic Hermite interpolant
-        of the samples, so qd_d and qdd_d are exactly its derivatives (held constant
-        outside [times[0], times[-1]]: q_d at the end value, rates zero)
+TABLE   (N, F, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m), then with F = 1 tau_ff
+        (N*m)): the quintic Hermite interpolant of the samples, so qd_d and qdd_d are
+        exactly its derivatives (held constant outside [times[0], times[-1]]: q_d at the
+        end value, rates zero); tau_ff, a feed-forward torque (N m) joined linearly
+        between the samples and none outside them (:func:`feedforward`)
 CAPTURE (T, target (m), q0 (m), v0 (m), a0 (m), keep): the quintic from the joints' own
         angles q0 and rates v0 at the instant the segment starts, and the acceleration a0
         the previous segment asked for then (all written by :func:`capture`), to ``target``
@@ -80,10 +82,10 @@ def new_switch_state() -> np.ndarray:
 
 @nb.njit(**_JIT)
 def _table(p, o, t, m, qd, vd, ad):
-    # p[o:]: N, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m); indexed, not sliced (no
-    # array views in the inner loop)
+    # p[o:]: N, F, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m) [, tau_ff (N*m)];
+    # indexed, not sliced (no array views in the inner loop)
     N = int(p[o])
-    ot = o + 1
+    ot = o + 2
     oq = ot + N
     ov = oq + N * m
     oa = ov + N * m
@@ -130,6 +132,40 @@ def _table(p, o, t, m, qd, vd, ad):
                  + c5 * dH[5]) / h
         ad[i] = (c0 * ddH[0] + c1 * ddH[1] + c2 * ddH[2] + c3 * ddH[3] + c4 * ddH[4]
                  + c5 * ddH[5]) / (h * h)
+
+
+@nb.njit(**_JIT)
+def feedforward(R, Ri, sw, t, ff):
+    """The active segment's feed-forward torque at time t into ff (m,): True where it has
+    one (a TABLE with tau_ff, t within its samples), else False with ff zero."""
+    o = _HEAD + _ROW * int(sw[0])
+    m = Ri[1]
+    for i in range(m):
+        ff[i] = 0.0
+    if Ri[o] != TABLE:
+        return False
+    p = R
+    b = Ri[o + 1]
+    N = int(p[b])
+    if p[b + 1] == 0.0:
+        return False
+    ot = b + 2
+    tl = t - sw[1]
+    if tl < p[ot] or tl > p[ot + N - 1]:
+        return False
+    lo = 0
+    hi = N - 1
+    while hi - lo > 1:  # times[lo] <= tl < times[hi]
+        mid = (lo + hi) // 2
+        if p[ot + mid] <= tl:
+            lo = mid
+        else:
+            hi = mid
+    w = (tl - p[ot + lo]) / (p[ot + hi] - p[ot + lo])
+    of = ot + N + 3 * N * m
+    for i in range(m):
+        ff[i] = (1.0 - w) * p[of + lo * m + i] + w * p[of + hi * m + i]
+    return True
 
 
 @nb.njit(**_JIT)

@@ -6,9 +6,10 @@ landing impulse, servo work), besides the bound no plan can beat: the work the s
 deliver in the push-off time along their torque-speed line (each servo's largest power
 on the line tau = stall (1 - omega / w0) is stall w0 / 4, at half the no-load speed).
 :meth:`Plan.to_program` turns it into a jump program of tabulated references (one per
-stage) that :func:`jumpbot.jump` tracks with computed torque on the robot's own model; the
-program carries no separate feed-forward torque (the references have none), but computed
-torque on an exact model applies the plan's torque wherever the state is on the plan.
+stage, with the plan's torque as their feed-forward) that :func:`jumpbot.jump` tracks with
+any built-in controller: computed torque on the robot's own model (the default; on an exact
+model it applies the plan's torque wherever the state is on the plan), or PD about the
+feed-forward torque.
 :meth:`Plan.replay` runs it and :meth:`Plan.compare` sets the replay beside the plan.
 """
 
@@ -175,14 +176,17 @@ class Plan:
         tables are the plan's interpolants sampled ``per_interval`` times per interval:
         qd the cubic velocity, qdd its rate (the quadratic through the dynamics'
         accelerations) and q its integral (``dense(positions="integrated")``), so that the
-        quintic tables reproduce the interpolant itself at any density. The default
-        controller is the program default (computed torque, K_p = 400, K_v = 40).
+        quintic tables reproduce the interpolant itself at any density; they carry the
+        plan's torque as their feed-forward (``tau_ff``), which the ``pd`` law commands in
+        place of its gravity compensation. The default controller is the program default
+        (computed torque, K_p = 400, K_v = 40, which computes the same torque from the
+        model wherever the state is on the plan).
         """
         from ..jumps import TOE_POINT, JumpProgram, Stage, landing_stages
         from ..references import CaptureReference, Switch, TabulatedReference
 
         m = self.robot.n - 1
-        t, ph, S, SD, SDD, _ = self.dense(per_interval, positions="integrated")
+        t, ph, S, SD, SDD, U = self.dense(per_interval, positions="integrated")
         # the push-off's table runs on into the planned flight's first interval: the normal
         # force reaches 0 at the planned lift-off only in the limit, and a replay that has
         # not lifted off by the table's end would otherwise meet a reference at rest there
@@ -192,10 +196,10 @@ class Plan:
         push = ph != "flight"
         push[fl_idx[:per_interval + 1]] = True
         push_ref = TabulatedReference(*_split(t[push], S[push][:, 1:], SD[push][:, 1:],
-                                              SDD[push][:, 1:]))
+                                              SDD[push][:, 1:], U[push]))
         fl = ph == "flight"
         tf = t[fl] - self.push_time
-        flight_ref = TabulatedReference(tf, S[fl, 1:], SD[fl, 1:], SDD[fl, 1:])
+        flight_ref = TabulatedReference(tf, S[fl, 1:], SD[fl, 1:], SDD[fl, 1:], U[fl])
         q_start = self.s[0, 1:]
         q_end = self.s[-1, 1:]
         kw = {} if controller is None else {"controller": controller}
@@ -211,16 +215,17 @@ class Plan:
         stages += landing_stages(self.robot, q_start, q_start)
         return JumpProgram(stages, name=f"plan ({self.objective})", **kw)
 
-    def replay(self, duration: float | None = None, **jump_kwargs):
-        """Run :meth:`to_program` in :func:`jumpbot.jump` (exact model, servo limits on,
-        mu of the plan): the :class:`~jumpbot.Trajectory`."""
+    def replay(self, duration: float | None = None, controller=None, **jump_kwargs):
+        """Run :meth:`to_program` (with ``controller``, default the program's) in
+        :func:`jumpbot.jump` (exact model, servo limits on, mu of the plan): the
+        :class:`~jumpbot.Trajectory`."""
         from ..jumps import jump
 
         if duration is None:
             duration = float(self.t[-1]) + (0.4 if self.flight_ends == "apex" else 0.3)
         kw = dict(mu=self.settings["mu"], servo=True, start="flat", q0=self.s[0, 1:])
         kw.update(jump_kwargs)
-        return jump(self.robot, self.to_program(), duration, **kw)
+        return jump(self.robot, self.to_program(controller=controller), duration, **kw)
 
     def compare(self, traj) -> dict:
         """Planned against replayed: apex, jump height, lift-off time, distance and the
@@ -287,13 +292,13 @@ phases' agree only to the solver's tolerance, and a difference e over SPLIT woul
 an acceleration of order e / SPLIT^2)."""
 
 
-def _split(t, q, qd, qdd):
-    """(t, q, qd, qdd) with every repeated time moved SPLIT later, its angles and rates
+def _split(t, q, qd, qdd, tau):
+    """(t, q, qd, qdd, tau) with every repeated time moved SPLIT later, its angles and rates
     continued from the sample before (the mean of the two accelerations over SPLIT); a
     repeated sample whose accelerations agree with the one before is dropped instead (where
     the flat foot rolls onto its tip: split there too, the roll's event landed inside the
     SPLIT and its sample showed the centre of pressure 0.07 mm past the tip)."""
-    t, q, qd, qdd = (np.array(a, dtype=float) for a in (t, q, qd, qdd))
+    t, q, qd, qdd, tau = (np.array(a, dtype=float) for a in (t, q, qd, qdd, tau))
     rep = np.flatnonzero(np.diff(t) <= 1e-12)
     same = np.all(np.abs(qdd[rep + 1] - qdd[rep]) <= 1e-6 * (1.0 + np.abs(qdd[rep])), axis=1)
     keep = np.ones(t.size, dtype=bool)
@@ -303,7 +308,7 @@ def _split(t, q, qd, qdd):
         t[i + 1] = t[i] + SPLIT
         q[i + 1] = q[i] + SPLIT * qd[i] + 0.5 * SPLIT**2 * a
         qd[i + 1] = qd[i] + SPLIT * a
-    return t[keep], q[keep], qd[keep], qdd[keep]
+    return t[keep], q[keep], qd[keep], qdd[keep], tau[keep]
 
 
 def _make_plan(prob, x, info, robot: Robot) -> Plan:

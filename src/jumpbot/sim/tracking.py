@@ -40,7 +40,7 @@ from ..kernels import closed_loop as _loop
 from ..kinematics import com_position, com_velocity
 from ..model import Robot, load_robot
 from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
-from ..references import Program, evaluate, is_compiled, make_reference
+from ..references import Program, evaluate, has_feedforward, is_compiled, make_reference
 from ..state import s_to_theta
 from ..uncertainty import Uncertainty
 from .stepping import RhsFailure, solve_ivp_stepwise
@@ -379,6 +379,10 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
                          "Python function)")
     use_compiled = method == "compiled" or (method == "auto"
                                             and _compiled_ok(ctrl, ref, plant.kind))
+    if has_feedforward(ref) and not use_compiled:
+        raise InputError("a reference with a feed-forward torque (TabulatedReference tau_ff) "
+                         "runs on the compiled path only: use a built-in controller with "
+                         "method 'auto' or 'compiled'")
     if joint_stops and not use_compiled:
         raise InputError("joint_stops runs on the compiled path only: use a built-in controller "
                          "with a reference object and method 'auto' or 'compiled'")
