@@ -214,7 +214,7 @@ def _guess(robot: Robot, q_start, mesh: Mesh, flight_end: str):
 
 def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | None,
           distance: float | None, q_start=None, q_land=None, margin: float = 0.0,
-          clearance: float = 0.005, regularization: float = 1e-4, guess=None,
+          clearance: float = 0.005, regularization: float = 2.3e-4, guess=None,
           measure: str = "rise", cop_margin: float = 0.1, limit_margin: float = 0.01,
           friction_margin: float = 0.25, force_margin: float = 0.1,
           smoothing: float = 1e-3, min_rise: float = 0.01,
@@ -246,8 +246,11 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
     limit_margin : rad kept from each joint limit (the simulator's stops start at the limit).
     measure : "rise" (the height objective maximises the COM's rise in flight) or "apex"
         (the COM's apex height above the ground).
-    regularization : weight of the effort term (sum of tau^2 integrated, per N^2 m^2 s)
-        added to the height and distance objectives so the flight torques are defined.
+    regularization : weight of the effort term (sum of tau^2 integrated, per sum of
+        stall^2 times 1 s: dimensionless, the same for a 1 N m servo and a 500 N m
+        actuator) added to the height, distance and soft objectives so the flight torques
+        are defined. 2.3e-4 is paper's former weight, 1e-4 per N^2 m^2 s, its two MG995s'
+        stall^2 being 2.33 N^2 m^2: its plans are unchanged.
     push_time : weight of the push-off's duration (flat and stance), per 0.1 s, in the
         objective. The jump height hardly depends on how long the foot stays on its toe
         (a free duration: 81, 165 and 79 ms on three meshes at 1e-4, the height within
@@ -452,9 +455,13 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
     reach = float(np.sum(robot.lengths))
     # the regularisation: the effort (defines the flight torques, which the apex does not
     # depend on) and the push-off time (a slow crouch or a long balance on the toe changes
-    # the jump little, but the replay's accuracy and robustness)
-    reg = regularization * effort + push_time * (fb["T"] + sb["T"]) / 0.1 + smoothing * rough
+    # the jump little, but the replay's accuracy and robustness). The effort per stall^2 s
+    # (of all servos), as the apex target's objective counts it: dimensionless, the same
+    # for any robot's size (in N^2 m^2 s it weighed a 500 N m actuator's 2e5 times a 1 N m
+    # servo's, and for a 70 kg robot outweighed the jump)
     stall_sq = float(np.sum(np.where(np.isfinite(stall), stall, 1.0) ** 2))
+    reg = regularization * effort / stall_sq + push_time * (fb["T"] + sb["T"]) / 0.1 \
+        + smoothing * rough
     names = ["apex", "effort", "work", "liftoff_com", "liftoff_com_vel"]
     outs = [apex_h, effort, work, c_lo, v_lo]
     rise = v_lo[1] ** 2 / (2 * g)       # the COM's rise in flight: the jump height
