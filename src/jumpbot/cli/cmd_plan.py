@@ -26,9 +26,15 @@ def register(sub) -> None:
         "replay.png). An unreachable --apex or --distance exits 1 with the best reachable "
         "value.")
     add_robot_argument(p)
-    p.add_argument("--objective", choices=("height", "distance", "soft"), default="height",
+    p.add_argument("--objective", choices=("height", "distance", "soft", "weighted"),
+                   default="height",
                    help="height: the highest jump (the COM's rise in flight); distance: the "
-                        "farthest touchdown; soft: the least landing impulse (default height)")
+                        "farthest touchdown; soft: the least landing impulse; weighted: the "
+                        "terms of --weights together (default height)")
+    p.add_argument("--weights", default=None, metavar="TERM=W,...",
+                   help="weighted: non-negative weights of height, distance (maximised), "
+                        "impulse, joint_impulse (the touchdown's ground and joint impulses, "
+                        "minimised), e.g. height=1,impulse=10")
     p.add_argument("--apex", type=finite_float, default=None, metavar="H",
                    help="target COM apex height, m above the ground (height: reached at least "
                         "effort; soft: the least apex)")
@@ -68,6 +74,22 @@ def _mesh(text):
     return Mesh(*vals)
 
 
+def _weights(text):
+    if text is None:
+        return None
+    out = {}
+    for part in text.split(","):
+        key, eq, val = part.partition("=")
+        try:
+            out[key.strip()] = float(val) if eq else None
+        except ValueError:
+            out[key.strip()] = None
+        if out[key.strip()] is None:
+            raise InputError(f"--weights = {text!r}: expected TERM=W,... with numbers W, "
+                             "e.g. height=1,impulse=10")
+    return out
+
+
 def run(args) -> int:
     from ..planning import InfeasibleTarget, plan
 
@@ -81,11 +103,16 @@ def run(args) -> int:
     if lc is not None and not 0.0 <= lc < 0.5:
         raise InputError(f"--land-capture = {lc}: must be a fraction in [0, 0.5) of the foot's "
                          "length")
+    weights = _weights(args.weights)
+    if (weights is None) == (args.objective == "weighted"):
+        raise InputError("--weights: " + ("--objective weighted needs them, e.g. "
+                                          "--weights height=1,impulse=10" if weights is None
+                                          else "only --objective weighted takes them"))
     mesh = _mesh(args.mesh)
     robot = robot_from_args(args)
     options = {k: getattr(args, k) for k in ("robot", "contact_body", "ignore", "objective",
                                                "apex", "distance", "mu", "mesh", "no_replay",
-                                               "land_capture")}
+                                               "land_capture", "weights")}
     comparison = None
     traj = None
     try:
@@ -96,7 +123,7 @@ def run(args) -> int:
             t0 = time.perf_counter()
             pl = plan(robot, args.objective, apex=args.apex, distance=args.distance,
                       mu=args.mu, mesh=mesh, progress=False if args.quiet else 10,
-                      land_capture=args.land_capture)
+                      land_capture=args.land_capture, weights=weights)
             _progress(f"solved in {time.perf_counter() - t0:.2f} s ({pl.solver['status']}, "
                       f"{pl.solver['iterations']} iterations)")
             if not args.no_replay:

@@ -218,10 +218,13 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
           measure: str = "rise", cop_margin: float = 0.1, limit_margin: float = 0.01,
           friction_margin: float = 0.25, force_margin: float = 0.1,
           smoothing: float = 1e-3, min_rise: float = 0.01,
-          land_capture: float | None = None, push_time: float = 3e-3) -> Problem:
+          land_capture: float | None = None, push_time: float = 3e-3,
+          weights: dict | None = None) -> Problem:
     """Build the NLP of one jump (see the module docstring).
 
     objective : "height" (the highest apex; with ``apex``: that apex at least effort),
+        "weighted" (the terms of :data:`WEIGHTS` with ``weights``, flying to touchdown; the
+        apex at least ``apex`` and the distance ``distance`` where given),
         "distance" (the farthest touchdown of the foot tip; with ``distance``: that distance
         at least effort), "soft" (the least landing impulse, sticking map, with the apex
         at least ``apex`` and, given, the distance ``distance``).
@@ -481,11 +484,27 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
             cp = rel_td[0] + vx_plus * ca.sqrt(rel_td[1] / g)
             nlp.con(cp / l1, land_capture, 1.0 - land_capture,
                     "touchdown: the capture point over the foot")
-        if objective != "soft" and q_land is not None:
+        if objective in ("height", "distance") and q_land is not None:
             target = fb["S"][1:, 0] if isinstance(q_land, str) else q_land  # "start"
             nlp.eq(lb["S"][1:, -1] - target, "landing posture")
             nlp.eq(lb["SD"][1:, -1], "landing posture at rest")
-    if objective == "height":
+    if flight_end == "touchdown":
+        sd_plus = P.impact(lb["S"][:, -1], lb["SD"][:, -1], com_v)[1]
+        R = joint_impulses(P, robot, lb["S"][:, -1], lb["SD"][:, -1], com_v, Fimp, sd_plus)
+        names += ["joint_impulses"]
+        outs += [ca.horzcat(*R) if R else ca.DM.zeros(2, 0)]
+    scale_imp = (M * math.sqrt(g * reach)) ** 2
+    if objective == "weighted":
+        w = {k: float((weights or {}).get(k, 0.0)) for k in WEIGHTS}
+        nlp.con((rise - min_rise) / reach, 0.0, np.inf, "jump height >= min_rise")
+        if apex is not None:
+            nlp.con((apex_h - apex) / reach, 0.0, np.inf, "apex >= target")
+        if distance is not None:
+            nlp.eq((dist - distance) / reach, "distance = target")
+        J = (-w["height"] * rise / reach - w["distance"] * dist / reach
+             + w["impulse"] * ca.sumsqr(Fimp) / scale_imp
+             + w["joint_impulse"] * sum((ca.sumsqr(r) for r in R), 0.0) / scale_imp + reg)
+    elif objective == "height":
         if apex is None:
             J = -(rise if measure == "rise" else apex_h) / reach + reg
         else:
@@ -503,7 +522,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         nlp.con((apex_h - apex) / reach, 0.0, np.inf, "apex >= target")
         if distance is not None:
             nlp.eq((dist - distance) / reach, "distance = target")
-        J = ca.sumsqr(Fimp) / (M * math.sqrt(g * reach)) ** 2 + reg
+        J = ca.sumsqr(Fimp) / scale_imp + reg
     for p in PHASES:
         bl = blocks[p]
         names += [f"T_{p}", f"s_{p}", f"sd_{p}", f"tau_{p}"]
@@ -521,12 +540,40 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                    names=tuple(names), scale_objective=reach,
                    settings=dict(cop_margin=cop_margin, limit_margin=limit_margin,
                                  land_capture=land_capture, flight_end=flight_end,
+                                 weights=None if weights is None else dict(weights),
                                  friction_margin=friction_margin, force_margin=force_margin,
                                  mu=mu_ground, apex=apex, distance=distance, margin=margin,
                                  clearance=clearance, regularization=regularization,
                                  q_start=None if q_start is None else list(q_start),
                                  q_land=q_land if q_land is None or isinstance(q_land, str)
                                  else list(q_land), measure=measure))
+
+
+def joint_impulses(P, robot: Robot, s, sd, com_v, F, sd_plus):
+    """The touchdown's impulses through the joints (list of n - 1 CasADi 2-vectors, N s):
+    row j the impulse link j exerts on link j + 1 (as :mod:`jumpbot.impact_map` reports
+    them), the momentum change of the links above joint j. The tip stops (sticking map), so
+    each link COM's velocity changes by -v_tip- plus the change of its velocity relative to
+    the tip, which is linear in the joint rates (the COM on the link's line, at com_ratio
+    of its length from its lower end)."""
+    _, _, vx0, vy0, _, rel0 = P.points(s, sd)
+    _, _, vx1, vy1, _, rel1 = P.points(s, sd_plus)
+    dtip = -(com_v - rel0)                      # the tip's velocity change: to rest
+    n = robot.n
+    dv = []
+    for k in range(n):
+        r = float(robot.links[k].com_ratio)
+        dvx = (1 - r) * (vx1[k] - vx0[k]) + r * (vx1[k + 1] - vx0[k + 1])
+        dvy = (1 - r) * (vy1[k] - vy0[k]) + r * (vy1[k + 1] - vy0[k + 1])
+        dv.append(float(robot.links[k].mass) * ca.vertcat(dtip[0] + dvx, dtip[1] + dvy))
+    del F, rel1
+    return [sum(dv[j + 1:], ca.DM.zeros(2)) for j in range(n - 1)]
+
+
+WEIGHTS = ("height", "distance", "impulse", "joint_impulse")
+"""The terms of the ``weighted`` objective: the COM's rise in flight and the distance
+(per the chain's reach, maximised), the squared touchdown impulse and the sum of the squared
+joint impulses (per (M sqrt(g reach))^2, minimised)."""
 
 
 def _contact_rows(nlp, F, tg, p, phi, rolling, mu, mg, force_margin, e, l1, where):

@@ -27,7 +27,7 @@ from . import collocation as _col
 
 __all__ = ["Plan", "plan", "OBJECTIVES", "InfeasibleTarget"]
 
-OBJECTIVES = ("height", "distance", "soft")
+OBJECTIVES = ("height", "distance", "soft", "weighted")
 
 
 class InfeasibleTarget(InputError):
@@ -61,6 +61,8 @@ class Plan:
     flight_time : s, lift-off to the end of the plan (``flight_ends``: apex or touchdown)
     distance : m or None, foot-tip travel to touchdown toward the toe (-x: the foot lies
         flat at theta_1 = 0 with its tip at the origin); landing_impulse : (2,) N s or None
+    landing_joint_impulses : (m, 2) N s or None: row j the touchdown impulse link j exerts
+        on link j + 1 through joint j (world frame, as :mod:`jumpbot.impact_map` reports)
     effort : N^2 m^2 s; servo_work : J (the servos' work in the push-off)
     work_bound : J, sum_i stall_i w0_i / 4 times the push-off time
     apex_bound : m, the start COM height plus work_bound / (m g)
@@ -87,6 +89,7 @@ class Plan:
     flight_ends: str
     distance: float | None
     landing_impulse: np.ndarray | None
+    landing_joint_impulses: np.ndarray | None
     effort: float
     servo_work: float
     work_bound: float
@@ -273,6 +276,8 @@ class Plan:
                 "distance_m": self.distance,
                 "landing_impulse_N_s": None if self.landing_impulse is None
                 else self.landing_impulse.tolist(),
+                "landing_joint_impulses_N_s": None if self.landing_joint_impulses is None
+                else self.landing_joint_impulses.tolist(),
                 "effort_N2m2s": self.effort, "servo_work_J": self.servo_work,
                 "work_bound_J": self.work_bound, "apex_bound_m": self.apex_bound,
                 "bound_fraction": self.bound_fraction,
@@ -359,6 +364,8 @@ def _make_plan(prob, x, info, robot: Robot) -> Plan:
         flight_time=dur["flight"], flight_ends=flight_ends,
         distance=float(out["distance"].ravel()[0]) if "distance" in out else None,
         landing_impulse=out["impulse"].ravel() if "impulse" in out else None,
+        landing_joint_impulses=out["joint_impulses"].T.copy() if "joint_impulses" in out
+        else None,
         effort=float(out["effort"].ravel()[0]), servo_work=float(out["work"].ravel()[0]),
         work_bound=wb, apex_bound=y0 + wb / mg, start_com_height=y0,
         solver={k: v for k, v in info.items()},
@@ -379,7 +386,7 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
          distance: float | None = None, mu: float | None = None, mesh: _col.Mesh | None = None,
          q_start=None, q_land=None, margin: float = 0.0, progress: bool | int = True,
          warm: Plan | None = None, max_iter: int = 3000, tol: float = 1e-8,
-         land_capture: float | None = None) -> Plan:
+         land_capture: float | None = None, weights: dict | None = None) -> Plan:
     """Plan a jump of ``robot`` within its servo limits (Hermite-Simpson collocation, Ipopt).
 
     Parameters
@@ -393,6 +400,13 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
         posture ``q_land`` (default: the start posture) at rest; with ``distance``: that
         distance at least effort. ``soft``: the least landing impulse (sticking map) with
         the COM apex at least ``apex`` (required) and the distance ``distance`` if given.
+        ``weighted``: the objectives together, ``weights`` a dict of non-negative weights
+        of ``height`` and ``distance`` (per the chain's reach, maximised), ``impulse`` (the
+        squared touchdown impulse) and ``joint_impulse`` (the sum of the squared touchdown
+        impulses through the joints; both per (M sqrt(g reach))^2, minimised), the flight
+        ending at touchdown and the COM rising at least 10 mm; ``apex`` (a least apex) and
+        ``distance`` (a target) constrain it where given. ``{"joint_impulse": 1}`` with an
+        ``apex`` is the softest landing for the joints.
     mu : friction coefficient of the ground (default :data:`jumpbot.jumps.DEFAULT_MU`)
     mesh : :class:`~jumpbot.planning.collocation.Mesh` (intervals per phase)
     q_start : (m,) rad or None: the start posture (at rest, foot flat); None: free
@@ -440,6 +454,23 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
         raise InputError("distance: only the distance and soft objectives take it")
     if objective == "distance" and apex is not None:
         raise InputError("apex: the distance objective does not take it (use soft)")
+    if objective == "weighted":
+        from .collocation import WEIGHTS
+        if not isinstance(weights, dict) or not weights:
+            raise InputError(f"weights = {weights!r}: the weighted objective needs a dict of "
+                             f"weights of {', '.join(WEIGHTS)}")
+        for k, v in weights.items():
+            if k not in WEIGHTS:
+                raise InputError(f"weights: {k!r} is not a term; the terms are "
+                                 f"{', '.join(WEIGHTS)}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or v < 0:
+                raise InputError(f"weights[{k!r}] = {v!r}: must be a finite number >= 0")
+        if not any(v > 0 for v in weights.values()):
+            raise InputError(f"weights = {weights!r}: at least one weight must be > 0")
+        weights = {k: float(v) for k, v in weights.items()}
+    elif weights is not None:
+        raise InputError("weights: only the weighted objective takes them")
     if objective == "soft" and apex is None:
         raise InputError("apex = None: the soft objective needs the apex (m) the jump must "
                          "reach (softest landing of which jump?)")
@@ -480,7 +511,7 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
         q_land = "start"
     prob = _col.build(robot, objective, mesh=mesh, mu=float(mu), apex=apex, distance=distance,
                       q_start=q_start, q_land=q_land, margin=float(margin), guess=guess,
-                      land_capture=land_capture)
+                      land_capture=land_capture, weights=weights)
     x, info = _col.solve(prob, max_iter=max_iter, tol=tol, progress=progress,
                          label=f"plan {objective}")
     if not info["success"] or info["max_violation"] > 1e-6:
