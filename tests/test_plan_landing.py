@@ -54,14 +54,7 @@ def test_height_plan_with_land_capture_flies_to_touchdown_and_lands():
     assert p.jump_height <= free.jump_height
     tr = p.replay(duration=float(p.t[-1]) + 1.0)
     c = p.compare(tr)
-    # one sample flags the ground as pulling: the lift-off event's, by 4e-7 N (the torque
-    # jumps there within plan.SPLIT, and the event's root lies up to 1e-12 s past the
-    # crossing); nothing else
-    pull = [v for v in tr.info["validity"] if v["kind"] == "pulling_ground"]
-    assert all(v["worst"] < 1e-5 and v["time"] < 1e-6 for v in pull), pull
-    problems = [q for q in landing_problems(tr, "paper")
-                if not (pull and q.startswith("validity") and "cop outside" not in q)]
-    assert problems == [], c
+    assert landing_problems(tr, "paper") == [], c
     assert abs(c["relative_error"]["apex"]) < 0.02, c
     assert c["relative_error"]["touchdown_q_max_abs"] < 0.02, c
     assert abs(p.s[-1, 1:] - p.s[0, 1:]).max() < 1e-6

@@ -72,6 +72,12 @@ def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) ->
     below = known & (depth > tol)
     add("below_ground", below, depth[below].max() if below.any() else 0.0, "m")
     Fn = traj.ground_force[:, 1]
+    # the sample at a lift-off's instant: the normal force is zero there by definition, to
+    # the event's precision (its root lies up to 1e-12 s past the crossing, and where the
+    # torque jumps, as a plan's does at lift-off, F_n falls by 1e8 N/s there)
+    lift = np.array([e.t for e in getattr(traj, "events", ()) if e.kind == "liftoff"])
+    at_lift = np.isin(t, lift) if lift.size else np.zeros(t.size, dtype=bool)
+    contact = contact & ~at_lift
     pull = contact & (Fn < -tol)
     add("pulling_ground", pull, -Fn[pull].min() if pull.any() else 0.0, "N")
     flat = traj.phase == "flat"
