@@ -82,9 +82,8 @@ def _without_ff(program):
 
 @pytest.fixture(scope="module")
 def plans():
-    from jumpbot.planning import plan
-    return {"height": plan("paper", "height", progress=False),
-            "distance": plan("paper", "distance", progress=False)}
+    from .paper_plans import paper_plan
+    return {"height": paper_plan("height"), "distance": paper_plan("distance")}
 
 
 @pytest.mark.parametrize("objective", ["height", "distance"])

@@ -10,10 +10,12 @@ import pytest
 import jumpbot
 from jumpbot.planning import InfeasibleTarget, Mesh, plan
 
+from .paper_plans import paper_plan
+
 
 @pytest.fixture(scope="module")
 def height_plan():
-    return plan("paper", "height", progress=False)
+    return paper_plan("height")
 
 
 def test_height_plan_solves_and_states_its_bound(height_plan):
@@ -46,7 +48,7 @@ def test_height_replay_reaches_planned_apex(height_plan):
 
 
 def test_distance_replay_reaches_planned_distance():
-    p = plan("paper", "distance", progress=False)
+    p = paper_plan("distance")
     c = p.compare(p.replay())
     assert c["replayed"].get("distance") is not None, c["status"]
     assert abs(c["relative_error"]["distance"]) < 0.02, c
@@ -114,7 +116,7 @@ def test_mesh_refinement_changes_optimum_little(height_plan):
 
 def test_infeasible_apex_reports_best_reachable(height_plan):
     with pytest.raises(InfeasibleTarget) as exc:
-        plan("paper", "height", apex=0.5, progress=False, max_iter=300)
+        plan("paper", "height", apex=0.5, mesh=Mesh(8, 3, 4), progress=False, max_iter=300)
     assert "0.5" in str(exc.value) and "best reachable apex" in str(exc.value)
     assert exc.value.best is not None and exc.value.best < 0.5
 

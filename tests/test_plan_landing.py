@@ -10,12 +10,13 @@ import pytest
 from jumpbot.errors import InputError
 from jumpbot.planning import plan
 
+from .paper_plans import paper_plan
 from .test_default_landing import landing_problems
 
 
 @pytest.fixture(scope="module")
 def distance_plans():
-    return {c: plan("paper", "distance", progress=False, land_capture=c) for c in (None, 0.25)}
+    return {c: paper_plan("distance", c) for c in (None, 0.25)}
 
 
 def test_distance_plan_with_land_capture_replays_and_lands(distance_plans):
@@ -48,7 +49,7 @@ def test_height_plan_with_land_capture_flies_to_touchdown_and_lands():
     """A height plan with land_capture flies on to the touchdown, lands in its start
     posture at rest, and its replay stands; without it the replay falls after the
     landing."""
-    free = plan("paper", "height", progress=False)
+    free = paper_plan("height")
     p = plan("paper", "height", progress=False, land_capture=0.25)
     assert free.flight_ends == "apex" and p.flight_ends == "touchdown"
     assert p.jump_height <= free.jump_height
