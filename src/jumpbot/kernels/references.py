@@ -80,6 +80,20 @@ def new_switch_state() -> np.ndarray:
     return np.zeros(2)
 
 
+@nb.njit(inline="always", **_JIT)
+def _bracket(p, ot, N, t):
+    """(lo, hi) with times[lo] <= t < times[hi] (times = p[ot:ot + N], bisection)."""
+    lo = 0
+    hi = N - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if p[ot + mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi
+
+
 @nb.njit(**_JIT)
 def _table(p, o, t, m, qd, vd, ad):
     # p[o:]: N, F, times (N), q_d (N*m), qd_d (N*m), qdd_d (N*m) [, tau_ff (N*m)];
@@ -96,14 +110,7 @@ def _table(p, o, t, m, qd, vd, ad):
             vd[i] = p[ov + k * m + i] if t == p[ot + k] else 0.0
             ad[i] = p[oa + k * m + i] if t == p[ot + k] else 0.0
         return
-    lo = 0
-    hi = N - 1
-    while hi - lo > 1:  # times[lo] <= t < times[hi]
-        mid = (lo + hi) // 2
-        if p[ot + mid] <= t:
-            lo = mid
-        else:
-            hi = mid
+    lo, hi = _bracket(p, ot, N, t)
     h = p[ot + hi] - p[ot + lo]
     s = (t - p[ot + lo]) / h
     s2 = s * s
@@ -153,14 +160,7 @@ def feedforward(R, Ri, sw, t, ff):
     tl = t - sw[1]
     if tl < p[ot] or tl > p[ot + N - 1]:
         return False
-    lo = 0
-    hi = N - 1
-    while hi - lo > 1:  # times[lo] <= tl < times[hi]
-        mid = (lo + hi) // 2
-        if p[ot + mid] <= tl:
-            lo = mid
-        else:
-            hi = mid
+    lo, hi = _bracket(p, ot, N, tl)
     w = (tl - p[ot + lo]) / (p[ot + hi] - p[ot + lo])
     of = ot + N + 3 * N * m
     for i in range(m):
