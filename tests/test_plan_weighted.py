@@ -23,8 +23,8 @@ def test_joint_impulses_match_the_impact_map(name):
     n = robot.n
     P = phase_functions(robot)
     s, sd, vc = ca.SX.sym("s", n), ca.SX.sym("sd", n), ca.SX.sym("vc", 2)
-    F, sdp, _ = P.impact(s, sd, vc)
-    R = ca.Function("R", [s, sd, vc], [ca.horzcat(*joint_impulses(P, robot, s, sd, vc, F, sdp))])
+    _, sdp, _ = P.impact(s, sd, vc)
+    R = ca.Function("R", [s, sd, vc], [ca.horzcat(*joint_impulses(P, robot, s, sd, vc, sdp))])
     rng = np.random.default_rng(3)
     done = 0
     for _ in range(60):

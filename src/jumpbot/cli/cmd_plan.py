@@ -79,14 +79,12 @@ def _weights(text):
         return None
     out = {}
     for part in text.split(","):
-        key, eq, val = part.partition("=")
+        key, _, val = part.partition("=")
         try:
-            out[key.strip()] = float(val) if eq else None
+            out[key.strip()] = float(val)
         except ValueError:
-            out[key.strip()] = None
-        if out[key.strip()] is None:
             raise InputError(f"--weights = {text!r}: expected TERM=W,... with numbers W, "
-                             "e.g. height=1,impulse=10")
+                             "e.g. height=1,impulse=10") from None
     return out
 
 

@@ -39,7 +39,7 @@ envelope to the instant of lift-off and jumps there. Imposing F_y = 0 on the sta
 torque at its last node instead makes the quadratic torque leave the envelope over the last
 interval, a loss of work of the order of one interval: the optimum then converged at first
 order in the mesh (paper's jump height +4.2 % from the default mesh to 2x, +2.0 % more to
-4x). With the jump, 2x moves it +0.3 % and 4x +0.06 % more.
+4x). With the jump, 2x moves it +0.016 % and 4x -0.000 % more.
 
 Between the points. The contact conditions (normal force, friction cone, centre of
 pressure) and the flight's ground clearance are imposed at the same tenths of every
@@ -256,10 +256,10 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
         stall^2 being 2.33 N^2 m^2: its plans are unchanged.
     push_time : weight of the push-off's duration (flat and stance), per 0.1 s, in the
         objective. The jump height hardly depends on how long the foot stays on its toe
-        (a free duration: 81, 165 and 79 ms on three meshes at 1e-4, the height within
-        0.2 %); a long stance is a balance on a passive pivot that only the exact model
-        holds (a coarse mesh's replay fell). At 3e-3 the stance takes about 80 ms on every
-        mesh and the height gives up 0.1 %.
+        (a free duration: at 1e-4 paper's took 214, 283 and 276 ms on the 1x, 2x and 4x
+        meshes, the height within 0.4 %); a long stance is a balance on a passive pivot
+        that only the exact model holds (the 8/3/4 mesh's replay fell). At 3e-3 it takes
+        78-83 ms on every mesh and the height gives up 0.3 % (28.85 -> 28.75 mm at 4x).
     guess : None or a dict phase -> (T, S (n, 2N+1), SD, U (m, 2N+1)) to start from.
     land_capture : None, or a fraction c in [0, 0.5) (a height plan with it flies on to the
         touchdown instead of ending at its apex, landing in ``q_land``): after the
@@ -472,12 +472,13 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
     outs.append(rise)
     if flight_end == "touchdown":
         dist, com_v = tip_end[0], tip_end[2]
-        Fimp, _, _ = P.impact(lb["S"][:, -1], lb["SD"][:, -1], com_v)
+        Fimp, sd_plus, _ = P.impact(lb["S"][:, -1], lb["SD"][:, -1], com_v)
+        R = joint_impulses(P, robot, lb["S"][:, -1], lb["SD"][:, -1], com_v, sd_plus)
         nlp.con(Fimp[1], 0.0, np.inf, "landing impulse F_y >= 0")
         nlp.le(Fimp[0] - mu * Fimp[1], "landing impulse in the friction cone")
         nlp.le(-Fimp[0] - mu * Fimp[1], "landing impulse in the friction cone")
-        names += ["distance", "impulse", "touchdown_com_vel"]
-        outs += [dist, Fimp, com_v]
+        names += ["distance", "impulse", "touchdown_com_vel", "joint_impulses"]
+        outs += [dist, Fimp, com_v, ca.horzcat(*R) if R else ca.DM.zeros(2, 0)]
         if land_capture is not None:
             _, _, _, _, rel_td, _ = P.points(lb["S"][:, -1], lb["SD"][:, -1])
             vx_plus = com_v[0] + Fimp[0] / M
@@ -488,11 +489,6 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
             target = fb["S"][1:, 0] if isinstance(q_land, str) else q_land  # "start"
             nlp.eq(lb["S"][1:, -1] - target, "landing posture")
             nlp.eq(lb["SD"][1:, -1], "landing posture at rest")
-    if flight_end == "touchdown":
-        sd_plus = P.impact(lb["S"][:, -1], lb["SD"][:, -1], com_v)[1]
-        R = joint_impulses(P, robot, lb["S"][:, -1], lb["SD"][:, -1], com_v, Fimp, sd_plus)
-        names += ["joint_impulses"]
-        outs += [ca.horzcat(*R) if R else ca.DM.zeros(2, 0)]
     scale_imp = (M * math.sqrt(g * reach)) ** 2
     if objective == "weighted":
         w = {k: float((weights or {}).get(k, 0.0)) for k in WEIGHTS}
@@ -549,7 +545,7 @@ def build(robot: Robot, objective: str, *, mesh: Mesh, mu: float, apex: float | 
                                  else list(q_land), measure=measure))
 
 
-def joint_impulses(P, robot: Robot, s, sd, com_v, F, sd_plus):
+def joint_impulses(P, robot: Robot, s, sd, com_v, sd_plus):
     """The touchdown's impulses through the joints (list of n - 1 CasADi 2-vectors, N s):
     row j the impulse link j exerts on link j + 1 (as :mod:`jumpbot.impact_map` reports
     them), the momentum change of the links above joint j. The tip stops (sticking map), so
@@ -557,7 +553,7 @@ def joint_impulses(P, robot: Robot, s, sd, com_v, F, sd_plus):
     the tip, which is linear in the joint rates (the COM on the link's line, at com_ratio
     of its length from its lower end)."""
     _, _, vx0, vy0, _, rel0 = P.points(s, sd)
-    _, _, vx1, vy1, _, rel1 = P.points(s, sd_plus)
+    _, _, vx1, vy1, _, _ = P.points(s, sd_plus)
     dtip = -(com_v - rel0)                      # the tip's velocity change: to rest
     n = robot.n
     dv = []
@@ -566,7 +562,6 @@ def joint_impulses(P, robot: Robot, s, sd, com_v, F, sd_plus):
         dvx = (1 - r) * (vx1[k] - vx0[k]) + r * (vx1[k + 1] - vx0[k + 1])
         dvy = (1 - r) * (vy1[k] - vy0[k]) + r * (vy1[k + 1] - vy0[k + 1])
         dv.append(float(robot.links[k].mass) * ca.vertcat(dtip[0] + dvx, dtip[1] + dvy))
-    del F, rel1
     return [sum(dv[j + 1:], ca.DM.zeros(2)) for j in range(n - 1)]
 
 
