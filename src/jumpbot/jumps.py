@@ -50,7 +50,8 @@ from .references import (
     TabulatedReference,
     _Law,
 )
-from .sim.tracking import ControllerSettings, Solver, _uncertainty
+from .options import Solver, as_uncertainty
+from .sim.tracking import ControllerSettings
 from .sim.trajectory import Event, Trajectory
 from .state import FlatState, FlightState, StanceState, s_to_theta
 
@@ -936,7 +937,7 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
     if pts[lowest, 1] < -1e-9:
         raise InputError(f"start: point {lowest} of the chain (the end of link {lowest}) is "
                          f"{-pts[lowest, 1]:.3g} m below the ground")
-    unc = _uncertainty(uncertainty)
+    unc = as_uncertainty(uncertainty)
     if unc.exact_coulomb:
         raise InputError("uncertainty coulomb_velocity = 0 (exact Coulomb friction): whole jumps "
                          "smooth the joints' Coulomb term; give a coulomb_velocity > 0 rad/s "
@@ -952,7 +953,7 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | None = None,
     y0[:n], y0[n:2 * n] = s0, sd0
     oX = 2 * n + m * int(P[7][7])
     y0[oX:oX + 2], y0[oX + 2:oX + 4] = X0, Xd0
-    t_eval = _output_times(solver.t_eval, duration)
+    t_eval = solver.output_times(duration, 1000)
     (Y, n_saved, status, t_last, y_last, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev, nacc,
      nrej) = _k.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
                       solver.max_events, interpolate=bool(dense_output))
@@ -1033,13 +1034,6 @@ def _describe_switch(sw):
     if sw.trigger == "time":
         return f"after {sw.value:g} s"
     return f"joint {sw.joint} crossing {sw.value:g} rad"
-
-
-def _output_times(t_eval, duration):
-    if t_eval is None:
-        return np.linspace(0.0, duration, int(round(duration * 1000)) + 1)
-    from .sim.tracking import _output_times as ot
-    return ot(t_eval, duration)
 
 
 _PHASE_NAMES = np.array(_k.PHASES)

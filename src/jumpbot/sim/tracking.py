@@ -42,6 +42,7 @@ from ..model import Robot, load_robot
 from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
 from ..references import Program, evaluate, has_feedforward, is_compiled, make_reference
 from ..state import s_to_theta
+from ..options import METHODS, Solver, as_uncertainty, check_positive
 from ..uncertainty import Uncertainty
 from .stepping import RhsFailure, solve_ivp_stepwise
 from .trajectory import Event, Trajectory
@@ -49,8 +50,6 @@ from .trajectory import Event, Trajectory
 __all__ = ["track", "Plant", "ControllerSettings", "Solver", "CONTROLLERS", "METHODS"]
 
 CONTROLLERS = ("pd", "computed_torque", "hybrid")
-METHODS = ("auto", "compiled", "RK45", "DOP853", "Radau", "LSODA", "BDF", "RK23")
-_MAX_DEFAULT_SAMPLES = 1_000_000  # 100 samples/s for up to about 2.8 hours (~100 MB of states)
 
 
 # --------------------------------------------------------------------------------------
@@ -139,61 +138,6 @@ class ControllerSettings:
                          "a ControllerSettings or a jumpbot.control.Controller object")
 
 
-@dataclass(frozen=True)
-class Solver:
-    """How to integrate.
-
-    Attributes
-    ----------
-    method : {"auto", "compiled", "DOP853", "RK45", ...}
-        "auto": the compiled integrator where possible, else solve_ivp DOP853.
-    rtol, atol : float
-        Integration tolerances (default 1e-9 and 1e-11).
-    max_steps : int
-        Steps (accepted and rejected) before the run stops with a SimulationError.
-    max_events : int
-        Events (reference switches) before the run stops with a SimulationError.
-    t_eval : (N,) s, optional
-        Output times in [0, duration], increasing (default: 100 per second).
-    """
-
-    method: str = "auto"
-    rtol: float = 1e-9
-    atol: float = 1e-11
-    max_steps: int = 2_000_000
-    max_events: int = 1000
-    t_eval: object = None
-
-    def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise InputError(f"method = {self.method!r}: must be one of {', '.join(METHODS)}")
-        for name in ("rtol", "atol"):
-            _check_positive(name, getattr(self, name))
-        for name in ("max_steps", "max_events"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise InputError(f"{name} = {v!r}: must be a whole number >= 1")
-
-
-def _check_positive(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
-            or not np.isfinite(value) or value <= 0:
-        raise InputError(f"{name} = {value!r}: must be a finite number > 0")
-    return float(value)
-
-
-def _uncertainty(u) -> Uncertainty:
-    if u is None:
-        return Uncertainty()
-    if isinstance(u, str):
-        from ..uncertainty import parse_uncertainty
-        return parse_uncertainty(u)
-    if isinstance(u, Uncertainty):
-        return u
-    raise InputError(f"uncertainty = {u!r}: must be None, 'default', 'none', a 'key=value,...' "
-                     "string or an Uncertainty")
-
-
 def _compiled_ok(ctrl, ref, plant) -> bool:
     return (ctrl.compiled_law() is not None and is_compiled(ref)
             and getattr(ctrl, "model", None) is not None and ctrl.model.plant == plant)
@@ -251,7 +195,7 @@ def closed_loop_setup(robot: Robot, controller, reference, plant: Plant, uncerta
     an already made reference object, shared by many runs, instead of ``reference``."""
     nominal = JointSpaceModel(robot, plant.kind, plant.foot_angle)
     m = nominal.n_joints
-    unc = _uncertainty(uncertainty)
+    unc = as_uncertainty(uncertainty)
     true_robot = unc.apply(robot) if not unc.is_exact else robot
     plant_model = JointSpaceModel(true_robot, plant.kind, plant.foot_angle)
     visc, coul = unc.friction(m)
@@ -361,14 +305,14 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
     solver = Solver() if solver is None else solver
     if not isinstance(solver, Solver):
         raise InputError(f"solver = {solver!r}: must be a jumpbot.sim.tracking.Solver")
-    duration = _check_positive("duration", duration)
+    duration = check_positive("duration", duration)
     loop = closed_loop_setup(robot, controller, reference, plant, uncertainty, q0, qd0)
     ctrl, settings, ref, unc = loop.controller, loop.settings, loop.reference, loop.uncertainty
     true_robot, plant_model, limits = loop.true_robot, loop.plant_model, loop.limits
     visc, coul = loop.visc, loop.coul
     m, n = robot.n - 1, robot.n
 
-    t_eval = _output_times(solver.t_eval, duration)
+    t_eval = solver.output_times(duration, 100)
     y0 = loop.y0
     case = case or f"{getattr(ctrl, 'name', type(ctrl).__name__)} on the {plant.kind} plant"
 
@@ -441,26 +385,6 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         raise SimulationError(f"tracking case {case!r} failed at t = {t_fail:.6g} s: "
                               f"{status_msg}", t=t_fail, partial=traj)
     return traj
-
-
-def _output_times(t_eval, duration):
-    if t_eval is None:
-        samples = int(round(duration * 100)) + 1
-        if samples > _MAX_DEFAULT_SAMPLES:
-            raise InputError(f"duration = {duration!r} s: the default output grid (100 samples "
-                             f"per second) would hold {samples:.3g} samples, more than "
-                             f"{_MAX_DEFAULT_SAMPLES:,}; choose a shorter duration (from Python, "
-                             "coarser output times: Solver(t_eval=...))")
-        return np.linspace(0.0, duration, max(samples, 2))
-    t_eval = np.asarray(t_eval, dtype=float)
-    if (t_eval.ndim != 1 or t_eval.size < 2 or not np.all(np.isfinite(t_eval))
-            or np.any(np.diff(t_eval) <= 0) or t_eval[0] < 0
-            or t_eval[-1] > duration * (1 + 1e-12)):
-        raise InputError("output times (Solver.t_eval) must be >= 2 increasing finite times "
-                         "within [0, duration]")
-    if t_eval[0] > 0:
-        t_eval = np.r_[0.0, t_eval]
-    return t_eval
 
 
 def _python_rhs(ctrl, ref, plant_model, m, n, visc, coul, eps, limits, use_servo, foot_angle):

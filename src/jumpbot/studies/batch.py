@@ -33,7 +33,8 @@ from ..kernels import closed_loop as _loop
 from ..kernels import dopri
 from ..model import Robot, load_robot
 from ..references import is_compiled, make_reference
-from ..sim.tracking import ControllerSettings, Plant, Solver, _output_times, closed_loop_setup
+from ..options import Solver
+from ..sim.tracking import ControllerSettings, Plant, closed_loop_setup
 from ..uncertainty import Uncertainty
 
 __all__ = ["TrackRun", "BatchResult", "track_batch", "prepare_run"]
@@ -157,7 +158,7 @@ def track_batch(robot: Robot | str, runs, reference="paper", duration: float = 2
     ref = make_reference(reference, m, None)
     if not is_compiled(ref):
         raise InputError("a batch needs a reference object (not a Python function)")
-    t_eval = _output_times(solver.t_eval, float(duration))
+    t_eval = solver.output_times(float(duration), 100)
     runs = list(runs)
     B, N, n = len(runs), t_eval.size, robot.n
     packs = [prepare_run(robot, r, ref, plant, servo) for r in runs]
