@@ -245,7 +245,7 @@ def one_jump(robot):
 
     print(f"1. one jump of {ROBOT!r}, duration {DURATION:g} s, require_progress=False "
           f"(best of {REPEAT}, interleaved)")
-    print(f"   jumpbot: {traj.info['status']}; simulated span t[-1] = {t_end:.4f} s; "
+    print(f"   jumpbot: {traj.status}; simulated span t[-1] = {t_end:.4f} s; "
           f"{traj.info['steps']} steps, {traj.info['nfev']} rhs calls; events: "
           + ", ".join(f"{e.kind} {e.t:.3f}" for e in traj.events))
     print(f"   jumpbot cold start (numba cache load + one jump): {cold:.2f} s, not counted")
@@ -317,7 +317,7 @@ def batch(robot):
         if isinstance(o, Exception):
             key = type(o).__name__
         else:
-            key = o.info["status"].split(" at ")[0]
+            key = o.status.split(" at ")[0]
             sim_time += float(o.t[-1])
         ends[key] = ends.get(key, 0) + 1
     speedup = res[1][0] / res[2][0]

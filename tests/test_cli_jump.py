@@ -43,10 +43,10 @@ def test_writes_every_output_and_prints_the_library_numbers(humanoid_folder, cap
     summary = json.loads((out / "summary.json").read_text())
     traj = Trajectory.from_parquet(out / "trajectory.parquet")
     fresh = jumpbot.jump("humanoid4", duration=0.8)
-    assert summary["apex_height"] == pytest.approx(fresh.info["jump"]["apex_height"], rel=1e-12)
+    assert summary["apex_height"] == pytest.approx(fresh.summary.apex_height, rel=1e-12)
     assert summary["apex_height"] == pytest.approx(
         float(traj.com_pos[traj.phase == "flight", 1].max()), rel=1e-12)
-    assert summary["flight_time"] == pytest.approx(fresh.info["jump"]["flight_time"], rel=1e-12)
+    assert summary["flight_time"] == pytest.approx(fresh.summary.flight_time, rel=1e-12)
     kinds = [e["kind"] for e in summary["events"]]
     assert "liftoff" in kinds and "touchdown" in kinds
     assert np.array_equal(traj.t, fresh.t)

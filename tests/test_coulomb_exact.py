@@ -17,6 +17,7 @@ from jumpbot.sim.tracking import ControllerSettings, Plant, Solver, track
 from jumpbot.studies import track_batch
 from jumpbot.studies.batch import TrackRun
 from jumpbot.uncertainty import Uncertainty, parse_uncertainty
+from jumpbot.options import Actuation
 
 
 def _arm(gravity=0.0):
@@ -162,7 +163,7 @@ def test_exact_friction_is_refused_where_it_is_not_built():
     with pytest.raises(InputError, match="compiled path only"):
         _section4(unc, 0.1, Solver(method="DOP853"))
     with pytest.raises(InputError, match="coulomb_velocity = 0"):
-        jumpbot.jump("paper", duration=0.1, uncertainty=unc)
+        jumpbot.jump("paper", duration=0.1, actuation=Actuation(uncertainty=unc))
     with pytest.raises(InputError, match=">= 0 rad/s"):
         Uncertainty(coulomb_velocity=-1.0)
     assert parse_uncertainty("coulomb=0.01,coulomb_velocity=0").exact_coulomb

@@ -28,7 +28,7 @@ def landing_problems(tr, robot: str) -> list[str]:
     """What keeps the run ``tr`` of jumpbot.jump(robot) from being a jump that lands on the
     foot (empty: it lands)."""
     problems = []
-    status = tr.info["status"]
+    status = tr.status
     if status != "duration reached":
         problems.append(f"status {status!r}")
     kinds = [e.kind for e in tr.events]
@@ -45,10 +45,9 @@ def landing_problems(tr, robot: str) -> list[str]:
     along = (tr.com_pos[-1, 0] - tr.foot_pos[-1, 0]) * math.cos(tr.theta[-1, 0])
     if not 0.0 <= along <= foot:
         problems.append(f"COM {along:.4g} m from the foot tip along the foot (foot {foot:g} m)")
-    bad = [v["kind"] for v in tr.info["validity"]
-           if v["kind"] in ("pulling_ground", "cop_outside_foot")]
+    bad = [v.kind for v in tr.validity if v.kind in ("pulling_ground", "cop_outside_foot")]
     if bad:
-        problems.append(f"validity: {tr.info['validity_line']}")
+        problems.append(tr.validity_line)
     return problems
 
 

@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 
 import jumpbot
+from jumpbot.options import Actuation, Ground
+from jumpbot.state import FlatState
 from jumpbot import ControllerSettings
 from jumpbot.control import JointSpaceModel
 from jumpbot.errors import InputError
@@ -97,7 +99,9 @@ def test_pd_about_the_plans_torque_replays_the_plan(plans, objective, gains):
     prog = p.to_program(controller=ctrl)
     assert all(s.reference.tau_ff is not None for s in prog.stages[:2])
     duration = float(p.t[-1]) + 0.3
-    kw = dict(mu=p.settings["mu"], servo=True, start="flat", q0=p.s[0, 1:])
+    q0 = p.s[0, 1:]
+    kw = dict(ground=Ground(mu=p.settings["mu"]), actuation=Actuation(servo=True),
+              start=FlatState(q0, np.zeros(len(q0))))
     c = p.compare(jump(p.robot, prog, duration, **kw))
     err = c["relative_error"]
     assert abs(err.get("liftoff_time", np.inf)) < 5e-3, c

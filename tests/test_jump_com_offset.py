@@ -44,6 +44,7 @@ from jumpbot.references import CaptureReference
 from jumpbot.state import FlightState, s_to_theta
 from tests.reference import pinocchio_model as pm
 from tests.test_jumps import TIGHT, _check_impacts, drop, flight_segments, momentum_scale, passive
+from jumpbot.options import Actuation, Ground
 
 
 def with_offsets(name, fractions):
@@ -73,11 +74,13 @@ def whole_jumps():
     whole joint torque), and of paper with mu = 0.3 (it slides)."""
     # the deepest squats (land_check off): their jumps roll, slide and strike the heel
     runs = {name: jumpbot.jump(r, jumpbot.default_program(r, land_check=False),
-                               joint_stops=False, solver=TIGHT)
+                               actuation=Actuation(joint_stops=False), solver=TIGHT)
             for name, r in ROBOTS.items()}
-    runs["paper_mu"] = jumpbot.jump(PAPER_OFF, jumpbot.default_program(PAPER_OFF,
+    runs["paper_mu"] = jumpbot.jump(PAPER_OFF,
+                                    jumpbot.default_program(PAPER_OFF,
                                                                       land_check=False),
-                                    mu=0.3, joint_stops=False, solver=TIGHT)
+                                    ground=Ground(mu=0.3), actuation=Actuation(joint_stops=False),
+                                    solver=TIGHT)
     # humanoid4's jump lands flat-footed: its pinned stance from a drop on the toe
     runs["humanoid4_drop"] = _drop_run("humanoid4", "sticking", 0.0)[1]
     return runs
@@ -172,8 +175,9 @@ def free_flight():
     s0 = np.array([0.6, 1.0, -0.8, 0.5])
     sd0 = np.array([2.0, -3.0, 4.0, -2.5])
     start = FlightState(s0, np.array([0.1, 2.0]), sd0, np.array([0.7, 1.5]))
-    tr = jumpbot.jump(HUMANOID_OFF, passive(s0[1:]), 0.5, start=start, servo=False,
-                      joint_stops=False, solver=TIGHT, dense_output=False)
+    tr = jumpbot.jump(HUMANOID_OFF, passive(s0[1:]), 0.5,
+                      actuation=Actuation(servo=False, joint_stops=False), start=start,
+                      solver=dataclasses.replace(TIGHT, dense_output=False))
     return start, tr
 
 
@@ -235,9 +239,10 @@ def _drop_run(name, contact, e, mu=None):
     q, sd, v = DROPS[name]
     th1 = FOOT_ANGLES[e]
     s = np.r_[th1, math.pi / 2 - th1 + q[0], q[1:]]
-    return robot, jumpbot.jump(robot, passive(s[1:]), 0.25, start=drop(robot, s, sd, 0.05, v),
-                               restitution=e, contact=contact, mu=mu, servo=False,
-                               joint_stops=False, solver=TIGHT)
+    return robot, jumpbot.jump(robot, passive(s[1:]), 0.25,
+                               ground=Ground(restitution=e, mu=mu, contact=contact),
+                               actuation=Actuation(servo=False, joint_stops=False),
+                               start=drop(robot, s, sd, 0.05, v), solver=TIGHT)
 
 
 @pytest.mark.parametrize("e", [0.0, 0.3, 0.6])
@@ -306,7 +311,7 @@ def test_zero_offset_jump_is_unchanged(name):
     t_lift, apex, theta_end, loss = BEFORE[name]
     lift = next(e.t for e in tr.events if e.kind == "liftoff")
     assert abs(lift - t_lift) <= 1e-10
-    assert abs(tr.info["jump"]["apex_height"] - apex) <= 1e-10
+    assert abs(tr.summary.apex_height - apex) <= 1e-10
     np.testing.assert_allclose(tr.theta[-1], theta_end, rtol=0, atol=1e-10)
     assert abs(tr.loss_impact[-1] - loss) <= 1e-10 * max(1.0, loss)
 
@@ -368,8 +373,8 @@ def test_cli_jumps_a_torso_down_file_with_offsets(tmp_path):
     assert summary["status"] == tr.status
     assert [e["kind"] for e in summary["events"]] == [e.kind for e in tr.events]
     for k in ("apex_height", "liftoff_time", "jump_distance", "peak_ground_force"):
-        assert tr.info["jump"][k] is not None, k           # it did take off
-        assert summary[k] == pytest.approx(tr.info["jump"][k], rel=1e-12, abs=1e-12), k
+        assert getattr(tr.summary, k) is not None, k           # it did take off
+        assert summary[k] == pytest.approx(getattr(tr.summary, k), rel=1e-12, abs=1e-12), k
 
 
 def test_an_uncertain_offset_robot_jumps_its_true_plant():
@@ -379,8 +384,8 @@ def test_an_uncertain_offset_robot_jumps_its_true_plant():
     from jumpbot.uncertainty import parse_uncertainty
 
     spec = "mass=1.15,inertia=0.9,payload=0.01"
-    tr = jumpbot.jump(PAPER_OFF, jumpbot.default_program(PAPER_OFF), joint_stops=False,
-                      uncertainty=spec, solver=TIGHT)
+    tr = jumpbot.jump(PAPER_OFF, jumpbot.default_program(PAPER_OFF),
+                      actuation=Actuation(joint_stops=False, uncertainty=spec), solver=TIGHT)
     true = parse_uncertainty(spec).apply(PAPER_OFF)
     assert true.has_com_offset
     assert true.perpendicular_offsets[0] == PAPER_OFF.perpendicular_offsets[0]
@@ -405,18 +410,18 @@ def _kernel_state(robot, phase, s, sd, sigma=1.0):
     from jumpbot.kernels import jump as K
     from jumpbot.kinematics import com_position, com_velocity
     from jumpbot.references import StepReference
+    from jumpbot.sim.jump import kernel_parameters
 
     m, n = robot.n - 1, robot.n
     prog = J.JumpProgram((J.Stage(StepReference(tuple(s[1:]))),))
-    P = J._pack(robot, robot, prog, m, servo=False, visc=np.zeros(m), coul=np.zeros(m),
-                eps=0.01, e=0.0, mu=0.6, zeno_speed=1e-3, contact="sticking", stops=False,
-                s0=np.r_[0.0, s[1:]], phase=phase, flat_angle=0.0, max_events=10)
+    P = kernel_parameters(robot, prog, phase, np.r_[0.0, s[1:]], ground=Ground(mu=0.6),
+                          actuation=Actuation(servo=False, joint_stops=False))
     y = np.zeros(K.n_state(n, 0))
     y[:n], y[n:2 * n] = s, sd
     theta, omega = s_to_theta(s), s_to_theta(sd)
     y[2 * n:2 * n + 2] = com_position(robot, theta)
     y[2 * n + 2:2 * n + 4] = com_velocity(robot, theta, omega)
-    P[6][8][8] = sigma
+    K.set_slide_sign(P, sigma)
     return P, y
 
 

@@ -23,6 +23,7 @@ from jumpbot.errors import InputError
 from jumpbot.jumps import JumpProgram, Stage, default_program
 from jumpbot.references import CaptureReference, Switch
 from jumpbot.sim.tracking import ControllerSettings
+from jumpbot.options import Actuation
 
 HYBRID = ControllerSettings("hybrid", Kp=400.0, Kv=40.0, Gamma=0.5)
 
@@ -34,8 +35,8 @@ def _run(name, controller, uncertainty="mass=1.2", **kw):
     prog = default_program(robot)
     stages = tuple(dataclasses.replace(st, cop_margin=None) for st in prog.stages)
     prog = dataclasses.replace(prog, stages=stages, controller=controller)
-    return robot, jumpbot.jump(robot, program=prog, duration=1.0, uncertainty=uncertainty,
-                               require_progress=False, **kw)
+    return robot, jumpbot.jump(robot, program=prog, duration=1.0, require_progress=False,
+                               actuation=Actuation(uncertainty=uncertainty), **kw)
 
 
 CASES = [("paper", None), ("paper", "mass=1.2"), ("humanoid4", "mass=0.9,inertia=1.1")]
@@ -179,8 +180,8 @@ def test_weights_rest_in_the_stages_of_other_laws():
     ct = ControllerSettings("computed_torque", Kp=400.0, Kv=40.0)
     stages = [dataclasses.replace(stages[0], controller=ct)] + \
         [dataclasses.replace(s, controller=HYBRID) for s in stages[1:]]
-    tr = jumpbot.jump(robot, program=dataclasses.replace(prog, stages=tuple(stages)),
-                      duration=0.6, uncertainty="mass=1.2", require_progress=False)
+    tr = jumpbot.jump(robot, program=dataclasses.replace(prog, stages=tuple(stages)), duration=0.6,
+                      require_progress=False, actuation=Actuation(uncertainty="mass=1.2"))
     t_switch = next(e.t for e in tr.events if e.kind == "program")
     W = tr.W.reshape(len(tr.t), -1)
     assert np.all(W[tr.t <= t_switch] == 0.0)

@@ -22,6 +22,7 @@ import jumpbot
 from jumpbot.jumps import JumpProgram, Stage
 from jumpbot.kernels import jump as kjump
 from jumpbot.kinematics import com_position
+from jumpbot.options import Actuation, Ground
 from jumpbot.references import StepReference
 from jumpbot.sim.tracking import ControllerSettings, Solver
 from jumpbot.state import FlightState, s_to_theta
@@ -36,17 +37,18 @@ def _upright_drop(e):
     start = FlightState(s, np.array([0.0, 0.05 + rel[1]]), np.zeros(3), np.zeros(2))
     prog = JumpProgram((Stage(StepReference((0.0, 0.0)), name="hold"),), name="hold",
                        controller=ControllerSettings("computed_torque", Kp=400.0, Kv=40.0))
-    return dict(robot=PAPER, program=prog, duration=0.6, start=start, restitution=e,
-                contact="frictionless", mu=None)
+    return dict(robot=PAPER, program=prog, duration=0.6, start=start,
+                ground=Ground(restitution=e, contact="frictionless", mu=None))
 
 
 CASES = {
     "paper default": dict(robot=PAPER),
-    "paper mu 0.3": dict(robot=PAPER, mu=0.3),
+    "paper mu 0.3": dict(robot=PAPER, ground=Ground(mu=0.3)),
     "paper crouch 0.5": dict(robot=PAPER, program=jumpbot.default_program(PAPER, crouch=0.5)),
     "humanoid4 default": dict(robot=HUMANOID),
-    "humanoid4 sticking, e 0.3": dict(robot=HUMANOID, restitution=0.3, contact="sticking"),
-    "humanoid4 uncertain": dict(robot=HUMANOID, uncertainty="default"),
+    "humanoid4 sticking, e 0.3": dict(robot=HUMANOID,
+                                      ground=Ground(restitution=0.3, contact="sticking")),
+    "humanoid4 uncertain": dict(robot=HUMANOID, actuation=Actuation(uncertainty="default")),
     "paper bouncing drop": _upright_drop(0.5),
 }
 

@@ -10,7 +10,9 @@ import jumpbot
 import jumpbot.jumps as J
 from jumpbot.kernels import jump as K
 from jumpbot.kinematics import com_position, com_velocity
+from jumpbot.options import Actuation, Ground
 from jumpbot.references import StepReference
+from jumpbot.sim.jump import kernel_parameters
 from jumpbot.state import s_to_theta
 
 
@@ -18,20 +20,19 @@ def _evaluate(robot, phase, y_s, mu, sigma, servo=False):
     m, n = robot.n - 1, robot.n
     q0 = y_s[1:n]
     prog = J.JumpProgram((J.Stage(StepReference(tuple(q0))),))   # hold the posture
-    P = J._pack(robot, robot, prog, m, servo=servo, visc=np.zeros(m), coul=np.zeros(m),
-                eps=0.01, e=0.0, mu=mu, zeno_speed=1e-3, contact="sticking", stops=False,
-                s0=np.r_[0.0, q0], phase=phase, flat_angle=0.0, max_events=10)
+    P = kernel_parameters(robot, prog, phase, np.r_[0.0, q0], ground=Ground(mu=mu),
+                          actuation=Actuation(servo=servo, joint_stops=False))
     y = np.zeros(K.n_state(n, 0))
     y[:2 * n] = y_s
     theta, omega = s_to_theta(y_s[:n]), s_to_theta(y_s[n:])
     if phase in (K.SLIDE, K.FLAT_SLIDE):   # the base point is the COM
         y[2 * n:2 * n + 2] = com_position(robot, theta)
         y[2 * n + 2:2 * n + 4] = com_velocity(robot, theta, omega)
-    P[6][8][8] = sigma
+    K.set_slide_sign(P, sigma)
     dy = np.zeros_like(y)
     K.evaluate(0.0, y, dy, P)
-    aux = P[9]
-    return dy[n:2 * n].copy(), aux[8 * m + n:8 * m + n + 3].copy(), dy
+    aux = K.read_aux(P.aux[None, :], n)
+    return (dy[n:2 * n].copy(), np.r_[aux.ground_force[0], aux.ground_torque[0]], dy)
 
 
 @pytest.mark.parametrize("name", ["paper", "humanoid4"])

@@ -65,6 +65,9 @@ from jumpbot.references import StepReference, Switch
 from jumpbot.sim.tracking import ControllerSettings, Solver
 from jumpbot.state import FlightState, s_to_theta
 from tests.reference import pinocchio_model as pm
+from jumpbot.options import Actuation, Ground
+from jumpbot.state import FlatState
+import dataclasses
 
 TIGHT = Solver(rtol=1e-11, atol=1e-12)
 ZERO_TORQUE = ControllerSettings("pd", Kp=0.0, Kv=0.0)   # PD: G_q(q) - 0 = 0 in flight
@@ -157,8 +160,9 @@ def free_flight():
     s0 = np.array([0.6, 1.0, -0.8, 0.5])
     sd0 = np.array([2.0, -3.0, 4.0, -2.5])
     start = FlightState(s0, np.array([0.1, 2.0]), sd0, np.array([0.7, 1.5]))
-    tr = jumpbot.jump(HUMANOID, passive(s0[1:]), 0.5, start=start, servo=False,
-                      joint_stops=False, solver=TIGHT, dense_output=False)
+    tr = jumpbot.jump(HUMANOID, passive(s0[1:]), 0.5,
+                      actuation=Actuation(servo=False, joint_stops=False), start=start,
+                      solver=dataclasses.replace(TIGHT, dense_output=False))
     return start, tr
 
 
@@ -167,8 +171,9 @@ def test_dense_output_samples_agree_with_the_step_ends(free_flight):
     samples are all step ends: the same flight to 1e-9, and the angular momentum about the
     COM constant to 1e-10 of its scale (6e-12 measured) instead of round-off."""
     start, exact = free_flight
-    tr = jumpbot.jump(HUMANOID, passive(start.s[1:]), 0.5, start=start, servo=False,
-                      joint_stops=False, solver=TIGHT)
+    tr = jumpbot.jump(HUMANOID, passive(start.s[1:]), 0.5,
+                      actuation=Actuation(servo=False, joint_stops=False), start=start,
+                      solver=TIGHT)
     assert tr.info["dense_output"] and not exact.info["dense_output"]
     assert tr.info["steps"] < exact.info["steps"]
     np.testing.assert_allclose(tr.t, exact.t, rtol=0, atol=1e-12)   # the events to 1e-12 s
@@ -188,8 +193,8 @@ def torque_flight():
     start = drop(PAPER, s, (3.0, -2.0, 2.0), 0.3, com_vel=(0.3, 1.0))
     # every sample a step's end: the dense output's samples hold the angular momentum to
     # about 3e-12 of its scale here, above the 1e-12 checked
-    return jumpbot.jump(PAPER, prog, 0.6, start=start, mu=None, solver=TIGHT,
-                        dense_output=False)
+    return jumpbot.jump(PAPER, prog, 0.6, ground=Ground(mu=None), start=start,
+                        solver=dataclasses.replace(TIGHT, dense_output=False))
 
 
 ROD2 = jumpbot.Robot(
@@ -207,8 +212,9 @@ def zeno_drop(robot, e, **kw):
     n = robot.n
     s = np.r_[math.pi / 2, np.zeros(n - 1)]
     start = FlightState(s, np.array([0.0, 0.5 + ZENO_H0]), np.zeros(n), np.zeros(2))
-    return jumpbot.jump(robot, passive(np.zeros(n - 1)), ZENO_DURATION, start=start,
-                        restitution=e, contact="frictionless", mu=None, solver=TIGHT, **kw)
+    return jumpbot.jump(robot, passive(np.zeros(n - 1)), ZENO_DURATION,
+                        ground=Ground(restitution=e, mu=None, contact="frictionless"), start=start,
+                        solver=TIGHT, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -221,8 +227,10 @@ def upright_paper_drop(e=0.5, max_events=100, zeno_speed=jumpbot.jumps.ZENO_SPEE
     s = np.array([math.pi / 2, 0.0, 0.0])
     prog = JumpProgram((Stage(StepReference((0.0, 0.0)), name="hold"),), name="hold",
                        controller=ControllerSettings("computed_torque", Kp=400.0, Kv=40.0))
-    return jumpbot.jump(PAPER, prog, 1.0, start=drop(PAPER, s, np.zeros(3), 0.05),
-                        restitution=e, contact="frictionless", mu=None, zeno_speed=zeno_speed,
+    return jumpbot.jump(PAPER, prog, 1.0,
+                        ground=Ground(restitution=e, mu=None, contact="frictionless",
+                                      zeno_speed=zeno_speed),
+                        start=drop(PAPER, s, np.zeros(3), 0.05),
                         solver=Solver(rtol=1e-11, atol=1e-12, max_events=max_events))
 
 
@@ -237,7 +245,7 @@ def bouncing_drop():
 
 def test_free_flight_matches_pinocchio(free_flight):
     start, tr = free_flight
-    assert tr.info["status"] == "duration reached"
+    assert tr.status == "duration reached"
     assert set(tr.phase) == {"flight"}
     assert np.max(np.abs(tr.tau)) == 0.0          # the zero-gain PD commands nothing
     assert np.ptp(tr.q, axis=0).min() > 0.5        # the joints really swing
@@ -343,9 +351,10 @@ def _drop_run(name, contact, e, mu=None):
     robot, s, sd, v = DROPS[name]
     th1 = FOOT_ANGLES[e]
     s = np.r_[th1, math.pi / 2 - th1 + s[1], s[2:]]      # link 2 about upright
-    return robot, jumpbot.jump(robot, passive(s[1:]), 0.25, start=drop(robot, s, sd, 0.05, v),
-                               restitution=e, contact=contact, mu=mu, servo=False,
-                               joint_stops=False, solver=TIGHT)
+    return robot, jumpbot.jump(robot, passive(s[1:]), 0.25,
+                               ground=Ground(restitution=e, mu=mu, contact=contact),
+                               actuation=Actuation(servo=False, joint_stops=False),
+                               start=drop(robot, s, sd, 0.05, v), solver=TIGHT)
 
 
 def _close(a, b, tol=1e-9, floor=0.0):
@@ -484,7 +493,7 @@ def _check_zeno(robot, tr, e):
     zeno = [ev for ev in tr.events if ev.kind == "zeno"]
     assert len(bounces) == K and len(zeno) == 1
     assert zeno[0].data["bounces"] == K
-    assert tr.info["jump"]["bounces"] == K
+    assert tr.summary.bounces == K
     k = np.arange(1, K + 1)
     t_k = t0 + 2 * t0 * (e - e ** k) / (1 - e)         # t0 + 2 t0 (e + .. + e^(k-1))
     assert np.max(np.abs([ev.t for ev in bounces] - t_k)) <= 1e-9
@@ -496,7 +505,7 @@ def _check_zeno(robot, tr, e):
     for ev in bounces:
         assert abs(ev.data["foot_vy_after"] + e * ev.data["foot_vy_before"]) <= 1e-12
     # then stance to the end of the run, the rod still upright and at rest
-    assert tr.info["status"] == "duration reached"
+    assert tr.status == "duration reached"
     assert tr.phase[-1] == "stance"
     assert np.all(tr.phase[tr.t > zeno[0].t] == "stance")
     assert abs(tr.theta[-1, 0] - math.pi / 2) <= 1e-9
@@ -517,7 +526,7 @@ def test_zeno_rod_one_link(e):
 
 def test_bouncing_drop_ends_in_stance_under_event_cap(bouncing_drop):
     tr = bouncing_drop
-    assert tr.info["status"] == "duration reached"
+    assert tr.status == "duration reached"
     assert tr.phase[-1] == "stance"
     kinds = [e.kind for e in tr.events]
     assert kinds.count("zeno") == 1 and kinds.count("bounce") >= 5
@@ -535,7 +544,7 @@ def test_without_zeno_rule_the_run_still_ends():
         return
     kinds = [e.kind for e in tr.events]
     assert "zeno" not in kinds
-    assert tr.info["status"].startswith("ended: impact_failed"), tr.info["status"]
+    assert tr.status.startswith("ended: impact_failed"), tr.status
     assert kinds.count("bounce") >= 10 and len(kinds) < 100
 
 
@@ -550,7 +559,8 @@ def paper_jump():
 
 @pytest.fixture(scope="module")
 def uncertain_jump(humanoid_program):
-    return jumpbot.jump(HUMANOID, humanoid_program, uncertainty="default", solver=TIGHT)
+    return jumpbot.jump(HUMANOID, humanoid_program, actuation=Actuation(uncertainty="default"),
+                        solver=TIGHT)
 
 
 RUNS = ["humanoid_jump", "paper_jump", "bouncing_drop", "uncertain_jump"]
@@ -625,7 +635,7 @@ def test_bad_program_dict(until, words):
 ])
 def test_bad_jump_numbers(kw, word):
     with pytest.raises(InputError) as exc:
-        jumpbot.jump(PAPER, passive((0.0, 0.0)), 0.1, start="stance", **kw)
+        jumpbot.jump(PAPER, passive((0.0, 0.0)), 0.1, start="stance", ground=Ground(**kw))
     _one_line(exc, word)
 
 
@@ -643,7 +653,7 @@ def test_program_stuck_in_first_stage(humanoid_program):
                               name="wait for take-off"),
                         Stage(StepReference(q_stand), name="after")), name="stuck")
     with pytest.raises(InputError) as exc:
-        jumpbot.jump(HUMANOID, prog, 0.2, q0=q_stand)
+        jumpbot.jump(HUMANOID, prog, 0.2, start=FlatState(q_stand, np.zeros(len(q_stand))))
     _one_line(exc, "stage 1", "wait for take-off", "liftoff")
 
 
@@ -663,9 +673,10 @@ def test_random_frictionless_drops(e, height, angles, rates, com_vel):
     th = np.array(angles)
     s = np.r_[th[0], np.diff(th)]
     sd = np.r_[rates[0], np.diff(rates)]
-    tr = jumpbot.jump(PAPER, passive(s[1:]), 0.3, start=drop(PAPER, s, sd, height, com_vel),
-                      restitution=e, contact="frictionless", mu=None, servo=False,
-                      joint_stops=False, solver=TIGHT)
+    tr = jumpbot.jump(PAPER, passive(s[1:]), 0.3,
+                      ground=Ground(restitution=e, mu=None, contact="frictionless"),
+                      actuation=Actuation(servo=False, joint_stops=False),
+                      start=drop(PAPER, s, sd, height, com_vel), solver=TIGHT)
     impacts = 0
     for ev in tr.events:
         if ev.kind not in ("touchdown", "bounce"):

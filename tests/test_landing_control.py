@@ -32,6 +32,8 @@ from jumpbot.jumps import (
 from jumpbot.references import CaptureReference, StepReference, Switch
 
 from .test_default_landing import landing_problems
+from jumpbot.options import Actuation, Ground
+from jumpbot.state import FlatState
 
 
 def _at_event(tr, t):
@@ -99,10 +101,10 @@ def test_cop_margin_keeps_the_centre_of_pressure_on_the_foot(robot, dq, T):
     r = jumpbot.load_robot(robot)
     l1 = float(r.lengths[0])
     b = 0.1 * l1
-    kw = dict(duration=0.5, servo=False, joint_stops=False)
+    kw = dict(duration=0.5, actuation=Actuation(servo=False, joint_stops=False))
     prog, q0 = _lean_program(robot, dq, b, T)
-    tr = jumpbot.jump(robot, prog, q0=q0, **kw)
-    assert tr.info["status"] == "duration reached"
+    tr = jumpbot.jump(robot, prog, start=FlatState(q0, np.zeros(len(q0))), **kw)
+    assert tr.status == "duration reached"
     assert np.all(tr.phase == "flat")
     cop = _flat_cop(tr, r)
     assert cop.size > 400
@@ -111,7 +113,7 @@ def test_cop_margin_keeps_the_centre_of_pressure_on_the_foot(robot, dq, T):
     assert on.sum() > 10          # the limit acted: the CoP sat on a bound for a while
     # without the margin the same command takes the CoP beyond it, or the foot rolls or tips
     free, _ = _lean_program(robot, dq, None, T)
-    tf = jumpbot.jump(robot, free, q0=q0, **kw)
+    tf = jumpbot.jump(robot, free, start=FlatState(q0, np.zeros(len(q0))), **kw)
     cf = _flat_cop(tf, r)
     assert any(e.kind in ("roll", "tipped") for e in tf.events) \
         or cf.min() < b - 1e-4 or cf.max() > l1 - b + 1e-4
@@ -133,9 +135,10 @@ def test_cop_margin_with_a_ground_that_would_pull():
                               cop_margin=0.1 * r.lengths[0]),),
                        controller=jumpbot.ControllerSettings("computed_torque", Kp=400.0,
                                                              Kv=40.0))
-    tr = jumpbot.jump(r, prog, duration=0.3, q0=q0, servo=False)
+    tr = jumpbot.jump(r, prog, duration=0.3, actuation=Actuation(servo=False),
+                      start=FlatState(q0, np.zeros(len(q0))))
     assert tr.t[-1] > 0.0
-    assert tr.info["status"] == "duration reached" or tr.info["status"].startswith("ended:")
+    assert tr.status == "duration reached" or tr.status.startswith("ended:")
 
 
 @pytest.mark.parametrize("bad", [-0.001, 0.03, float("nan"), True])
@@ -173,8 +176,9 @@ def _without(prog, *, keep_rates=None, cop=True):
 
 
 @pytest.mark.parametrize("crouch,kw,rates_matter", [
-    (0.25, {}, False), (0.3, {}, False), (0.35, {}, True), (0.3, {"mu": 0.5}, True),
-    (0.3, {"contact": "frictionless"}, False)])
+    (0.25, {}, False), (0.3, {}, False), (0.35, {}, True),
+    (0.3, {"ground": Ground(mu=0.5)}, True),
+    (0.3, {"ground": Ground(contact="frictionless")}, False)])
 def test_paper_lands_a_shallow_squat_with_the_landing_controls(crouch, kw, rates_matter):
     """paper, from a shallow squat (the knee's reference within about 1.2 times the MG995's
     no-load speed), lands on its foot with the landing stages of :func:`landing_stages`.

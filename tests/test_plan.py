@@ -80,7 +80,7 @@ def test_soft_plan_replays_its_apex_and_landing_impulse():
     assert abs(c["relative_error"]["apex"]) < 0.02, c
     planned = float(np.hypot(*p.landing_impulse))
     assert planned > 0
-    assert jump_summary(tr)["peak_ground_impulse"] == pytest.approx(planned, rel=0.02)
+    assert jump_summary(tr).peak_ground_impulse == pytest.approx(planned, rel=0.02)
 
 
 def test_reference_table_is_the_plans_interpolant(height_plan):

@@ -12,6 +12,7 @@ from jumpbot import ControllerSettings, Plant, Solver, track
 from jumpbot.studies import TrackRun, parse_study, run_chunk, track_batch
 from jumpbot.studies.scenarios import SCENARIOS
 from jumpbot.uncertainty import Uncertainty, parse_uncertainty
+from jumpbot.options import Ground
 
 DURATION = 1.5
 CASES = [
@@ -124,14 +125,14 @@ def test_jump_chunk_matches_jump():
     df = run_chunk(study, 0, threads=2)
     assert df["sample"].tolist() == [0, 1]
     for _, row in df.iterrows():
-        tr = jumpbot.jump("paper", duration=0.3, restitution=row["restitution"],
+        tr = jumpbot.jump("paper", duration=0.3, ground=Ground(restitution=row["restitution"]),
                           solver=Solver(t_eval=np.linspace(0, 0.3, 151)))
         if row["error"] is not None:  # a failing jump is a row with jump's own message
             assert not row["valid"]
             continue
-        j = tr.info["jump"]
+        j = tr.summary.as_dict()
         for k in ("apex_height", "jump_distance", "peak_ground_impulse", "bounces"):
             want = math.nan if j[k] is None else float(j[k])
             assert row[k] == pytest.approx(want, nan_ok=True, rel=1e-12, abs=1e-15)
-        assert row["violations"] == len(tr.info["validity"])
-        assert row["valid"] == (not tr.info["validity"])
+        assert row["violations"] == len(tr.validity)
+        assert row["valid"] == (not tr.validity)

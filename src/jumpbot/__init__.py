@@ -35,16 +35,20 @@ from .model import Robot as Robot
 from .model import builtin_robots as builtin_robots
 from .model import load_robot as load_robot
 from .model import robot_from_dict as robot_from_dict
+from .options import Actuation as Actuation
+from .options import Ground as Ground
+from .options import Solver as Solver
 from .quantities import angular_momentum_com as angular_momentum_com
 from .quantities import kinetic_energy as kinetic_energy
 from .quantities import potential_energy as potential_energy
 from .sim.flight import simulate_flight as simulate_flight
 from .sim.tracking import ControllerSettings as ControllerSettings
 from .sim.tracking import Plant as Plant
-from .sim.tracking import Solver as Solver
 from .sim.tracking import track as track
 from .sim.trajectory import Event as Event
+from .sim.trajectory import JumpSummary as JumpSummary
 from .sim.trajectory import Trajectory as Trajectory
+from .sim.trajectory import Violation as Violation
 
 __version__ = "0.2.0.dev0"
 

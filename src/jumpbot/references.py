@@ -35,8 +35,9 @@ __all__ = ["PaperReference", "StepReference", "SquatReference", "TabulatedRefere
 REFERENCES = ("paper", "step", "squat")
 
 
-class _Law:
-    """A single reference law (one segment)."""
+class ReferenceLaw:
+    """A single reference law (one segment of a :class:`Program`): the base of every preset
+    and of :class:`TabulatedReference`."""
 
     def segment(self, m: int) -> tuple[int, np.ndarray]:  # pragma: no cover - interface
         raise NotImplementedError
@@ -63,7 +64,7 @@ def _vec(name: str, value, m: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class PaperReference(_Law):
+class PaperReference(ReferenceLaw):
     """q_d,i(t) = amplitude sin(rate t + i phase): the paper's (sin(t/10), cos(t/10)) by default."""
 
     amplitude: float = 1.0
@@ -79,7 +80,7 @@ class PaperReference(_Law):
 
 
 @dataclass(frozen=True)
-class StepReference(_Law):
+class StepReference(ReferenceLaw):
     """A set-point: q_d = ``initial`` before ``t_step`` s and ``target`` after (rad)."""
 
     target: tuple[float, ...]
@@ -95,7 +96,7 @@ class StepReference(_Law):
 
 
 @dataclass(frozen=True)
-class SquatReference(_Law):
+class SquatReference(ReferenceLaw):
     """A fast squat: q_d = stand + (crouch - stand) (1 - cos(2 pi t / period)) / 2.
 
     Down into the crouch and back up every ``period`` seconds, like a jump's push-off.
@@ -119,7 +120,7 @@ class SquatReference(_Law):
 
 
 @dataclass(frozen=True, eq=False)
-class TabulatedReference(_Law):
+class TabulatedReference(ReferenceLaw):
     """Samples of a reference joined by the quintic Hermite interpolant.
 
     Attributes
@@ -176,7 +177,7 @@ class TabulatedReference(_Law):
 
 
 @dataclass(frozen=True)
-class CaptureReference(_Law):
+class CaptureReference(ReferenceLaw):
     """From wherever the joints are when the segment starts to ``target`` (rad), at rest
     after ``duration`` s: the quintic through the joints' angles and rates at that instant
     (and the acceleration the previous segment asked for then) and the target with zero
@@ -266,18 +267,18 @@ class Program:
     own time from then on. Runs on the compiled path (the switches are events there).
     """
 
-    first: _Law
-    then: tuple[tuple[Switch, _Law], ...] = ()
+    first: ReferenceLaw
+    then: tuple[tuple[Switch, ReferenceLaw], ...] = ()
 
     def __init__(self, first, *then):
         object.__setattr__(self, "first", first)
         object.__setattr__(self, "then", tuple(then))
         for item in self.then:
             if not (isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Switch)
-                    and isinstance(item[1], _Law)):
+                    and isinstance(item[1], ReferenceLaw)):
                 raise InputError("Program(first, (Switch(...), reference), ...): each step "
                                  "after the first is a (Switch, reference) pair")
-        if not isinstance(first, _Law):
+        if not isinstance(first, ReferenceLaw):
             raise InputError(f"Program's first reference = {first!r}: must be a reference "
                              "object (PaperReference, StepReference, ...)")
 
@@ -299,7 +300,7 @@ def has_feedforward(reference) -> bool:
 
 def is_compiled(reference) -> bool:
     """True for references the compiled path runs (everything but a Python callable)."""
-    return isinstance(reference, (_Law, Program))
+    return isinstance(reference, (ReferenceLaw, Program))
 
 
 def make_reference(reference, m: int, q0: np.ndarray | None = None):

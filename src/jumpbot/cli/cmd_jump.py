@@ -55,6 +55,7 @@ def _progress(msg: str) -> None:
 
 def run(args) -> int:
     from .. import jumps
+    from ..options import Actuation, Ground
     from ..viz import jump_plots, viewer
 
     if not 0.0 <= args.restitution <= 1.0:
@@ -67,14 +68,16 @@ def run(args) -> int:
     program = jumps.load_program(args.program) if args.program else None
     t0 = time.perf_counter()
     _progress(f"building the program and simulating {args.duration:g} s of {robot.name}...")
-    traj = jumps.jump(robot, program, args.duration, restitution=args.restitution, mu=args.mu,
-                      contact=args.contact, servo=not args.no_servo,
-                      uncertainty=args.uncertainty, joint_stops=not args.no_stops)
+    traj = jumps.jump(robot, program, args.duration,
+                      ground=Ground(restitution=args.restitution, mu=args.mu,
+                                    contact=args.contact),
+                      actuation=Actuation(servo=not args.no_servo, joint_stops=not args.no_stops,
+                                          uncertainty=args.uncertainty))
     _progress(f"simulated in {time.perf_counter() - t0:.2f} s; writing the outputs...")
-    summary = dict(traj.info["jump"])
+    summary = traj.summary.as_dict()
     summary.update({"robot": robot.name, "status": traj.status,
                     "program": traj.info["program"], "stages": traj.info["stages"],
-                    "validity": traj.info["validity"],
+                    "validity": [v.__dict__ for v in traj.validity],
                     "events": [{"t": e.t, "kind": e.kind, "phase_before": e.phase_before,
                                 "phase_after": e.phase_after, "data": e.data}
                                for e in traj.events]})
@@ -91,7 +94,7 @@ def run(args) -> int:
         if not args.no_gif:
             _progress("GIF...")
             folder.write("jump.gif", lambda tmp: jump_plots.write_gif(traj, robot, tmp))
-    j = traj.info["jump"]
+    j = traj.summary.as_dict()
 
     def num(v, unit, scale=1.0):
         return (None, "(no flight)") if v is None else (v * scale, unit)
@@ -111,7 +114,7 @@ def run(args) -> int:
     shown = [e for e in traj.events if e.kind != "program"]
     print("events: " + ("none" if not shown else ", ".join(
         f"{e.kind} {e.t:.4g} s" for e in shown[:12]) + (" ..." if len(shown) > 12 else "")))
-    print(traj.info["validity_line"])
+    print(traj.validity_line)
     out = Path(args.out)
     print(f"wrote {out}/: trajectory.parquet, summary.json, viewer.html"
           + ("" if args.no_gif else ", jump.gif") + ", 6 figures (with manifest.json)")

@@ -159,7 +159,7 @@ def run(args) -> int:
         err = comparison["relative_error"]
         print("replay: " + comparison["status"] + "; " + ", ".join(
             f"{k} {100 * v:+.2f} %" for k, v in err.items() if k != "touchdown_q_max_abs"))
-        print(traj.info["validity_line"])
+        print(traj.validity_line)
     print(f"wrote {Path(args.out)}/: plan.json, plan.csv"
           + ("" if comparison is None else ", replay.json") + ", 3 figures (with manifest.json)")
     return 0

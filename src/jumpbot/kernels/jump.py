@@ -103,6 +103,8 @@ energy is part of the mechanical energy, the damper's work a loss.
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numba as nb
 import numpy as np
 from numba import types
@@ -140,27 +142,46 @@ GROUND_SKIN = 1e-10
 with zero speed (at lift-off, at a roll onto the tip), so a guard of exactly its height
 would start at 0 with no sign: the skin gives it one, far below any tolerance of
 :mod:`jumpbot.sim.validity` (1e-9 m)."""
-LOG_WIDTH = 10  # t, kind, phase before, phase after, six numbers
+LOG_WIDTH = 11  # t, kind, phase before, phase after, six numbers, the peak joint impulse
 CTX_WIDTH = 5   # after each integrator event: phase, segment, its start, flat angle, bounces
 
 f8, i8 = dopri.f8, dopri.i8
 f8a, f8m, i8a = dopri.f8a, dopri.f8m, dopri.i8a
+
+JumpParams = namedtuple("JumpParams", [
+    "ctrl_mats_flight",   # the controller's model in flight: closed_loop.control_law's mats
+    "ctrl_mats_stance",   # ... on the ground
+    "ctrl_vecs_flight",   # closed_loop.control_law's vecs (its scalars in slot 8)
+    "ctrl_vecs_stance",
+    "ctrl_ints",          # closed_loop.control_law's ints: n, theta_1 held, law, servo, adapt, R
+    "plant_mats",         # (K flight, K stance, every stage's K_p, every stage's K_v)
+    "plant_vecs",         # the plant's arrays, slots _I .. _PHI below; scalars in _SC
+    "plant_ints",         # the plant's integers and the run's counters, slots _N .. _OFF
+    "workspace",          # scratch of evaluate()
+    "aux",                # evaluate()'s by-products at the last (t, y): read_aux()
+    "ref_floats",         # the reference program (kernels/references.py pack)
+    "ref_ints",
+    "switches",           # the program's current segment and its start
+    "log",                # the event log (LOG_WIDTH columns): read_log()
+    "contexts",           # after each integrator event (CTX_WIDTH columns)
+    "scratch",            # scratch of the resets; evaluate()'s memo at its end
+])
+"""The whole-jump kernel's parameters, built by :func:`pack` and read only in this module."""
 _CM = types.UniTuple(f8m, 6)
 _CV = types.UniTuple(f8a, 12)
-PARAMS = types.Tuple((_CM, _CM, _CV, _CV, i8a, types.UniTuple(f8m, 4), types.UniTuple(f8a, 17),
-                      i8a, f8a, f8a, f8a, i8a, f8a, f8m, f8m, f8a))
-"""(controller mats flight, stance; controller vecs flight, stance; controller ints;
-plant mats; plant vecs; plant ints; ws; aux; R; Ri; sw; log; ctx; scratch): see :func:`pack`."""
+PARAMS = types.NamedTuple((_CM, _CM, _CV, _CV, i8a, types.UniTuple(f8m, 4),
+                           types.UniTuple(f8a, 17), i8a, f8a, f8a, f8a, i8a, f8a, f8m, f8m, f8a),
+                          JumpParams)
 _SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
 
-# plant vecs (P[6]) and their scalars sc (P[6][8]). The whole COM lies at
+# plant_vecs and their scalars sc (plant_vecs[_SC]). The whole COM lies at
 # sum_j rho_j u(theta_j + phi_j) from the foot tip (rho_j = |(b_j, b'_j)|, phi_j =
 # atan2(b'_j, b_j): b_j u(theta_j) + b'_j u'(theta_j) in polar form; rho = b and phi = 0
 # without com_offset): _RHO and _PHI. The joints and link ends stay on the link lines (_L).
 (_I, _GB, _RHO, _L, _VISC, _COUL, _STALL, _W0, _SC, _LOWER, _UPPER, _KSTOP, _CSTOP, _IMP, _SEG,
  _ZEROS, _PHI) = range(17)
 _G, _MASS, _EPS, _E, _MU, _ZENO, _FLATANGLE, _SLIPFLOOR, _SIGMA, _COPMARGIN = range(10)
-# plant ints (P[7])
+# plant_ints
 _N, _PHASE, _SERVO, _CONTACT, _STOPS, _NLOG, _BOUNCES, _R, _NEV, _NG, _OFF = range(11)
 N_PHYS_GUARDS_EXTRA = 6  # guards n+1 .. n+6 above the n+1 height guards
 
@@ -204,12 +225,12 @@ def _offsets(n, R):
 @nb.njit(inline="always", **_JIT)
 def _memo_offset(P, ny):
     """Where the last evaluation's (t, valid, y) sit: the end of the scratch array."""
-    return P[15].shape[0] - ny - 2
+    return P.scratch.shape[0] - ny - 2
 
 
 @nb.njit(inline="always", **_JIT)
 def _memo_store(t, y, P):
-    scr = P[15]
+    scr = P.scratch
     ny = y.shape[0]
     o = _memo_offset(P, ny)
     scr[o] = t
@@ -223,7 +244,7 @@ def _memo_hit(t, y, P):
     """True when P's aux is already :func:`evaluate`'s for exactly (t, y) in the current
     phase: the guards at the integrator's stages (dopri ``samples`` = 0) then reuse the
     stage's own evaluation. A reset invalidates it (the phase or segment may change)."""
-    scr = P[15]
+    scr = P.scratch
     ny = y.shape[0]
     o = _memo_offset(P, ny)
     if scr[o + 1] != 1.0 or scr[o] != t:
@@ -238,7 +259,7 @@ def _memo_hit(t, y, P):
 def evaluate(t, y, dy, P):
     """dy = f(t, y) in the current phase, and P's aux (see :func:`aux_size`)."""
     cmf, cms, cvf, cvs, cints, pm, pv, pints, ws, aux, R, Ri, sw = (
-        P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8], P[9], P[10], P[11], P[12])
+        P.ctrl_mats_flight, P.ctrl_mats_stance, P.ctrl_vecs_flight, P.ctrl_vecs_stance, P.ctrl_ints, P.plant_mats, P.plant_vecs, P.plant_ints, P.workspace, P.aux, P.ref_floats, P.ref_ints, P.switches)
     n = pints[_N]
     ph = pints[_PHASE]
     m = n - 1
@@ -453,7 +474,7 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     generalized force); m c_y'' = F_y - m g; the tip's height c_y - sum_j rho_j sin psi_j
     has zero second derivative. With ``held`` (the flat foot sliding) the ground's couple
     tau_g on link 1 holds alpha_1 = 0 too. Fills sdd, returns (F_y, tau_g)."""
-    pm, pv = P[5], P[6]
+    pm, pv = P.plant_mats, P.plant_vecs
     sc = pv[_SC]
     n = s.shape[0]
     th = w[0:n]
@@ -474,7 +495,7 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
         tz[i] = tnet[i]
     chain_terms_into(th, om, tz, 0.0, pm[0], pv[_I], pv[_ZEROS], Mv, r, c, sn)
     rho, phi = pv[_RHO], pv[_PHI]
-    if P[7][_OFF] != 0:   # the COM's arms turned by phi_j (c, sn: those of theta_j)
+    if P.plant_ints[_OFF] != 0:   # the COM's arms turned by phi_j (c, sn: those of theta_j)
         c = w[8 * n + n * n:9 * n + n * n]
         sn = w[9 * n + n * n:10 * n + n * n]
         for j in range(n):
@@ -534,7 +555,7 @@ def _angles(y, n, ph, flat_angle, th, om):
 @nb.njit(**_JIT)
 def _tip(y, P, th, om, out):
     """The foot tip's (x, y, vx, vy)."""
-    pv, pints = P[6], P[7]
+    pv, pints = P.plant_vecs, P.plant_ints
     n = pints[_N]
     _, oX, _ = _offsets(n, pints[_R])
     out[0] = y[oX]
@@ -557,7 +578,7 @@ def _tip(y, P, th, om, out):
 @nb.njit(_SIG, **_JIT)
 def guard(t, y, g, P):
     """The guards of the module's table."""
-    pv, pints, aux, scr = P[6], P[7], P[9], P[15]
+    pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
     ph = pints[_PHASE]
@@ -601,12 +622,27 @@ def guard(t, y, g, P):
             g[n + 4] = L[0] * Fy - xi
     else:
         g[n + 5] = y[oX + 3]
-    refs.triggers(P[10], P[11], P[12], t, y[1:n], g, n + 6)
+    refs.triggers(P.ref_floats, P.ref_ints, P.switches, t, y[1:n], g, n + 6)
+
+
+@nb.njit(**_JIT)
+def _log_joint_impulse(P, out, n, scale):
+    """Record the touchdown's peak joint impulse (N s), the largest |R_j| of the impact
+    result ``out`` times ``scale`` (1 + e for the sticking map under Poisson's restitution),
+    in the last logged row."""
+    k = P.plant_ints[_NLOG]
+    peak = 0.0
+    for j in range(n - 1):
+        r = np.hypot(out[n + 14 + 2 * j], out[n + 15 + 2 * j])
+        if r > peak:
+            peak = r
+    if k >= 1:
+        P.log[k - 1, 10] = scale * peak
 
 
 @nb.njit(**_JIT)
 def _log(P, t, kind, before, after, a0, a1, a2, a3, a4, a5):
-    log, pints = P[13], P[7]
+    log, pints = P.log, P.plant_ints
     k = pints[_NLOG]
     if k < log.shape[0]:
         row = log[k]
@@ -626,7 +662,7 @@ def _log(P, t, kind, before, after, a0, a1, a2, a3, a4, a5):
 @nb.njit(**_JIT)
 def _segment_gains(P, k):
     """Segment k's controller (law and gains) becomes the active one."""
-    cmf, cints, pm, pv = P[0], P[4], P[5], P[6]
+    cmf, cints, pm, pv = P.ctrl_mats_flight, P.ctrl_ints, P.plant_mats, P.plant_vecs
     m = cints[0] - 1
     for i in range(m):
         for j in range(m):
@@ -640,15 +676,15 @@ def _segment_gains(P, k):
 @nb.njit(**_JIT)
 def _enter_segment(P, k, t, y):
     """Segment k of the program starts at t: its gains, and its start state if it captures."""
-    n = P[7][_N]
-    refs.capture(P[10], P[11], P[12], k, t, y[1:n], y[n + 1:2 * n])
-    refs.switch(P[12], k, t)
+    n = P.plant_ints[_N]
+    refs.capture(P.ref_floats, P.ref_ints, P.switches, k, t, y[1:n], y[n + 1:2 * n])
+    refs.switch(P.switches, k, t)
     _segment_gains(P, k)
 
 
 @nb.njit(**_JIT)
 def _fire(P, code, t, ph, y):
-    k = refs.next_on_event(P[11], P[12], code)
+    k = refs.next_on_event(P.ref_ints, P.switches, code)
     if k >= 0:
         _enter_segment(P, k, t, y)
         _log(P, t, EV_PROGRAM, ph, ph, k, code, 0.0, 0.0, 0.0, 0.0)
@@ -664,7 +700,7 @@ def _set_rates(y, n, om):
 @nb.njit(**_JIT)
 def _tip_normal_acc_flight(t, y, P, th, om):
     """The foot tip's vertical acceleration if the chain flew freely from state y (flight)."""
-    pv, pints, aux, scr = P[6], P[7], P[9], P[15]
+    pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
     ny = y.shape[0]
@@ -685,7 +721,7 @@ def _tip_normal_acc_flight(t, y, P, th, om):
 @nb.njit(**_JIT)
 def _touchdown(t, y, P):
     """The touchdown of the foot tip (see the module's text). Returns the reset's action."""
-    pv, pints, scr = P[6], P[7], P[15]
+    pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
     m = n - 1
     ny = y.shape[0]
@@ -755,6 +791,7 @@ def _touchdown(t, y, P):
         pints[_BOUNCES] += 1
         _log(P, t, EV_BOUNCE, FLIGHT, FLIGHT, out[n + 2], out[n + 3], ke_before - ke_after,
              vn_minus, vn_plus, pints[_BOUNCES])
+        _log_joint_impulse(P, out, n, 1.0 + e if sticking else 1.0)
         _fire(P, PE_TOUCHDOWN, t, FLIGHT, y)
         return 0
     if zeno:
@@ -781,6 +818,7 @@ def _touchdown(t, y, P):
                 # goes on (a new touchdown follows if the body brings it down later)
                 _log(P, t, EV_TOUCHDOWN, FLIGHT, FLIGHT, out[n + 2], out[n + 3],
                      ke_before - ke_after, vn_minus, out[n + 7], out0[n + 11])
+                _log_joint_impulse(P, out, n, 1.0)
                 ytmp = scr[2 * ny:3 * ny]
                 for i in range(ny):
                     ytmp[i] = y[i]
@@ -794,6 +832,7 @@ def _touchdown(t, y, P):
                 return 0
             _log(P, t, EV_TOUCHDOWN, FLIGHT, SLIDE, out[n + 2], out[n + 3], ke_before - ke_after,
                  vn_minus, out[n + 7], out0[n + 11])
+            _log_joint_impulse(P, out, n, 1.0)
             vt = out[n + 6]
             sigma = -1.0 if vt > 0.0 else 1.0       # friction against the sliding
             _enter_slide(t, y, P, sigma, sigma * mu, 0.0)
@@ -812,6 +851,7 @@ def _touchdown(t, y, P):
     pints[_PHASE] = STANCE
     _log(P, t, EV_TOUCHDOWN, FLIGHT, STANCE, out[n + 2], out[n + 3], ke_before - ke_after,
          vn_minus, out[n + 7], out[n + 11])
+    _log_joint_impulse(P, out, n, 1.0)
     pints[_BOUNCES] = 0
     _fire(P, PE_TOUCHDOWN, t, STANCE, y)
     _fire(P, PE_LANDING, t, STANCE, y)
@@ -821,7 +861,7 @@ def _touchdown(t, y, P):
 @nb.njit(**_JIT)
 def _heel_strike(t, y, P):
     """Link 1's far end reaches the ground in stance: an impulse along the normal there."""
-    pm, pv, pints, scr = P[5], P[6], P[7], P[15]
+    pm, pv, pints, scr = P.plant_mats, P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
     m = n - 1
     ny = y.shape[0]
@@ -875,7 +915,7 @@ def _heel_strike(t, y, P):
 def _com_from_tip(y, P, th, om):
     """Base point: the pinned tip (stance, flat) -> the COM and its velocity (flight,
     slide); nothing to do when the base point is the COM already."""
-    pv, pints = P[6], P[7]
+    pv, pints = P.plant_vecs, P.plant_ints
     ph = pints[_PHASE]
     if _com_based(ph):
         return
@@ -903,7 +943,7 @@ def _com_from_tip(y, P, th, om):
 def _tip_acceleration_x(t, y, P):
     """The tip's horizontal acceleration in the current (slide) phase, at rest velocity of
     the tip: x_tip'' = x_cm'' + sum_j rho_j (sin psi_j alpha_j + cos psi_j omega_j^2)."""
-    pv, pints, aux, scr = P[6], P[7], P[9], P[15]
+    pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
     ny = y.shape[0]
@@ -927,7 +967,7 @@ def _choose_sigma(t, y, P, sigma):
     """The friction must oppose the sliding it causes: if the tip (at rest) would accelerate
     along sigma mu F_y, the other direction is the consistent one (neither: Painleve's
     paradox; the first is kept and False returned)."""
-    sc = P[6][_SC]
+    sc = P.plant_vecs[_SC]
     sc[_SIGMA] = sigma
     if _tip_acceleration_x(t, y, P) * sigma > 0.0:
         sc[_SIGMA] = -sigma
@@ -940,7 +980,7 @@ def _choose_sigma(t, y, P, sigma):
 @nb.njit(**_JIT)
 def _enter_slide(t, y, P, sigma, Fx, Fy):
     """Stance (or a touchdown that cannot stick) -> slide: the friction force sigma mu F_y."""
-    pv, pints, scr = P[6], P[7], P[15]
+    pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
     ph = pints[_PHASE]
     ny = y.shape[0]
@@ -957,7 +997,7 @@ def _enter_slide(t, y, P, sigma, Fx, Fy):
 @nb.njit(**_JIT)
 def _stick(t, y, P):
     """Slide -> stance: the sliding tip has stopped; the base point becomes the tip."""
-    pints, scr = P[7], P[15]
+    pints, scr = P.plant_ints, P.scratch
     n = pints[_N]
     ny = y.shape[0]
     _, oX, _ = _offsets(n, pints[_R])
@@ -965,7 +1005,7 @@ def _stick(t, y, P):
     om = scr[3 * ny + n:3 * ny + 2 * n]
     tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
     ph = pints[_PHASE]
-    _angles(y, n, ph, P[6][_SC][_FLATANGLE], th, om)
+    _angles(y, n, ph, P.plant_vecs[_SC][_FLATANGLE], th, om)
     _tip(y, P, th, om, tip)
     y[oX] = tip[0]
     y[oX + 1] = 0.0
@@ -979,7 +1019,7 @@ def _stick(t, y, P):
 @nb.njit(**_JIT)
 def _liftoff(t, y, P):
     """Contact -> flight: the base point becomes the COM, with its velocity."""
-    pv, pints, scr = P[6], P[7], P[15]
+    pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
     ph = pints[_PHASE]
     sc = pv[_SC]
@@ -1008,7 +1048,7 @@ def _entry_check(t, y, P):
     a ground that would pull lifts off at once, a force outside the friction cone slips,
     a centre of pressure off the flat foot rolls onto the tip or tips over. Returns the
     reset's action."""
-    pv, pints, aux, scr = P[6], P[7], P[9], P[15]
+    pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
     sc = pv[_SC]
@@ -1050,7 +1090,7 @@ def _entry_check(t, y, P):
 @nb.njit(_RESET_SIG, **_JIT)
 def reset(t, y, i, P):
     """The event of guard i (the module's table)."""
-    pv, pints, ctx = P[6], P[7], P[14]
+    pv, pints, ctx = P.plant_vecs, P.plant_ints, P.contexts
     n = pints[_N]
     ph = pints[_PHASE]
     sc = pv[_SC]
@@ -1072,7 +1112,7 @@ def reset(t, y, i, P):
         _liftoff(t, y, P)
     elif i == n + 2:    # friction cone left (stance: slide; flat: the end) or the slide stops
         m = n - 1
-        aux = P[9]
+        aux = P.aux
         if _sliding(ph):
             _stick(t, y, P)
         else:
@@ -1101,29 +1141,29 @@ def reset(t, y, i, P):
     kev = pints[_NEV]
     if kev < ctx.shape[0]:
         ctx[kev, 0] = pints[_PHASE]
-        ctx[kev, 1] = P[12][0]
-        ctx[kev, 2] = P[12][1]
+        ctx[kev, 1] = P.switches[0]
+        ctx[kev, 2] = P.switches[1]
         ctx[kev, 3] = sc[_FLATANGLE]
         ctx[kev, 4] = pints[_BOUNCES]
         pints[_NEV] = kev + 1
-    P[15][_memo_offset(P, y.shape[0]) + 1] = 0.0   # the phase or segment may have changed
+    P.scratch[_memo_offset(P, y.shape[0]) + 1] = 0.0   # the phase or segment may have changed
     return action
 
 
 @nb.njit(**_JIT)
 def restore(P, phase, seg, seg_start, flat_angle):
     """Put the run's context (phase, reference segment, flat angle) back, for replays."""
-    P[7][_PHASE] = phase
-    P[12][0] = seg
-    P[12][1] = seg_start
-    P[6][_SC][_FLATANGLE] = flat_angle
+    P.plant_ints[_PHASE] = phase
+    P.switches[0] = seg
+    P.switches[1] = seg_start
+    P.plant_vecs[_SC][_FLATANGLE] = flat_angle
     _segment_gains(P, int(seg))
 
 
 @nb.njit(**_JIT)
 def aux_series(T, Y, P, ctx_index, ctx):
     """aux at every saved state; sample i in the context ctx[ctx_index[i]] (-1: the start's)."""
-    na = P[9].shape[0]
+    na = P.aux.shape[0]
     out = np.empty((T.shape[0], na))
     dy = np.empty(Y.shape[1])
     for i in range(T.shape[0]):
@@ -1131,27 +1171,27 @@ def aux_series(T, Y, P, ctx_index, ctx):
         if k >= 0:
             restore(P, int(ctx[k, 0]), ctx[k, 1], ctx[k, 2], ctx[k, 3])
         evaluate(T[i], Y[i], dy, P)
-        out[i] = P[9]
+        out[i] = P.aux
     return out
 
 
 def scratch_size(n, R):
-    """The scratch array P[15]; its last ny + 2 entries hold :func:`evaluate`'s memo."""
+    """The scratch array P.scratch; its last ny + 2 entries hold :func:`evaluate`'s memo."""
     ny = n_state(n, R)
     return 3 * ny + 2 * n + 6 + 2 * result_size(n) + 6 * n + n * n + (n + 1) ** 2 \
         + workspace_size(n, 0) + 16 + ny + 2
 
 
 def n_guards(P) -> int:
-    n = int(P[7][_N])
-    return n + 6 + int(P[11][0]) - 1
+    n = int(P.plant_ints[_N])
+    return n + 6 + int(P.ref_ints[0]) - 1
 
 
 def directions(P) -> np.ndarray:
-    n = int(P[7][_N])
+    n = int(P.plant_ints[_N])
     G = n_guards(P)
     out = np.full(G, -1, dtype=np.int64)
-    refs.trigger_directions(P[11], out, n + 6)
+    refs.trigger_directions(P.ref_ints, out, n + 6)
     return out
 
 
@@ -1160,11 +1200,203 @@ def solve(P, y0, t_eval, rtol, atol, max_steps, max_events, samples=0, interpola
     phase, program segment and logs are the run's). ``samples`` = 0 (the default): the
     guards are checked at the integrator's stages, where the contact guards reuse the
     stage's right-hand side (:func:`_memo_hit`), and only a step with a sign change there is
-    scanned on its dense output; 8 dense samples per step evaluated the whole right-hand
-    side 8 more times a step in contact (3 samples bought 1.22-1.28x). ``interpolate``:
-    the output samples inside a step come from its dense output (a 1000/s grid made the
-    steps land on every millisecond: 724 steps instead of 412 on paper's jump)."""
+    scanned on its dense output (``samples`` > 0: that many dense samples per step too).
+    ``interpolate``: the output samples inside a step come from its dense output, so the
+    output grid costs no steps."""
     G = n_guards(P)
     return dopri.solver(PARAMS)(rhs, guard, reset, y0, t_eval, rtol, atol, 0.0,
                                 int(max_steps), directions(P), np.zeros(G, dtype=np.int64),
                                 int(max_events), int(samples), int(bool(interpolate)), P)
+
+
+# --------------------------------------------------------------------------------------
+# building the parameters, and reading what the kernel returns (Python, not compiled)
+# --------------------------------------------------------------------------------------
+
+ChainArrays = namedtuple("ChainArrays", ["K_flight", "I", "K_stance", "gb_stance"])
+"""One robot's chain coefficients (:meth:`jumpbot.Robot.chain_arrays`): K about the COM
+(flight) and about the foot tip (stance), the link inertias I and the stance's gravity
+arms m g b (with off-line COMs the extended layouts [K | N] and [m g b | m g b'])."""
+
+PlantArrays = namedtuple("PlantArrays", [
+    "chain",           # ChainArrays of the true robot
+    "gravity",         # g, m/s^2
+    "mass",            # the total mass, kg
+    "lengths",         # (n,) link lengths, m
+    "rho", "phi",      # (n,) the whole COM's arms in polar form (see the module text)
+    "com_offset",      # bool: some link's COM lies off its line
+    "visc", "coul",    # (m,) joint friction, N m s/rad and N m
+    "coulomb_velocity",  # rad/s: the width of the smoothed Coulomb law
+    "servo", "stall", "no_load_speed",   # bool and (m,) servo limits (inf: none)
+    "stops", "lower", "upper", "k_stop", "c_stop",  # bool and (m,) joint stops
+    "impact",          # the impact pack of kernels/impact.py (kernels.packs)
+    "slip_floor",      # N: the normal force below which a contact counts as opening
+])
+"""What the plant is made of, as :func:`pack` takes it."""
+
+StageArrays = namedtuple("StageArrays", ["laws", "cop_margins", "Kp", "Kv"])
+"""The program's stages: each one's law (closed_loop.PD, COMPUTED_TORQUE, HYBRID), its CoP
+margin (m; < 0: off) and its gains (S, m*m) row-major."""
+
+GroundArrays = namedtuple("GroundArrays", ["restitution", "mu", "zeno_speed", "sticking"])
+"""e, mu (None: unlimited), the Zeno speed (m/s), the sticking touchdown map (bool)."""
+
+
+def _fresh(a, dtype=float):
+    """A fresh writable C array: one numba type for every case."""
+    return np.array(a, dtype=dtype, order="C", copy=True)
+
+
+def pack(*, model: ChainArrays, plant: PlantArrays, stages: StageArrays, hybrid, ground:
+         GroundArrays, program, start_phase: int, flat_angle: float,
+         max_events: int) -> JumpParams:
+    """The :class:`JumpParams` of one run.
+
+    ``model``: the controller's chain (the nominal robot); ``plant``: the true robot;
+    ``hybrid``: the program's hybrid law (``Controller.compiled_law()`` of
+    :class:`jumpbot.control.HybridFuzzy`) or None; ``program``: the reference program's
+    pack ``(floats, ints)`` (:meth:`jumpbot.references.Program.pack`); ``start_phase``:
+    FLIGHT, STANCE or FLAT.
+    """
+    from . import closed_loop as _cl
+
+    n = plant.lengths.shape[0]
+    m = n - 1
+    S = stages.laws.shape[0]
+    laws = np.r_[np.asarray(stages.laws, float), np.asarray(stages.cop_margins, float)]
+    KP, KV = np.asarray(stages.Kp, float), np.asarray(stages.Kv, float)
+    Kp = _fresh(KP[0].reshape(m, m).copy())
+    Kv = _fresh(KV[0].reshape(m, m).copy())
+    z2 = np.zeros((2 * m, 2 * m)) if hybrid is None else hybrid["P"]
+    Gi = np.zeros((m, m)) if hybrid is None else hybrid["Gamma_inv"]
+    R = 0 if hybrid is None else len(hybrid["basis"][0])
+    eps = plant.coulomb_velocity
+    zn = np.zeros(n)
+    if hybrid is None:
+        sc_ctrl = np.array([flat_angle, eps, 1.0, 0.5, 1.0, 0.0])
+        basis = (np.zeros(1), np.zeros(1), np.ones(1))
+    else:
+        sc_ctrl = np.array([flat_angle, eps, hybrid["W_max"], hybrid["W_band"],
+                            hybrid["compensator_sign"], hybrid["robust_gain"]])
+        basis = hybrid["basis"]
+    mo = model
+    cm_f = (_fresh(mo.K_flight), _fresh(mo.K_flight.copy()), Kp, Kv, _fresh(z2), _fresh(Gi))
+    cm_s = (_fresh(mo.K_stance), _fresh(mo.K_stance.copy()), Kp, Kv, cm_f[4], cm_f[5])
+    cv_f = (_fresh(mo.I), zn.copy(), _fresh(mo.I.copy()), zn.copy(), zn.copy(), zn.copy(),
+            zn.copy(), zn.copy(), sc_ctrl, _fresh(basis[0]), _fresh(basis[1]),
+            _fresh(basis[2]))
+    cv_s = (cv_f[0], cv_f[1], cv_f[2], _fresh(mo.gb_stance.copy()), cv_f[4], cv_f[5], cv_f[6],
+            cv_f[7], sc_ctrl, cv_f[9], cv_f[10], cv_f[11])
+    cints = np.array([n, 1 if start_phase == FLAT else 0, int(laws[0]), int(plant.servo),
+                      int(hybrid is not None and hybrid["adapt"]), R], dtype=np.int64)
+    stall = np.where(np.isfinite(plant.stall), plant.stall, 1e300)
+    w0 = np.where(np.isfinite(plant.no_load_speed), plant.no_load_speed, 1e300)
+    mu = ground.mu
+    sc = np.array([plant.gravity, plant.mass, eps, ground.restitution,
+                   -1.0 if mu is None else mu, ground.zeno_speed, flat_angle, plant.slip_floor,
+                   1.0, laws[S]])
+    pc = plant.chain
+    pm = (_fresh(pc.K_flight), _fresh(pc.K_stance), _fresh(KP), _fresh(KV))
+    pv = (_fresh(pc.I), _fresh(pc.gb_stance), _fresh(plant.rho), _fresh(plant.lengths),
+          _fresh(plant.visc), _fresh(plant.coul), _fresh(stall), _fresh(w0), sc,
+          _fresh(plant.lower), _fresh(plant.upper), _fresh(plant.k_stop), _fresh(plant.c_stop),
+          np.array(plant.impact, dtype=float), _fresh(laws), zn.copy(), _fresh(plant.phi))
+    pints = np.array([n, start_phase, int(plant.servo), 1 if ground.sticking else 0,
+                      int(plant.stops), 0, 0, R, 0, 0, int(bool(plant.com_offset))],
+                     dtype=np.int64)
+    Rf, Ri = program
+    ws = np.zeros(_cl.workspace_size(n, R) + 16 * n + 16)
+    aux = np.zeros(aux_size(n))
+    log = np.zeros((3 * max_events + 8, LOG_WIDTH))
+    ctx = np.zeros((max_events + 1, CTX_WIDTH))
+    scr = np.zeros(scratch_size(n, R))
+    return JumpParams(cm_f, cm_s, cv_f, cv_s, cints, pm, pv, pints, ws, aux, _fresh(Rf),
+                      _fresh(Ri, dtype=np.int64), np.zeros(2), log, ctx, scr)
+
+
+def n_weights(P: JumpParams) -> int:
+    """R, the fuzzy rules of the hybrid law (0 without one): the state holds m R weights."""
+    return int(P.plant_ints[_R])
+
+
+StateParts = namedtuple("StateParts", ["s", "sd", "W", "X", "Xd", "work_servo",
+                                       "loss_friction", "loss_impact", "loss_stops"])
+"""The parts of the state y (one sample or a leading sample axis): see the module text."""
+
+
+def state_parts(Y, P: JumpParams) -> StateParts:
+    """The named parts of states ``Y`` (..., ny) of a run with parameters ``P`` (views)."""
+    n = int(P.plant_ints[_N])
+    m = n - 1
+    R = n_weights(P)
+    oW, oX, oE = 2 * n, 2 * n + m * R, 2 * n + m * R + 4
+    return StateParts(Y[..., :n], Y[..., n:2 * n], Y[..., oW:oX], Y[..., oX:oX + 2],
+                      Y[..., oX + 2:oX + 4], Y[..., oE:oE + m], Y[..., oE + m],
+                      Y[..., oE + m + 1], Y[..., oE + m + 2])
+
+
+def initial_state(P: JumpParams, s0, sd0, X0, Xd0) -> np.ndarray:
+    """y0: the chain's angles and rates, the base point (COM or tip) and its velocity; the
+    weights and the energy bookkeeping start at zero."""
+    n = int(P.plant_ints[_N])
+    y0 = np.zeros(n_state(n, n_weights(P)))
+    v = state_parts(y0, P)
+    v.s[:], v.sd[:], v.X[:], v.Xd[:] = s0, sd0, X0, Xd0
+    return y0
+
+
+AuxSeries = namedtuple("AuxSeries", [
+    "tau_command", "tau", "rho_hat", "a_c", "q_d", "qd_d", "qdd_d", "tau_stop",  # (N, m)
+    "sdd",             # (N, n) the accelerations of s
+    "ground_force",    # (N, 2) N: the ground's force on the chain (0 in flight)
+    "ground_torque",   # (N,) N m: the ground's torque on the flat foot about its tip
+    "stop_energy",     # (N,) J: the stops' spring energy
+])
+"""What :func:`evaluate` computes besides the rates, at each sample (:func:`aux_series`)."""
+
+
+def read_aux(aux, n: int) -> AuxSeries:
+    """The named columns of :func:`aux_series`'s (N, aux_size(n)) array."""
+    m = n - 1
+    cols = [aux[:, k * m:(k + 1) * m] for k in range(8)]
+    return AuxSeries(*cols, aux[:, 8 * m:8 * m + n], aux[:, 8 * m + n:8 * m + n + 2],
+                     aux[:, 8 * m + n + 2], aux[:, 8 * m + n + 3])
+
+
+LogRow = namedtuple("LogRow", ["t", "kind", "phase_before", "phase_after", "numbers"])
+"""One logged event: its time, EVENT_KINDS name, PHASES names and its numbers (the six of
+its kind, then a touchdown's peak joint impulse)."""
+
+
+def read_log(P: JumpParams) -> list[LogRow]:
+    """The run's event log, in order."""
+    rows = P.log[:int(P.plant_ints[_NLOG])]
+    return [LogRow(float(r[0]), EVENT_KINDS[int(r[1])], PHASES[int(r[2])], PHASES[int(r[3])],
+                   r[4:].copy()) for r in rows]
+
+
+Context = namedtuple("Context", ["phase", "segment", "segment_start", "flat_angle", "bounces"])
+"""The kernel's context after an integrator event (the columns of :func:`contexts`)."""
+
+
+def contexts(P: JumpParams, n_events: int) -> np.ndarray:
+    """(n_events, CTX_WIDTH): the context after each integrator event (:class:`Context`'s
+    columns), to replay the samples with :func:`aux_series`."""
+    return P.contexts[:n_events].copy()
+
+
+def start_context(phase: int, flat_angle: float) -> tuple:
+    """The context row of the run's start (no event yet)."""
+    return (float(phase), 0.0, 0.0, float(flat_angle), 0.0)
+
+
+def flat_angles(ctx_rows) -> tuple[np.ndarray, np.ndarray]:
+    """(phase codes, flat angles) of context rows."""
+    c = np.asarray(ctx_rows)
+    return c[:, 0].astype(int), c[:, 3]
+
+
+def set_slide_sign(P: JumpParams, sigma: float) -> None:
+    """Set sigma, the sign of the sliding friction force F_x = sigma mu F_y (a slide's
+    resets choose it; a check of :func:`evaluate` in a slide sets it)."""
+    P.plant_vecs[_SC][_SIGMA] = sigma

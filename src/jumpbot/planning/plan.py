@@ -223,10 +223,14 @@ class Plan:
         :func:`jumpbot.jump` (exact model, servo limits on, mu of the plan): the
         :class:`~jumpbot.Trajectory`."""
         from ..jumps import jump
+        from ..options import Actuation, Ground
+        from ..state import FlatState
 
         if duration is None:
             duration = float(self.t[-1]) + (0.4 if self.flight_ends == "apex" else 0.3)
-        kw = dict(mu=self.settings["mu"], servo=True, start="flat", q0=self.s[0, 1:])
+        q0 = self.s[0, 1:]
+        kw = dict(ground=Ground(mu=self.settings["mu"]), actuation=Actuation(servo=True),
+                  start=FlatState(q0, np.zeros(q0.shape[0])))
         kw.update(jump_kwargs)
         return jump(self.robot, self.to_program(controller=controller), duration, **kw)
 

@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import InputError
 from ..state import PHASES
 
-__all__ = ["Trajectory", "Event"]
+__all__ = ["Trajectory", "Event", "Violation", "JumpSummary", "validity_line"]
 
 _trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2 has only trapz
 
@@ -63,6 +63,88 @@ class Event:
                 raise InputError(f"Event.{name} = {getattr(self, name)!r}: must be a str")
         if not isinstance(self.data, dict):
             raise InputError(f"Event.data = {type(self.data).__name__}: must be a dict")
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One kind of physical violation found in a run (:func:`jumpbot.sim.validity.check`).
+
+    Attributes
+    ----------
+    kind : str
+        ``below_ground``, ``pulling_ground``, ``cop_outside_foot``, ``friction``,
+        ``joint_limits`` or ``servo_saturated``.
+    fraction : float
+        The fraction of the samples where it holds.
+    time : float
+        s: the time spent in it (trapezoid over the output grid).
+    worst : float
+        Its largest size, in ``unit``.
+    unit : str
+    """
+
+    kind: str
+    fraction: float
+    time: float
+    worst: float
+    unit: str
+
+    def describe(self) -> str:
+        return (f"{self.kind.replace('_', ' ')}: {100 * self.fraction:.3g} % of the samples "
+                f"({self.time:.3g} s), worst {self.worst:.3g} {self.unit}")
+
+
+def validity_line(violations) -> str:
+    """One line for the end of a command-line run: the violations, or that there are none."""
+    if not violations:
+        return "validity: the motion is physically possible (ground, contact force, centre " \
+               "of pressure, joint limits)"
+    return "validity: " + "; ".join(v.describe() for v in violations)
+
+
+@dataclass(frozen=True)
+class JumpSummary:
+    """The numbers of a whole jump (:func:`jumpbot.sim.jump.jump_summary`).
+
+    Attributes
+    ----------
+    liftoff_time, touchdown_time, flight_time : float or None
+        s: the first lift-off, the first touchdown after it, and the time between.
+    apex_height : float or None
+        m: the COM's highest point in flight (None without a flight).
+    apex_rise : float or None
+        m: the apex above the COM's height at the start.
+    jump_distance : float
+        m: the foot tip's horizontal travel from the start to the end.
+    peak_ground_impulse : float
+        N s: the largest touchdown impulse of the ground.
+    peak_ground_force : float
+        N: the largest normal force of the ground.
+    peak_joint_impulse : float
+        N s: the largest impulse through a joint at a touchdown.
+    bounces : int
+    end : str
+        The phase of the last sample.
+    final_event : str or None
+        ``fell``, ``tipped`` or ``slip`` when the run ended in one.
+    """
+
+    liftoff_time: float | None
+    touchdown_time: float | None
+    flight_time: float | None
+    apex_height: float | None
+    apex_rise: float | None
+    jump_distance: float
+    peak_ground_impulse: float
+    peak_ground_force: float
+    peak_joint_impulse: float
+    bounces: int
+    end: str
+    final_event: str | None
+
+    def as_dict(self) -> dict:
+        """The fields as a plain (JSON-able) dict."""
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
 
 
 # --------------------------------------------------------------------------------------
@@ -220,7 +302,7 @@ class Trajectory:
         About the whole-body COM.
     events : tuple of Event
     info : dict
-        Method, steps, wall time (s), tolerances, status, ... (JSON-able).
+        How it was computed: method, steps, wall time (s), tolerances, options (JSON-able).
     q_d, qd_d, qdd_d : (N, m), optional
         The reference (None without one).
     saturated : (N, m) bool, optional
@@ -246,6 +328,14 @@ class Trajectory:
         Joint limits of the robot (default -inf and +inf).
     controller, plant, case : str
         Names ("" when there are none).
+    status : str
+        How the run ended: ``"duration reached"``, or what stopped it (a whole jump's
+        ``"ended: fell at t = ... s"``, an integrator failure).
+    validity : tuple of Violation
+        The physical violations found (:mod:`jumpbot.sim.validity`; empty: possible, or
+        not checked).
+    summary : JumpSummary or None
+        A whole jump's numbers (None for other runs).
 
     Raises
     ------
@@ -296,6 +386,9 @@ class Trajectory:
     controller: str = ""
     plant: str = ""
     case: str = ""
+    status: str = "duration reached"
+    validity: tuple = ()
+    summary: JumpSummary | None = None
 
     # ---------------------------------------------------------------- checking
     def __post_init__(self) -> None:
@@ -359,6 +452,15 @@ class Trajectory:
                 raise InputError(f"Trajectory.events[{i}] is a {type(e).__name__}: must be "
                                  "a jumpbot.sim.Event")
         set_(self, "events", events)
+        if not isinstance(self.status, str):
+            raise InputError(f"Trajectory.status = {self.status!r}: must be a str")
+        set_(self, "validity", tuple(self.validity))
+        if not all(isinstance(v, Violation) for v in self.validity):
+            raise InputError("Trajectory.validity: must hold jumpbot.sim.trajectory.Violation "
+                             "records")
+        if self.summary is not None and not isinstance(self.summary, JumpSummary):
+            raise InputError(f"Trajectory.summary is a {type(self.summary).__name__}: must be a "
+                             "JumpSummary or None")
         if not isinstance(self.info, dict):
             raise InputError(f"Trajectory.info is a {type(self.info).__name__}: must be a dict")
         set_(self, "info", dict(self.info))
@@ -431,9 +533,9 @@ class Trajectory:
         return next((e.t for e in self.events if e.kind == "touchdown"), None)
 
     @property
-    def status(self) -> str:
-        """How the run ended: ``info["status"]``, by default ``"duration reached"``."""
-        return str(self.info.get("status", "duration reached"))
+    def validity_line(self) -> str:
+        """:attr:`validity` in one line (:func:`validity_line`)."""
+        return validity_line(self.validity)
 
     @property
     def time_saturated(self) -> np.ndarray:
@@ -571,6 +673,9 @@ class Trajectory:
                        for e in self.events],
             "info": _encode(self.info),
             "controller": self.controller, "plant": self.plant, "case": self.case,
+            "status": self.status,
+            "validity": [_encode(v.__dict__) for v in self.validity],
+            "summary": None if self.summary is None else _encode(self.summary.as_dict()),
         }
         table = table.replace_schema_metadata(
             {_META_KEY: json.dumps(meta, allow_nan=False).encode("utf-8")})
@@ -626,4 +731,15 @@ class Trajectory:
         kwargs["info"] = _decode(meta["info"])
         for name in ("controller", "plant", "case"):
             kwargs[name] = meta[name]
+        # files written before status, validity and summary were fields kept them in info
+        info = kwargs["info"]
+        kwargs["status"] = meta.get("status", info.pop("status", "duration reached"))
+        validity = meta.get("validity", info.pop("validity", []))
+        kwargs["validity"] = tuple(Violation(**_decode(v)) for v in validity)
+        info.pop("validity_line", None)
+        summary = meta.get("summary", info.pop("jump", None))
+        if summary is not None:
+            summary = _decode(summary)
+            summary.setdefault("peak_joint_impulse", 0.0)
+            kwargs["summary"] = JumpSummary(**summary)
         return cls(**kwargs)

@@ -18,31 +18,14 @@ Each result has the fraction of samples and the time spent (trapezoid over the g
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..kinematics import joint_positions
-from .trajectory import Trajectory
+from .trajectory import Trajectory, Violation, validity_line
 
 __all__ = ["Violation", "check", "summary_line"]
 
 TOL = 1e-9  # m and N: below this a number counts as zero
-
-
-@dataclass(frozen=True)
-class Violation:
-    """One kind of violation: ``kind``, the fraction of samples, the time (s), the worst value."""
-
-    kind: str
-    fraction: float
-    time: float
-    worst: float
-    unit: str
-
-    def describe(self) -> str:
-        return (f"{self.kind.replace('_', ' ')}: {100 * self.fraction:.3g} % of the samples "
-                f"({self.time:.3g} s), worst {self.worst:.3g} {self.unit}")
 
 
 def _time(t: np.ndarray, flag: np.ndarray) -> float:
@@ -104,9 +87,4 @@ def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) ->
     return out
 
 
-def summary_line(violations: list[Violation]) -> str:
-    """One line for the end of a command-line run."""
-    if not violations:
-        return "validity: the motion is physically possible (ground, contact force, centre " \
-               "of pressure, joint limits)"
-    return "validity: " + "; ".join(v.describe() for v in violations)
+summary_line = validity_line

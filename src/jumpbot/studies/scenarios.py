@@ -443,13 +443,14 @@ class JumpScenario(Scenario):
         return out
 
     def kwargs(self, fixed, row, robot):
-        from ..sim.tracking import Solver
+        from ..options import Actuation, Ground, Solver
         n_out = int(round(fixed["duration"] * fixed["output_rate"])) + 1
         return {"duration": float(fixed["duration"]),
-                "restitution": float(row.get("restitution", fixed["restitution"])),
-                "mu": float(row.get("mu", fixed["mu"])),
-                "contact": row.get("contact", fixed["contact"]), "servo": bool(fixed["servo"]),
-                "uncertainty": _uncertainty(fixed["uncertainty"], row, robot.n),
+                "ground": Ground(restitution=float(row.get("restitution", fixed["restitution"])),
+                                 mu=float(row.get("mu", fixed["mu"])),
+                                 contact=row.get("contact", fixed["contact"])),
+                "actuation": Actuation(servo=bool(fixed["servo"]), uncertainty=_uncertainty(
+                    fixed["uncertainty"], row, robot.n)),
                 "program": fixed["program"] or None,
                 "solver": Solver(t_eval=np.linspace(0, fixed["duration"], max(n_out, 2)))}
 
@@ -457,7 +458,7 @@ class JumpScenario(Scenario):
         from ..model import load_robot
         robot = load_robot(fixed["robot"])
         kw = self.kwargs(fixed, row, robot)
-        kw["uncertainty"].apply(robot)
+        kw["actuation"].uncertainty.apply(robot)
         return kw
 
     def run(self, fixed, rows, metrics, threads=1):
@@ -475,10 +476,10 @@ class JumpScenario(Scenario):
             if isinstance(tr, Exception):
                 out.append({**_nan_metrics(metrics), "valid": False, "error": str(tr)})
                 continue
-            j = tr.info["jump"]
+            j = tr.summary.as_dict()
             vals = {k: (math.nan if j.get(k) is None else float(j[k])) for k in metrics
                     if k != "violations"}
-            viol = tr.info.get("validity", [])
+            viol = tr.validity
             vals["violations"] = float(len(viol))
             out.append({**{m: vals[m] for m in metrics}, "valid": not viol,
                         "error": None})

@@ -1,0 +1,322 @@
+"""The default jump program of any robot: squat, extend until lift-off, tuck, land, stand.
+
+:func:`default_program` designs the stages from the robot alone (postures by small SLSQP
+problems, a push-off path by integrating the COM's straight-up direction) and, with
+``land_check``, keeps the deepest squat whose jump lands in simulation
+(:func:`lands`, which runs :func:`jumpbot.sim.jump.simulate_jump`). This module sits
+above the simulator: the simulator never calls back into it.
+
+Units: SI and radians throughout.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from .errors import InputError
+from .kinematics import com_jacobian, com_position, joint_positions
+from .model import Robot, load_robot
+from .programs import JumpProgram, Stage
+from .quantities import angular_momentum_com
+from .references import CaptureReference, Switch, TabulatedReference
+from .sim.jump import simulate_jump
+from .state import s_to_theta
+
+__all__ = ["default_program", "lands", "stand_posture", "com_line", "com_height_reference",
+           "landing_stages", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN"]
+
+TOE_POINT = 0.02
+"""rad: the default program points the toe by this much (the ankle angle less) after the
+apex, so the foot tip, not the heel, meets the ground first."""
+LAND_TIME = 0.6
+"""s: after touchdown the default program bends toward the tucked posture in this time
+while on the toe, and rises back to standing in this time once the foot is flat."""
+COP_MARGIN = 0.05
+"""Fraction of the foot's length: the default program's landing stages keep the centre of
+pressure this far inside both ends of the flat foot (:attr:`Stage.cop_margin`)."""
+
+
+def _com_x_and_height(robot, q, foot_angle=0.0):
+    theta = s_to_theta(np.r_[foot_angle, q])
+    c = com_position(robot, theta)
+    return c[0], c[1]
+
+
+def _posture(robot, sense, foot_angle=0.0, height=None, margin=0.02):
+    """Joint angles with the COM above the middle of the flat foot and every joint point at
+    least 5 % of the chain's length above the ground, within the joint limits (less
+    ``margin`` of their range): the highest (sense = -1), the lowest (+1), or the one closest
+    to ``height`` (sense = 0). SLSQP from a few starts."""
+    from scipy.optimize import minimize
+
+    lo = np.where(np.isfinite(robot.joint_lower), robot.joint_lower, -np.pi)
+    hi = np.where(np.isfinite(robot.joint_upper), robot.joint_upper, np.pi)
+    pad = margin * (hi - lo)
+    x_mid = 0.5 * robot.lengths[0] * math.cos(foot_angle)
+    reach = float(robot.lengths.sum())
+    clear = 0.05 * reach
+
+    def cy(q):
+        return _com_x_and_height(robot, q, foot_angle)
+
+    def cost(q):
+        y = cy(q)[1] / reach
+        return sense * y if height is None else (y - height / reach) ** 2
+
+    def points(q):
+        return joint_positions(robot, s_to_theta(np.r_[foot_angle, q]))[2:, 1] - clear
+
+    cons = [{"type": "eq", "fun": lambda q: (cy(q)[0] - x_mid) / reach},
+            {"type": "ineq", "fun": points}]
+    best = None
+    rng = np.random.default_rng(0)
+    for _ in range(8):
+        q0 = lo + pad + rng.random(lo.size) * (hi - lo - 2 * pad)
+        r = minimize(cost, q0, bounds=list(zip(lo + pad, hi - pad, strict=True)), constraints=cons,
+                     method="SLSQP", options={"maxiter": 200, "ftol": 1e-12})
+        ok = r.success and abs(cy(r.x)[0] - x_mid) < 1e-6 * reach and points(r.x).min() > -1e-9
+        if ok and (best is None or r.fun < best.fun):
+            best = r
+    if best is None:
+        raise InputError(f"robot {robot.name!r}: no posture within the joint limits puts the COM "
+                         "above the flat foot: give the program's postures yourself")
+    return best.x
+
+
+def stand_posture(robot: Robot, crouch: float = 0.0, foot_angle: float = 0.0) -> np.ndarray:
+    """Joint angles (m,) with the COM above the middle of the flat foot: the highest such
+    posture within the joint limits for ``crouch`` = 0, the lowest for 1, in between the one
+    whose COM height is that fraction of the way down."""
+    robot = load_robot(robot)
+    top = _posture(robot, -1.0, foot_angle)
+    if crouch == 0.0:
+        return top
+    bottom = _posture(robot, 1.0, foot_angle)
+    if crouch == 1.0:
+        return bottom
+    h_top = _com_x_and_height(robot, top, foot_angle)[1]
+    h_bot = _com_x_and_height(robot, bottom, foot_angle)[1]
+    return _posture(robot, 0.0, foot_angle, height=h_top + crouch * (h_bot - h_top))
+
+
+def com_line(robot: Robot, heights, foot_angle: float = 0.0, q_start=None):
+    """Joint angles (len(heights), m) that put the COM at each height straight above the
+    middle of the flat foot: each the posture nearest the previous one (SLSQP)."""
+    from scipy.optimize import minimize
+
+    robot = load_robot(robot)
+    lo = np.where(np.isfinite(robot.joint_lower), robot.joint_lower, -np.pi)
+    hi = np.where(np.isfinite(robot.joint_upper), robot.joint_upper, np.pi)
+    x_mid = 0.5 * robot.lengths[0] * math.cos(foot_angle)
+    reach = float(robot.lengths.sum())
+    q = _posture(robot, -1.0, foot_angle) if q_start is None else np.asarray(q_start, float)
+    out = []
+    for h in heights:
+        prev = q.copy()
+        cons = [{"type": "eq",
+                 "fun": lambda z, h=h: (np.array(_com_x_and_height(robot, z, foot_angle))
+                                        - (x_mid, h)) / reach}]
+        r = minimize(lambda z, p=prev: float((z - p) @ (z - p)), prev, constraints=cons,
+                     bounds=list(zip(lo, hi, strict=True)), method="SLSQP",
+                     options={"maxiter": 200, "ftol": 1e-12})
+        if np.abs(cons[0]["fun"](r.x)).max() > 1e-7:
+            raise InputError(f"robot {robot.name!r}: no posture within the joint limits puts "
+                             f"the COM {h:.4g} m above the middle of the foot")
+        q = r.x
+        out.append(q)
+    return np.array(out)
+
+
+def _quintic(t, T):
+    """Rest-to-rest 0 -> 1 in T s: (value, rate, acceleration)."""
+    s = np.clip(t / T, 0.0, 1.0)
+    return (10 * s**3 - 15 * s**4 + 6 * s**5, (30 * s**2 - 60 * s**3 + 30 * s**4) / T,
+            (60 * s - 180 * s**2 + 120 * s**3) / T**2)
+
+
+def _path_direction(robot, q, foot_angle):
+    """dq/dh of the push-off path at posture q: the COM rises straight up (d x_cm = 0,
+    d y_cm = dh) and, where the joints allow (m >= 3), without angular momentum about the
+    COM, so the centre of pressure stays under it (eq. 6: H = A(q) qd). Minimum-norm
+    solution for m > 3; for m = 2 only the COM conditions."""
+
+    theta = s_to_theta(np.r_[foot_angle, q])
+    E = np.tril(np.ones((robot.n, robot.n)))[:, 1:]         # d theta / d q
+    J = com_jacobian(robot, theta) @ E                      # (2, m)
+    rows, rhs = [J[0], J[1]], [0.0, 1.0]
+    if robot.n - 1 >= 3:
+        A = np.array([angular_momentum_com(robot, theta, E[:, j]) for j in range(robot.n - 1)])
+        rows.append(A)
+        rhs.append(0.0)
+    return np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0]
+
+
+def com_height_reference(robot: Robot, heights, durations, foot_angle: float = 0.0,
+                         samples: int = 30) -> TabulatedReference:
+    """A joint reference that moves the COM straight up and down above the middle of the
+    flat foot through ``heights`` (m), rest to rest in ``durations`` (s) each (a quintic in
+    height), so the ground force stays vertical; with three joints or more also without
+    angular momentum about the COM, so the centre of pressure stays under it (the path is
+    the solution of :func:`_path_direction`'s ODE, integrated in height by SciPy)."""
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
+    robot = load_robot(robot)
+    heights = np.asarray(heights, dtype=float)
+    top = _com_x_and_height(robot, _posture(robot, -1.0, foot_angle), foot_angle)[1]
+    if heights.max() > top - 1e-3 * (top - heights.min()):
+        raise InputError(f"COM heights up to {heights.max():.4g} m: the highest posture above "
+                         f"the foot is {top:.4g} m; stay below it (the postures' rates grow "
+                         "without bound at the top)")
+    start = _posture(robot, 0.0, foot_angle, height=heights.max())
+    grid = np.linspace(heights.max(), heights.min(), 80)
+    sol = solve_ivp(lambda h, q: _path_direction(robot, q, foot_angle), (grid[0], grid[-1]),
+                    start, t_eval=grid, rtol=1e-10, atol=1e-12)
+    if not sol.success or sol.y.shape[1] != grid.size:
+        raise InputError(f"robot {robot.name!r}: no push-off path from {grid[0]:.4g} m down to "
+                         f"{grid[-1]:.4g} m ({sol.message})")
+    Q = sol.y.T
+    lo, hi = robot.joint_lower, robot.joint_upper
+    if np.any(Q < lo - 1e-9) or np.any(Q > hi + 1e-9):
+        raise InputError(f"robot {robot.name!r}: the push-off path down to {grid[-1]:.4g} m "
+                         "leaves the joint limits: squat less deep")
+    spl = CubicSpline(grid[::-1], Q[::-1], axis=0)
+    T, q, qd, qdd = [], [], [], []
+    t0 = 0.0
+    for k, D in enumerate(durations):
+        h0, h1 = heights[k], heights[k + 1]
+        ts = np.linspace(0.0, D, samples + 1)[(1 if k else 0):]
+        v, dv, ddv = _quintic(ts, D)
+        h = h0 + (h1 - h0) * v
+        hd = (h1 - h0) * dv
+        hdd = (h1 - h0) * ddv
+        q1, q2 = spl(h, 1), spl(h, 2)
+        T.append(t0 + ts)
+        q.append(spl(h))
+        qd.append(q1 * hd[:, None])
+        qdd.append(q2 * (hd**2)[:, None] + q1 * hdd[:, None])
+        t0 += D
+    return TabulatedReference(np.concatenate(T), np.vstack(q), np.vstack(qd), np.vstack(qdd))
+
+
+def default_program(robot: Robot | str, push_time: float | None = None,
+                    extend_time: float | None = None, crouch: float = 0.8,
+                    land_check: bool = True) -> JumpProgram:
+    """Squat, extend until lift-off, hold a landing posture in flight, absorb and stand
+    (built once per robot and arguments, then kept: it solves small optimisations and, with
+    ``land_check``, simulates its candidates). See :func:`_default_program`."""
+    if not isinstance(land_check, bool):
+        raise InputError(f"land_check = {land_check!r}: must be True or False")
+    return _default_program(load_robot(robot), push_time, extend_time, crouch, land_check)
+
+
+SQUAT_DEPTHS = (1.0, 0.6, 0.4, 0.25)
+"""The default program's squats, as fractions of its ``crouch``, deepest first."""
+
+
+def lands(robot: Robot, program: JumpProgram, duration: float = 1.5) -> bool:
+    """True when a jump with ``program`` (:func:`jumpbot.jump`'s defaults: exact model,
+    sticking contact, e = 0, mu = 0.8) runs to ``duration`` and ends with the foot flat on
+    the ground, the COM above the foot, after a real flight."""
+    tr = simulate_jump(robot, program, duration)
+    kinds = [e.kind for e in tr.events]
+    if tr.status != "duration reached" or "liftoff" not in kinds \
+            or "touchdown" not in kinds[kinds.index("liftoff"):] or tr.phase[-1] != "flat":
+        return False
+    along = (tr.com_pos[-1, 0] - tr.foot_pos[-1, 0]) * math.cos(tr.theta[-1, 0])
+    return 0.0 <= along <= float(robot.lengths[0])
+
+
+@functools.lru_cache(maxsize=64)
+def _default_program(robot: Robot, push_time: float | None = None,
+                     extend_time: float | None = None, crouch: float = 0.8,
+                     land_check: bool = True) -> JumpProgram:
+    """Squat, extend until lift-off, draw the legs up in flight, land on the toe and stand.
+
+    Push-off (:func:`com_height_reference`): the COM goes straight down above the middle of
+    the flat foot from a standing posture (0.1 of the way down from the highest) to a
+    crouch (a fraction of the way down to the lowest) in ``push_time`` s and back up in
+    ``extend_time`` s, until lift-off. The fraction is the first of ``crouch`` times
+    :data:`SQUAT_DEPTHS` whose path stays within the joint limits and, with ``land_check``,
+    whose jump :func:`lands` (simulated with the jump's defaults); if none lands, the first
+    within the joint limits. For ``paper`` the deepest two squats (0.8, 0.48) ask the knee
+    for 1.4 to 1.7 times the MG995's no-load speed: the servo saturates, the foot rolls onto
+    its toe early, and the landing tips; 0.32 lands (a hop of 2.3 mm). By
+    default the times follow from the depth d of the squat: the quintic's peak acceleration
+    5.77 d / T^2 is 0.3 g going down (the foot stays loaded) and 2 g at the end of the
+    extension (which is what lifts the robot off).
+
+    Flight: the legs drawn up (halfway to the crouch) up to the apex, so the foot leaves
+    the ground, then the standing posture with the toe pointed (the ankle :data:`TOE_POINT`
+    rad less, in 0.1 s) until landing, so the tip meets the ground first. With two joints,
+    whose push-off rolls the foot onto its toe, the ankle holds its lift-off angle instead.
+
+    Landing: toward the tucked posture while on the toe, and back up to standing once the
+    foot is flat (:data:`LAND_TIME` each), with the centre of pressure kept
+    :data:`COP_MARGIN` of the foot inside its ends (:attr:`Stage.cop_margin`). Every stage
+    after the push-off starts from the joints' state at its switch
+    (:class:`~jumpbot.references.CaptureReference`); the two landing stages start at an
+    impact (the touchdown, the heel strike), so from the joints' angles at rest
+    (``keep_rates=False``): the impact's jump in the rates is damped, not kept.
+    """
+    robot = load_robot(robot)
+    q_stand = stand_posture(robot, 0.1)
+    h_top = _com_x_and_height(robot, q_stand)[1]
+    g = robot.gravity
+    peak = 10 / math.sqrt(3)  # the rest-to-rest quintic's peak |acceleration| / (d / T^2)
+    programs = []
+    for f in SQUAT_DEPTHS:   # the deepest paths first
+        h_low = _com_x_and_height(robot, stand_posture(robot, f * crouch))[1]
+        depth = h_top - h_low
+        T1 = push_time if push_time is not None else math.sqrt(peak * depth / (0.3 * g))
+        T2 = extend_time if extend_time is not None else math.sqrt(peak * depth / (2.0 * g))
+        try:
+            push = com_height_reference(robot, [h_top, h_low, h_top], [T1, T2])
+        except InputError:
+            continue
+        programs.append(_program_from_push(robot, push))
+        if not land_check or lands(robot, programs[-1]):
+            return programs[-1]
+    if not programs:
+        raise InputError(f"robot {robot.name!r}: no push-off squat within the joint limits; "
+                         "write the program's stages yourself")
+    return programs[0]
+
+
+def _program_from_push(robot: Robot, push: TabulatedReference) -> JumpProgram:
+    """The default program's stages around its push-off table ``push``."""
+    q_stand, q_crouch = push.q_d[0], push.q_d[len(push.times) // 2]   # the path's own
+    # every stage after the push-off starts from the joints' state at its switch
+    # (CaptureReference), so a lift-off or a touchdown never meets a jerk of the reference
+    q_land = q_stand - np.r_[TOE_POINT, np.zeros(robot.n - 2)]
+    q_tuck = 0.5 * (q_stand + q_crouch)   # the legs drawn up: the foot leaves the ground
+
+    def hold_ankle(q):
+        # two joints cannot keep the angular momentum at zero in the push-off: the foot rolls
+        # onto its toe and leaves tilted, and holding the ankle at its lift-off angle (NaN)
+        # keeps the toe lowest; with three or more the foot leaves flat and the toe is pointed
+        return np.r_[np.nan, q[1:]] if robot.n - 1 == 2 else q
+
+    return JumpProgram((
+        Stage(push, Switch("event", event="liftoff"), name="push-off"),
+        Stage(CaptureReference(tuple(hold_ankle(q_tuck)), 0.1), Switch("event", event="apex"),
+              name="rise"),
+        Stage(CaptureReference(tuple(hold_ankle(q_land)), 0.1), Switch("event", event="landing"),
+              name="fall"),
+        *landing_stages(robot, q_tuck, q_stand),
+    ), name="default")
+
+
+def landing_stages(robot: Robot, q_toe, q_flat) -> tuple[Stage, Stage]:
+    """The two stages after a touchdown on the toe: toward ``q_toe`` while on the toe, then
+    toward ``q_flat`` once the foot is flat (:data:`LAND_TIME` each). Both start at an
+    impact, so from the joints' angles at rest (``keep_rates=False``), and both keep the
+    centre of pressure :data:`COP_MARGIN` of the foot inside its ends."""
+    margin = COP_MARGIN * float(robot.lengths[0]) if robot.n > 1 else None
+    return (Stage(CaptureReference(tuple(q_toe), LAND_TIME, keep_rates=False),
+                  Switch("event", event="flat"), name="toe landing", cop_margin=margin),
+            Stage(CaptureReference(tuple(q_flat), LAND_TIME, keep_rates=False), None,
+                  name="stand", cop_margin=margin))
