@@ -108,7 +108,7 @@ def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.
                          ("solver", solver, Solver)):
         if not isinstance(v, cls):
             raise InputError(f"{name} = {v!r}: must be a jumpbot.{cls.__name__}")
-    program.reference_program().pack(m)  # checks every stage's numbers
+    reference = program.reference_program().pack(m)  # checks every stage's numbers
     phase, s0, sd0, X0, Xd0, flat_angle = _start_state(robot, program, start)
     _check_above_ground(robot, phase, s0, X0)
     unc = actuation.uncertainty
@@ -117,7 +117,7 @@ def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.
                          "smooth the joints' Coulomb term; give a coulomb_velocity > 0 rad/s "
                          "(track and studies take 0)")
     true_robot = unc.apply(robot) if not unc.is_exact else robot
-    P = _pack(robot, true_robot, program, ground, actuation, s0, phase, flat_angle,
+    P = _pack(robot, true_robot, program, reference, ground, actuation, s0, phase, flat_angle,
               solver.max_events)
     y0 = _k.initial_state(P, s0, sd0, X0, Xd0)
     t_eval = solver.output_times(duration, OUTPUT_RATE)
@@ -305,11 +305,13 @@ def kernel_parameters(robot: Robot, program: JumpProgram, phase: int, s0, *,
     for checks of the kernel's right-hand side itself (:func:`jumpbot.kernels.jump.evaluate`)."""
     ground = Ground() if ground is None else ground
     actuation = Actuation() if actuation is None else actuation
-    return _pack(robot, robot, program, ground, actuation, np.asarray(s0, float), phase, 0.0,
-                 max_events)
+    reference = program.reference_program().pack(robot.n - 1)
+    return _pack(robot, robot, program, reference, ground, actuation, np.asarray(s0, float),
+                 phase, 0.0, max_events)
 
 
-def _pack(robot, true_robot, program, ground, actuation, s0, phase, flat_angle, max_events):
+def _pack(robot, true_robot, program, reference, ground, actuation, s0, phase, flat_angle,
+          max_events):
     m = robot.n - 1
     unc = actuation.uncertainty
     visc, coul = unc.friction(m)
@@ -334,7 +336,7 @@ def _pack(robot, true_robot, program, ground, actuation, s0, phase, flat_angle, 
                    hybrid=_hybrid_law(robot, program),
                    ground=_k.GroundArrays(ground.restitution, ground.mu, ground.zeno_speed,
                                           ground.contact == "sticking"),
-                   program=program.reference_program().pack(m), start_phase=phase,
+                   program=reference, start_phase=phase,
                    flat_angle=flat_angle, max_events=max_events)
 
 
