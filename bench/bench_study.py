@@ -38,7 +38,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import jumpbot  # noqa: E402
-from jumpbot import ControllerSettings, Plant, track  # noqa: E402
+from jumpbot import ControllerSettings, Plant, Solver, track  # noqa: E402
+from jumpbot.options import Actuation  # noqa: E402
+from jumpbot.sim.tracking import Case  # noqa: E402
 from jumpbot.studies import parse_study, run_study, track_batch  # noqa: E402
 from jumpbot.studies.scenarios import SCENARIOS  # noqa: E402
 
@@ -73,20 +75,23 @@ def main() -> int:
     runs = [scen.build(study.fixed, r) for r in rows]
     robot = jumpbot.load_robot("paper")
     # warm: load the numba cache for both paths
-    track(robot, ControllerSettings("hybrid"), "paper", 0.1, servo=True)
+    servo = Actuation(servo=True, joint_stops=False)
+    dense = Solver(dense_output=True)
+    track(robot, ControllerSettings("hybrid"), "paper", 0.1, actuation=servo)
     track_batch(robot, runs[:1], "paper", 0.1, servo=True)
 
     t0 = time.perf_counter()
-    serial = [track(robot, r.controller, "paper", 20.0, Plant("flat"), q0=r.q0,
-                    uncertainty=r.uncertainty, servo=True, dense_output=True) for r in runs]
+    serial = [track(robot, r.controller, "paper", 20.0, Plant("flat"), Case(q0=r.q0),
+                    actuation=dataclasses.replace(servo, uncertainty=r.uncertainty),
+                    solver=dense) for r in runs]
     t_serial = (time.perf_counter() - t0) / SERIAL
     t0 = time.perf_counter()
-    batch = track_batch(robot, runs, "paper", 20.0, servo=True, threads=2, dense_output=True)
+    batch = track_batch(robot, runs, "paper", 20.0, servo=True, solver=dense, threads=2)
     t_batch = (time.perf_counter() - t0) / SERIAL
     t0 = time.perf_counter()
-    smooth = [track(robot, r.controller, "paper", 20.0, Plant("flat"), q0=r.q0,
-                    uncertainty=dataclasses.replace(r.uncertainty, coulomb_velocity=0.01),
-                    servo=True) for r in runs]
+    smooth = [track(robot, r.controller, "paper", 20.0, Plant("flat"), Case(q0=r.q0),
+                    actuation=dataclasses.replace(servo, uncertainty=dataclasses.replace(
+                        r.uncertainty, coulomb_velocity=0.01))) for r in runs]
     t_smooth = (time.perf_counter() - t0) / SERIAL
     smooth_steps = np.mean([tr.info["steps"] for tr in smooth])
     same = all(np.max(np.abs(batch.q[b, :tr.t.size] - tr.q)) <= 1e-9

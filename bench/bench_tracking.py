@@ -32,6 +32,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import jumpbot  # noqa: E402
 from jumpbot import track  # noqa: E402
+from jumpbot.options import Actuation  # noqa: E402
+from jumpbot.sim.tracking import Case  # noqa: E402
 from jumpbot.uncertainty import DEFAULT_UNCERTAINTY  # noqa: E402
 
 DURATION = 20.0
@@ -133,8 +135,9 @@ def main() -> int:
     for name, (ctrl, uncertain, servo) in CASES.items():
         t0 = time.perf_counter()
         tr = track(robot, jumpbot.ControllerSettings(ctrl, Kp=KP, Kv=KV, Gamma=GAMMA), "paper",
-                   DURATION, q0=[1.0, 0.0],
-                   uncertainty=DEFAULT_UNCERTAINTY if uncertain else None, servo=servo,
+                   DURATION, case=Case(q0=[1.0, 0.0]),
+                   actuation=Actuation(servo=servo, joint_stops=False,
+                                       uncertainty=DEFAULT_UNCERTAINTY if uncertain else None),
                    solver=jumpbot.Solver(t_eval=T_EVAL))
         dt_jb = time.perf_counter() - t0
         rhs = reference_rhs(robot, ctrl, uncertain, servo)

@@ -13,7 +13,8 @@ import pytest
 import jumpbot
 from jumpbot.errors import InputError
 from jumpbot.references import StepReference
-from jumpbot.sim.tracking import ControllerSettings, Plant, Solver, track
+from jumpbot.options import Actuation
+from jumpbot.sim.tracking import Case, ControllerSettings, Plant, Solver, track
 from jumpbot.studies import track_batch
 from jumpbot.studies.batch import TrackRun
 from jumpbot.uncertainty import Uncertainty, parse_uncertainty
@@ -61,8 +62,9 @@ def test_a_joint_with_coulomb_friction_is_the_coulomb_damped_oscillator(x0, c, g
     t = np.linspace(0.0, T, 4001)
     target = 0.4
     tr = track(robot, ControllerSettings("pd", Kp=Kp, Kv=1e-15),
-               StepReference(target=(target,)), T, q0=[target + x0],
-               uncertainty=Uncertainty(coulomb=c, coulomb_velocity=0.0),
+               StepReference(target=(target,)), T, case=Case(q0=[target + x0]),
+               actuation=Actuation(servo=False, joint_stops=False,
+                                   uncertainty=Uncertainty(coulomb=c, coulomb_velocity=0.0)),
                solver=Solver(rtol=1e-11, atol=1e-13, t_eval=t))
     x, t_stop, x_end = _oscillator(x0, delta, w, t)
     np.testing.assert_allclose(tr.q[:, 0] - target, x, rtol=0, atol=1e-9)
@@ -96,7 +98,9 @@ def test_a_stuck_joint_breaks_away_when_holding_it_needs_more_than_c(load):
     t = np.linspace(0.0, T, 3001)
     tr = track(robot, ControllerSettings("pd", Kp=Kp, Kv=1e-15),
                StepReference(target=(start - x0,), t_step=t_step, initial=(start,)), T,
-               q0=[start], uncertainty=Uncertainty(coulomb=c, coulomb_velocity=0.0),
+               case=Case(q0=[start]),
+               actuation=Actuation(servo=False, joint_stops=False,
+                                   uncertainty=Uncertainty(coulomb=c, coulomb_velocity=0.0)),
                solver=Solver(rtol=1e-11, atol=1e-13, t_eval=t))
     before = t <= t_step
     assert np.all(tr.q[before, 0] == start)
@@ -115,7 +119,9 @@ def test_a_joint_held_by_friction_stays_stuck():
     """|Kp x0| <= c: the friction holds the joint where it starts, at rest."""
     robot = _arm()
     tr = track(robot, ControllerSettings("pd", Kp=0.1, Kv=0.1), StepReference(target=(0.0,)),
-               1.0, q0=[0.009], uncertainty=Uncertainty(coulomb=0.001, coulomb_velocity=0.0))
+               1.0, case=Case(q0=[0.009]),
+               actuation=Actuation(servo=False, joint_stops=False,
+                                   uncertainty=Uncertainty(coulomb=0.001, coulomb_velocity=0.0)))
     assert np.all(tr.q[:, 0] == 0.009) and np.all(tr.qd[:, 0] == 0.0)
     assert len(tr.events) == 0 or all(e.kind == "stick" for e in tr.events)
 
@@ -123,7 +129,7 @@ def test_a_joint_held_by_friction_stays_stuck():
 def _section4(unc, T, solver=None):
     robot = jumpbot.load_robot("paper")
     return track(robot, ControllerSettings("hybrid"), "paper", T, Plant("flat"),
-                 uncertainty=unc, servo=True, solver=solver)
+                 actuation=Actuation(servo=True, joint_stops=False, uncertainty=unc), solver=solver)
 
 
 def test_the_smoothed_law_tends_to_the_exact_one():
@@ -175,7 +181,7 @@ def test_exact_friction_is_refused_where_it_is_not_built():
 
 
 def test_dense_output_samples_agree_with_steps_landing_on_them():
-    """track(dense_output=True): the samples from the steps' 4th-order dense output agree
+    """Solver(dense_output=True): the samples from the steps' 4th-order dense output agree
     with steps landing on every sample to the order of the tolerances, in far fewer steps
     (the smoothed and the exact law alike)."""
     for cv in (0.01, 0.0):
@@ -183,9 +189,10 @@ def test_dense_output_samples_agree_with_steps_landing_on_them():
                           coulomb_velocity=cv)
         robot = jumpbot.load_robot("paper")
         a = track(robot, ControllerSettings("hybrid"), "paper", 5.0, Plant("flat"),
-                  uncertainty=unc, servo=True)
+                  actuation=Actuation(servo=True, joint_stops=False, uncertainty=unc))
         b = track(robot, ControllerSettings("hybrid"), "paper", 5.0, Plant("flat"),
-                  uncertainty=unc, servo=True, dense_output=True)
+                  actuation=Actuation(servo=True, joint_stops=False, uncertainty=unc),
+                  solver=Solver(dense_output=True))
         assert a.t.size == b.t.size
         np.testing.assert_allclose(b.q, a.q, rtol=0, atol=1e-7)
         np.testing.assert_allclose(b.tau, a.tau, rtol=0, atol=1e-6)
@@ -212,8 +219,9 @@ def test_a_stuck_joint_on_the_pinned_foot_makes_one_rigid_pendulum():
     t = np.linspace(0.0, T, 401)
     ref = solve_ivp(pendulum, (0, T), [th0, 0.0], t_eval=t, rtol=1e-12, atol=1e-14).y
     tr = track(robot, ControllerSettings("pd", Kp=0.1, Kv=0.01), StepReference(target=(q0,)),
-               T, Plant("stance", base0=(th0, 0.0)), q0=[q0],
-               uncertainty=Uncertainty(coulomb=1.0, coulomb_velocity=0.0),
+               T, Plant("stance", base0=(th0, 0.0)), Case(q0=[q0]),
+               actuation=Actuation(servo=False, joint_stops=False,
+                                   uncertainty=Uncertainty(coulomb=1.0, coulomb_velocity=0.0)),
                solver=Solver(rtol=1e-11, atol=1e-13, t_eval=t))
     assert np.all(tr.q[:, 0] == q0) and np.all(tr.qd[:, 0] == 0.0)
     np.testing.assert_allclose(tr.theta[:, 0], ref[0], rtol=0, atol=1e-8)

@@ -16,6 +16,7 @@ from jumpbot.control import JointSpaceModel
 from jumpbot.errors import InputError
 from jumpbot.jumps import jump
 from jumpbot.references import TabulatedReference, has_feedforward
+from jumpbot.sim.tracking import Case
 
 KP, KV = 3.0, 0.4
 
@@ -33,7 +34,7 @@ def test_pd_commands_the_feedforward_on_the_table_and_gravity_after_it():
     robot = jumpbot.load_robot("paper")
     ref = _table()
     tr = jumpbot.track(robot, ControllerSettings("pd", KP, KV), ref, duration=1.5,
-                       q0=[1.0, 0.0])
+                       case=Case(q0=[1.0, 0.0]))
     ctrl = ControllerSettings("pd", KP, KV).build(JointSpaceModel(robot, "flat", 0.0))
     on = tr.t <= ref.times[-1]
     ff = np.c_[[np.interp(tr.t[on], ref.times, ref.tau_ff[:, i]) for i in range(2)]].T
@@ -54,15 +55,17 @@ def test_pd_commands_the_feedforward_on_the_table_and_gravity_after_it():
 
 
 def test_computed_torque_ignores_the_feedforward():
-    a = jumpbot.track("paper", "computed_torque", _table(True), duration=1.2, q0=[1.0, 0.0])
-    b = jumpbot.track("paper", "computed_torque", _table(False), duration=1.2, q0=[1.0, 0.0])
+    a = jumpbot.track("paper", "computed_torque", _table(True), duration=1.2,
+                      case=Case(q0=[1.0, 0.0]))
+    b = jumpbot.track("paper", "computed_torque", _table(False), duration=1.2,
+                      case=Case(q0=[1.0, 0.0]))
     np.testing.assert_array_equal(a.tau_command, b.tau_command)
 
 
 def test_feedforward_table_refused_on_scipy_path():
     assert has_feedforward(_table()) and not has_feedforward(_table(False))
     with pytest.raises(InputError, match="feed-forward"):
-        jumpbot.track("paper", "pd", _table(), duration=0.5, q0=[1.0, 0.0],
+        jumpbot.track("paper", "pd", _table(), duration=0.5, case=Case(q0=[1.0, 0.0]),
                       solver=jumpbot.Solver(method="DOP853"))
 
 
@@ -70,7 +73,7 @@ def test_feedforward_table_refused_on_scipy_path():
 def test_bad_feedforward_shape_or_value(bad):
     ref = dataclasses.replace(_table(), tau_ff=bad)
     with pytest.raises(InputError, match="tau_ff"):
-        jumpbot.track("paper", "pd", ref, duration=0.5, q0=[1.0, 0.0])
+        jumpbot.track("paper", "pd", ref, duration=0.5, case=Case(q0=[1.0, 0.0]))
 
 
 def _without_ff(program):

@@ -15,7 +15,8 @@ from jumpbot.control import Controller
 from jumpbot.errors import InputError
 from jumpbot.joint_stops import STOP_DAMPING_RATIO, STOP_FREQUENCY, stop_arrays
 from jumpbot.sim import validity
-from jumpbot.sim.tracking import ControllerSettings, Solver, track
+from jumpbot.options import Actuation
+from jumpbot.sim.tracking import Case, ControllerSettings, Solver, track
 
 UPPER = 0.5
 
@@ -42,8 +43,8 @@ def test_a_joint_rebounds_off_its_stop_as_a_damped_oscillator(v, side):
     t_in = UPPER / v
     T = t_in + 0.1
     solver = Solver(rtol=1e-11, atol=1e-13, t_eval=np.linspace(0.0, T, 2001))
-    tr = track(robot, COAST, "paper", T, q0=[0.0], qd0=[side * v], joint_stops=True,
-               solver=solver)
+    tr = track(robot, COAST, "paper", T, case=Case(q0=[0.0], qd0=[side * v]),
+               actuation=Actuation(servo=False, joint_stops=True), solver=solver)
     Mjj = robot.links[1].inertia + robot.links[1].mass * (0.4 * 0.1) ** 2
     w_n = 2 * math.pi * STOP_FREQUENCY
     z = STOP_DAMPING_RATIO
@@ -68,12 +69,13 @@ def test_a_joint_rebounds_off_its_stop_as_a_damped_oscillator(v, side):
 
 def test_without_stops_the_joint_passes_its_limit_and_the_validity_says_so():
     robot = _arm()
-    tr = track(robot, COAST, "paper", 1.0, q0=[0.0], qd0=[1.0])
+    tr = track(robot, COAST, "paper", 1.0, case=Case(q0=[0.0], qd0=[1.0]))
     assert tr.q[-1, 0] == pytest.approx(1.0, rel=1e-9)
     assert tr.info["joint_stops"] is False
     kinds = {v.kind for v in validity.check(robot, tr)}
     assert "joint_limits" in kinds
-    tr = track(robot, COAST, "paper", 1.0, q0=[0.0], qd0=[1.0], joint_stops=True)
+    tr = track(robot, COAST, "paper", 1.0, case=Case(q0=[0.0], qd0=[1.0]),
+               actuation=Actuation(servo=False, joint_stops=True))
     assert tr.q[:, 0].max() < UPPER + 1.0 / (2 * math.pi * STOP_FREQUENCY)
 
 
@@ -85,7 +87,7 @@ def test_stops_need_the_compiled_path():
             return np.zeros_like(q), np.zeros(0)
 
     with pytest.raises(InputError, match="compiled path only"):
-        track(_arm(), Null(), "paper", 0.1, joint_stops=True)
+        track(_arm(), Null(), "paper", 0.1, actuation=Actuation(servo=False, joint_stops=True))
 
 
 def test_cli_track_joint_stops(capsys):

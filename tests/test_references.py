@@ -6,6 +6,7 @@ from numpy.testing import assert_allclose
 
 import jumpbot
 from jumpbot.errors import InputError
+from jumpbot.sim.tracking import Case
 from jumpbot.references import (
     PaperReference,
     Program,
@@ -72,7 +73,7 @@ def test_a_program_switches_at_its_triggers_on_the_compiled_path():
     prog = Program(first, (Switch("time", value=0.5), second),
                    (Switch("joint", joint=1, value=0.6, direction=1), third))
     tr = jumpbot.track(ROBOT, jumpbot.ControllerSettings("computed_torque", Kp=400.0, Kv=40.0),
-                       prog, 1.5, q0=[1.0, 0.0])
+                       prog, 1.5, case=Case(q0=[1.0, 0.0]))
     assert [e.kind for e in tr.events] == ["reference switch"] * 2
     t1, t2 = tr.events[0].t, tr.events[1].t
     assert abs(t1 - 0.5) < 1e-10

@@ -9,6 +9,8 @@ import pytest
 
 import jumpbot
 from jumpbot import ControllerSettings, Plant, Solver, track
+from jumpbot.options import Actuation
+from jumpbot.sim.tracking import Case
 from jumpbot.studies import TrackRun, parse_study, run_chunk, track_batch
 from jumpbot.studies.scenarios import SCENARIOS
 from jumpbot.uncertainty import Uncertainty, parse_uncertainty
@@ -30,8 +32,9 @@ def test_batch_equals_track_one_by_one(threads):
     robot = jumpbot.load_robot("paper")
     res = track_batch(robot, CASES, "paper", DURATION, "flat", servo=True, threads=threads)
     for b, run in enumerate(CASES):
-        tr = track(robot, run.controller, "paper", DURATION, Plant("flat"), q0=run.q0,
-                   uncertainty=run.uncertainty, servo=True)
+        tr = track(robot, run.controller, "paper", DURATION, Plant("flat"), Case(q0=run.q0),
+                   actuation=Actuation(servo=True, joint_stops=False,
+                                       uncertainty=run.uncertainty))
         assert res.message(b) is None
         ns = res.n_saved[b]
         assert ns == tr.t.size
@@ -54,7 +57,9 @@ def test_study_metrics_equal_the_trajectory_metrics():
         unc = parse_uncertainty(f"default,mass={row['mass']!r}")
         # the study's default: output samples from the steps' dense output
         tr = track(robot, ControllerSettings("hybrid", Kp=row["Kp"], Kv=1.0), "paper",
-                   DURATION, Plant("flat"), uncertainty=unc, servo=True, dense_output=True)
+                   DURATION, Plant("flat"),
+                   actuation=Actuation(servo=True, joint_stops=False, uncertainty=unc),
+                   solver=Solver(dense_output=True))
         half = DURATION / 2
         assert row["rms"] == pytest.approx(math.sqrt(np.mean(tr.rms_error() ** 2)),
                                            rel=0, abs=1e-9)

@@ -5,7 +5,9 @@ import pytest
 
 import jumpbot
 from jumpbot.cli import main
+from jumpbot.options import Actuation
 from jumpbot.sim import validity
+from jumpbot.sim.tracking import Case
 
 ROBOT = jumpbot.load_robot("paper")
 
@@ -17,7 +19,7 @@ def kinds(tr, **kw):
 def test_the_paper_case_on_the_flat_foot_violates_ground_and_centre_of_pressure():
     # Section 4: q(0) = (1, 0) puts the shank 1 rad from a foot lying along +x; the knee
     # then dips below the floor and the centre of pressure leaves the 6 cm foot
-    tr = jumpbot.track(ROBOT, "computed_torque", "paper", 5.0, q0=[1.0, 0.0])
+    tr = jumpbot.track(ROBOT, "computed_torque", "paper", 5.0, case=Case(q0=[1.0, 0.0]))
     found = {v.kind: v for v in validity.check(ROBOT, tr)}
     assert {"below_ground", "cop_outside_foot"} <= set(found)
     # the depth is the lowest chain point's: recompute it independently
@@ -27,7 +29,7 @@ def test_the_paper_case_on_the_flat_foot_violates_ground_and_centre_of_pressure(
 
 def test_a_standing_posture_held_still_is_possible():
     tr = jumpbot.track(ROBOT, "computed_torque", jumpbot.references.StepReference(
-        target=(np.pi / 2, 0.0)), 1.0, q0=[np.pi / 2, 0.0])
+        target=(np.pi / 2, 0.0)), 1.0, case=Case(q0=[np.pi / 2, 0.0]))
     # upright over the foot's middle? The shank stands at the foot tip: the COP is at the
     # tip, inside the foot (x = 0); nothing below ground, no pull, limits kept
     assert kinds(tr) <= {"cop_outside_foot"}
@@ -37,7 +39,8 @@ def test_a_standing_posture_held_still_is_possible():
 def test_joint_limits_and_saturation_are_reported():
     stiff = jumpbot.ControllerSettings("computed_torque", Kp=400.0, Kv=40.0)
     tr = jumpbot.track(ROBOT, stiff, jumpbot.references.StepReference(target=(2.0, 0.0)), 2.0,
-                       q0=[1.0, 0.0], servo=True)
+                       case=Case(q0=[1.0, 0.0]),
+                       actuation=Actuation(servo=True, joint_stops=False))
     found = {v.kind: v for v in validity.check(ROBOT, tr)}
     assert found["joint_limits"].worst == pytest.approx(
         (tr.q[:, 0] - ROBOT.joint_upper[0]).max(), rel=1e-12)
@@ -45,7 +48,7 @@ def test_joint_limits_and_saturation_are_reported():
 
 
 def test_friction_needs_mu():
-    tr = jumpbot.track(ROBOT, "computed_torque", "paper", 2.0, q0=[1.0, 0.0])
+    tr = jumpbot.track(ROBOT, "computed_torque", "paper", 2.0, case=Case(q0=[1.0, 0.0]))
     assert "friction" not in kinds(tr)
     assert "friction" in kinds(tr, mu=1e-6)
 

@@ -65,7 +65,8 @@ from .model import Robot, load_robot
 from .references import PaperReference, TabulatedReference
 from .servo import servo_limits
 from .sim import validity
-from .sim.tracking import ControllerSettings, track
+from .options import Actuation
+from .sim.tracking import Case, ControllerSettings, track
 from .sim.trajectory import Trajectory
 from .uncertainty import DEFAULT_UNCERTAINTY, Uncertainty, parse_uncertainty
 
@@ -93,7 +94,7 @@ ANGLE_ZEROS = {
 +x, the foot flat along +x from its tip at the origin)."""
 
 DEFAULT_ANGLE_ZERO = "foot"
-"""The reading of the figures and metrics unless ``angle_zero`` says otherwise (as before)."""
+"""The reading of the figures and metrics unless ``angle_zero`` says otherwise."""
 
 DEFAULT_MU = 0.8
 """Friction coefficient of the validity check (the paper gives none): a dry rubber sole on a
@@ -213,8 +214,9 @@ def _run(reading, controller, duration, unc, servo, case, progress):
     t0 = time.perf_counter()
     try:
         settings = ControllerSettings(controller, Kp=KP, Kv=KV, Q=Q, Gamma=GAMMA)
-        tr = track(reading.robot, settings, reading.reference, duration, "flat", q0=reading.q0,
-                   qd0=[0.0, 0.0], uncertainty=unc, servo=servo, case=case)
+        tr = track(reading.robot, settings, reading.reference, duration, "flat",
+                   Case(q0=reading.q0, qd0=[0.0, 0.0], name=case),
+                   actuation=Actuation(servo=servo, joint_stops=False, uncertainty=unc))
     except SimulationError as exc:
         _log(f"{case}: FAILED: {exc}", progress)
         raise

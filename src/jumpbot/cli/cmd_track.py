@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..options import Actuation
 from ..outputs import atomic_write
 from ..references import REFERENCES
 from ..sim import validity
-from ..sim.tracking import CONTROLLERS, ControllerSettings, Plant
+from ..sim.tracking import CONTROLLERS, Case, ControllerSettings, Plant
 from ._common import (
     add_robot_argument,
     finite_float,
@@ -111,9 +112,10 @@ def run(args) -> int:
         raise InputError(f"--base0 {args.base0}: expected two numbers, theta_1 (rad) and "
                          "omega_1 (rad/s)")
     plant = Plant(args.plant, foot_angle=args.foot_angle, base0=base0)
+    actuation = Actuation(servo=args.servo, joint_stops=args.joint_stops,
+                          uncertainty=args.uncertainty)
     tr = track(robot, settings, args.reference, args.duration, plant,
-               q0=args.q0, qd0=args.qd0, uncertainty=args.uncertainty, servo=args.servo,
-               joint_stops=args.joint_stops)
+               Case(q0=args.q0, qd0=args.qd0), actuation=actuation)
     m = tr.metrics()
     if save is not None:
         arrays = {k: getattr(tr, k) for k in (

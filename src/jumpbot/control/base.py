@@ -31,7 +31,6 @@ import numpy as np
 from .._checks import as_vector
 from ..errors import InputError
 from ..kernels import closed_loop as _kernels
-from ..kernels import references as _refs
 from ..model import Robot
 
 __all__ = ["PLANTS", "JointSpaceModel", "Controller", "CompiledLaw", "Reference"]
@@ -185,8 +184,9 @@ class Controller:
         raise NotImplementedError
 
     def compiled_law(self) -> dict | None:
-        """The law's numbers for the compiled closed loop (``kernels.closed_loop.pack``), or
-        None for a controller that runs in Python only (the default)."""
+        """The law's numbers for the compiled closed loop (the fields of
+        :class:`jumpbot.kernels.closed_loop.Law`, as a dict), or None for a controller that
+        runs in Python only (the default)."""
         return None
 
     def diagnostics(self, t, q, qd, reference, state, base=None) -> dict[str, np.ndarray]:
@@ -207,14 +207,10 @@ class CompiledLaw(Controller):
     @cached_property
     def law_pack(self):
         """The closed-loop pack holding this law (the controller's model as the plant)."""
-        K = self.model.arrays()
         m = self.model.n_joints
-        return _kernels.pack(plant=K, model=K, lo=self.model.lo, visc=np.zeros(m),
-                             coul=np.zeros(m), coulomb_velocity=1.0, stall=np.full(m, np.inf),
-                             no_load_speed=np.full(m, np.inf), servo=False,
-                             foot_angle=self.model.foot_angle,
-                             reference=_refs.pack(m, [(_refs.PAPER, np.zeros(3))], []),
-                             **self.compiled_law())
+        return _kernels.pack(self.model, self.model, self.compiled_law(),
+                             _kernels.Joints.ideal(m),
+                             _kernels.unused_reference(m))
 
     def evaluate_law(self, q, qd, reference, state, base=None):
         """(tau (m,), W_dot (m, R), rho_hat (m,), a_c (m,)) at one state."""
@@ -235,7 +231,4 @@ class CompiledLaw(Controller):
 
 def static_law(code: int, Kp: np.ndarray, Kv: np.ndarray) -> dict:
     """compiled_law() of a law with gains only (no compensator, no state)."""
-    m = Kp.shape[0]
-    return dict(law=code, Kp=Kp, Kv=Kv, P=np.zeros((2 * m, 2 * m)), Gamma_inv=np.zeros((m, m)),
-                basis=None, W_max=1.0, W_band=0.0, compensator_sign=1.0, robust_gain=0.0,
-                adapt=False)
+    return _kernels.Law.static(code, Kp, Kv)._asdict()

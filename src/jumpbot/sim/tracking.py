@@ -3,10 +3,12 @@
 :func:`track` runs one closed loop and returns a :class:`~jumpbot.sim.trajectory.Trajectory`.
 The plant is the *true* robot (the nominal one changed by an
 :class:`~jumpbot.uncertainty.Uncertainty`, with joint friction and, optionally, servo
-limits); the controller uses the nominal robot. The options come grouped: the plant
-(:class:`Plant`), the controller (a name, :class:`ControllerSettings` or a
-:class:`~jumpbot.control.Controller`), the reference (:mod:`jumpbot.references`), the servo
-limits, the uncertainty, and the integrator (:class:`Solver`).
+limits and joint stops); the controller uses the nominal robot. The options come grouped:
+the plant (:class:`Plant`), the controller (a name, :class:`ControllerSettings` or a
+:class:`~jumpbot.control.Controller`), the reference (:mod:`jumpbot.references`), the case
+(:class:`Case`: start, name, ideal weights), the actuation
+(:class:`~jumpbot.options.Actuation`: servo limits, joint stops, uncertainty) and the
+integrator (:class:`~jumpbot.options.Solver`).
 
 State integrated: y = (s, sd, W) with s = (theta_1, q_1..q_{n-1}) (the base-first order of
 :mod:`jumpbot.state`), sd its rates and W the hybrid controller's adaptive weights
@@ -17,7 +19,10 @@ Integration. A built-in controller with any reference object (presets, tabulated
 Dormand-Prince 5(4) integrator with events (:mod:`jumpbot.kernels.closed_loop`,
 :mod:`jumpbot.kernels.dopri`), which lands on every output time; a controller object of
 your own or a reference function runs on :func:`scipy.integrate.solve_ivp` (DOP853 by
-default) with a Python right-hand side. Both compute the same equations; tests compare them.
+default), the controller's ``output`` called from Python and the plant (servo limits,
+friction, the chain's accelerations) the compiled loop's own
+(:func:`jumpbot.kernels.closed_loop.plant_response`), so the equations are written once;
+tests compare the two paths.
 """
 
 from __future__ import annotations
@@ -39,15 +44,16 @@ from ..joint_stops import stop_arrays
 from ..kernels import closed_loop as _loop
 from ..kinematics import com_position, com_velocity
 from ..model import Robot, load_robot
+from ..options import METHODS, Actuation, Solver, check_positive
 from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
 from ..references import Program, evaluate, has_feedforward, is_compiled, make_reference
 from ..state import s_to_theta
-from ..options import METHODS, Solver, as_uncertainty, check_positive
 from ..uncertainty import Uncertainty
 from .stepping import RhsFailure, solve_ivp_stepwise
 from .trajectory import Event, Trajectory
 
-__all__ = ["track", "Plant", "ControllerSettings", "Solver", "CONTROLLERS", "METHODS"]
+__all__ = ["track", "Plant", "ControllerSettings", "Case", "Solver", "Actuation",
+           "ClosedLoop", "closed_loop_setup", "CONTROLLERS", "METHODS"]
 
 CONTROLLERS = ("pd", "computed_torque", "hybrid")
 
@@ -138,6 +144,50 @@ class ControllerSettings:
                          "a ControllerSettings or a jumpbot.control.Controller object")
 
 
+@dataclass(frozen=True)
+class Case:
+    """One tracking case: where it starts, what it is called, and the ideal weights its
+    Lyapunov function is measured against.
+
+    Attributes
+    ----------
+    q0, qd0 : (m,) rad, rad/s, optional
+        Initial joint angles and rates (default: the paper's q(0) = (1, 0, ...), qd(0) = 0).
+        Link 1's start on the stance and flight plants is :attr:`Plant.base0`.
+    name : str, optional
+        Used in messages and as the trajectory's ``case`` (default "<controller> on the
+        <plant> plant").
+    W_star : (m, R), optional
+        The ideal adaptive weights, for V (eq. 31); default 0 when the plant is exact (then
+        rho = 0), else unknown (V = nan).
+    """
+
+    q0: object = None
+    qd0: object = None
+    name: str | None = None
+    W_star: object = None
+
+    def __post_init__(self) -> None:
+        if self.name is not None and not isinstance(self.name, str):
+            raise InputError(f"case name = {self.name!r}: must be a string")
+
+
+def _as_case(case) -> Case:
+    if case is None:
+        return Case()
+    if isinstance(case, str):
+        return Case(name=case)
+    if isinstance(case, Case):
+        return case
+    raise InputError(f"case = {case!r}: must be None, a name or a jumpbot.sim.tracking.Case")
+
+
+def _as_actuation(actuation) -> Actuation:
+    if not isinstance(actuation, Actuation):
+        raise InputError(f"actuation = {actuation!r}: must be a jumpbot.options.Actuation")
+    return actuation
+
+
 def _compiled_ok(ctrl, ref, plant) -> bool:
     return (ctrl.compiled_law() is not None and is_compiled(ref)
             and getattr(ctrl, "model", None) is not None and ctrl.model.plant == plant)
@@ -159,7 +209,8 @@ class ClosedLoop:
     controller: object         # the built controller (a jumpbot.control.Controller)
     settings: ControllerSettings
     reference: object          # the reference object (make_reference)
-    uncertainty: Uncertainty
+    actuation: Actuation       # servo limits, joint stops, uncertainty
+    uncertainty: Uncertainty   # actuation.uncertainty
     true_robot: Robot          # the plant's robot
     plant_model: JointSpaceModel
     visc: np.ndarray           # (m,) joint friction of the plant
@@ -167,35 +218,47 @@ class ClosedLoop:
     limits: object             # the plant's servo limits (jumpbot.servo)
     y0: np.ndarray             # the initial state (s, sd, controller state)
 
-    def compiled_pack(self, servo: bool, joint_stops: bool = False):
-        """The parameters of the compiled closed loop (:func:`jumpbot.kernels.closed_loop.pack`);
-        with ``joint_stops`` the joint limits are stops in the plant (:mod:`jumpbot.joint_stops`,
-        each on the joint's own inertia at the start posture)."""
+    def compiled_pack(self):
+        """The parameters of the compiled closed loop (:func:`jumpbot.kernels.closed_loop.pack`)
+        with the actuation's servo limits and joint stops (:mod:`jumpbot.joint_stops`, each on
+        the joint's own inertia at the start posture). A controller without a compiled law
+        (a Python one) gets a law that is never evaluated: its pack serves the plant only
+        (:func:`jumpbot.kernels.closed_loop.plant_response`, the SciPy path)."""
         m = self.robot.n - 1
         stops = None
-        if joint_stops:
+        if self.actuation.joint_stops:
             n = self.robot.n
             base = None if self.plant.kind == "flat" else \
                 np.array([self.y0[0], self.y0[n]])
             Mq = self.plant_model.terms(self.y0[1:n], np.zeros(m), base)[0]
             stops = stop_arrays(self.true_robot, np.diag(Mq))
-        return _loop.pack(plant=self.plant_model.arrays(), model=self.controller.model.arrays(),
-                          lo=self.plant_model.lo, visc=self.visc, coul=self.coul,
-                          coulomb_velocity=(0.0 if self.uncertainty.exact_coulomb else
-                                            self.uncertainty.smoothing_width),
-                          stall=self.limits.stall_torque,
-                          no_load_speed=self.limits.no_load_speed, servo=servo,
-                          foot_angle=self.plant.foot_angle, reference=self.reference.pack(m),
-                          stops=stops, **self.controller.compiled_law())
+        joints = _loop.Joints(self.visc, self.coul,
+                              0.0 if self.uncertainty.exact_coulomb else
+                              self.uncertainty.smoothing_width,
+                              self.limits.stall_torque, self.limits.no_load_speed,
+                              self.actuation.servo, stops)
+        law = self.controller.compiled_law()
+        if law is None:
+            law = _loop.Law.static(_loop.PD, np.zeros((m, m)), np.zeros((m, m)))
+            model = self.plant_model
+        else:
+            model = self.controller.model
+        return _loop.pack(self.plant_model, model, law, joints,
+                          self.reference.pack(m) if is_compiled(self.reference) else
+                          _loop.unused_reference(m))
 
 
-def closed_loop_setup(robot: Robot, controller, reference, plant: Plant, uncertainty=None,
-                      q0=None, qd0=None, ref=None) -> ClosedLoop:
+def closed_loop_setup(robot: Robot, controller, reference, plant: Plant,
+                      actuation: Actuation = Actuation.IDEAL, case=None,
+                      ref=None) -> ClosedLoop:
     """Build and check one tracking run's parts (the arguments as in :func:`track`); ``ref``
     an already made reference object, shared by many runs, instead of ``reference``."""
     nominal = JointSpaceModel(robot, plant.kind, plant.foot_angle)
     m = nominal.n_joints
-    unc = as_uncertainty(uncertainty)
+    actuation = _as_actuation(actuation)
+    case = _as_case(case)
+    q0, qd0 = case.q0, case.qd0
+    unc = actuation.uncertainty
     true_robot = unc.apply(robot) if not unc.is_exact else robot
     plant_model = JointSpaceModel(true_robot, plant.kind, plant.foot_angle)
     visc, coul = unc.friction(m)
@@ -225,8 +288,8 @@ def closed_loop_setup(robot: Robot, controller, reference, plant: Plant, uncerta
     y0 = np.concatenate([[b0[0]], q0, [b0[1]], qd0, ctrl.initial_state()])
     if unc.exact_coulomb:   # the joints' friction modes (kernels/closed_loop.py: pack)
         y0 = np.concatenate([y0, np.zeros(m)])
-    return ClosedLoop(robot, plant, ctrl, settings, ref, unc, true_robot, plant_model, visc,
-                      coul, limits, y0)
+    return ClosedLoop(robot, plant, ctrl, settings, ref, actuation, unc, true_robot,
+                      plant_model, visc, coul, limits, y0)
 
 
 def _events(ev_t, ev_i, ev_y_after, G0, m, kind):
@@ -248,10 +311,8 @@ def _events(ev_t, ev_i, ev_y_after, G0, m, kind):
 
 
 def track(robot: Robot | str, controller="computed_torque", reference="paper",
-          duration: float = 20.0, plant: str | Plant = "flat", q0=None, qd0=None, *,
-          uncertainty=None, servo: bool = False, joint_stops: bool = False,
-          solver: Solver | None = None, W_star=None, case: str | None = None,
-          dense_output: bool = False) -> Trajectory:
+          duration: float = 20.0, plant: str | Plant = "flat", case=None, *,
+          actuation: Actuation = Actuation.IDEAL, solver: Solver | None = None) -> Trajectory:
     """Simulate joint-space tracking control of ``robot`` and return the :class:`Trajectory`.
 
     Parameters
@@ -266,28 +327,25 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         :class:`~jumpbot.references.Program`) or a callable t -> (q_d, qd_d, qdd_d)
     duration : float, s (> 0)
     plant : {"flat", "stance", "flight"} or Plant
-    q0, qd0 : (m,) rad, rad/s
-        Initial joint angles and rates (default: the paper's q(0) = (1, 0, ...), qd(0) = 0).
-    uncertainty : None, Uncertainty, "default", "none" or "key=value,..."
-        How the plant differs from ``robot`` (None: exact). See :mod:`jumpbot.uncertainty`.
-    servo : bool
-        Apply the servo limits of the robot file in the plant (see :mod:`jumpbot.servo`).
-    joint_stops : bool
-        The joint limits as hard stops in the plant: a stiff spring and damper beyond each
-        (:mod:`jumpbot.joint_stops`; compiled path only). Default False: the limits are only
-        checked (the validity flags say when a joint passes one).
+    case : Case, str or None
+        The start (q0, qd0), the name used in messages and the ideal weights W* of V
+        (:class:`Case`); a string is the name alone. Default: the paper's start.
+    actuation : Actuation
+        Servo limits, joint stops and the plant's uncertainty
+        (:class:`~jumpbot.options.Actuation`). Default ``Actuation.IDEAL``: no servo limits,
+        no joint stops, the exact model; the plant the paper's Section 4 derives its control
+        laws for (the commanded torque is delivered). It differs from :func:`jumpbot.jump`'s
+        default ``Actuation()``, a real robot's limits and stops, which a whole jump needs.
+        Joint stops and exact Coulomb friction (``coulomb_velocity = 0``) run on the compiled
+        path only; without stops the joint limits are only checked (the validity flags say
+        when a joint passes one).
     solver : Solver, optional
-        Method, tolerances, step and event caps, output times.
-    dense_output : bool
-        Compiled path: True takes the output samples inside a step from its 4th-order dense
-        output, so the steps go their own way (the Section 4 hybrid case: 351 steps instead
-        of 2,008 on the 100/s grid); False (default) lands a step on every output time, as
-        before. The samples' error is of the order of the tolerances. (SciPy's path always
-        interpolates ``t_eval``.)
-    W_star : (m, R), optional
-        The ideal weights, for V; default 0 when the plant is exact, else unknown (V = nan).
-    case : str, optional
-        A name used in messages.
+        Method, tolerances, step and event caps, output times (default 100 a second) and
+        dense output. ``dense_output`` None means False here: every output time is a step's
+        end, as the Section 4 numbers were recorded; True takes the compiled path's samples
+        inside a step from its 4th-order dense output, so the steps go their own way (far
+        fewer on a dense grid; the samples' error is of the order of the tolerances).
+        SciPy's path always interpolates its output times.
 
     Raises
     ------
@@ -305,16 +363,17 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
     solver = Solver() if solver is None else solver
     if not isinstance(solver, Solver):
         raise InputError(f"solver = {solver!r}: must be a jumpbot.sim.tracking.Solver")
+    actuation = _as_actuation(actuation)
+    case = _as_case(case)
     duration = check_positive("duration", duration)
-    loop = closed_loop_setup(robot, controller, reference, plant, uncertainty, q0, qd0)
+    loop = closed_loop_setup(robot, controller, reference, plant, actuation, case)
     ctrl, settings, ref, unc = loop.controller, loop.settings, loop.reference, loop.uncertainty
-    true_robot, plant_model, limits = loop.true_robot, loop.plant_model, loop.limits
-    visc, coul = loop.visc, loop.coul
+    true_robot, limits = loop.true_robot, loop.limits
     m, n = robot.n - 1, robot.n
 
     t_eval = solver.output_times(duration, 100)
     y0 = loop.y0
-    case = case or f"{getattr(ctrl, 'name', type(ctrl).__name__)} on the {plant.kind} plant"
+    name = case.name or f"{getattr(ctrl, 'name', type(ctrl).__name__)} on the {plant.kind} plant"
 
     method = solver.method
     if method == "compiled" and not _compiled_ok(ctrl, ref, plant.kind):
@@ -327,7 +386,7 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         raise InputError("a reference with a feed-forward torque (TabulatedReference tau_ff) "
                          "runs on the compiled path only: use a built-in controller with "
                          "method 'auto' or 'compiled'")
-    if joint_stops and not use_compiled:
+    if actuation.joint_stops and not use_compiled:
         raise InputError("joint_stops runs on the compiled path only: use a built-in controller "
                          "with a reference object and method 'auto' or 'compiled'")
     if isinstance(ref, Program) and not use_compiled:
@@ -340,11 +399,11 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
                          "or a coulomb_velocity > 0")
     t_start = time.perf_counter()
     status_msg, t_fail, events = None, None, []
+    P = loop.compiled_pack()
     if use_compiled:
-        P = loop.compiled_pack(servo, joint_stops)
         (Y, n_saved, status, t_last, _, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev, nacc,
          nrej) = _loop.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
-                             solver.max_events, dense_output)
+                             solver.max_events, solver.dense(False))
         Y = Y[:n_saved]
         T = t_eval[:n_saved]
         ev_t, ev_i = ev_t[:n_ev], ev_i[:n_ev]
@@ -362,8 +421,7 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
                                                 5: f" ({solver.max_events} events)"}.get(
                                                     int(status), "")
     else:
-        rhs, aux_fn = _python_rhs(ctrl, ref, plant_model, m, n, visc, coul,
-                                  unc.smoothing_width, limits, servo, plant.foot_angle)
+        rhs, aux_fn = _python_rhs(ctrl, ref, P, loop.plant_model.lo, n, plant.foot_angle)
         ivp_method = "DOP853" if method == "auto" else method
         T, Y, nfev, nsteps, status_msg, t_fail, _ = solve_ivp_stepwise(
             rhs, y0, t_eval, ivp_method, solver.rtol, solver.atol, int(solver.max_steps))
@@ -374,21 +432,24 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
             T, Y = T[:k], Y[:k]
             status_msg = status_msg or "the state became non-finite (NaN/inf)"
             t_fail = t_fail if t_fail is not None else float(T[-1]) if T.size else 0.0
-        aux = np.array([aux_fn(t, y) for t, y in zip(T, Y)]).reshape(len(T), 8 * m)
+        aux = _loop.stack_aux([aux_fn(t, y) for t, y in zip(T, Y)], m)
     info.update({"wall_time_s": time.perf_counter() - t_start, "rtol": solver.rtol,
                  "atol": solver.atol, "uncertainty": unc.describe(),
-                 "servo_limits": bool(servo), "joint_stops": bool(joint_stops),
+                 "servo_limits": actuation.servo, "joint_stops": actuation.joint_stops,
                  "status": "duration reached" if status_msg is None else status_msg})
-    traj = _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case, info,
-                     W_star, settings.Q, events)
+    traj = _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, name, info,
+                     case.W_star, settings.Q, events)
     if status_msg is not None:
-        raise SimulationError(f"tracking case {case!r} failed at t = {t_fail:.6g} s: "
+        raise SimulationError(f"tracking case {name!r} failed at t = {t_fail:.6g} s: "
                               f"{status_msg}", t=t_fail, partial=traj)
     return traj
 
 
-def _python_rhs(ctrl, ref, plant_model, m, n, visc, coul, eps, limits, use_servo, foot_angle):
-    lo = plant_model.lo
+def _python_rhs(ctrl, ref, P, lo, n, foot_angle):
+    """The SciPy path's right-hand side and outputs: the controller's ``output`` in Python,
+    the plant the compiled loop's (:func:`jumpbot.kernels.closed_loop.plant_response` on the
+    pack ``P``)."""
+    m = n - 1
 
     def parts(t, y):
         if not np.all(np.isfinite(y)):
@@ -404,33 +465,28 @@ def _python_rhs(ctrl, ref, plant_model, m, n, visc, coul, eps, limits, use_servo
         tau_cmd = np.asarray(tau_cmd, dtype=float).reshape(m)
         if not np.all(np.isfinite(tau_cmd)) or not np.all(np.isfinite(zdot)):
             raise RhsFailure("the controller returned a non-finite torque or state rate", t)
-        tau = limits.apply(tau_cmd, qd) if use_servo else tau_cmd
-        tnet = tau - (visc * qd + coul * np.tanh(qd / eps))
-        try:
-            qdd, a1 = plant_model.accelerations(q, qd, tnet, base)
-        except np.linalg.LinAlgError:
-            raise RhsFailure("the mass matrix became singular", t) from None
-        return s, sd, q, qd, base, r, z, tau_cmd, tau, qdd, float(a1), zdot
+        tau, tau_net, sdd = _loop.plant_response(P, y, s, sd, tau_cmd)
+        if not np.all(np.isfinite(sdd)):   # finite state and torques: the solve failed
+            raise RhsFailure("the mass matrix became singular", t)
+        return s, sd, q, qd, base, r, z, tau_cmd, tau, tau_net, sdd, zdot
 
     def rhs(t, y):
-        s, sd, q, qd, base, r, z, tau_cmd, tau, qdd, a1, zdot = parts(t, y)
+        s, sd, q, qd, base, r, z, tau_cmd, tau, tau_net, sdd, zdot = parts(t, y)
         dy = np.empty_like(y)
         dy[:n] = sd
-        dy[n] = a1
-        dy[n + 1:2 * n] = qdd
+        dy[n:2 * n] = sdd
         if lo == 1:
             dy[0] = dy[n] = 0.0
         dy[2 * n:] = np.asarray(zdot, dtype=float).reshape(-1)
         return dy
 
     def aux(t, y):
-        s, sd, q, qd, base, r, z, tau_cmd, tau, qdd, a1, zdot = parts(t, y)
+        s, sd, q, qd, base, r, z, tau_cmd, tau, tau_net, sdd, zdot = parts(t, y)
         d = ctrl.diagnostics(t, q, qd, r, z, base)
-        return np.concatenate([tau_cmd, tau, qdd, d["rho_hat"], d["a_c"], *r])
+        return _loop.Aux(tau_command=tau_cmd, tau=tau, qdd=sdd[1:], rho_hat=d["rho_hat"],
+                         a_c=d["a_c"], q_d=r[0], qd_d=r[1], qdd_d=r[2], tau_net=tau_net)
 
     return rhs, aux
-
-
 
 
 def _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case, info,
@@ -439,9 +495,8 @@ def _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case
     s, sd = Y[:, :n], Y[:, n:2 * n]
     theta, omega = s_to_theta(s), s_to_theta(sd)
     q, qd = s[:, 1:], sd[:, 1:]
-    tau_cmd, tau, qdd = aux[:, :m], aux[:, m:2 * m], aux[:, 2 * m:3 * m]
-    rho_hat, a_c = aux[:, 3 * m:4 * m], aux[:, 4 * m:5 * m]
-    q_d, qd_d, qdd_d = aux[:, 5 * m:6 * m], aux[:, 6 * m:7 * m], aux[:, 7 * m:8 * m]
+    tau_cmd, tau, qdd, rho_hat, a_c = aux.tau_command, aux.tau, aux.qdd, aux.rho_hat, aux.a_c
+    q_d, qd_d, qdd_d = aux.q_d, aux.qd_d, aux.qdd_d
     e, ed = q - q_d, qd - qd_d
     if isinstance(ctrl, (ComputedTorque, HybridFuzzy)):
         rho = qdd - (qdd_d - ed @ ctrl.Kv.T - e @ ctrl.Kp.T) - a_c
@@ -473,10 +528,9 @@ def _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, case
         V = np.full(N, np.nan)
     # the motion in the world: the foot tip at the origin on the ground plants; in flight
     # the COM is not integrated by the joint-space plant (nan)
-    # the net joint torques on the links: the compiled path's own (a stuck joint's holding
-    # torque, the stops' torque included); the SciPy path has neither
-    tau_net = aux[:, 8 * m:9 * m] if aux.shape[1] >= 9 * m else \
-        (tau - unc.friction_torque(qd) if N else tau)
+    # the net joint torques on the links (a stuck joint's holding torque, the stops' torque
+    # included)
+    tau_net = aux.tau_net
     nan2 = np.full((N, 2), np.nan)
     if plant.kind == "flight" or N == 0:
         com_pos = com_vel = foot_pos = foot_vel = nan2

@@ -12,8 +12,8 @@ torques and the solver's status of every sample.
 
 Why threads and not one ``prange`` kernel over the samples: such a kernel has to take the
 closed loop's compiled functions as first-class function values, which numba cannot cache
-on disk; it compiled in 34-58 s in every new process (every Dask worker), more than a whole
-chunk of runs. The per-sample solver is cached, so a worker starts in about a second.
+on disk, so it would compile anew in every process (every Dask worker); the per-sample
+solver is cached.
 
 Each run is built by :func:`jumpbot.sim.tracking.closed_loop_setup`, as in
 :func:`jumpbot.track` (tests compare the two to 1e-9 on every metric); only built-in
@@ -32,9 +32,9 @@ from ..errors import InputError
 from ..kernels import closed_loop as _loop
 from ..kernels import dopri
 from ..model import Robot, load_robot
+from ..options import Actuation, Solver
 from ..references import is_compiled, make_reference
-from ..options import Solver
-from ..sim.tracking import ControllerSettings, Plant, closed_loop_setup
+from ..sim.tracking import Case, ControllerSettings, Plant, closed_loop_setup
 from ..uncertainty import Uncertainty
 
 __all__ = ["TrackRun", "BatchResult", "track_batch", "prepare_run"]
@@ -105,11 +105,12 @@ def prepare_run(robot: Robot, run: TrackRun, ref, plant: Plant, servo: bool):
     (:func:`jumpbot.sim.tracking.closed_loop_setup`, shared with ``track``)."""
     if not isinstance(run.controller, ControllerSettings):
         raise InputError(f"controller = {run.controller!r}: a batch takes ControllerSettings")
-    loop = closed_loop_setup(robot, run.controller, None, plant, run.uncertainty,
-                             run.q0, run.qd0, ref=ref)
+    actuation = Actuation(servo=servo, joint_stops=False, uncertainty=run.uncertainty)
+    loop = closed_loop_setup(robot, run.controller, None, plant, actuation,
+                             Case(run.q0, run.qd0), ref=ref)
     if loop.controller.compiled_law() is None:
         raise InputError(f"controller {run.controller.name!r} has no compiled law")
-    return loop.compiled_pack(servo), loop.y0, loop.limits
+    return loop.compiled_pack(), loop.y0, loop.limits
 
 
 def _one(P, y0, t_eval, solver, dense_output=False):
@@ -123,8 +124,7 @@ def _one(P, y0, t_eval, solver, dense_output=False):
 
 def track_batch(robot: Robot | str, runs, reference="paper", duration: float = 20.0,
                 plant: str | Plant = "flat", *, servo: bool = False,
-                solver: Solver | None = None, threads: int = 1,
-                dense_output: bool = False) -> BatchResult:
+                solver: Solver | None = None, threads: int = 1) -> BatchResult:
     """Integrate many tracking runs of one scenario in one compiled, threaded call.
 
     Parameters
@@ -133,14 +133,15 @@ def track_batch(robot: Robot | str, runs, reference="paper", duration: float = 2
         The nominal robot (what every controller knows).
     runs : sequence of TrackRun
         What differs per sample: controller settings (gains), uncertainty, initial state.
-    reference, duration, plant, servo, solver
+    reference, duration, plant, solver
         As in :func:`jumpbot.track`, the same for every sample (``solver.method`` must be
-        "auto" or "compiled").
+        "auto" or "compiled"; ``solver.dense_output`` None means False, as in ``track``).
+    servo : bool
+        The servo limits in every sample's plant (``Actuation.servo``; the joint stops are
+        off and each run's uncertainty is its own).
     threads : int
         Threads sharing the samples (the compiled integrator releases the GIL, so each
         thread runs on its own core).
-    dense_output : bool
-        As in :func:`jumpbot.track` (output samples from the steps' dense output).
 
     Returns
     -------
@@ -162,7 +163,7 @@ def track_batch(robot: Robot | str, runs, reference="paper", duration: float = 2
     runs = list(runs)
     B, N, n = len(runs), t_eval.size, robot.n
     packs = [prepare_run(robot, r, ref, plant, servo) for r in runs]
-    work = lambda p: _one(p[0], p[1], t_eval, solver, dense_output)  # noqa: E731
+    work = lambda p: _one(p[0], p[1], t_eval, solver, solver.dense(False))  # noqa: E731
     threads = max(1, min(int(threads), B))
     if threads == 1:
         outs = [work(p) for p in packs]
@@ -172,8 +173,7 @@ def track_batch(robot: Robot | str, runs, reference="paper", duration: float = 2
     q, qd, q_d, tau_c, tau = (np.full((B, N, m), np.nan) for _ in range(5))
     for b, (Y, ns, _, _, aux, _) in enumerate(outs):
         q[b, :ns], qd[b, :ns] = Y[:ns, 1:n], Y[:ns, n + 1:2 * n]
-        tau_c[b, :ns], tau[b, :ns] = aux[:, :m], aux[:, m:2 * m]
-        q_d[b, :ns] = aux[:, 5 * m:6 * m]
+        tau_c[b, :ns], tau[b, :ns], q_d[b, :ns] = aux.tau_command, aux.tau, aux.q_d
     stats = np.array([o[5] for o in outs], dtype=np.int64).reshape(B, 3)
     return BatchResult(
         t=t_eval, q=q, qd=qd, q_d=q_d, tau_command=tau_c, tau=tau,

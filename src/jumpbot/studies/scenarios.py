@@ -258,9 +258,9 @@ class TrackScenario(Scenario):
         robot, plant, solver = self._context(fixed)
         runs, errors = self.build_all(fixed, rows)
         good = [r for r in runs if r is not None]
+        solver = dataclasses.replace(solver, dense_output=bool(fixed["dense_output"]))
         res = track_batch(robot, good, fixed["reference"], fixed["duration"], plant,
-                          servo=bool(fixed["servo"]), solver=solver, threads=threads,
-                          dense_output=bool(fixed["dense_output"]))
+                          servo=bool(fixed["servo"]), solver=solver, threads=threads)
         out, k = [], 0
         lo, hi = np.asarray(robot.joint_lower), np.asarray(robot.joint_upper)
         for err in errors:
