@@ -205,7 +205,7 @@ def hand_made():
         joint_lower=[-1.0, -1.0], joint_upper=[1.2, 1.0],
         events=(Event(1.5, "touchdown", "flight", "stance", {}),
                 Event(1.7, "touchdown", "stance", "stance", {})),
-        info={"status": "terminal event"})
+        status="terminal event")
 
 
 def test_metrics_by_hand():
@@ -277,3 +277,50 @@ def test_arrays_are_read_only_and_fields_frozen():
         tr.t = np.zeros(3)
     with pytest.raises(dataclasses.FrozenInstanceError):
         tr.events[0].t = 3.0
+
+
+def _jump_fields():
+    from jumpbot.sim.trajectory import JumpSummary, Violation
+    summary = JumpSummary(liftoff_time=0.1, touchdown_time=0.3, flight_time=0.2,
+                          apex_height=0.2, apex_rise=0.01, jump_distance=-0.002,
+                          peak_ground_impulse=0.03, peak_ground_force=12.5,
+                          peak_joint_impulse=0.004, bounces=1, end="flat", final_event=None)
+    viol = (Violation("joint_limits", 0.25, 0.125, 0.0063, "rad"),)
+    return summary, viol
+
+
+def test_status_validity_and_summary_survive_parquet(tmp_path):
+    summary, viol = _jump_fields()
+    tr = dataclasses.replace(make(), status="ended: tipped at t = 0.5 s", validity=viol,
+                             summary=summary)
+    back = Trajectory.from_parquet(tr.to_parquet(tmp_path / "t.parquet"))
+    assert back.status == tr.status and back.validity == viol and back.summary == summary
+    assert back.validity_line.startswith("validity: joint limits: 25 %")
+    assert make().validity_line.startswith("validity: the motion is physically possible")
+
+
+def test_files_that_kept_status_validity_and_summary_in_info_still_load(tmp_path):
+    """Before these were fields, a trajectory file kept them in ``info`` (``status``,
+    ``validity`` as dicts, ``validity_line`` and a whole jump's ``jump`` dict without
+    ``peak_joint_impulse``)."""
+    import json
+
+    import pyarrow.parquet as pq
+
+    summary, viol = _jump_fields()
+    old = summary.as_dict()
+    del old["peak_joint_impulse"]
+    info = {"method": "test", "status": "ended: fell at t = 1 s",
+            "validity": [v.__dict__ for v in viol], "validity_line": "validity: ...",
+            "jump": old}
+    path = dataclasses.replace(make(), info=info).to_parquet(tmp_path / "old.parquet")
+    table = pq.read_table(path)
+    key = b"jumpbot.trajectory"
+    meta = json.loads(table.schema.metadata[key])
+    for k in ("status", "validity", "summary"):
+        del meta[k]
+    pq.write_table(table.replace_schema_metadata({key: json.dumps(meta).encode()}), path)
+    back = Trajectory.from_parquet(path)
+    assert back.status == "ended: fell at t = 1 s" and back.validity == viol
+    assert back.summary == dataclasses.replace(summary, peak_joint_impulse=0.0)
+    assert back.info == {"method": "test"}

@@ -42,6 +42,7 @@ from .quantities import angular_momentum_com as angular_momentum_com
 from .quantities import kinetic_energy as kinetic_energy
 from .quantities import potential_energy as potential_energy
 from .sim.flight import simulate_flight as simulate_flight
+from .sim.tracking import Case as Case
 from .sim.tracking import ControllerSettings as ControllerSettings
 from .sim.tracking import Plant as Plant
 from .sim.tracking import track as track
