@@ -215,7 +215,11 @@ def _fd(*args, **kw):
 def _flight(**kw):
     args = dict(theta=TH, omega=OM, com_pos=[0.0, 0.5], com_vel=[0.0, 1.0], duration=0.01)
     args.update(kw)
-    return lambda: jumpbot.simulate_flight(PAPER, **args)
+    start = tuple(args.pop(k) for k in ("theta", "omega", "com_pos", "com_vel"))
+    solver = {k: args.pop(k) for k in ("method", "rtol", "atol") if k in args}
+    # the Solver is built inside the call: it refuses a bad option when it is built
+    return lambda: jumpbot.simulate_flight(
+        PAPER, start, solver=jumpbot.Solver(**solver) if solver else None, **args)
 
 
 def _landing(**kw):

@@ -11,6 +11,8 @@ the impact map or a COM/tip conversion fails these (checked by mutating a scratc
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -196,8 +198,9 @@ def test_zero_torque_flight_with_offsets_conserves_energy_and_lands_on_the_tip(n
     theta, omega, _ = random_state(rng, robot)
     omega = omega / 5
     com = jumpbot.kinematics.com_position(robot, theta, (0.0, 0.5 + 2 * robot.lengths.sum()))
-    tr = jumpbot.sim.flight.simulate_flight(robot, theta, omega, com, (0.3, 1.0), 3.0,
-                                            stop_at_touchdown=True, method="compiled")
+    tr = jumpbot.sim.flight.simulate_flight(
+        robot, (theta, omega, com, (0.3, 1.0)), 3.0, stop_at_touchdown=True,
+        solver=dataclasses.replace(jumpbot.sim.flight.FLIGHT_SOLVER, method="compiled"))
     E = tr.kinetic_energy + tr.potential_energy
     assert np.ptp(E) <= 1e-7 * max(abs(E).max(), 1.0)
     assert_allclose(tr.angular_momentum_com, tr.angular_momentum_com[0], rtol=1e-7,

@@ -5,6 +5,8 @@ zero (no reset, both directions), and the flight of a robot down to touchdown; p
 crossings that fall inside one step, which SciPy's end-of-step sign test misses.
 """
 
+import dataclasses
+
 import numba as nb
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ from scipy.integrate import solve_ivp
 import jumpbot
 from jumpbot.kernels import dopri
 from jumpbot.kernels import flight as flight_system
+from jumpbot.sim.flight import FLIGHT_SOLVER
 
 SIG, RESET_SIG = dopri.system_signatures(dopri.GENERIC)
 solve = dopri.solver(dopri.GENERIC)
@@ -207,12 +210,12 @@ def test_touchdown_matches_solve_ivp(name):
                                       100_000, np.array([-1]), np.array([1]), 10,
                                       dopri.EVENT_SAMPLES, 0, P)
     assert out[2] == dopri.TERMINAL and out[9] == 1
-    ref = jumpbot.simulate_flight(robot, theta, omega, com, v, 2.0, stop_at_touchdown=True,
-                                  method="DOP853")
+    ref = jumpbot.simulate_flight(robot, (theta, omega, com, v), 2.0, stop_at_touchdown=True,
+                                  solver=dataclasses.replace(FLIGHT_SOLVER, method="DOP853"))
     assert "solve_ivp" in ref.info["method"]
     assert abs(out[5][0] - ref.touchdown_time) < 1e-9
     # the public call on the compiled path gives the same touchdown
-    fast = jumpbot.simulate_flight(robot, theta, omega, com, v, 2.0, stop_at_touchdown=True)
+    fast = jumpbot.simulate_flight(robot, (theta, omega, com, v), 2.0, stop_at_touchdown=True)
     assert fast.info["method"].startswith("compiled") and fast.events[0].kind == "touchdown"
     assert abs(fast.touchdown_time - ref.touchdown_time) < 1e-9
     np.testing.assert_allclose(fast.theta[-1], ref.theta[-1], atol=1e-8)

@@ -37,12 +37,17 @@ def test_flight_through_the_ground_says_so(tmp_path, capsys):
 
 
 def test_the_scipy_path_reports_the_same_touchdown_when_it_flies_on():
+    from dataclasses import replace
+
     import jumpbot
+    from jumpbot.sim.flight import FLIGHT_SOLVER
 
     robot = jumpbot.load_robot("paper")
     theta, omega = np.array([1.2, 1.9, 1.4]), np.array([0.5, -1.0, 0.3])
     com = jumpbot.kinematics.com_position(robot, theta) + [0.0, 0.1]
-    fast = jumpbot.simulate_flight(robot, theta, omega, com, [0.2, 0.5], 1.0)
-    slow = jumpbot.simulate_flight(robot, theta, omega, com, [0.2, 0.5], 1.0, method="DOP853")
+    start = (theta, omega, com, [0.2, 0.5])
+    fast = jumpbot.simulate_flight(robot, start, 1.0)
+    slow = jumpbot.simulate_flight(robot, start, 1.0,
+                                   solver=replace(FLIGHT_SOLVER, method="DOP853"))
     assert fast.touchdown_time is not None and slow.t[-1] == 1.0
     assert abs(fast.touchdown_time - slow.touchdown_time) < 1e-9

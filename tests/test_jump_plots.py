@@ -88,7 +88,7 @@ def jump() -> Trajectory:
 
 @pytest.fixture(scope="module")
 def flight() -> Trajectory:
-    return simulate_flight(PAPER, [1.2, 0.5, -0.6], [0.0, 1.0, -1.0], [0.0, 0.3], [0.3, 1.5],
+    return simulate_flight(PAPER, ([1.2, 0.5, -0.6], [0.0, 1.0, -1.0], [0.0, 0.3], [0.3, 1.5]),
                            1.0, torque=np.array([0.2, -0.1]), stop_at_touchdown=True,
                            samples=101)
 

@@ -59,7 +59,7 @@ def flight(robot):
     """
     theta = np.array([0.2, 1.3, 1.9])
     com = com_position(robot, theta) + np.array([0.0, 0.05])  # the foot 5 cm up
-    return simulate_flight(robot, theta, np.zeros(3), com, [0.5, 1.2], 0.3,
+    return simulate_flight(robot, (theta, np.zeros(3), com, [0.5, 1.2]), 0.3,
                            stop_at_touchdown=True, samples=4001)
 
 

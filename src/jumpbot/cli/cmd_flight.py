@@ -70,9 +70,8 @@ def run(args) -> int:
     if args.duration <= 0:
         raise InputError(f"--duration = {args.duration}: must be > 0 (s)")
     tau_arr = np.array(tau)
-    traj = simulate_flight(robot, theta, omega, com_pos, args.com_vel, args.duration,
-                           torque=tau_arr,
-                           stop_at_touchdown=not args.ignore_ground)
+    traj = simulate_flight(robot, (theta, omega, com_pos, args.com_vel), args.duration,
+                           torque=tau_arr, stop_at_touchdown=not args.ignore_ground)
     from ..viz.flight_plot import plot_flight
 
     e, L = traj.energy, traj.angular_momentum_com
@@ -100,7 +99,7 @@ def run(args) -> int:
     out = Path(args.out)
     png = out / "flight.png"
     print(f"flight of {robot.name} for {traj.t[-1]:.3g} s (torques {tau}), "
-          f"{traj.info['method']} rtol 1e-10")
+          f"{traj.info['method']} rtol {traj.info['rtol']:g}")
     print_table([
         ("energy at t=0", e[0], "J"),
         ("max |energy drift|", summary["energy_max_drift"], "J" + ("  (zero torque: conserved)"

@@ -1,12 +1,13 @@
 """Simulation of the flight phase: the free chain under gravity, with a touchdown event.
 
-:func:`simulate_flight` integrates eq. 5 from an absolute state and returns a
+:func:`simulate_flight` integrates eq. 5 from one state and returns a
 :class:`~jumpbot.sim.trajectory.Trajectory` (energy and momentum stored, so plots and
 tables never call the dynamics again). Zero or constant joint torques run on the compiled
 event integrator (:mod:`jumpbot.kernels.flight`, :mod:`jumpbot.kernels.dopri`); a torque
-function ``(t, theta, omega) -> tau`` runs on SciPy. The touchdown guard (the foot tip
-reaching y = 0 moving down) is recorded as a ``"touchdown"`` event; it ends the run with
-``stop_at_touchdown``.
+function ``(t, theta, omega) -> tau`` runs on SciPy. The integrator's options are a
+:class:`~jumpbot.options.Solver` (:data:`FLIGHT_SOLVER` by default). The touchdown guard
+(the foot tip reaching y = 0 moving down) is recorded as a ``"touchdown"`` event; it ends
+the run with ``stop_at_touchdown``.
 """
 
 from __future__ import annotations
@@ -23,21 +24,21 @@ from ..kernels import dopri
 from ..kernels import flight as _system
 from ..kinematics import foot_from_com, foot_velocity
 from ..model import Robot
+from ..options import METHODS, Solver, check_positive
 from ..state import FlightState, s_to_theta, theta_to_s
 from .stepping import RhsFailure, solve_ivp_stepwise
 from .trajectory import Event, Trajectory
 
-__all__ = ["simulate_flight", "METHODS"]
+__all__ = ["simulate_flight", "FLIGHT_SOLVER", "METHODS"]
 
-METHODS = ("auto", "compiled", "DOP853", "RK45", "Radau", "LSODA", "BDF", "RK23")
+FLIGHT_SOLVER = Solver(rtol=1e-10, atol=1e-12, max_steps=1_000_000)
+"""The flight's default integrator: tighter tolerances than :class:`~jumpbot.options.Solver`'s
+(1e-10, 1e-12 against 1e-9, 1e-11) and every sample a step's end, because a flight's
+invariants (energy at zero torque, angular momentum about the COM, the COM's parabola) are
+checked on its samples to round-off."""
+
+_SAMPLES = 201
 _MAX_SAMPLES = 10_000_000
-
-
-def _positive(name, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not np.isfinite(value) or value <= 0:
-        raise InputError(f"{name} = {value!r}: must be a finite number > 0")
-    return float(value)
 
 
 def _count(name, value, lo, hi) -> int:
@@ -46,43 +47,67 @@ def _count(name, value, lo, hi) -> int:
     return int(value)
 
 
+def _start(robot: Robot, start):
+    """(theta, omega, com_pos, com_vel, y0) of one start state: a FlightState or the four
+    absolute arrays."""
+    n = robot.n
+    if isinstance(start, FlightState):
+        if start.batch_shape:
+            raise InputError("simulate_flight integrates one state: start has batch shape "
+                             f"{start.batch_shape}")
+        theta, omega, com_pos, com_vel = start.absolute(robot)
+        return theta, omega, com_pos, com_vel, start.to_vector()
+    if not isinstance(start, (tuple, list)) or len(start) != 4:
+        raise InputError("start: must be a jumpbot.state.FlightState or the tuple (theta, "
+                         "omega, com_pos, com_vel) of absolute angles (n,) rad, rates (n,) "
+                         "rad/s, COM position (2,) m and velocity (2,) m/s")
+    theta = as_vector("theta", start[0], n)
+    omega = as_vector("omega", start[1], n)
+    com_pos = as_vector("com_pos", start[2], 2)
+    com_vel = as_vector("com_vel", start[3], 2)
+    if theta.ndim != 1 or omega.ndim != 1 or com_pos.ndim != 1 or com_vel.ndim != 1:
+        raise InputError("simulate_flight integrates one state: theta, omega must have shape "
+                         "(n,), com_pos and com_vel (2,)")
+    y0 = FlightState.from_absolute(robot, theta, omega, com_pos, com_vel).to_vector()
+    return theta, omega, com_pos, com_vel, y0
+
+
 def simulate_flight(
     robot: Robot,
-    theta,
-    omega,
-    com_pos,
-    com_vel,
+    start,
     duration: float,
     torque: Callable[[float, np.ndarray, np.ndarray], np.ndarray] | np.ndarray | None = None,
     *,
     stop_at_touchdown: bool = False,
-    samples: int = 201,
-    method: str = "auto",
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    max_steps: int = 1_000_000,
+    samples: int | None = None,
+    solver: Solver | None = None,
 ) -> Trajectory:
     """Integrate a flight from one absolute state.
 
     Parameters
     ----------
     robot : Robot
-    theta, omega : (n,) rad, rad/s
-    com_pos, com_vel : (2,) m, m/s
+    start : FlightState, or (theta, omega, com_pos, com_vel)
+        The start state: a :class:`~jumpbot.state.FlightState` (one state, no batch axes),
+        or the absolute angles theta (n,) rad, their rates omega (n,) rad/s, the COM
+        position (2,) m and velocity (2,) m/s.
     duration : float, s (> 0)
     torque : None, (n-1,) N m, or callable ``(t, theta, omega) -> tau (n-1,)``
         Joint torques (default zero). Constant torques run compiled, a function on SciPy.
     stop_at_touchdown : bool
         Stop when the foot tip reaches y = 0 moving down (a terminal event); otherwise
         the touchdown is recorded and the chain flies on through the ground.
-    samples : int
-        Number of output samples, evenly spaced (plus the touchdown instant if it stops).
-    method : {"auto", "compiled", "DOP853", "RK45", ...}
-        "auto": compiled unless ``torque`` is a function, then SciPy DOP853.
-    rtol, atol : float
-        Integration tolerances.
-    max_steps : int
-        Steps before the run stops with a SimulationError (a stiff or exploding flight).
+    samples : int >= 2, optional
+        Number of output samples, evenly spaced (plus the touchdown instant if it stops);
+        default 201, or the solver's ``t_eval`` where it has one (not both).
+    solver : Solver, optional
+        The integrator (default :data:`FLIGHT_SOLVER`: rtol 1e-10, atol 1e-12, 10^6 steps,
+        every sample a step's end; the flight's invariants are checked to round-off).
+        ``method`` "auto": compiled unless ``torque`` is a function, then SciPy DOP853;
+        ``max_steps``: steps before the run stops with a SimulationError (a stiff or
+        exploding flight); ``dense_output`` True: the compiled path's samples inside a step
+        come from its dense output (SciPy's always do); ``max_events`` does not apply (the
+        one guard is the touchdown).
 
     Raises
     ------
@@ -94,19 +119,16 @@ def simulate_flight(
         computed.
     """
     n = robot.n
-    theta = as_vector("theta", theta, n)
-    omega = as_vector("omega", omega, n)
-    com_pos = as_vector("com_pos", com_pos, 2)
-    com_vel = as_vector("com_vel", com_vel, 2)
-    if theta.ndim != 1 or omega.ndim != 1 or com_pos.ndim != 1 or com_vel.ndim != 1:
-        raise InputError("simulate_flight integrates one state: theta, omega must have shape "
-                         "(n,), com_pos and com_vel (2,)")
-    duration = _positive("duration", duration)
-    samples = _count("samples", samples, 2, _MAX_SAMPLES)
-    rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
-    max_steps = _count("max_steps", max_steps, 1, 10**12)
-    if method not in METHODS:
-        raise InputError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+    theta, omega, com_pos, com_vel, y0 = _start(robot, start)
+    duration = check_positive("duration", duration)
+    solver = FLIGHT_SOLVER if solver is None else solver
+    if not isinstance(solver, Solver):
+        raise InputError(f"solver = {solver!r}: must be a jumpbot.options.Solver")
+    if samples is not None:
+        samples = _count("samples", samples, 2, _MAX_SAMPLES)
+        if solver.t_eval is not None:
+            raise InputError("samples and Solver.t_eval both give the output times: give one")
+    method, rtol, atol, max_steps = solver.method, solver.rtol, solver.atol, solver.max_steps
     tau_const = None
     if torque is None:
         tau_const = np.zeros(n - 1)
@@ -121,13 +143,16 @@ def simulate_flight(
             raise InputError(f"the foot tip starts at y = {y_foot:.6g} m, below the ground: "
                              "raise the COM, or ignore the ground (stop_at_touchdown=False; "
                              "on the command line --ignore-ground)")
-    y0 = FlightState.from_absolute(robot, theta, omega, com_pos, com_vel).to_vector()
-    t_eval = np.linspace(0.0, duration, samples)
+    if solver.t_eval is None:
+        t_eval = np.linspace(0.0, duration, _SAMPLES if samples is None else samples)
+    else:
+        t_eval = solver.output_times(duration, 0)
     wall = time.perf_counter()
     compiled = tau_const is not None and method in ("auto", "compiled")
     if compiled:
         T, Y, t_td, message, t_fail, info = _compiled(robot, y0, t_eval, tau_const, rtol, atol,
-                                                      max_steps, stop_at_touchdown)
+                                                      max_steps, stop_at_touchdown,
+                                                      solver.dense(False))
     else:
         T, Y, t_td, message, t_fail, info = _scipy(robot, y0, t_eval, torque, tau_const,
                                                    "DOP853" if method == "auto" else method,
@@ -148,12 +173,12 @@ def simulate_flight(
     return traj
 
 
-def _compiled(robot, y0, t_eval, tau, rtol, atol, max_steps, stop):
+def _compiled(robot, y0, t_eval, tau, rtol, atol, max_steps, stop, dense):
     P = _system.params(robot, tau)
     out = dopri.solver(dopri.GENERIC)(
         _system.rhs, _system.guard, _system.stop if stop else _system.go_on, y0, t_eval,
         rtol, atol, 0.0, max_steps, np.array([-1]), np.array([1 if stop else 0]),
-        1 if stop else 10_000, dopri.EVENT_SAMPLES, 0, P)
+        1 if stop else 10_000, dopri.EVENT_SAMPLES, 1 if dense else 0, P)
     Y, n_saved, status, t_end, y_end, ev_t, _, _, _, n_ev, nfev, nacc, nrej = out
     T, Y = t_eval[:n_saved], Y[:n_saved]
     t_td = float(ev_t[0]) if n_ev else None
