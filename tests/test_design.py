@@ -12,7 +12,13 @@ pytest.importorskip("distributed")
 
 from jumpbot.cli import main  # noqa: E402
 from jumpbot.errors import InputError  # noqa: E402
-from jumpbot.studies.design import _objective, design  # noqa: E402
+from jumpbot.studies.design import (  # noqa: E402
+    Execution,
+    Search,
+    Validation,
+    _objective,
+    design,
+)
 
 UNC = {"mass": {"range": [0.8, 1.2]}}
 
@@ -26,9 +32,10 @@ def test_objective_is_the_percentile_with_failures_as_infinite():
 
 
 def test_design_picks_the_best_gain_point_of_its_rounds(tmp_path):
-    res = design("computed_torque", tmp_path / "d", duration=0.4, samples=2, points=2,
-                 rounds=2, validate=3, percentile=100, uncertainty=UNC,
-                 box={"Kp": (4.0, 64.0), "Kv": (2.0, 16.0)}, workers=1, chunk_size=4)
+    res = design("computed_torque", tmp_path / "d", duration=0.4,
+                 search=Search(samples=2, points=2, rounds=2, percentile=100, uncertainty=UNC,
+                               box={"Kp": (4.0, 64.0), "Kv": (2.0, 16.0)}),
+                 validation=Validation(samples=3), execution=Execution(workers=1, chunk_size=4))
     doc = json.loads((tmp_path / "d" / "design.json").read_text())
     assert doc["gains"] == res.gains and set(res.gains) == {"Kp", "Kv"}
     # recompute every gain point's worst case from the rounds' tables
@@ -61,7 +68,7 @@ def test_design_bad_input(tmp_path, capsys):
     with pytest.raises(InputError, match="controller = 'pd'"):
         design("pd", tmp_path)
     with pytest.raises(InputError, match="percentile"):
-        design("hybrid", tmp_path, percentile=0)
+        design("hybrid", tmp_path, search=Search(percentile=0))
     assert main(["design", "--out", str(tmp_path), "--kp", "5,1"]) == 2
     assert "0 < low < high" in capsys.readouterr().err
     assert main(["design", "--out", str(tmp_path), "--riccati", "hinf"]) == 2

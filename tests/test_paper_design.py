@@ -15,6 +15,9 @@ from jumpbot.errors import InputError  # noqa: E402
 from jumpbot.outputs import verify  # noqa: E402
 from jumpbot.paper_case import run_paper_case  # noqa: E402
 from jumpbot.studies.design import (  # noqa: E402
+    Execution,
+    Search,
+    Validation,
     design,
     design_answer,
     load_design,
@@ -31,9 +34,11 @@ def designed(tmp_path_factory):
     results = []
     for name, box in (("computed_torque", {"Kp": (4.0, 64.0), "Kv": (2.0, 16.0)}),
                       ("hybrid", {"Kp": (4.0, 64.0), "Kv": (2.0, 16.0), "Gamma": (1.0, 8.0)})):
-        results.append(design(name, root / name, duration=0.4, samples=2, points=2, rounds=1,
-                              validate=4, percentile=95, uncertainty=unc, box=box, workers=1,
-                              chunk_size=4))
+        results.append(design(name, root / name, duration=0.4,
+                              search=Search(samples=2, points=2, rounds=1, percentile=95,
+                                            uncertainty=unc, box=box),
+                              validation=Validation(samples=4),
+                              execution=Execution(workers=1, chunk_size=4)))
     write_comparison(results, root / "design.png")
     return root
 

@@ -53,7 +53,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..studies.design import design, write_comparison
+    from ..sim.tracking import ControllerSettings
+    from ..studies.design import Execution, Search, Validation, design, write_comparison
     box = {}
     for name, v in (("Kp", args.kp), ("Kv", args.kv), ("Gamma", args.gamma)):
         if v is not None:
@@ -63,14 +64,16 @@ def run(args) -> int:
     if args.riccati == "hinf" and args.rho is None:
         raise InputError("--riccati hinf needs --rho (the attenuation, > 0)")
     names = ("computed_torque", "hybrid") if args.controller == "both" else (args.controller,)
+    search = Search(samples=args.samples, seed=args.seed, box=box, points=args.points,
+                    rounds=args.rounds, percentile=args.percentile)
+    validation = Validation(samples=args.validate, threshold=args.threshold)
+    execution = Execution(scheduler=args.scheduler, workers=args.workers, progress=True,
+                          log=lambda s: print(s, file=sys.stderr, flush=True))
     results = []
     for name in names:
-        r = design(name, f"{args.out}/{name}", duration=args.duration, samples=args.samples,
-                   seed=args.seed, box=box, points=args.points, rounds=args.rounds,
-                   percentile=args.percentile, riccati=args.riccati, attenuation=args.rho,
-                   validate=args.validate, threshold=args.threshold,
-                   scheduler=args.scheduler, workers=args.workers, progress=True,
-                   log=lambda s: print(s, file=sys.stderr, flush=True))
+        controller = ControllerSettings(name, riccati=args.riccati, attenuation=args.rho)
+        r = design(controller, f"{args.out}/{name}", duration=args.duration, search=search,
+                   validation=validation, execution=execution)
         results.append(r)
         v = r.validation
         gains = ", ".join(f"{g} = {x:.4g}" for g, x in r.gains.items())

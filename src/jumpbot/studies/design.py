@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,8 @@ from ..outputs import atomic_write, atomic_write_text
 from .runner import connect, run_study
 from .spec import parse_study, study_toml
 
-__all__ = ["design", "DesignResult", "CLAIM_UNCERTAINTY", "GAINS", "load_design", "design_answer"]
+__all__ = ["design", "Search", "Validation", "Execution", "DesignResult", "CLAIM_UNCERTAINTY",
+           "GAINS", "DEFAULT_BOX", "load_design", "design_answer", "write_comparison"]
 
 CLAIM_UNCERTAINTY = {
     **{f"mass_{i}": {"range": [0.8, 1.2]} for i in (1, 2, 3)},
@@ -70,94 +72,226 @@ def _objective(values: np.ndarray, percentile: float) -> float:
     return float(np.percentile(v, percentile, method="higher"))
 
 
-def design(controller: str = "hybrid", out=None, *, robot: str = "paper",
-           duration: float = 20.0, samples: int = 16, seed: int = 0, uncertainty=None,
-           box: dict | None = None, points: int = 3, rounds: int = 2,
-           percentile: float = 95.0, metric: str = "rms_second_half",
-           riccati: str = "care", attenuation: float | None = None, validate: int = 100,
-           threshold: float = 0.05, chunk_size: int = 8, scheduler: str | None = None,
-           workers: int | None = None, progress: bool = False, log=None) -> DesignResult:
+@dataclass(frozen=True)
+class Search:
+    """How the gains are searched and scored.
+
+    Attributes
+    ----------
+    samples : int >= 1
+        Draws of the uncertainty per gain point (default 16), the same draws for every
+        point of a round (seed ``seed``).
+    seed : int
+        Seed of the search's draws (default 0; the validation draws with seed + 1000).
+    uncertainty : dict, optional
+        ``[vary]`` tables of uncertainty parameters (default :data:`CLAIM_UNCERTAINTY`).
+    box : dict, optional
+        {gain: (low, high)} of the first grid (default :data:`DEFAULT_BOX`, per gain).
+    points : int >= 2
+        Grid points per gain and round (default 3), log-spaced.
+    rounds : int >= 1
+        Rounds (default 2); each centres a grid of half the log step on the best point so
+        far.
+    percentile : float in (0, 100]
+        The objective: this percentile of ``metric`` over the draws (default 95; 100: the
+        worst case; a failed sample counts as infinite).
+    metric : str
+        The tracking metric (default ``rms_second_half``, rad).
+    """
+
+    samples: int = 16
+    seed: int = 0
+    uncertainty: dict | None = None
+    box: dict | None = None
+    points: int = 3
+    rounds: int = 2
+    percentile: float = 95.0
+    metric: str = "rms_second_half"
+
+    def __post_init__(self) -> None:
+        if not 0 < self.percentile <= 100:
+            raise InputError(f"percentile = {self.percentile!r}: must be in (0, 100]")
+        for name, lo in (("points", 2), ("rounds", 1), ("samples", 1)):
+            _whole(name, getattr(self, name), lo)
+
+
+@dataclass(frozen=True)
+class Validation:
+    """The out-of-sample check of the chosen gains.
+
+    Attributes
+    ----------
+    samples : int >= 0
+        Fresh draws (seed + 1000) the chosen gains are run on (default 100; 0: none).
+    threshold : float, rad
+        "Tracks well": the metric below it (default 0.05).
+    """
+
+    samples: int = 100
+    threshold: float = 0.05
+
+    def __post_init__(self) -> None:
+        _whole("validate", self.samples, 0)
+
+
+@dataclass(frozen=True)
+class Execution:
+    """Where and how the studies of a design run.
+
+    Attributes
+    ----------
+    chunk_size : int
+        Samples per study chunk, one Dask task each (default 8).
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a running Dask scheduler; default a LocalCluster, one for
+        every round and the validation.
+    workers : int, optional
+        LocalCluster worker processes (default: the cores).
+    progress : bool
+        A progress bar per study on stderr.
+    log : callable ``(str) -> None``, optional
+        Receives a line per round and one for the validation.
+    """
+
+    chunk_size: int = 8
+    scheduler: str | None = None
+    workers: int | None = None
+    progress: bool = False
+    log: Callable[[str], None] | None = None
+
+
+def _whole(name, v, lo):
+    if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+        raise InputError(f"{name} = {v!r}: must be a whole number >= {lo}")
+
+
+def _same(a, b) -> bool:
+    try:
+        return bool(np.array_equal(np.asarray(a), np.asarray(b)))
+    except (TypeError, ValueError):
+        return a == b
+
+
+def _controller(controller) -> tuple[str, str, float | None]:
+    """(name, riccati, attenuation) of ``controller``: a name, or a ControllerSettings of
+    which only these three may differ from the defaults (the search sets the gains)."""
+    from ..sim.tracking import ControllerSettings
+
+    if not isinstance(controller, ControllerSettings):
+        name, riccati, attenuation = controller, "care", None
+    else:
+        default = ControllerSettings(controller.name)
+        changed = [f.name for f in fields(ControllerSettings)
+                   if f.name not in ("name", "riccati", "attenuation")
+                   and not _same(getattr(controller, f.name), getattr(default, f.name))]
+        if changed:
+            raise InputError(f"controller: {', '.join(changed)} set; a design takes a "
+                             "ControllerSettings' name, riccati and attenuation only (the "
+                             "search sets Kp, Kv and Gamma, the rest stay at their defaults)")
+        name, riccati, attenuation = controller.name, controller.riccati, controller.attenuation
+    if name not in GAINS:
+        raise InputError(f"controller = {name!r}: must be one of {', '.join(GAINS)}")
+    return name, riccati, attenuation
+
+
+def design(controller="hybrid", out=None, *, robot: str = "paper", duration: float = 20.0,
+           search: Search | None = None, validation: Validation | None = None,
+           execution: Execution | None = None) -> DesignResult:
     """Search ``controller``'s gains (see the module docstring); results under ``out``.
 
     Parameters
     ----------
-    controller : {"hybrid", "computed_torque"}
+    controller : {"hybrid", "computed_torque"} or ControllerSettings
+        The controller whose gains are searched; a
+        :class:`~jumpbot.sim.tracking.ControllerSettings` gives the hybrid's Riccati form
+        and rho (``riccati``, ``attenuation``; default "care"), its other fields left at
+        their defaults.
     out : path
         Folder of the rounds, the validation study, design.json and design.png.
-    samples, seed : draws of the uncertainty per gain point during the search
-    uncertainty : dict, optional
-        ``[vary]`` tables of uncertainty parameters (default :data:`CLAIM_UNCERTAINTY`).
-    box : dict, optional
-        {gain: (low, high)} of the first grid (default :data:`DEFAULT_BOX`).
-    points, rounds : grid points per gain and per round, number of rounds
-    percentile : float in (0, 100]
-        The objective: this percentile of ``metric`` over the draws (100: the worst).
-    riccati, attenuation : the hybrid controller's Riccati form and rho ("hinf")
-    validate : int
-        Fresh draws (seed + 1000) the chosen gains are checked on (0: none).
-    threshold : float, rad
-        "Tracks well": ``metric`` below it.
+    robot : str
+        The robot of every tracking run (default "paper").
+    duration : float, s
+        Length of every tracking run (default 20; the default metric is over its second
+        half).
+    search : Search, optional
+        Draws, grid and objective (default :class:`Search`'s).
+    validation : Validation, optional
+        The out-of-sample check (default 100 fresh draws, threshold 0.05 rad).
+    execution : Execution, optional
+        Chunks, scheduler, workers, progress bar and log (default a LocalCluster on every
+        core, 8 samples a chunk, quiet).
     """
-    if controller not in GAINS:
-        raise InputError(f"controller = {controller!r}: must be one of {', '.join(GAINS)}")
-    if not 0 < percentile <= 100:
-        raise InputError(f"percentile = {percentile!r}: must be in (0, 100]")
-    for name, v, lo in (("points", points, 2), ("rounds", rounds, 1), ("samples", samples, 1),
-                        ("validate", validate, 0)):
-        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-            raise InputError(f"{name} = {v!r}: must be a whole number >= {lo}")
+    name, riccati, attenuation = _controller(controller)
+    search = Search() if search is None else search
+    validation = Validation() if validation is None else validation
+    execution = Execution() if execution is None else execution
+    for label, obj, cls in (("search", search, Search), ("validation", validation, Validation),
+                            ("execution", execution, Execution)):
+        if not isinstance(obj, cls):
+            raise InputError(f"{label} = {obj!r}: must be a jumpbot.studies.design.{cls.__name__}")
     if out is None:
         raise InputError("design needs an output folder (out=...)")
     out = Path(out)
-    box = {**DEFAULT_BOX, **(box or {})}
-    for g in GAINS[controller]:
+    box = {**DEFAULT_BOX, **(search.box or {})}
+    for g in GAINS[name]:
         lo, hi = box[g]
         if not 0 < lo < hi:
             raise InputError(f"{g} range ({lo}, {hi}): must be 0 < low < high")
-    unc = CLAIM_UNCERTAINTY if uncertainty is None else uncertainty
-    fixed = {"robot": robot, "controller": controller, "duration": float(duration),
+    unc = CLAIM_UNCERTAINTY if search.uncertainty is None else search.uncertainty
+    fixed = {"robot": robot, "controller": name, "duration": float(duration),
              "servo": True, "riccati": riccati}
     if attenuation is not None:
         fixed["attenuation"] = float(attenuation)
-    names = GAINS[controller]
+    names = GAINS[name]
     bounds = {g: tuple(map(float, box[g])) for g in names}
     out.mkdir(parents=True, exist_ok=True)
     # one cluster for every round and the validation (a LocalCluster starts in seconds)
-    client, cluster = connect(scheduler, workers)
-    address = scheduler or cluster.scheduler_address
+    client, cluster = connect(execution.scheduler, execution.workers)
+    address = execution.scheduler or cluster.scheduler_address
+    run = replace(execution, scheduler=address, workers=None)
     try:
-        return _design(controller, out, fixed, unc, names, bounds, samples, seed, points,
-                       rounds, percentile, metric, riccati, attenuation, validate, threshold,
-                       chunk_size, duration, address, progress, log)
+        history, best, best_val = _search(name, out, fixed, unc, names, bounds, search, run)
+        result = DesignResult(name, best, best_val, history)
+        if validation.samples:
+            _validate(result, out, fixed, unc, search, validation, run)
+        doc = {"controller": name, "gains": best, "search_objective": best_val,
+               "metric": search.metric, "percentile": search.percentile, "riccati": riccati,
+               "attenuation": attenuation, "samples": search.samples, "seed": search.seed,
+               "points": search.points, "rounds": search.rounds, "duration": duration,
+               "uncertainty": unc, "validation": result.validation, "history": history}
+        atomic_write_text(out / "design.json", json.dumps(doc, indent=2, default=str) + "\n")
+        return result
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
 
 
-def _design(controller, out, fixed, unc, names, bounds, samples, seed, points, rounds,
-            percentile, metric, riccati, attenuation, validate, threshold, chunk_size,
-            duration, scheduler, progress, log) -> DesignResult:
-    workers = None
+def _search(name, out, fixed, unc, names, bounds, search: Search, run: Execution):
+    """The search's rounds (one study each, in ``out / round-<k>``): (history, best gains,
+    best objective). ``bounds`` is updated round by round."""
     history = []
     best, best_val = None, math.inf
-    for k in range(rounds):
+    metric, points = search.metric, search.points
+    for k in range(search.rounds):
         vary = {g: {"grid": list(bounds[g]), "count": points, "scale": "log"} for g in names}
-        data = {"scenario": "track", "samples": samples, "seed": seed, "sampling": "lhs",
-                "chunk_size": chunk_size, "metrics": [metric, "peak_torque_ratio",
-                                                       "saturated_fraction"],
+        data = {"scenario": "track", "samples": search.samples, "seed": search.seed,
+                "sampling": "lhs", "chunk_size": run.chunk_size,
+                "metrics": [metric, "peak_torque_ratio", "saturated_fraction"],
                 "fixed": fixed, "vary": {**vary, **unc}}
         study = parse_study(data, source=f"design round {k + 1}")
-        if log:
-            log(f"design {controller}: round {k + 1}/{rounds}: "
-                + ", ".join(f"{g} in [{bounds[g][0]:.4g}, {bounds[g][1]:.4g}]" for g in names)
-                + f", {study.n_samples} runs")
-        res = run_study(study, out / f"round-{k + 1}", scheduler=scheduler, workers=workers,
-                        progress=progress, source_text=study_toml(data))
+        if run.log:
+            run.log(f"design {name}: round {k + 1}/{search.rounds}: "
+                    + ", ".join(f"{g} in [{bounds[g][0]:.4g}, {bounds[g][1]:.4g}]"
+                                for g in names)
+                    + f", {study.n_samples} runs")
+        res = run_study(study, out / f"round-{k + 1}", scheduler=run.scheduler,
+                        workers=run.workers, progress=run.progress,
+                        source_text=study_toml(data))
         df = res.results
         vals = df[metric].where(df["error"].isna(), np.inf).astype(float)
         scores = vals.groupby([df[g] for g in names]).apply(
-            lambda v: _objective(v.to_numpy(), percentile))
+            lambda v: _objective(v.to_numpy(), search.percentile))
         for key, sc in scores.items():
             key = key if isinstance(key, tuple) else (key,)
             history.append({"round": k + 1, **dict(zip(names, map(float, key), strict=True)),
@@ -171,37 +305,37 @@ def _design(controller, out, fixed, unc, names, bounds, samples, seed, points, r
             step = (math.log(bounds[g][1]) - math.log(bounds[g][0])) / (points - 1)
             c = math.log(best[g])
             bounds[g] = (math.exp(c - step / 2), math.exp(c + step / 2))
-    result = DesignResult(controller, best, best_val, history)
-    if validate:
-        data = {"scenario": "track", "samples": validate, "seed": seed + 1000,
-                "sampling": "lhs", "chunk_size": chunk_size,
-                "metrics": [metric, "rms", "peak_torque_ratio", "saturated_fraction"],
-                "fixed": {**fixed, **best}, "vary": dict(unc)}
-        study = parse_study(data, source="design validation")
-        if log:
-            log(f"design {controller}: validating "
+    return history, best, best_val
+
+
+def _validate(result: DesignResult, out, fixed, unc, search: Search, validation: Validation,
+              run: Execution) -> None:
+    """The chosen gains on fresh draws (``out / validate``): ``result.validation`` and
+    ``result.validation_table``."""
+    metric, best = search.metric, result.gains
+    data = {"scenario": "track", "samples": validation.samples, "seed": search.seed + 1000,
+            "sampling": "lhs", "chunk_size": run.chunk_size,
+            "metrics": [metric, "rms", "peak_torque_ratio", "saturated_fraction"],
+            "fixed": {**fixed, **best}, "vary": dict(unc)}
+    study = parse_study(data, source="design validation")
+    if run.log:
+        run.log(f"design {result.controller}: validating "
                 + ", ".join(f"{g} = {v:.4g}" for g, v in best.items())
-                + f" on {validate} fresh draws")
-        res = run_study(study, out / "validate", scheduler=scheduler, workers=workers,
-                        progress=progress, source_text=study_toml(data))
-        df = res.results
-        v = df[metric].where(df["error"].isna(), np.inf).astype(float).to_numpy()
-        result.validation = {
-            "samples": int(v.size), "failed": int(df["error"].notna().sum()),
-            "fraction_below_threshold": float(np.mean(v < threshold)),
-            "threshold": threshold, "percentile": percentile,
-            "objective": _objective(v, percentile), "median": float(np.median(v)),
-            "worst": float(np.max(v)),
-            "peak_torque_ratio_max": float(df["peak_torque_ratio"].max()),
-            "saturated_fraction_max": float(df["saturated_fraction"].max())}
-        result.validation_table = df
-    doc = {"controller": controller, "gains": best, "search_objective": best_val,
-           "metric": metric, "percentile": percentile, "riccati": riccati,
-           "attenuation": attenuation, "samples": samples, "seed": seed, "points": points,
-           "rounds": rounds, "duration": duration, "uncertainty": unc,
-           "validation": result.validation, "history": history}
-    atomic_write_text(out / "design.json", json.dumps(doc, indent=2, default=str) + "\n")
-    return result
+                + f" on {validation.samples} fresh draws")
+    res = run_study(study, out / "validate", scheduler=run.scheduler, workers=run.workers,
+                    progress=run.progress, source_text=study_toml(data))
+    df = res.results
+    v = df[metric].where(df["error"].isna(), np.inf).astype(float).to_numpy()
+    threshold = validation.threshold
+    result.validation = {
+        "samples": int(v.size), "failed": int(df["error"].notna().sum()),
+        "fraction_below_threshold": float(np.mean(v < threshold)),
+        "threshold": threshold, "percentile": search.percentile,
+        "objective": _objective(v, search.percentile), "median": float(np.median(v)),
+        "worst": float(np.max(v)),
+        "peak_torque_ratio_max": float(df["peak_torque_ratio"].max()),
+        "saturated_fraction_max": float(df["saturated_fraction"].max())}
+    result.validation_table = df
 
 
 def write_comparison(results: list[DesignResult], path, threshold: float = 0.05,
