@@ -53,17 +53,16 @@ def _weaker(robot, factor):
 
 def main() -> int:
     robot = jumpbot.load_robot("paper")
-    kw = dict(mesh=col.Mesh(), mu=0.8, apex=None, distance=None)
-    prob = col.build(robot, "height", **kw)
+    target, quiet = col.Target("height"), col.PlanSolver(progress=False)
+    prob = col.build(robot, target, quiet)
     print(f"paper height plan: {prob.x0.size} variables, {prob.lbg.size} constraints "
           f"(mesh {prob.mesh})")
-    x, info = col.solve(prob, progress=False)
+    x, info = col.solve(prob, quiet)
     print(f"  Ipopt cold   {info['solve_time_s']:7.2f} s  {info['iterations']:4d} iterations  "
           f"{info['status']:28s} jump height {1e3 * _jump_height(prob, x):.3f} mm")
-    near = col.build(_weaker(robot, 0.95), "height", **kw)
-    xn, infn = col.solve(near, progress=False)
-    xw, infw = col.solve(prob, x0=xn, lam_x0=infn["lam_x"], lam_g0=infn["lam_g"],
-                         progress=False)
+    near = col.build(_weaker(robot, 0.95), target, quiet)
+    xn, infn = col.solve(near, quiet)
+    xw, infw = col.solve(prob, quiet, x0=xn, lam_x0=infn["lam_x"], lam_g0=infn["lam_g"])
     print(f"  Ipopt warm   {infw['solve_time_s']:7.2f} s  {infw['iterations']:4d} iterations  "
           f"{infw['status']:28s} jump height {1e3 * _jump_height(prob, xw):.3f} mm "
           "(from the plan with 5 % less stall torque)")

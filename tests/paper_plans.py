@@ -8,5 +8,6 @@ from functools import lru_cache
 
 @lru_cache(maxsize=None)
 def paper_plan(objective: str, land_capture: float | None = None):
-    from jumpbot.planning import plan
-    return plan("paper", objective, progress=False, land_capture=land_capture)
+    from jumpbot.planning import PlanSolver, Target, plan
+    return plan("paper", Target(objective, land_capture=land_capture),
+                solver=PlanSolver(progress=False))

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import jumpbot
-from jumpbot.planning import InfeasibleTarget, Mesh, plan
+from jumpbot.options import Ground
+from jumpbot.planning import InfeasibleTarget, Mesh, PlanSolver, Target, plan
 
 from .paper_plans import paper_plan
 
@@ -61,7 +62,7 @@ def test_apex_target_plan_replays():
     """An apex target at least effort leaves the toe nearly at rest (the flight at its lower
     bound): the replay still lifts off at the planned time and reaches the apex, because
     the push-off's table runs on past the planned lift-off."""
-    p = plan("paper", "height", apex=0.172, progress=False)
+    p = plan("paper", Target("height", apex=0.172), solver=PlanSolver(progress=False))
     c = p.compare(p.replay())
     assert c["replayed"]["apex"] is not None, c["status"]
     assert abs(c["relative_error"]["apex"]) < 0.02, c
@@ -73,7 +74,7 @@ def test_soft_plan_replays_its_apex_and_landing_impulse():
     touchdown impulse (the simulator's sticking impact map) is the plan's (the planner's
     CasADi impact map), both to 2 %."""
     from jumpbot.jumps import jump_summary
-    p = plan("paper", "soft", apex=0.172, progress=False)
+    p = plan("paper", Target("soft", apex=0.172), solver=PlanSolver(progress=False))
     tr = p.replay()
     c = p.compare(tr)
     assert c["replayed"]["apex"] is not None, c["status"]
@@ -108,7 +109,8 @@ def test_reference_table_is_the_plans_interpolant(height_plan):
 def test_mesh_refinement_changes_optimum_little(height_plan):
     """The jump height and apex move less than 1 % from the default mesh to 2x (they moved
     4.2 % while the lift-off condition F_y = 0 sat on the stance's own last torque)."""
-    fine = plan("paper", "height", mesh=Mesh().refined(2), progress=False, warm=height_plan)
+    fine = plan("paper", "height", solver=PlanSolver(mesh=Mesh().refined(2), progress=False,
+                                                     warm=height_plan))
     assert fine.solver["success"]
     assert abs(fine.jump_height - height_plan.jump_height) < 0.01 * height_plan.jump_height
     assert abs(fine.apex - height_plan.apex) < 0.01 * height_plan.apex
@@ -116,9 +118,19 @@ def test_mesh_refinement_changes_optimum_little(height_plan):
 
 def test_infeasible_apex_reports_best_reachable(height_plan):
     with pytest.raises(InfeasibleTarget) as exc:
-        plan("paper", "height", apex=0.5, mesh=Mesh(8, 3, 4), progress=False, max_iter=300)
+        plan("paper", Target("height", apex=0.5),
+             solver=PlanSolver(mesh=Mesh(8, 3, 4), progress=False, max_iter=300))
     assert "0.5" in str(exc.value) and "best reachable apex" in str(exc.value)
     assert exc.value.best is not None and exc.value.best < 0.5
+
+
+def _plan_from_keywords(objective, apex=None, distance=None, mu=None, margin=0.0, mesh=None,
+                        q_start=None):
+    """plan("paper", ...) with the grouped objects built from loose keywords (inside the
+    caller's pytest.raises: a Target or PlanSolver refuses a bad field when it is built)."""
+    return plan("paper", Target(objective, apex=apex, distance=distance), q_start=q_start,
+                margin=margin, ground=None if mu is None else Ground(mu=mu),
+                solver=PlanSolver(mesh=mesh, progress=False))
 
 
 @pytest.mark.parametrize("kw, words", [
@@ -135,14 +147,14 @@ def test_infeasible_apex_reports_best_reachable(height_plan):
 ])
 def test_bad_input_one_line(kw, words):
     with pytest.raises(jumpbot.InputError) as exc:
-        plan("paper", progress=False, **kw)
+        _plan_from_keywords(**kw)
     msg = str(exc.value)
     assert words in msg and "\n" not in msg
 
 
 def test_robot_without_servos_refused():
     with pytest.raises(jumpbot.InputError, match="no actuator"):
-        plan("humanoid4", progress=False)
+        plan("humanoid4", solver=PlanSolver(progress=False))
 
 
 def test_cli_usage_errors_exit_2(tmp_path):

@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 
 import jumpbot
-from jumpbot.planning import plan
+from jumpbot.planning import PlanSolver, plan
 
 ROBOT = Path(__file__).resolve().parents[1] / "examples" / "robots" / "humanoid4_actuated.toml"
 
 
 @pytest.fixture(scope="module")
 def humanoid_height_plan():
-    return plan(jumpbot.load_robot(ROBOT), "height", progress=False)
+    return plan(jumpbot.load_robot(ROBOT), "height", solver=PlanSolver(progress=False))
 
 
 def test_robot_file_has_an_actuator_on_every_joint():

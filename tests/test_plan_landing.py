@@ -8,7 +8,7 @@ from __future__ import annotations
 import pytest
 
 from jumpbot.errors import InputError
-from jumpbot.planning import plan
+from jumpbot.planning import PlanSolver, Target, plan
 
 from .paper_plans import paper_plan
 from .test_default_landing import landing_problems
@@ -42,7 +42,7 @@ def test_without_land_capture_the_distance_plan_does_not_land(distance_plans):
 @pytest.mark.parametrize("bad", [-0.1, 0.5, True, float("nan")])
 def test_land_capture_bad_values(bad):
     with pytest.raises(InputError, match="land_capture"):
-        plan("paper", "distance", progress=False, land_capture=bad)
+        plan("paper", Target("distance", land_capture=bad), solver=PlanSolver(progress=False))
 
 
 def test_height_plan_with_land_capture_flies_to_touchdown_and_lands():
@@ -50,7 +50,7 @@ def test_height_plan_with_land_capture_flies_to_touchdown_and_lands():
     posture at rest, and its replay stands; without it the replay falls after the
     landing."""
     free = paper_plan("height")
-    p = plan("paper", "height", progress=False, land_capture=0.25)
+    p = plan("paper", Target("height", land_capture=0.25), solver=PlanSolver(progress=False))
     assert free.flight_ends == "apex" and p.flight_ends == "touchdown"
     assert p.jump_height <= free.jump_height
     tr = p.replay(duration=float(p.t[-1]) + 1.0)

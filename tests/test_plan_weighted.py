@@ -9,12 +9,14 @@ import pytest
 
 import jumpbot
 from jumpbot.errors import InputError
-from jumpbot.planning import Mesh, plan
+from jumpbot.planning import Mesh, PlanSolver, Target, plan
 from jumpbot.planning.collocation import joint_impulses
 from jumpbot.planning.equations import phase_functions
 from jumpbot.state import s_to_theta
 
 COARSE = Mesh(8, 3, 4)
+QUIET = PlanSolver(progress=False)
+COARSE_QUIET = PlanSolver(mesh=COARSE, progress=False)
 
 
 @pytest.mark.parametrize("name", ["paper", "humanoid4"])
@@ -45,9 +47,9 @@ def test_joint_impulses_match_the_impact_map(name):
 
 @pytest.fixture(scope="module")
 def soft_pair():
-    ground = plan("paper", "soft", apex=0.172, mesh=COARSE, progress=False)
-    joints = plan("paper", "weighted", weights={"joint_impulse": 1.0}, apex=0.172, mesh=COARSE,
-                  progress=False)
+    ground = plan("paper", Target("soft", apex=0.172), solver=COARSE_QUIET)
+    joints = plan("paper", Target("weighted", weights={"joint_impulse": 1.0}, apex=0.172),
+                  solver=COARSE_QUIET)
     return ground, joints
 
 
@@ -77,8 +79,8 @@ def test_the_plans_joint_impulses_are_the_impact_maps(soft_pair):
 @pytest.mark.parametrize("term", ["impulse", "joint_impulse"])
 def test_height_against_impulse_trades_off(term):
     """More weight on a landing term: a softer landing by that measure and a lower jump."""
-    plans = [plan("paper", "weighted", weights={"height": 1.0, term: w}, mesh=COARSE,
-                  progress=False) for w in (0.0, 30.0)]
+    plans = [plan("paper", Target("weighted", weights={"height": 1.0, term: w}),
+                  solver=COARSE_QUIET) for w in (0.0, 30.0)]
     assert all(p.solver["success"] for p in plans)
     measure = [float(np.sum((p.landing_impulse if term == "impulse"
                              else p.landing_joint_impulses) ** 2)) for p in plans]
@@ -92,12 +94,12 @@ def test_height_against_impulse_trades_off(term):
     ({"height": 0.0}, "at least one")])
 def test_bad_weights(weights, words):
     with pytest.raises(InputError, match=words):
-        plan("paper", "weighted", weights=weights, progress=False)
+        plan("paper", Target("weighted", weights=weights), solver=QUIET)
 
 
 def test_weights_only_for_the_weighted_objective():
     with pytest.raises(InputError, match="weights"):
-        plan("paper", "height", weights={"height": 1.0}, progress=False)
+        plan("paper", Target("height", weights={"height": 1.0}), solver=QUIET)
 
 
 def _cli(*args):

@@ -12,7 +12,7 @@ pytest.importorskip("casadi")
 
 import jumpbot  # noqa: E402
 from jumpbot.errors import InputError  # noqa: E402
-from jumpbot.planning import plan  # noqa: E402
+from jumpbot.planning import PlanSolver, plan  # noqa: E402
 from jumpbot.planning.collocation import Mesh  # noqa: E402
 from jumpbot.studies.scenarios import SCENARIOS  # noqa: E402
 from jumpbot.studies.spec import parse_study  # noqa: E402
@@ -39,7 +39,7 @@ def test_rows_are_the_plans_of_the_scaled_servos():
                 j0.actuator.stall_torque * row["stall"], rel=1e-15)
             assert j.actuator.no_load_speed == pytest.approx(
                 j0.actuator.no_load_speed * row.get("speed", 1.0), rel=1e-15)
-        p = plan(robot, "height", mesh=Mesh(*MESH), progress=False)
+        p = plan(robot, "height", solver=PlanSolver(mesh=Mesh(*MESH), progress=False))
         assert res["jump_height"] == pytest.approx(p.jump_height, rel=1e-6)
         assert res["apex"] == pytest.approx(p.apex, rel=1e-9)
         assert res["work_bound"] == pytest.approx(p.work_bound, rel=1e-9)

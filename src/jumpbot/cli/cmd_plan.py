@@ -89,7 +89,8 @@ def _weights(text):
 
 
 def run(args) -> int:
-    from ..planning import InfeasibleTarget, plan
+    from ..options import Ground
+    from ..planning import InfeasibleTarget, PlanSolver, Target, plan
 
     if args.mu <= 0:
         raise InputError(f"--mu = {args.mu}: must be > 0")
@@ -107,6 +108,8 @@ def run(args) -> int:
                                           "--weights height=1,impulse=10" if weights is None
                                           else "only --objective weighted takes them"))
     mesh = _mesh(args.mesh)
+    target = Target(args.objective, apex=args.apex, distance=args.distance, weights=weights,
+                    land_capture=args.land_capture)
     robot = robot_from_args(args)
     options = {k: getattr(args, k) for k in ("robot", "contact_body", "ignore", "objective",
                                                "apex", "distance", "mu", "mesh", "no_replay",
@@ -119,9 +122,8 @@ def run(args) -> int:
         with OutputFolder(args.out, command="plan", options=options, replaces=FILES) as folder:
             _progress(f"planning the {args.objective} jump of {robot.name} (Ipopt)...")
             t0 = time.perf_counter()
-            pl = plan(robot, args.objective, apex=args.apex, distance=args.distance,
-                      mu=args.mu, mesh=mesh, progress=False if args.quiet else 10,
-                      land_capture=args.land_capture, weights=weights)
+            pl = plan(robot, target, ground=Ground(mu=args.mu), solver=PlanSolver(
+                mesh=mesh, progress=False if args.quiet else 10))
             _progress(f"solved in {time.perf_counter() - t0:.2f} s ({pl.solver['status']}, "
                       f"{pl.solver['iterations']} iterations)")
             if not args.no_replay:

@@ -15,19 +15,18 @@ feed-forward torque.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..errors import InputError
 from ..model import Robot, load_robot
+from ..options import Ground
 from ..servo import servo_limits
 from . import collocation as _col
+from .collocation import OBJECTIVES, PlanSolver, Target
 
-__all__ = ["Plan", "plan", "OBJECTIVES", "InfeasibleTarget"]
-
-OBJECTIVES = ("height", "distance", "soft", "weighted")
+__all__ = ["Plan", "plan", "Target", "PlanSolver", "OBJECTIVES", "InfeasibleTarget"]
 
 
 class InfeasibleTarget(InputError):
@@ -193,8 +192,7 @@ class Plan:
         # the push-off's table runs on into the planned flight's first interval: the normal
         # force reaches 0 at the planned lift-off only in the limit, and a replay that has
         # not lifted off by the table's end would otherwise meet a reference at rest there
-        # (computed torque brakes, the normal force rises again, no lift-off: an apex target
-        # at least effort, which leaves the toe nearly at rest, never took off)
+        # (computed torque brakes, the normal force rises again, and it never lifts off)
         fl_idx = np.flatnonzero(ph == "flight")
         push = ph != "flight"
         push[fl_idx[:per_interval + 1]] = True
@@ -290,19 +288,19 @@ SPLIT = 1e-7
 """s: where two phases meet (a time the table holds twice) the second sample is put this
 much later. At lift-off the planned torque, and so the reference's acceleration, jumps: the
 quintic between the two samples makes that jump within SPLIT, so the replay lifts off at
-the planned instant (with one of the two samples dropped, the acceleration ramped over a
-whole sample interval and the replay lifted off up to a few tenths of a millisecond late).
-The second sample's angles and rates are carried on from the first's over SPLIT (the two
-phases' agree only to the solver's tolerance, and a difference e over SPLIT would ask for
-an acceleration of order e / SPLIT^2)."""
+the planned instant (with one of the two samples dropped the acceleration would ramp over a
+whole sample interval and the replay lift off late). The second sample's angles and rates
+are carried on from the first's over SPLIT (the two phases' agree only to the solver's
+tolerance, and a difference e over SPLIT would ask for an acceleration of order
+e / SPLIT^2)."""
 
 
 def _split(t, q, qd, qdd, tau):
     """(t, q, qd, qdd, tau) with every repeated time moved SPLIT later, its angles and rates
     continued from the sample before (the mean of the two accelerations over SPLIT); a
     repeated sample whose accelerations agree with the one before is dropped instead (where
-    the flat foot rolls onto its tip: split there too, the roll's event landed inside the
-    SPLIT and its sample showed the centre of pressure 0.07 mm past the tip)."""
+    the flat foot rolls onto its tip, the torque continuous: a split there would put the
+    roll's event inside the SPLIT, its sample showing the centre of pressure past the tip)."""
     t, q, qd, qdd, tau = (np.array(a, dtype=float) for a in (t, q, qd, qdd, tau))
     rep = np.flatnonzero(np.diff(t) <= 1e-12)
     same = np.all(np.abs(qdd[rep + 1] - qdd[rep]) <= 1e-6 * (1.0 + np.abs(qdd[rep])), axis=1)
@@ -373,53 +371,37 @@ def _make_plan(prob, x, info, robot: Robot) -> Plan:
         x=x)
 
 
-def _check_target(name, v):
-    if v is None:
-        return None
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(v) or v <= 0:
-        raise InputError(f"{name} = {v!r}: must be a finite number > 0 (m)")
-    return float(v)
-
-
-def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float | None = None,
-         distance: float | None = None, mu: float | None = None, mesh: _col.Mesh | None = None,
-         q_start=None, q_land=None, margin: float = 0.0, progress: bool | int = True,
-         warm: Plan | None = None, max_iter: int = 3000, tol: float = 1e-8,
-         land_capture: float | None = None, weights: dict | None = None) -> Plan:
+def plan(robot: Robot | str = "paper", target: Target | str = "height", *, q_start=None,
+         q_land=None, margin: float = 0.0, ground: Ground | None = None,
+         solver: PlanSolver | None = None) -> Plan:
     """Plan a jump of ``robot`` within its servo limits (Hermite-Simpson collocation, Ipopt).
 
     Parameters
     ----------
     robot : Robot or str (a built-in name or a robot file)
-    objective : {"height", "distance", "soft"}
-        ``height``: the highest jump, the COM's rise in flight (apex minus lift-off height),
-        the flight ending at the apex; with ``apex``: the COM apex height ``apex`` (m above
-        the ground) at the least effort (integral of the squared torques). ``distance``:
-        the farthest touchdown of the foot tip (m from the start tip), landing in the
-        posture ``q_land`` (default: the start posture) at rest; with ``distance``: that
-        distance at least effort. ``soft``: the least landing impulse (sticking map) with
-        the COM apex at least ``apex`` (required) and the distance ``distance`` if given.
-        ``weighted``: the objectives together, ``weights`` a dict of non-negative weights
-        of ``height`` and ``distance`` (per the chain's reach, maximised), ``impulse`` (the
-        squared touchdown impulse) and ``joint_impulse`` (the sum of the squared touchdown
-        impulses through the joints; both per (M sqrt(g reach))^2, minimised), the flight
-        ending at touchdown and the COM rising at least 10 mm; ``apex`` (a least apex) and
-        ``distance`` (a target) constrain it where given. ``{"joint_impulse": 1}`` with an
-        ``apex`` is the softest landing for the joints.
-    mu : friction coefficient of the ground (default :data:`jumpbot.jumps.DEFAULT_MU`)
-    mesh : :class:`~jumpbot.planning.collocation.Mesh` (intervals per phase)
-    q_start : (m,) rad or None: the start posture (at rest, foot flat); None: free
-    margin : fraction of the servo envelope kept in reserve for the tracking controller
-    progress : True (a line per Ipopt iteration on stderr), an int k (every k-th), False
-    warm : a Plan of the same robot and objective to start from (its mesh may differ)
-    land_capture : None, or a fraction c in [0, 0.5): after the touchdown impulse the
-        COM's capture point (linear inverted pendulum) lies within [c, 1 - c] of the foot's
-        length from the tip, over the foot once it comes down flat. A height plan with it
-        flies on to the touchdown (landing in ``q_land``, default the start posture, at
-        rest) instead of ending at its apex. Without it a plan lands wherever its objective
-        puts the COM (the replays of paper's plans then tip or fall after the landing); with
-        0.25 paper's height and distance plans replay and stand.
+    target : Target or str
+        What the jump must do (:class:`~jumpbot.planning.Target`: the objective, apex and
+        distance targets, weights, the landing's capture point); a string is the objective
+        alone, ``"height"`` (default), ``"distance"``, ``"soft"`` (needs an apex: use a
+        Target) or ``"weighted"`` (needs weights).
+    q_start : (m,) rad or None
+        The start posture (at rest, foot flat); None: free.
+    q_land : (m,) rad or None
+        The joint angles at touchdown of a distance plan or a landing height plan
+        (``target.land_capture``); default the start posture. Soft and weighted plans land
+        free.
+    margin : float in [0, 0.5)
+        Fraction of the servo envelope kept in reserve for the tracking controller.
+    ground : Ground, optional
+        Its friction coefficient ``mu`` (default :data:`jumpbot.options.DEFAULT_MU`). The
+        planner needs mu > 0 (a whole jump takes mu >= 0, or None: unlimited): its contact
+        forces and landing impulse keep strictly inside the cone, (1 - friction_margin) mu
+        (:class:`~jumpbot.planning.Transcription`). It plans the sticking touchdown with
+        restitution 0 only (another ``restitution`` or ``contact`` is refused).
+    solver : PlanSolver, optional
+        The mesh, the warm start (a plan of a robot with as many links), Ipopt's iteration
+        cap and tolerance, and the progress lines (default :class:`PlanSolver`'s: the
+        default mesh, 3000 iterations, tol 1e-8, a line per iteration on stderr).
 
     Raises
     ------
@@ -429,11 +411,16 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
         A target ``apex`` or ``distance`` the robot cannot reach; the message and the
         ``best`` attribute give the best reachable value.
     """
-    from ..jumps import DEFAULT_MU
-
     robot = load_robot(robot)
-    if not isinstance(objective, str) or objective not in OBJECTIVES:
-        raise InputError(f"objective = {objective!r}: must be one of {', '.join(OBJECTIVES)}")
+    target = Target(target) if isinstance(target, str) or target is None else target
+    if not isinstance(target, Target):
+        raise InputError(f"target = {target!r}: must be a jumpbot.planning.Target or an "
+                         f"objective ({', '.join(OBJECTIVES)})")
+    ground = Ground() if ground is None else ground
+    solver = PlanSolver() if solver is None else solver
+    if not isinstance(solver, PlanSolver):
+        raise InputError(f"solver = {solver!r}: must be a jumpbot.planning.PlanSolver")
+    objective = target.objective
     if robot.n < 2:
         raise InputError(f"robot {robot.name!r}: one link; a jump plan needs n >= 2 links")
     if robot.has_com_offset:
@@ -448,48 +435,9 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
         raise InputError(f"robot {robot.name!r}: joint {k + 1} ({robot.joints[k].name}) has no "
                          "actuator (stall_torque, no_load_speed): a jump plan needs servo "
                          "limits on every joint")
-    apex = _check_target("apex", apex)
-    distance = _check_target("distance", distance)
-    if objective == "height" and distance is not None:
-        raise InputError("distance: only the distance and soft objectives take it")
-    if objective == "distance" and apex is not None:
-        raise InputError("apex: the distance objective does not take it (use soft)")
-    if objective == "weighted":
-        from .collocation import WEIGHTS
-        if not isinstance(weights, dict) or not weights:
-            raise InputError(f"weights = {weights!r}: the weighted objective needs a dict of "
-                             f"weights of {', '.join(WEIGHTS)}")
-        for k, v in weights.items():
-            if k not in WEIGHTS:
-                raise InputError(f"weights: {k!r} is not a term; the terms are "
-                                 f"{', '.join(WEIGHTS)}")
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                    or v < 0:
-                raise InputError(f"weights[{k!r}] = {v!r}: must be a finite number >= 0")
-        if not any(v > 0 for v in weights.values()):
-            raise InputError(f"weights = {weights!r}: at least one weight must be > 0")
-        weights = {k: float(v) for k, v in weights.items()}
-    elif weights is not None:
-        raise InputError("weights: only the weighted objective takes them")
-    if objective == "soft" and apex is None:
-        raise InputError("apex = None: the soft objective needs the apex (m) the jump must "
-                         "reach (softest landing of which jump?)")
-    mu = DEFAULT_MU if mu is None else mu
-    if isinstance(mu, bool) or not isinstance(mu, (int, float)) or not math.isfinite(mu) \
-            or mu <= 0:
-        raise InputError(f"mu = {mu!r}: must be a finite number > 0")
+    _col.ground_mu(ground)
     if not isinstance(margin, (int, float)) or not 0.0 <= margin < 0.5:
         raise InputError(f"margin = {margin!r}: must be a number in [0, 0.5)")
-    if land_capture is not None:
-        if isinstance(land_capture, bool) or not isinstance(land_capture, (int, float)) \
-                or not 0.0 <= land_capture < 0.5:
-            raise InputError(f"land_capture = {land_capture!r}: must be None or a fraction "
-                             "in [0, 0.5) of the foot's length")
-        land_capture = float(land_capture)
-    mesh = _col.Mesh() if mesh is None else mesh
-    if not isinstance(mesh, _col.Mesh) or min(mesh.flat, mesh.stance, mesh.flight) < 2:
-        raise InputError(f"mesh = {mesh!r}: must be a jumpbot.planning.Mesh with >= 2 "
-                         "intervals per phase")
     m = robot.n - 1
     lo, hi = robot.joint_lower, robot.joint_upper
     for name, q in (("q_start", q_start), ("q_land", q_land)):
@@ -501,61 +449,42 @@ def plan(robot: Robot | str = "paper", objective: str = "height", *, apex: float
                                  f"{hi.tolist()} rad")
     q_start = None if q_start is None else np.asarray(q_start, dtype=float)
     q_land = None if q_land is None else np.asarray(q_land, dtype=float)
-    guess = None
-    if warm is not None:
-        if not isinstance(warm, Plan) or warm.robot.n != robot.n:
-            raise InputError("warm: must be a Plan of a robot with the same number of links")
-        guess = _guess_from(warm, mesh)
+    warm = solver.warm
+    if warm is not None and (not isinstance(warm, Plan) or warm.robot.n != robot.n):
+        raise InputError("warm: must be a Plan of a robot with the same number of links")
     if q_land is None and (objective == "distance"
-                           or (objective == "height" and land_capture is not None)):
+                           or (objective == "height" and target.land_capture is not None)):
         q_land = "start"
-    prob = _col.build(robot, objective, mesh=mesh, mu=float(mu), apex=apex, distance=distance,
-                      q_start=q_start, q_land=q_land, margin=float(margin), guess=guess,
-                      land_capture=land_capture, weights=weights)
-    x, info = _col.solve(prob, max_iter=max_iter, tol=tol, progress=progress,
-                         label=f"plan {objective}")
+    prob = _col.build(robot, target, solver, ground, q_start=q_start, q_land=q_land,
+                      margin=float(margin))
+    x, info = _col.solve(prob, solver, label=f"plan {objective}")
     if not info["success"] or info["max_violation"] > 1e-6:
-        target = apex if objective == "height" else distance
-        if target is not None or objective == "soft":
-            raise _infeasible(robot, objective, apex, distance, mu, mesh, q_start, margin,
-                              progress, info, land_capture)
+        goal = target.apex if objective == "height" else target.distance
+        if goal is not None or objective == "soft":
+            raise _infeasible(robot, target, ground, solver, q_start, margin, info)
         raise InputError(f"jump plan of {robot.name!r} ({objective}): Ipopt did not converge "
                          f"({info['status']}, {info['iterations']} iterations, constraint "
                          f"violation {info['max_violation']:.2g}); try another mesh or q_start")
     return _make_plan(prob, x, info, robot)
 
 
-def _infeasible(robot, objective, apex, distance, mu, mesh, q_start, margin, progress, info,
-                land_capture=None):
-    """The best reachable value of the quantity a target asked for, as an InfeasibleTarget."""
+def _infeasible(robot, target, ground, solver, q_start, margin, info):
+    """The best reachable value of the quantity a target asked for, as an InfeasibleTarget
+    (solved on the same mesh, from the first guess, at the default iteration cap)."""
+    fresh = PlanSolver(mesh=solver.mesh, progress=solver.progress)
+    objective, apex, distance = target.objective, target.apex, target.distance
     if objective == "height" or (objective == "soft" and distance is None):
-        prob = _col.build(robot, "height", mesh=mesh, mu=mu, apex=None, distance=None,
-                          q_start=q_start, margin=margin, measure="apex")
-        x, inf2 = _col.solve(prob, progress=progress, label="plan best apex")
+        prob = _col.build(robot, Target("height"), fresh, ground, q_start=q_start,
+                          margin=float(margin),
+                          transcription=replace(_col.TRANSCRIPTION, measure="apex"))
+        x, inf2 = _col.solve(prob, fresh, label="plan best apex")
         best = _make_plan(prob, x, inf2, robot)
         what, asked, value = "apex", apex, best.apex
     else:
-        best = plan(robot, "distance", mu=mu, mesh=mesh, q_start=q_start, margin=margin,
-                    progress=progress, land_capture=land_capture)
+        best = plan(robot, Target("distance", land_capture=target.land_capture),
+                    q_start=q_start, margin=margin, ground=ground, solver=fresh)
         what, asked, value = "distance", distance, best.distance
     raise InfeasibleTarget(
         f"{what} = {asked:g} m: not reachable by {robot.name!r} within its servo limits "
         f"(Ipopt: {info['status']}); the best reachable {what} is {value:.4g} m",
         best=value, best_plan=best)
-
-
-def _guess_from(warm: Plan, mesh: _col.Mesh) -> dict:
-    """A start for the NLP from another plan, resampled onto ``mesh``'s points."""
-    out = {}
-    for p in _col.PHASES:
-        idx = np.flatnonzero(warm.phase == p)
-        tt = warm.t[idx] - warm.t[idx][0]
-        T = warm.durations[p]
-        K = 2 * mesh.of(p) + 1
-        tn = np.linspace(0.0, T, K)
-
-        def res(a, tn=tn, tt=tt):
-            return np.array([np.interp(tn, tt, a[:, i]) for i in range(a.shape[1])])
-
-        out[p] = (T, res(warm.s[idx]), res(warm.sd[idx]), res(warm.tau[idx]))
-    return out
