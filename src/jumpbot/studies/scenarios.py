@@ -543,7 +543,8 @@ class PlanScenario(Scenario):
                 "apex": apex if apex > 0 else None, "mu": float(row.get("mu", fixed["mu"]))}
 
     def run(self, fixed, rows, metrics, threads=1):
-        from ..planning import plan
+        from ..options import Ground
+        from ..planning import PlanSolver, Target, plan
         from ..planning.collocation import Mesh
         mesh = Mesh(*fixed["mesh"])
         runs, errs = self.build_all(fixed, rows)
@@ -553,8 +554,9 @@ class PlanScenario(Scenario):
                 out.append({**_nan_metrics(metrics), "valid": False, "error": err})
                 continue
             try:
-                p = plan(kw["robot"], kw["objective"], apex=kw["apex"], mu=kw["mu"], mesh=mesh,
-                         progress=False)
+                p = plan(kw["robot"], Target(kw["objective"], apex=kw["apex"]),
+                         ground=Ground(mu=kw["mu"]),
+                         solver=PlanSolver(mesh=mesh, progress=False))
             except JumpbotError as exc:
                 out.append({**_nan_metrics(metrics), "valid": False,
                             "error": " ".join(str(exc).split())})
