@@ -84,8 +84,7 @@ class Uncertainty:
         ``coulomb`` against its motion otherwise, the switches found as events
         (:func:`jumpbot.track` and studies on the compiled path; not in whole jumps). The
         smoothed law near qd = 0 is a damper of coulomb / coulomb_velocity N m s/rad: stiff,
-        so the exact law is much cheaper to integrate (a Section 4 hybrid run with 0.01 N m:
-        2,008 steps instead of 19,704; with ``dense_output`` 351).
+        so the exact law is much cheaper to integrate.
     """
 
     mass: float | tuple[float, ...] = 1.0

@@ -142,9 +142,10 @@ def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.
         run_status = dopri.STATUS[int(status)]
     traj = _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y,
                      ev_y_after, int(n_ev), info, _k.start_context(phase, flat_angle))
+    found = tuple(validity.check(true_robot, traj, ground.mu))
+    info = {**traj.info, "wall_time_s": time.perf_counter() - t_start}
     traj = dataclasses.replace(traj, status=run_status, summary=jump_summary(traj),
-                               validity=tuple(validity.check(true_robot, traj, ground.mu)))
-    traj.info["wall_time_s"] = time.perf_counter() - t_start
+                               validity=found, info=info)
     if status not in (dopri.OK, dopri.TERMINAL):
         extra = {dopri.STEP_LIMIT: f" ({solver.max_steps} steps)",
                  dopri.EVENT_CAP: f" ({solver.max_events} events)"}.get(int(status), "")
