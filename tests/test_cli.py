@@ -362,18 +362,15 @@ def test_compile_notice_when_the_numba_cache_is_missing(monkeypatch, tmp_path, c
     assert cli._numba_cache_present() is True
 
 
-@pytest.mark.parametrize("orig, args", [
-    (["python", "-m", "jumpbot", "impact", "--json"], ["impact", "--json"]),
-    (["/v/bin/python", "/v/bin/jumpbot", "robots"], ["robots"]),
-    (["python", "-m", "pytest", "-q"], None),
-    (["python", "-c", "import jumpbot"], None),
-    (["python"], None),
-])
-def test_the_notice_is_only_for_the_jumpbot_command(monkeypatch, orig, args):
-    from jumpbot import errors
+def test_the_notice_is_only_for_the_jumpbot_command(monkeypatch, tmp_path, capsys):
+    """main() called from Python (argv given) never prints it; ``import jumpbot`` neither
+    (tests/test_architecture.py): only the command line's main() does."""
+    import jumpbot.cli as cli
 
-    monkeypatch.setattr(sys, "orig_argv", orig)
-    assert errors._command_line_args() == args
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))  # an empty cache
+    monkeypatch.setattr(cli, "_notice_checked", False)
+    code, out, err = run(capsys, "impact", "--theta", "0.8,1.2,1.5", "--com-vel", "0,-1")
+    assert code == 0 and cli.COMPILE_NOTICE not in err
 
 
 def test_a_bug_is_one_line_on_the_command_line(monkeypatch, capsys):

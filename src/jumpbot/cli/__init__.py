@@ -96,11 +96,30 @@ COMPILE_NOTICE = "jumpbot: compiling jumpbot's numba kernels (first run only, ab
 _notice_checked = False
 
 
-def _compile_notice(command: str) -> None:
-    """One line on stderr when the kernels are about to compile (about 30 s of silence).
+def _compiled_in_this_process() -> bool:
+    """Whether this process compiled some jumpbot kernel rather than load it from the cache.
 
-    Checked once per process: by :func:`early_compile_notice` while ``import jumpbot``
-    starts (some kernels compile at import), else by :func:`main`.
+    The kernels with an explicit signature compile while ``import jumpbot`` runs, before
+    :func:`main` (and write the cache as they do), so the cache folders alone cannot tell a
+    first run once the package is imported; numba counts every compile that missed its
+    cache (``Dispatcher.stats.cache_misses``).
+    """
+    from numba.core.dispatcher import Dispatcher
+
+    for name, module in list(sys.modules.items()):
+        if not name.startswith("jumpbot.kernels.") or module is None:
+            continue
+        for obj in list(vars(module).values()):
+            if isinstance(obj, Dispatcher) and any(obj.stats.cache_misses.values()):
+                return True
+    return False
+
+
+def _compile_notice(command: str) -> None:
+    """One line on stderr when the kernels compile (about 30 s of silence on a first run).
+
+    Checked once per process, by :func:`main` run from the command line, before the
+    command runs: when numba's cache holds no jumpbot kernel, or this process compiled one.
     """
     global _notice_checked
     if _notice_checked:
@@ -109,16 +128,16 @@ def _compile_notice(command: str) -> None:
     if command == "robots":  # lists robot files; compiles nothing
         return
     try:
-        present = _numba_cache_present()
-    except OSError:  # pragma: no cover - an unreadable package folder: say nothing
+        first_run = not _numba_cache_present() or _compiled_in_this_process()
+    except (OSError, ImportError):  # pragma: no cover - an unreadable folder: say nothing
         return
-    if not present:
+    if first_run:
         print(COMPILE_NOTICE, file=sys.stderr, flush=True)
 
 
 def early_compile_notice(args: list[str]) -> None:
-    """The notice for the command line ``jumpbot ARGS``, called from :mod:`jumpbot.errors`
-    before the rest of the package (and its kernels) is imported."""
+    """The compile notice for the command line ``jumpbot ARGS`` (nothing for ``--help``,
+    ``--version`` or an unknown command), without parsing the arguments."""
     if any(a in ("-h", "--help", "--version") for a in args):
         return
     command = next((a for a in args if not a.startswith("-")), None)
