@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import RobotFileError
+from .errors import InputError, RobotFileError
 
 __all__ = ["Actuator", "Link", "Joint", "Robot", "load_robot", "builtin_robots", "robot_from_dict"]
 
@@ -341,14 +341,14 @@ class Robot:
     def to_mjcf(self) -> str:
         """The robot as MJCF text for MuJoCo (planar root, limits, motors): see
         :func:`jumpbot.robot_files.to_mjcf`."""
-        from .robot_files import to_mjcf
+        from .robot_files import to_mjcf  # the file formats sit above the model: on demand
 
         return to_mjcf(self)
 
     def to_urdf(self) -> str:
         """The robot as URDF text for Pinocchio/ROS (planar root joint, limits, effort and
         velocity); URDF has no gravity: see :func:`jumpbot.robot_files.to_urdf`."""
-        from .robot_files import to_urdf
+        from .robot_files import to_urdf  # the file formats sit above the model: on demand
 
         return to_urdf(self)
 
@@ -767,8 +767,6 @@ def load_robot(name_or_path: str | Path | Robot, contact=None, ignore=()) -> Rob
         suffix = Path(str(name_or_path)).suffix.lower() if isinstance(name_or_path,
                                                                         (str, Path)) else ""
         if suffix not in (".xml", ".mjcf", ".urdf"):
-            from .errors import InputError
-
             what = "contact" if contact is not None else "ignore"
             raise InputError(f"{what} = {_show(contact if contact is not None else ignore)}: "
                              "applies to MJCF and URDF files only (a TOML robot already "
@@ -794,7 +792,7 @@ def load_robot(name_or_path: str | Path | Robot, contact=None, ignore=()) -> Rob
         source = str(path)
         suffix = path.suffix.lower()
         if suffix in (".xml", ".mjcf", ".urdf"):  # MuJoCo's or Pinocchio's own parser
-            from . import robot_files
+            from . import robot_files  # the file formats sit above the model: on demand
 
             reader = robot_files.from_urdf if suffix == ".urdf" else robot_files.from_mjcf
             return reader(path, source, contact=contact, ignore=ignore)

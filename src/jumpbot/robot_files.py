@@ -47,6 +47,9 @@ import math
 from dataclasses import dataclass
 from xml.sax.saxutils import quoteattr
 
+from .errors import InputError, RobotFileError
+from .model import Actuator, Joint, Link, Robot
+
 __all__ = ["FileMap", "to_mjcf", "to_urdf", "from_mjcf", "from_urdf"]
 
 
@@ -73,9 +76,6 @@ def _unique(base: str, taken: set[str]) -> str:
 
 
 def _check(robot):
-    from .errors import RobotFileError
-    from .model import Robot
-
     if not isinstance(robot, Robot):
         raise RobotFileError(f"robot = {type(robot).__name__}: must be a jumpbot.Robot "
                              "(load one with jumpbot.load_robot)")
@@ -253,8 +253,6 @@ def to_urdf(robot) -> str:
 # --------------------------------------------------------------------------------------
 
 def _err(source: str, what: str):
-    from .errors import RobotFileError
-
     return RobotFileError(f"{source}: {' '.join(str(what).split())}")
 
 
@@ -272,8 +270,6 @@ def _chain_to_robot(source, name, gravity, stance_pivot, links, joints, root_axi
     the robot.
     """
     import numpy as np
-
-    from .model import Joint, Link, Robot
 
     axes = ([("root", np.asarray(root_axis, float))] if root_axis is not None else []) + [
         (j[0], np.asarray(j[1], float)) for j in joints]
@@ -493,8 +489,6 @@ def _contact_spec(source, contact):
 
 
 def _input(msg):
-    from .errors import InputError
-
     return InputError(" ".join(msg.split()))
 
 
@@ -608,8 +602,6 @@ def from_mjcf(path, source: str | None = None, contact=None, ignore=()):
     """
     import mujoco
     import numpy as np
-
-    from .model import Actuator
 
     source = str(path) if source is None else source
     try:
@@ -773,8 +765,6 @@ def from_urdf(path, source: str | None = None, gravity: float = 9.81, contact=No
     """
     import numpy as np
     import pinocchio as pin
-
-    from .model import Actuator
 
     source = str(path) if source is None else source
     try:
