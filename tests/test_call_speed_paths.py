@@ -111,10 +111,14 @@ def test_packs_are_not_looked_up_again_for_the_same_robot(monkeypatch):
     jumpbot.forward_dynamics(robot, "flight", theta, omega, tau)  # the latest robot now
 
     def boom(robot):
-        raise AssertionError("packs() called again")
+        raise AssertionError("packs built again")
 
-    for mod in (dyn, flight, stance, flat):
-        monkeypatch.setattr(mod, "packs", boom)
+    class NoLookUp(dict):
+        def get(self, *args):
+            raise AssertionError("packs looked up again")
+
+    monkeypatch.setattr(packs_mod, "_build", boom)
+    monkeypatch.setattr(packs_mod, "_TABLE", NoLookUp())
     jumpbot.forward_dynamics(robot, "flight", theta, omega, tau)
     th, om, ta = _state(robot, 2, "flat")
     jumpbot.forward_dynamics(robot, "stance", th, om, ta)
@@ -134,7 +138,7 @@ def test_alternating_robots_never_mix_packs():
         for r in (a, b, c, a, a, b):
             _same(jumpbot.forward_dynamics(r, "stance", th, om, np.r_[0.5, ta] if r is c
                                            else ta), ref[r.name])
-    assert packs_mod.LAST[0][0] is b
+    assert len({id(packs_mod.packs(r)) for r in (a, b, c)}) == 3
 
 
 @pytest.mark.parametrize("case", [

@@ -38,7 +38,6 @@ import numpy as np
 from ._checks import as_vector, broadcast_batch
 from .errors import InputError
 from .kernels import impact as _k
-from .kernels.packs import LAST as _LAST
 from .kernels.packs import packs
 from .model import Robot
 
@@ -343,7 +342,7 @@ def _lean_impact():
     # which names the problem.
     empty, new, setter = np.empty, object.__new__, Impact.data.__set__
     one_f, one_s = _k.impact_one_frictionless, _k.impact_one_sticking
-    packs_of, last = packs, _LAST
+    packs_of = packs
     general, separating = _impact_general, _separating_error
     FR, ST = "frictionless", "sticking"
 
@@ -385,9 +384,7 @@ def _lean_impact():
         """
         status = -1
         try:
-            r, p = last[0]  # the latest robot's packs: one `is` test in the common case
-            if r is not robot:
-                p = packs_of(robot)
+            p = packs_of(robot)
             pack, size = p.impact, p.impact_size
             out = empty(size)
             if (model is FR or model == FR) and mu is None:

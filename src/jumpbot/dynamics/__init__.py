@@ -15,7 +15,6 @@ import numpy as np
 from .._checks import as_vector
 from ..errors import InputError
 from ..kernels import chain as _kernels
-from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
 from ..model import Robot
 from . import flat, flight, generalized, stance
@@ -130,9 +129,7 @@ def forward_dynamics(robot: Robot, phase: str, theta, omega, tau, com_vel=None) 
         # names the problem. theta.ndim first: numba takes ~50 us to refuse a batch.
         if theta.ndim == 1:
             code = _CODES[phase]
-            r, p = _LAST[0]
-            if r is not robot:
-                p = packs(robot)
+            p = packs(robot)
             n = p.n
             if code == 0:
                 out = _empty(n)

@@ -13,7 +13,6 @@ import numpy as np
 from .._checks import as_vector
 from ..errors import InputError
 from ..kernels import chain as _kernels
-from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
 from ..model import Robot
 from . import terms as _terms
@@ -90,9 +89,7 @@ def accelerations(robot: Robot, theta, omega, tau):
         # single float64 state: one compiled call that checks sizes, finiteness and the
         # foot (anything else, or anything wrong, takes the checked path below)
         if theta.ndim == 1:
-            r, p = _LAST[0]
-            if r is not robot:
-                p = packs(robot)
+            p = packs(robot)
             n = p.n
             out = _empty(n + 6)
             _stance_into(theta, omega, tau, p.stance_CS, 1, out)

@@ -13,7 +13,6 @@ import numpy as np
 from .._checks import as_vector, broadcast_batch
 from ..errors import InputError
 from ..kernels import chain as _kernels
-from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
 from ..model import Robot
 from . import terms as _terms
@@ -70,9 +69,7 @@ def accelerations(robot: Robot, theta, omega, tau) -> tuple[np.ndarray, np.ndarr
         # single float64 state: one compiled call that also checks sizes and finiteness
         # (theta.ndim first: a batch would cost numba ~50 us to refuse)
         if theta.ndim == 1:
-            r, p = _LAST[0]
-            if r is not robot:
-                p = packs(robot)
+            p = packs(robot)
             out = _empty(p.n)
             _flight_into(theta, omega, tau, p.flight_KI, out)
             return out, robot.free_fall_acceleration

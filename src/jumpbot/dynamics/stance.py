@@ -14,7 +14,6 @@ import numpy as np
 from .._checks import as_vector, broadcast_batch
 from ..errors import InputError
 from ..kernels import chain as _kernels
-from ..kernels.packs import LAST as _LAST
 from ..kernels.packs import packs
 from ..kinematics import com_acceleration, com_position
 from ..model import Robot
@@ -96,9 +95,7 @@ def solve_contact(robot: Robot, theta, omega, tau, lo: int):
         # single float64 state: one compiled call that checks sizes and finiteness itself
         # (theta.ndim first: a batch would cost numba ~50 us to refuse)
         if theta.ndim == 1:
-            r, p = _LAST[0]
-            if r is not robot:
-                p = packs(robot)
+            p = packs(robot)
             n = p.n
             out = _empty(n + 6)
             _stance_into(theta, omega, tau, p.stance_CS, lo, out)

@@ -2,26 +2,23 @@
 
 A :class:`~jumpbot.model.Robot` is plain immutable data; the kernels want its constants in
 their own layouts (several matrices packed in one array, with scratch space for the single-
-state impact kernel). :func:`packs` builds them on first use and keeps the most recent
-robots' packs in a small identity-keyed table (the robot object is held with its packs, so
-an ``id`` is never reused while its entry lives).
-
-The single-state fast paths first read ``LAST[0]``, the (robot, packs) pair of the latest
-:func:`packs` call, and call :func:`packs` only when their robot is another one: one ``is``
-test when the same robot is used call after call (the common case), instead of about
-80 ns for the function call and the table look-up. ``LAST[0]`` is replaced as a whole
-(one tuple), so a reader on another thread always sees a matching pair.
+state impact kernel). Every module asks :func:`packs` for them: it builds them on first use
+and keeps the most recent robots' packs in a table keyed by the robot's identity (the
+robot is held with its packs, so an ``id`` is never reused while its entry lives; a Robot
+is not hashed, which would cost more than the kernels it feeds). Reading takes no lock;
+building and evicting take one, so threads may share robots.
 """
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import impact as _impact
 
-__all__ = ["LAST", "RobotPacks", "packs"]
+__all__ = ["RobotPacks", "packs"]
 
 _MAX_ROBOTS = 256  # robots whose packs are kept (a study may make one robot per sample)
 
@@ -82,16 +79,31 @@ def _build(robot) -> RobotPacks:
 
 
 _TABLE: dict[int, tuple[object, RobotPacks]] = {}
-LAST: list[tuple[object, RobotPacks | None]] = [(None, None)]
+_LOCK = threading.Lock()
+_latest: tuple[object, RobotPacks | None] = (None, None)  # the last answer, one tuple
 
 
-def packs(robot, _get=_TABLE.get) -> RobotPacks:
-    """The kernels' constants of ``robot``, built on first use."""
-    entry = _get(id(robot))
+def packs(robot) -> RobotPacks:
+    """The kernels' constants of ``robot`` (a :class:`jumpbot.Robot`), built on first use.
+
+    The same robot object gets the same :class:`RobotPacks` call after call; the packs of
+    the latest 256 robots are kept (a study may make one robot per sample). The last
+    answer is checked first (one ``is`` test: the single-state fast paths call this once
+    per call, mostly with the same robot); it is replaced as one tuple, so a thread never
+    sees one robot's packs paired with another robot.
+    """
+    global _latest
+    entry = _latest
+    if entry[0] is robot:
+        return entry[1]
+    entry = _TABLE.get(id(robot))
     if entry is None or entry[0] is not robot:
-        entry = (robot, _build(robot))
-        if len(_TABLE) >= _MAX_ROBOTS:
-            del _TABLE[next(iter(_TABLE))]  # the oldest entry
-        _TABLE[id(robot)] = entry
-    LAST[0] = entry
+        built = _build(robot)
+        with _LOCK:
+            entry = _TABLE.get(id(robot))
+            if entry is None or entry[0] is not robot:
+                while len(_TABLE) >= _MAX_ROBOTS:
+                    del _TABLE[next(iter(_TABLE))]  # the oldest entry
+                entry = _TABLE[id(robot)] = (robot, built)
+    _latest = entry
     return entry[1]
