@@ -85,7 +85,8 @@ except ImportError:  # pragma: no cover
     fcntl = None
 
 __all__ = ["atomic_write", "atomic_write_text", "atomic_write_bytes", "OutputFolder",
-           "recover", "verify", "read_manifest", "MANIFEST", "git_commit"]
+           "recover", "verify", "read_manifest", "MANIFEST", "git_commit", "FolderLock",
+           "manifest_record"]
 
 MANIFEST = "manifest.json"
 HOOK_ENV = "JUMPBOT_OUTPUTS_HOOK"
@@ -228,7 +229,7 @@ def _holder(lock: Path) -> str:
     return f"pid {pid}" if pid.isdigit() else "pid unknown"
 
 
-class _Lock:
+class FolderLock:
     """An exclusive, non-blocking flock on ``.DIR.lock``; the file goes when it is released.
 
     After locking, the file is checked to be the one still at the path (a releasing
@@ -340,7 +341,10 @@ def git_commit(start=None) -> str | None:
     return None
 
 
-def _manifest(folder: Path, command: str, options: Mapping) -> dict:
+def manifest_record(folder: Path, command: str, options: Mapping) -> dict:
+    """The manifest record of an output folder (``MANIFEST``): the command and its options,
+    the jumpbot version and git commit, when and by which process it was made, and each
+    file's name, size and sha256."""
     from . import __version__
 
     return {
@@ -427,7 +431,7 @@ def recover(path) -> str | None:
     target = Path(os.path.abspath(path))
     if not target.parent.is_dir():
         return None
-    with _Lock(target, shown):
+    with FolderLock(target, shown):
         return _recover_locked(target)
 
 
@@ -473,7 +477,7 @@ class OutputFolder:
         self.options = dict(options or {})
         self.stage: Path | None = None
         self.manifest: dict | None = None
-        self._lock: _Lock | None = None
+        self._lock: FolderLock | None = None
         self._count = 0
 
     # -- entering: lock, recover, stage ---------------------------------------------
@@ -489,7 +493,7 @@ class OutputFolder:
             t.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise _one_line(exc, self.shown, "nothing was written") from exc
-        lock = _Lock(t, self.shown)
+        lock = FolderLock(t, self.shown)
         lock.acquire()
         try:
             _recover_locked(t)
@@ -581,7 +585,7 @@ class OutputFolder:
     def _finish(self) -> None:
         t, stage = self.target, self.stage
         try:
-            man = _manifest(stage, self.command, self.options)
+            man = manifest_record(stage, self.command, self.options)
             _replace_file(stage / MANIFEST,
                           lambda p: Path(p).write_text(json.dumps(man, indent=2) + "\n"))
             _fsync_dir(stage)

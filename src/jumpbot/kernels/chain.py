@@ -28,10 +28,18 @@ _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 
 @nb.njit(inline="always", **_JIT)
-def _terms(theta, omega, tau, tau_ground, K, I, gb, gs, go, off, offg, M, r, c, s):
-    """The one definition of M and r. With ``off`` K is [K | N] (n, 2n) and N_jk is read
-    at K[j, n + k]; with ``offg`` gravity's sin part gs_j is read at gs[go + j] (off-line
-    COMs). Without them the arithmetic is the zero-offset one, operation for operation."""
+def chain_terms_core(theta, omega, tau, tau_ground, K, I, gb, gs, go, off, offg, M, r, c, s):
+    """The one definition of M and r (eq. 2, 5, 9, 10) for one state, into M (n, n), r (n,).
+
+    With ``off`` K is [K | N] (n, 2n) and N_jk is read at K[j, n + k]; with ``offg``
+    gravity's sin part gs_j is read at gs[go + j] (off-line COMs). Without them the
+    arithmetic is the zero-offset one, operation for operation. c, s (n,): scratch for the
+    link cosines and sines.
+
+    Its Python source (``chain_terms_core.py_func``) is also an entry point: it uses only
+    ``np.cos``/``np.sin``, indexing and arithmetic, so :func:`jumpbot.planning.equations.symbolic`
+    runs it on CasADi symbols to build the planner's equations from this same definition.
+    """
     n = theta.shape[0]
     # one cos/sin per link; the differences follow from the angle-difference identities
     for j in range(n):
@@ -66,7 +74,7 @@ def chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, c, s):
     means G_j = gb_j cos(theta_j) alone (flight: zeros), whatever K is.
     """
     n = theta.shape[0]
-    _terms(theta, omega, tau, tau_ground, K, I, gb, gb, n, K.shape[1] == 2 * n,
+    chain_terms_core(theta, omega, tau, tau_ground, K, I, gb, gb, n, K.shape[1] == 2 * n,
            gb.shape[0] == 2 * n, M, r, c, s)
 
 
@@ -195,17 +203,24 @@ def flight_alpha_v_into(theta, omega, tau, com_vel, KI, out):
 
 
 @nb.njit(**_JIT)
-def _stance_core(theta, omega, tau, tau_ground, K, I, gb, gs, b, bp, o, off, lo, out, W):
-    # out: alpha (n), com_acc (2), ground torque on link 1 (1); W: scratch, n * n + 4 n.
-    # off: off-line COMs: K is [K | N], gs_j = gs[o + j], b'_j = bp[o + j]; the whole COM
-    # is sum_j b_j u_j + b'_j u'_j
+def stance_core(theta, omega, tau, tau_ground, K, I, gb, gs, b, bp, o, off, lo, out, W):
+    """Pinned (lo = 0) or flat-foot (lo = 1) stance of one state (eq. 10) into ``out``.
+
+    ``out``: alpha (n), COM acceleration (2), the ground's torque on link 1 (1); W:
+    scratch, n * n + 4 n. With ``off`` (off-line COMs) K is [K | N], gs_j = gs[o + j],
+    b'_j = bp[o + j], and the whole COM is sum_j b_j u_j + b'_j u'_j.
+
+    Like :func:`chain_terms_core`, its Python source is the planner's entry point
+    (:mod:`jumpbot.planning.equations`), with ``chain_terms_core`` and ``cholesky_solve``
+    rebound to their CasADi versions.
+    """
     n = theta.shape[0]
     M = W[:n * n].reshape((n, n))
     r = W[n * n:n * n + n]
     M0 = W[n * n + n:n * n + 2 * n]
     cs = W[n * n + 2 * n:n * n + 3 * n]
     sn = W[n * n + 3 * n:n * n + 4 * n]
-    _terms(theta, omega, tau, tau_ground, K, I, gb, gs, o, off, off, M, r, cs, sn)
+    chain_terms_core(theta, omega, tau, tau_ground, K, I, gb, gs, o, off, off, M, r, cs, sn)
     r0 = r[0]
     for k in range(n):
         M0[k] = M[0, k]
@@ -236,10 +251,10 @@ def _stance_core(theta, omega, tau, tau_ground, K, I, gb, gs, b, bp, o, off, lo,
 
 @nb.njit(**_JIT)
 def _stance_one(theta, omega, tau, tau_ground, K, I, gb, b, lo, out, W):
-    """:func:`_stance_core` on K, gb, b in the kernels' layout: (n, n), (n,), (n,), or with
+    """:func:`stance_core` on K, gb, b in the kernels' layout: (n, n), (n,), (n,), or with
     off-line COMs [K | N] (n, 2n), [gb | gs] (2n,), [b | b'] (2n,)."""
     n = theta.shape[0]
-    _stance_core(theta, omega, tau, tau_ground, K, I, gb, gb, b, b, n, K.shape[1] == 2 * n, lo,
+    stance_core(theta, omega, tau, tau_ground, K, I, gb, gb, b, b, n, K.shape[1] == 2 * n, lo,
                  out, W)
 
 
@@ -283,7 +298,7 @@ def stance_into(theta, omega, tau, CS, lo, out):
     W = np.empty(n * n + 4 * n)
     off = CS[n, 3] != 0.0
     w = 2 * n if off else n  # [K^s | I | gb | b], or [K^s | N^s | I | gb | b | gs | b']
-    _stance_core(theta, omega, ta, tau_g, C[:, :w], C[:, w], C[:, w + 1],
+    stance_core(theta, omega, ta, tau_g, C[:, :w], C[:, w], C[:, w + 1],
                  C[:, w + 3 if off else w + 1], C[:, w + 2], C[:, w + 4 if off else w + 2], 0,
                  off, lo, out, W)
     out[n + 3] = m * out[n]

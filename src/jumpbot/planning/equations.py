@@ -5,9 +5,9 @@ are numba dispatchers whose pure-Python source is kept as ``py_func``; :func:`sy
 runs that same function object again with its global ``np`` swapped for a namespace whose
 ``cos``, ``sin`` and ``sqrt`` are CasADi's, on NumPy *object* arrays holding CasADi ``SX``
 scalars. The loops then run symbolically and build the kernels' arithmetic, operation for
-operation: the mass matrix and right side of :func:`jumpbot.kernels.chain._terms`
+operation: the mass matrix and right side of :func:`jumpbot.kernels.chain.chain_terms_core`
 (paper eq. 2, 5, 9, 10 in absolute link angles) and the stance solve of
-:func:`jumpbot.kernels.chain._stance_core` (COM acceleration, the ground's torque on
+:func:`jumpbot.kernels.chain.stance_core` (COM acceleration, the ground's torque on
 link 1). Only the linear solve is replaced: the kernels' in-place Cholesky
 (:func:`jumpbot.kernels.chain.cholesky_solve`) becomes ``casadi.solve`` (:func:`_solve_into`).
 
@@ -64,11 +64,12 @@ def _solve_into(M, r, lo):
         r[i] = x[i - lo]
 
 
-terms = symbolic(_chain._terms)
-"""M and r of one state (:func:`jumpbot.kernels.chain._terms`), on object arrays."""
-stance_core = symbolic(_chain._stance_core, _terms=terms, cholesky_solve=_solve_into)
+terms = symbolic(_chain.chain_terms_core)
+"""M and r of one state (:func:`jumpbot.kernels.chain.chain_terms_core`), on object arrays."""
+stance_core = symbolic(_chain.stance_core, chain_terms_core=terms,
+                       cholesky_solve=_solve_into)
 """alpha, COM acceleration and ground torque of a pinned or flat stance
-(:func:`jumpbot.kernels.chain._stance_core`), on object arrays."""
+(:func:`jumpbot.kernels.chain.stance_core`), on object arrays."""
 
 
 def _obj(x, k: int) -> np.ndarray:

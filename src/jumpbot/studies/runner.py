@@ -26,7 +26,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..errors import InputError
-from ..outputs import _Lock
+from ..outputs import FolderLock
 from .spec import Study
 from .store import StudyFolder
 
@@ -162,7 +162,7 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
     folder = StudyFolder(out, study)
     folder.check()
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    lock = _Lock(Path(os.path.abspath(out)), Path(out))
+    lock = FolderLock(Path(os.path.abspath(out)), Path(out))
     lock.acquire()
     client = cluster = None
     try:

@@ -24,7 +24,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..errors import InputError
-from ..outputs import _manifest, atomic_write, atomic_write_text
+from ..outputs import manifest_record, atomic_write, atomic_write_text
 from .spec import Study
 
 __all__ = ["StudyFolder"]
@@ -116,7 +116,7 @@ class StudyFolder:
     def finish(self, df: pd.DataFrame, command: str, options: dict) -> None:
         """``results.parquet`` and ``manifest.json``, each atomically."""
         atomic_write(self.path / RESULTS, lambda p: df.to_parquet(p, index=False))
-        man = _manifest(self.path, command, options)
+        man = manifest_record(self.path, command, options)
         atomic_write_text(self.path / MANIFEST, json.dumps(man, indent=2, default=str) + "\n")
 
     # -- reading -------------------------------------------------------------------

@@ -18,8 +18,8 @@ import pandas as pd
 from ..outputs import OutputFolder
 from .stamp import stamp_figure
 
-__all__ = ["distributions_figure", "importance_figure", "failure_map_figure", "write_show",
-           "design_figure"]
+__all__ = ["png_bytes", "distributions_figure", "importance_figure", "failure_map_figure",
+           "write_show", "design_figure"]
 
 
 def _plt():
@@ -31,11 +31,15 @@ def _plt():
     return plt
 
 
-def _png(fig) -> bytes:
+def png_bytes(fig) -> bytes:
+    """A matplotlib figure as PNG bytes (110 dpi); the figure is closed."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     _plt().close(fig)
     return buf.getvalue()
+
+
+_png = png_bytes  # for studies/design.py: owned by another branch, to be removed at merge
 
 
 def distributions_figure(df: pd.DataFrame, metrics, title: str = ""):
@@ -123,9 +127,9 @@ def write_show(folder_path, df: pd.DataFrame, summary: dict, text: str, study) -
         files["summary_md"] = f.write_text("summary.md", "```text\n" + text + "\n```\n")
         files["summary_json"] = f.write_json("summary.json", summary)
         files["distributions"] = f.write_bytes(
-            "distributions.png", _png(distributions_figure(df, study.metrics, study.name)))
-        files["importance"] = f.write_bytes("importance.png", _png(importance_figure(imp)))
-        files["failures"] = f.write_bytes("failures.png", _png(failure_map_figure(df, params)))
+            "distributions.png", png_bytes(distributions_figure(df, study.metrics, study.name)))
+        files["importance"] = f.write_bytes("importance.png", png_bytes(importance_figure(imp)))
+        files["failures"] = f.write_bytes("failures.png", png_bytes(failure_map_figure(df, params)))
     return files
 
 
