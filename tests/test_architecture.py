@@ -49,12 +49,8 @@ ON_DEMAND = {
 ALLOWED_CYCLE_EDGES: set[tuple[str, str]] = set()  # (importer, imported) left out of (a)
 ALLOWED_PRIVATE = {
     # owned by another branch, to be removed at merge
-    ("jumpbot.jumps", "jumpbot.references", "_Law"),
-    ("jumpbot.jumps", "jumpbot.kernels.jump", "_NLOG"),
     ("jumpbot.kernels.jump", "jumpbot.kernels.closed_loop", "_take"),
     ("jumpbot.kernels.jump", "jumpbot.kernels.closed_loop", "_terms_ws"),
-    ("jumpbot.shock", "jumpbot.landing", "_lowest_margin"),
-    ("jumpbot.studies.design", "jumpbot.viz.study_plots", "_png"),
 }
 
 

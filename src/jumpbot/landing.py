@@ -166,7 +166,7 @@ def landing_state(robot: Robot, joint_angles, foot_angle, angular_momentum):
     return theta, np.broadcast_to(w[..., None], theta.shape).copy()
 
 
-def _lowest_margin(robot: Robot, theta: np.ndarray) -> np.ndarray:
+def lowest_margin(robot: Robot, theta: np.ndarray) -> np.ndarray:
     """min_k y(P_k) - y(P_1) over the joint points P_2..P_{n+1}, (...) m (>= 0: tip lowest)."""
     y = np.cumsum(robot.lengths * np.sin(theta), axis=-1)
     return y.min(axis=-1)
@@ -263,7 +263,7 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         theta, omega = landing_state(robot, q, f, L)
         res, status = evaluate_batch(robot, theta, omega, v, np.full(Z.shape[0], e), model)
         val = _objective_values(res, objective)
-        margin = _lowest_margin(robot, theta) - clearance
+        margin = lowest_margin(robot, theta) - clearance
         vfn = res.foot_vel_minus[:, 1]
         viol = np.maximum(0.0, -margin) + np.maximum(0.0, vfn)
         if code == 1:

@@ -40,9 +40,9 @@ from .errors import InputError
 from .impact_map import impact
 from .kinematics import foot_velocity
 from .landing import (
-    _lowest_margin,
     best_landing_posture,
     landing_state,
+    lowest_margin,
     posture_bounds,
     resolve_clearance,
 )
@@ -152,7 +152,7 @@ def case_table(robot: Robot, sweep: str, model: str, foot_angle, joint_angles,
     v = np.broadcast_to(np.asarray(com_vel, float), (B, 2))
     e = np.broadcast_to(np.asarray(restitution, float), (B,))
     theta, omega = landing_state(robot, q, f, L)
-    margin = _lowest_margin(robot, theta)
+    margin = lowest_margin(robot, theta)
     vfn = foot_velocity(robot, theta, omega, v)[:, 1]
     keep = (margin >= clearance - 1e-12) & (vfn < 0)
     theta, omega, q, f, L, v, e = (a[keep] for a in (theta, omega, q, f, L, v, e))

@@ -341,9 +341,9 @@ def _validate(result: DesignResult, out, fixed, unc, search: Search, validation:
 def write_comparison(results: list[DesignResult], path, threshold: float = 0.05,
                      metric: str = "rms_second_half") -> Path:
     """design.png: the validation ECDF of ``metric`` per controller, threshold marked."""
-    from ..viz.study_plots import _png, design_figure
+    from ..viz.study_plots import design_figure, png_bytes
     fig = design_figure(results, threshold, metric)
-    data = _png(fig)
+    data = png_bytes(fig)
     return atomic_write(Path(path), lambda p: Path(p).write_bytes(data))
 
 

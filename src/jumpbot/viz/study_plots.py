@@ -39,7 +39,6 @@ def png_bytes(fig) -> bytes:
     return buf.getvalue()
 
 
-_png = png_bytes  # for studies/design.py: owned by another branch, to be removed at merge
 
 
 def distributions_figure(df: pd.DataFrame, metrics, title: str = ""):
