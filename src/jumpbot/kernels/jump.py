@@ -33,7 +33,7 @@ quantity here (the COM <-> tip conversions, c'', the slide's tip constraint and 
 power, the tip's accelerations) takes rho and psi; without offsets rho = b and phi = 0, the
 same arithmetic operation for operation. The joints and link ends (the guards of the
 heights, the heel strike's lever l_1 cos theta_1) stay on the link lines. The chain terms
-(:func:`.chain.chain_terms_into` via :func:`.closed_loop._terms_ws`) get the extended
+(:func:`.chain.chain_terms_into` via :func:`.closed_loop.terms_into`) get the extended
 layout [K | N] and [m g b | m g b'] of :meth:`jumpbot.Robot.chain_arrays` with the
 unshifted angles theta, and the touchdown map the impact pack with its offsets.
 
@@ -113,11 +113,16 @@ from . import dopri
 from . import references as refs
 from .chain import chain_terms_into, cholesky_factor, cholesky_solve, cholesky_substitute
 from .closed_loop import (
-    _take,
-    _terms_ws,
+    I_LAW,
+    I_LO,
+    I_N,
+    M_KP,
+    M_KV,
     control_law,
     joint_torques,
     plant_accelerations,
+    take,
+    terms_into,
     workspace_size,
 )
 from .impact import impact_one_frictionless, impact_one_sticking, result_size
@@ -181,6 +186,8 @@ _SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
 (_I, _GB, _RHO, _L, _VISC, _COUL, _STALL, _W0, _SC, _LOWER, _UPPER, _KSTOP, _CSTOP, _IMP, _SEG,
  _ZEROS, _PHI) = range(17)
 _G, _MASS, _EPS, _E, _MU, _ZENO, _FLATANGLE, _SLIPFLOOR, _SIGMA, _COPMARGIN = range(10)
+# plant_mats: the plant's K in flight and stance, every stage's K_p and K_v (S, m*m)
+_KFLIGHT, _KSTANCE, _KP_TABLE, _KV_TABLE = range(4)
 # plant_ints
 _N, _PHASE, _SERVO, _CONTACT, _STOPS, _NLOG, _BOUNCES, _R, _NEV, _NG, _OFF = range(11)
 N_PHYS_GUARDS_EXTRA = 6  # guards n+1 .. n+6 above the n+1 height guards
@@ -267,19 +274,19 @@ def evaluate(t, y, dy, P):
     sc = pv[_SC]
     oW, oX, oE = _offsets(n, Rr)
     o = 0
-    s, o = _take(ws, o, n)
-    sd, o = _take(ws, o, n)
-    qr, o = _take(ws, o, m)
-    vr, o = _take(ws, o, m)
-    ar, o = _take(ws, o, m)
-    ff, o = _take(ws, o, m)
-    rho_hat, o = _take(ws, o, m)
-    a_c, o = _take(ws, o, m)
-    tau_cmd, o = _take(ws, o, m)
-    tau, o = _take(ws, o, m)
-    tnet, o = _take(ws, o, m)
-    tstop, o = _take(ws, o, m)
-    sdd, o = _take(ws, o, n)
+    s, o = take(ws, o, n)
+    sd, o = take(ws, o, n)
+    qr, o = take(ws, o, m)
+    vr, o = take(ws, o, m)
+    ar, o = take(ws, o, m)
+    ff, o = take(ws, o, m)
+    rho_hat, o = take(ws, o, m)
+    a_c, o = take(ws, o, m)
+    tau_cmd, o = take(ws, o, m)
+    tau, o = take(ws, o, m)
+    tnet, o = take(ws, o, m)
+    tstop, o = take(ws, o, m)
+    sdd, o = take(ws, o, n)
     rest = ws[o:]
     for i in range(n):
         s[i] = y[i]
@@ -294,7 +301,7 @@ def evaluate(t, y, dy, P):
     dW = dy[oW:oW + nz].reshape((m, Rr))
     for i in range(nz):   # a stage of another law leaves the weights as they are
         dy[oW + i] = 0.0
-    cints[1] = 1 if _held(ph) else 0
+    cints[I_LO] = 1 if _held(ph) else 0
     if ph == FLIGHT:
         control_law(s, sd, W, qr, vr, ar, ff, hff, cmf, cvf, cints, rest, tau_cmd, dW, rho_hat,
                     a_c)
@@ -303,17 +310,17 @@ def evaluate(t, y, dy, P):
                     a_c)
     # ---- the plant of the phase (eq. 5 in flight, eq. 10 in contact): its terms ----
     o = 0
-    bq, o = _take(rest, o, m)
-    bs, o = _take(rest, o, n)
-    Mq, o = _take(rest, o, m * m)
+    bq, o = take(rest, o, m)
+    bs, o = take(rest, o, n)
+    Mq, o = take(rest, o, m * m)
     Mq = Mq.reshape((m, m))
-    Ms, o = _take(rest, o, n * n)
+    Ms, o = take(rest, o, n * n)
     Ms = Ms.reshape((n, n))
-    lo = cints[1]
+    lo = cints[I_LO]
     if ph == FLIGHT:
-        _terms_ws(s, sd, pm[0], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
+        terms_into(s, sd, pm[_KFLIGHT], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
     elif not _sliding(ph):
-        _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
+        terms_into(s, sd, pm[_KSTANCE], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
     if sc[_COPMARGIN] >= 0.0 and ph == FLAT:
         _limit_cop(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, rest[o:])
     # ---- servo, friction and the joint stops (the tracking plant's definition) ----
@@ -493,7 +500,7 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
         om[i] = om[i - 1] + sd[i]
     for i in range(n - 1):
         tz[i] = tnet[i]
-    chain_terms_into(th, om, tz, 0.0, pm[0], pv[_I], pv[_ZEROS], Mv, r, c, sn)
+    chain_terms_into(th, om, tz, 0.0, pm[_KFLIGHT], pv[_I], pv[_ZEROS], Mv, r, c, sn)
     rho, phi = pv[_RHO], pv[_PHI]
     if P.plant_ints[_OFF] != 0:   # the COM's arms turned by phi_j (c, sn: those of theta_j)
         c = w[8 * n + n * n:9 * n + n * n]
@@ -663,13 +670,13 @@ def _log(P, t, kind, before, after, a0, a1, a2, a3, a4, a5):
 def _segment_gains(P, k):
     """Segment k's controller (law and gains) becomes the active one."""
     cmf, cints, pm, pv = P.ctrl_mats_flight, P.ctrl_ints, P.plant_mats, P.plant_vecs
-    m = cints[0] - 1
+    m = cints[I_N] - 1
     for i in range(m):
         for j in range(m):
-            cmf[2][i, j] = pm[2][k, i * m + j]
-            cmf[3][i, j] = pm[3][k, i * m + j]
+            cmf[M_KP][i, j] = pm[_KP_TABLE][k, i * m + j]
+            cmf[M_KV][i, j] = pm[_KV_TABLE][k, i * m + j]
     S = pv[_SEG].shape[0] // 2   # the segments' laws, then their CoP margins
-    cints[2] = int(pv[_SEG][k])
+    cints[I_LAW] = int(pv[_SEG][k])
     pv[_SC][_COPMARGIN] = pv[_SEG][S + k]
 
 
@@ -886,7 +893,7 @@ def _heel_strike(t, y, P):
         s[i] = y[i]
         sd[i] = y[n + i]
         x[i] = 0.0
-    _terms_ws(s, sd, pm[1], pv[_I], pv[_GB], 0, Mq, bq, Ms, bs, w)
+    terms_into(s, sd, pm[_KSTANCE], pv[_I], pv[_GB], 0, Mq, bq, Ms, bs, w)
     x[0] = 1.0
     cholesky_solve(Ms, x, 0)                 # x = Ms^-1 e_1
     a = J * J * x[0]
@@ -1272,23 +1279,40 @@ def pack(*, model: ChainArrays, plant: PlantArrays, stages: StageArrays, hybrid,
     R = 0 if hybrid is None else len(hybrid["basis"][0])
     eps = plant.coulomb_velocity
     zn = np.zeros(n)
+    # the control law's (mats, vecs, ints) in closed_loop's named slots, one set for flight
+    # and one for the ground; the slots the law does not read (the plant's, friction, the
+    # servo: the jump's plant is its own) hold placeholders
+    sc_ctrl = np.zeros(6)
+    sc_ctrl[_cl.S_FOOT_ANGLE], sc_ctrl[_cl.S_COULOMB_WIDTH] = flat_angle, eps
     if hybrid is None:
-        sc_ctrl = np.array([flat_angle, eps, 1.0, 0.5, 1.0, 0.0])
+        sc_ctrl[[_cl.S_W_MAX, _cl.S_W_BAND, _cl.S_SIGN, _cl.S_ROBUST_GAIN]] = 1.0, 0.5, 1.0, 0.0
         basis = (np.zeros(1), np.zeros(1), np.ones(1))
     else:
-        sc_ctrl = np.array([flat_angle, eps, hybrid["W_max"], hybrid["W_band"],
-                            hybrid["compensator_sign"], hybrid["robust_gain"]])
+        sc_ctrl[[_cl.S_W_MAX, _cl.S_W_BAND, _cl.S_SIGN, _cl.S_ROBUST_GAIN]] = (
+            hybrid["W_max"], hybrid["W_band"], hybrid["compensator_sign"], hybrid["robust_gain"])
         basis = hybrid["basis"]
     mo = model
-    cm_f = (_fresh(mo.K_flight), _fresh(mo.K_flight.copy()), Kp, Kv, _fresh(z2), _fresh(Gi))
-    cm_s = (_fresh(mo.K_stance), _fresh(mo.K_stance.copy()), Kp, Kv, cm_f[4], cm_f[5])
-    cv_f = (_fresh(mo.I), zn.copy(), _fresh(mo.I.copy()), zn.copy(), zn.copy(), zn.copy(),
-            zn.copy(), zn.copy(), sc_ctrl, _fresh(basis[0]), _fresh(basis[1]),
-            _fresh(basis[2]))
-    cv_s = (cv_f[0], cv_f[1], cv_f[2], _fresh(mo.gb_stance.copy()), cv_f[4], cv_f[5], cv_f[6],
-            cv_f[7], sc_ctrl, cv_f[9], cv_f[10], cv_f[11])
-    cints = np.array([n, 1 if start_phase == FLAT else 0, int(laws[0]), int(plant.servo),
-                      int(hybrid is not None and hybrid["adapt"]), R], dtype=np.int64)
+    cm_f, cm_s = [None] * 6, [None] * 6
+    cm_f[_cl.M_PLANT_K], cm_f[_cl.M_MODEL_K] = _fresh(mo.K_flight), _fresh(mo.K_flight.copy())
+    cm_s[_cl.M_PLANT_K], cm_s[_cl.M_MODEL_K] = _fresh(mo.K_stance), _fresh(mo.K_stance.copy())
+    cm_f[_cl.M_KP] = cm_s[_cl.M_KP] = Kp
+    cm_f[_cl.M_KV] = cm_s[_cl.M_KV] = Kv
+    cm_f[_cl.M_P] = cm_s[_cl.M_P] = _fresh(z2)
+    cm_f[_cl.M_GAMMA_INV] = cm_s[_cl.M_GAMMA_INV] = _fresh(Gi)
+    cv_f = [None] * 12
+    cv_f[_cl.V_PLANT_I], cv_f[_cl.V_MODEL_I] = _fresh(mo.I), _fresh(mo.I.copy())
+    for k in (_cl.V_PLANT_GB, _cl.V_MODEL_GB, _cl.V_VISC, _cl.V_COUL, _cl.V_STALL, _cl.V_W0):
+        cv_f[k] = zn.copy()      # flight: no gravity term about the COM
+    cv_f[_cl.V_SCALARS] = sc_ctrl
+    cv_f[_cl.V_MF_KIND], cv_f[_cl.V_MF_CENTER], cv_f[_cl.V_MF_SLOPE] = (_fresh(b)
+                                                                        for b in basis)
+    cv_s = list(cv_f)
+    cv_s[_cl.V_MODEL_GB] = _fresh(mo.gb_stance.copy())
+    cints = np.zeros(6, dtype=np.int64)
+    cints[_cl.I_N], cints[_cl.I_LO] = n, 1 if start_phase == FLAT else 0
+    cints[_cl.I_LAW], cints[_cl.I_SERVO] = int(laws[0]), int(plant.servo)
+    cints[_cl.I_ADAPT], cints[_cl.I_R] = int(hybrid is not None and hybrid["adapt"]), R
+    cm_f, cm_s, cv_f, cv_s = tuple(cm_f), tuple(cm_s), tuple(cv_f), tuple(cv_s)
     stall = np.where(np.isfinite(plant.stall), plant.stall, 1e300)
     w0 = np.where(np.isfinite(plant.no_load_speed), plant.no_load_speed, 1e300)
     mu = ground.mu
