@@ -105,30 +105,30 @@ class Impact:
     @property
     def com_vel_plus(self) -> np.ndarray:
         n = self.n
-        return self.data[..., n:n + 2]
+        return self.data[..., n + _k.COM_VEL_PLUS:n + _k.COM_VEL_PLUS + 2]
 
     @property
     def impulse(self) -> np.ndarray:
         n = self.n
-        return self.data[..., n + 2:n + 4]
+        return self.data[..., n + _k.IMPULSE:n + _k.IMPULSE + 2]
 
     @property
     def foot_vel_minus(self) -> np.ndarray:
         n = self.n
-        return self.data[..., n + 4:n + 6]
+        return self.data[..., n + _k.FOOT_VEL_MINUS:n + _k.FOOT_VEL_MINUS + 2]
 
     @property
     def foot_vel_plus(self) -> np.ndarray:
         n = self.n
-        return self.data[..., n + 6:n + 8]
+        return self.data[..., n + _k.FOOT_VEL_PLUS:n + _k.FOOT_VEL_PLUS + 2]
 
     @property
     def kinetic_energy_before(self):
-        return self.data[..., self.n + 8][()]
+        return self.data[..., self.n + _k.KINETIC_ENERGY_BEFORE][()]
 
     @property
     def kinetic_energy_after(self):
-        return self.data[..., self.n + 9][()]
+        return self.data[..., self.n + _k.KINETIC_ENERGY_AFTER][()]
 
     @property
     def energy_loss_fraction(self):
@@ -136,24 +136,24 @@ class Impact:
 
     @property
     def effective_mass(self):
-        return self.data[..., self.n + 10][()]
+        return self.data[..., self.n + _k.EFFECTIVE_MASS][()]
 
     @property
     def required_friction(self):
-        return self.data[..., self.n + 11][()]
+        return self.data[..., self.n + _k.REQUIRED_FRICTION][()]
 
     @property
     def feasible(self):
-        return (self.data[..., self.n + 12] != 0.0)[()]
+        return (self.data[..., self.n + _k.FEASIBLE] != 0.0)[()]
 
     @property
     def model(self) -> str:
-        return MODELS[int(self.data.reshape(-1, self.data.shape[-1])[0, self.n + 13])]
+        return MODELS[int(self.data.reshape(-1, self.data.shape[-1])[0, self.n + _k.MODEL])]
 
     @property
     def joint_impulses(self) -> np.ndarray:
         n = self.n
-        return self.data[..., n + 14:].reshape(self.data.shape[:-1] + (n - 1, 2))
+        return self.data[..., n + _k.JOINT_IMPULSES:].reshape(self.data.shape[:-1] + (n - 1, 2))
 
     @property
     def peak_joint_impulse(self):

@@ -21,13 +21,35 @@ _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 OK, NONFINITE, SEPARATING, SHAPE, RESTITUTION, OVERFLOW = 0, 1, 2, 3, 4, 5
 
 
-# -- layout of one result row (size 3n + 12) ----------------------------------------------
-# [0, n) omega_plus | n, n+1 com_vel_plus | n+2, n+3 impulse | n+4, n+5 foot_vel_minus |
-# n+6, n+7 foot_vel_plus | n+8 kinetic_energy_before | n+9 kinetic_energy_after |
-# n+10 effective_mass | n+11 required_friction | n+12 feasible (1/0) | n+13 model code |
-# [n+14, 3n+12) joint_impulses (n-1 rows of x, y)
+# -- the result row of one impact (result_size(n) floats) --------------------------------
+# row[0:n] omega_plus (rad/s); every other part at n + its offset:
+COM_VEL_PLUS = 0             # (2,) m/s, the COM velocity after
+IMPULSE = 2                  # (2,) N s, the ground's impulse on the robot (F_t, F_n)
+FOOT_VEL_MINUS = 4           # (2,) m/s, the foot tip's velocity before
+FOOT_VEL_PLUS = 6            # (2,) m/s, and after
+KINETIC_ENERGY_BEFORE = 8    # J
+KINETIC_ENERGY_AFTER = 9     # J
+EFFECTIVE_MASS = 10          # kg, 1 / (n^T A n)
+REQUIRED_FRICTION = 11       # |F_t| / F_n
+FEASIBLE = 12                # 1.0 or 0.0
+MODEL = 13                   # the model code
+JOINT_IMPULSES = 14          # (n - 1, 2) N s, row j: link j on link j + 1 through joint j
+
+
 def result_size(n: int) -> int:
+    """Length of one result row (n rates, 14 named entries, n - 1 joint impulses of 2)."""
     return 3 * n + 12
+
+
+@nb.njit(inline="always", **_JIT)
+def peak_joint_impulse(out, o, n):
+    """The largest ``|R_j|`` (N s) of the result row at ``out[o:]`` (0.0 for n = 1)."""
+    peak = 0.0
+    for j in range(n - 1):
+        r = np.hypot(out[o + n + JOINT_IMPULSES + 2 * j], out[o + n + JOINT_IMPULSES + 2 * j + 1])
+        if r > peak:
+            peak = r
+    return peak
 
 
 # -- compiled kernels ----------------------------------------------------------------------

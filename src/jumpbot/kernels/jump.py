@@ -125,7 +125,20 @@ from .closed_loop import (
     terms_into,
     workspace_size,
 )
-from .impact import impact_one_frictionless, impact_one_sticking, result_size
+from .impact import (
+    COM_VEL_PLUS,
+    FEASIBLE,
+    FOOT_VEL_MINUS,
+    FOOT_VEL_PLUS,
+    IMPULSE,
+    KINETIC_ENERGY_AFTER,
+    KINETIC_ENERGY_BEFORE,
+    REQUIRED_FRICTION,
+    impact_one_frictionless,
+    impact_one_sticking,
+    peak_joint_impulse,
+    result_size,
+)
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
@@ -266,7 +279,9 @@ def _memo_hit(t, y, P):
 def evaluate(t, y, dy, P):
     """dy = f(t, y) in the current phase, and P's aux (see :func:`aux_size`)."""
     cmf, cms, cvf, cvs, cints, pm, pv, pints, ws, aux, R, Ri, sw = (
-        P.ctrl_mats_flight, P.ctrl_mats_stance, P.ctrl_vecs_flight, P.ctrl_vecs_stance, P.ctrl_ints, P.plant_mats, P.plant_vecs, P.plant_ints, P.workspace, P.aux, P.ref_floats, P.ref_ints, P.switches)
+        P.ctrl_mats_flight, P.ctrl_mats_stance, P.ctrl_vecs_flight, P.ctrl_vecs_stance,
+        P.ctrl_ints, P.plant_mats, P.plant_vecs, P.plant_ints, P.workspace, P.aux, P.ref_floats,
+        P.ref_ints, P.switches)
     n = pints[_N]
     ph = pints[_PHASE]
     m = n - 1
@@ -638,13 +653,8 @@ def _log_joint_impulse(P, out, n, scale):
     result ``out`` times ``scale`` (1 + e for the sticking map under Poisson's restitution),
     in the last logged row."""
     k = P.plant_ints[_NLOG]
-    peak = 0.0
-    for j in range(n - 1):
-        r = np.hypot(out[n + 14 + 2 * j], out[n + 15 + 2 * j])
-        if r > peak:
-            peak = r
     if k >= 1:
-        P.log[k - 1, 10] = scale * peak
+        P.log[k - 1, 10] = scale * peak_joint_impulse(out, 0, n)
 
 
 @nb.njit(**_JIT)
@@ -741,7 +751,7 @@ def _touchdown(t, y, P):
     om = scr[o + n:o + 2 * n]
     tip = scr[o + 2 * n:o + 2 * n + 4]
     vc = scr[o + 2 * n + 4:o + 2 * n + 6]
-    rs = 3 * n + 12  # impact.result_size
+    rs = 3 * n + 12  # impact.result_size(n)
     out = scr[o + 2 * n + 6:o + 2 * n + 6 + rs]
     out0 = scr[o + 2 * n + 6 + rs:o + 2 * n + 6 + 2 * rs]
     _angles(y, n, FLIGHT, 0.0, th, om)
@@ -752,28 +762,29 @@ def _touchdown(t, y, P):
     sticking = False
     if pints[_CONTACT] == STICKING:
         st = impact_one_sticking(th, om, vc, imp, mu, out)
-        if st == 0 and out[n + 12] == 1.0:
+        if st == 0 and out[n + FEASIBLE] == 1.0:
             sticking = True
         else:
-            _log(P, t, EV_FALLBACK, FLIGHT, FLIGHT, out[n + 11], mu, out[n + 2], out[n + 3],
+            _log(P, t, EV_FALLBACK, FLIGHT, FLIGHT, out[n + REQUIRED_FRICTION], mu,
+                 out[n + IMPULSE], out[n + IMPULSE + 1],
                  0.0, 0.0)
     if not sticking:
         st = impact_one_frictionless(th, om, vc, imp, e, out)
     if st != 0:
         _log(P, t, EV_FAILED, FLIGHT, FLIGHT, st, tip[3], 0.0, 0.0, 0.0, 0.0)
         return 1
-    ke_before = out[n + 8]
-    ke_after = out[n + 9]
+    ke_before = out[n + KINETIC_ENERGY_BEFORE]
+    ke_after = out[n + KINETIC_ENERGY_AFTER]
     if sticking and e > 0.0:  # Poisson: (1 + e) times the plastic impulse
         for j in range(n):
             out[j] = om[j] + (1.0 + e) * (out[j] - om[j])
         for k in range(2):
-            out[n + k] = vc[k] + (1.0 + e) * (out[n + k] - vc[k])
-            out[n + 2 + k] *= 1.0 + e
-            out[n + 6 + k] = -e * out[n + 4 + k]
+            out[n + COM_VEL_PLUS + k] = vc[k] + (1.0 + e) * (out[n + COM_VEL_PLUS + k] - vc[k])
+            out[n + IMPULSE + k] *= 1.0 + e
+            out[n + FOOT_VEL_PLUS + k] = -e * out[n + FOOT_VEL_MINUS + k]
         ke_after = ke_before + (1.0 - e * e) * (ke_after - ke_before)
-    vn_minus = out[n + 5]
-    vn_plus = out[n + 7]
+    vn_minus = out[n + FOOT_VEL_MINUS + 1]
+    vn_plus = out[n + FOOT_VEL_PLUS + 1]
     bounce = e > 0.0 and vn_plus > 0.0   # e = 0: a plastic touchdown (vn_plus is round-off)
     zeno = False
     t_acc = t
@@ -783,8 +794,8 @@ def _touchdown(t, y, P):
         for i in range(ny):
             ytmp[i] = y[i]
         _set_rates(ytmp, n, out[:n])
-        ytmp[oX + 2] = out[n]
-        ytmp[oX + 3] = out[n + 1]
+        ytmp[oX + 2] = out[n + COM_VEL_PLUS]
+        ytmp[oX + 3] = out[n + COM_VEL_PLUS + 1]
         a_n = _tip_normal_acc_flight(t, ytmp, P, th, out[:n])
         if a_n < 0.0:
             zeno = True
@@ -792,11 +803,12 @@ def _touchdown(t, y, P):
             t_acc = t + 2.0 * vn_plus / (-a_n * (1.0 - e)) if e < 1.0 else np.inf
     if bounce:
         _set_rates(y, n, out[:n])
-        y[oX + 2] = out[n]
-        y[oX + 3] = out[n + 1]
+        y[oX + 2] = out[n + COM_VEL_PLUS]
+        y[oX + 3] = out[n + COM_VEL_PLUS + 1]
         y[oE + m + 1] += ke_before - ke_after
         pints[_BOUNCES] += 1
-        _log(P, t, EV_BOUNCE, FLIGHT, FLIGHT, out[n + 2], out[n + 3], ke_before - ke_after,
+        _log(P, t, EV_BOUNCE, FLIGHT, FLIGHT, out[n + IMPULSE], out[n + IMPULSE + 1],
+             ke_before - ke_after,
              vn_minus, vn_plus, pints[_BOUNCES])
         _log_joint_impulse(P, out, n, 1.0 + e if sticking else 1.0)
         _fire(P, PE_TOUCHDOWN, t, FLIGHT, y)
@@ -806,41 +818,44 @@ def _touchdown(t, y, P):
     # the foot comes to rest: it stays only by sticking (the plastic sticking map)
     if not (sticking and e == 0.0):
         st = impact_one_sticking(th, om, vc, imp, mu, out0)
-        if st != 0 or out0[n + 12] != 1.0:
+        if st != 0 or out0[n + FEASIBLE] != 1.0:
             # cannot stick: the frictionless plastic map, and the tip slides on
             if e != 0.0 or sticking:
                 st = impact_one_frictionless(th, om, vc, imp, 0.0, out)
                 if st != 0:
                     _log(P, t, EV_FAILED, FLIGHT, FLIGHT, st, tip[3], 0.0, 0.0, 0.0, 0.0)
                     return 1
-                ke_after = out[n + 9]
+                ke_after = out[n + KINETIC_ENERGY_AFTER]
             _set_rates(y, n, out[:n])
-            y[oX + 2] = out[n]
-            y[oX + 3] = out[n + 1]
+            y[oX + 2] = out[n + COM_VEL_PLUS]
+            y[oX + 3] = out[n + COM_VEL_PLUS + 1]
             y[oE + m + 1] += ke_before - ke_after
             pints[_BOUNCES] = 0
             if mu < 0.0:
                 # unlimited friction, yet sticking would need the ground to pull: the
                 # frictionless map leaves the foot on the ground unpressed, and the flight
                 # goes on (a new touchdown follows if the body brings it down later)
-                _log(P, t, EV_TOUCHDOWN, FLIGHT, FLIGHT, out[n + 2], out[n + 3],
-                     ke_before - ke_after, vn_minus, out[n + 7], out0[n + 11])
+                _log(P, t, EV_TOUCHDOWN, FLIGHT, FLIGHT, out[n + IMPULSE], out[n + IMPULSE + 1],
+                     ke_before - ke_after, vn_minus, out[n + FOOT_VEL_PLUS + 1],
+                     out0[n + REQUIRED_FRICTION])
                 _log_joint_impulse(P, out, n, 1.0)
                 ytmp = scr[2 * ny:3 * ny]
                 for i in range(ny):
                     ytmp[i] = y[i]
                 a_n = _tip_normal_acc_flight(t, ytmp, P, th, out[:n])
-                if out[n + 7] <= sc[_ZENO] and a_n < 0.0:
+                if out[n + FOOT_VEL_PLUS + 1] <= sc[_ZENO] and a_n < 0.0:
                     # ... but it drives the foot straight back into the ground: the tip
                     # would have to slide, with no friction coefficient to slide with (mu
                     # None); touchdowns at this same instant would repeat without end
-                    _log(P, t, EV_SLIP, FLIGHT, FLIGHT, out[n + 6], a_n, mu, 0.0, 0.0, 0.0)
+                    _log(P, t, EV_SLIP, FLIGHT, FLIGHT, out[n + FOOT_VEL_PLUS], a_n, mu, 0.0,
+                         0.0, 0.0)
                     return 1
                 return 0
-            _log(P, t, EV_TOUCHDOWN, FLIGHT, SLIDE, out[n + 2], out[n + 3], ke_before - ke_after,
-                 vn_minus, out[n + 7], out0[n + 11])
+            _log(P, t, EV_TOUCHDOWN, FLIGHT, SLIDE, out[n + IMPULSE], out[n + IMPULSE + 1],
+                 ke_before - ke_after, vn_minus, out[n + FOOT_VEL_PLUS + 1],
+                 out0[n + REQUIRED_FRICTION])
             _log_joint_impulse(P, out, n, 1.0)
-            vt = out[n + 6]
+            vt = out[n + FOOT_VEL_PLUS]
             sigma = -1.0 if vt > 0.0 else 1.0       # friction against the sliding
             _enter_slide(t, y, P, sigma, sigma * mu, 0.0)
             _fire(P, PE_TOUCHDOWN, t, SLIDE, y)
@@ -848,7 +863,7 @@ def _touchdown(t, y, P):
             return 0
         for i in range(rs):
             out[i] = out0[i]
-        ke_after = out[n + 9]
+        ke_after = out[n + KINETIC_ENERGY_AFTER]
     _set_rates(y, n, out[:n])
     y[oX] = tip[0]
     y[oX + 1] = 0.0
@@ -856,8 +871,8 @@ def _touchdown(t, y, P):
     y[oX + 3] = 0.0
     y[oE + m + 1] += ke_before - ke_after
     pints[_PHASE] = STANCE
-    _log(P, t, EV_TOUCHDOWN, FLIGHT, STANCE, out[n + 2], out[n + 3], ke_before - ke_after,
-         vn_minus, out[n + 7], out[n + 11])
+    _log(P, t, EV_TOUCHDOWN, FLIGHT, STANCE, out[n + IMPULSE], out[n + IMPULSE + 1],
+         ke_before - ke_after, vn_minus, out[n + FOOT_VEL_PLUS + 1], out[n + REQUIRED_FRICTION])
     _log_joint_impulse(P, out, n, 1.0)
     pints[_BOUNCES] = 0
     _fire(P, PE_TOUCHDOWN, t, STANCE, y)
