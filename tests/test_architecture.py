@@ -45,13 +45,10 @@ ON_DEMAND = {
                                               "load_robot('x.xml') entry points",
 }
 
-# Findings in files this branch does not own: owned by another branch, to be removed at merge.
-ALLOWED_CYCLE_EDGES: set[tuple[str, str]] = set()  # (importer, imported) left out of (a)
-ALLOWED_PRIVATE = {
-    # owned by another branch, to be removed at merge
-    ("jumpbot.kernels.jump", "jumpbot.kernels.closed_loop", "_take"),
-    ("jumpbot.kernels.jump", "jumpbot.kernels.closed_loop", "_terms_ws"),
-}
+# Known findings still to be removed (none now): (importer, imported) left out of (a), and
+# (module, module it reads from, private name) left out of (b).
+ALLOWED_CYCLE_EDGES: set[tuple[str, str]] = set()
+ALLOWED_PRIVATE: set[tuple[str, str, str]] = set()
 
 
 def _modules() -> dict[str, tuple[Path, bool]]:

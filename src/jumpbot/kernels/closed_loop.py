@@ -1022,8 +1022,3 @@ def plant_response(P: Params, y, s, sd, tau_cmd):
     _plant_response(c(y, dtype=float), c(s, dtype=float), c(sd, dtype=float),
                     c(tau_cmd, dtype=float), P, tau, tnet, sdd)
     return tau, tnet, sdd
-
-
-# alias for kernels/jump.py until its branch merges
-_take = take
-_terms_ws = terms_into
