@@ -124,14 +124,15 @@ def _compile_notice(command: str) -> None:
     global _notice_checked
     if _notice_checked:
         return
-    _notice_checked = True
     if command == "robots":  # lists robot files; compiles nothing
+        _notice_checked = True
         return
     try:
         first_run = not _numba_cache_present() or _compiled_in_this_process()
     except (OSError, ImportError):  # pragma: no cover - an unreadable folder: say nothing
         return
     if first_run:
+        _notice_checked = True
         print(COMPILE_NOTICE, file=sys.stderr, flush=True)
 
 
@@ -161,9 +162,11 @@ def main(argv: list[str] | None = None) -> int:
             print("jumpbot: error: standard output is closed: the output would be lost "
                   "(redirect it to a file or to /dev/null)", file=sys.stderr)
         return 2
+    if from_command_line:  # before the parser imports the commands, which load the kernels
+        early_compile_notice(argv)
     parser = build_parser()
     args = parser.parse_args(argv)
-    if from_command_line:
+    if from_command_line:  # a kernel that compiled all the same (a changed source)
         _compile_notice(args.command)
     try:
         code = int(args.func(args) or 0)
