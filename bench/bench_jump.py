@@ -54,6 +54,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import jumpbot  # noqa: E402
 import jumpbot.jumps as _jumps  # noqa: E402
+import jumpbot.kernels.jump as _kjump  # noqa: E402
+import jumpbot.sim.jump as _simjump  # noqa: E402
 from jumpbot.sim import validity as _validity  # noqa: E402
 from jumpbot.sim.tracking import Solver  # noqa: E402
 
@@ -77,10 +79,10 @@ def verdict(ok: bool) -> str:
 
 _STAGES = [  # (label, module, attribute)
     ("program", _jumps, "default_program"),
-    ("integrate", _jumps._k, "solve"),
-    ("assemble", _jumps, "_assemble"),
+    ("integrate", _kjump, "solve"),
+    ("assemble", _simjump, "_assemble"),
     ("validity", _validity, "check"),
-    ("summary", _jumps, "jump_summary"),
+    ("summary", _simjump, "jump_summary"),
 ]
 
 
@@ -292,8 +294,9 @@ def batch(robot):
     runs = []
     for i in range(N_BATCH):
         runs.append({"program": progs[i % len(progs)],
-                     "mu": None if i % 10 == 9 else 0.6 + 1.4 * i / (N_BATCH - 1),
-                     "restitution": round((i * 0.37) % 0.5, 6)})
+                     "ground": jumpbot.Ground(
+                         mu=None if i % 10 == 9 else 0.6 + 1.4 * i / (N_BATCH - 1),
+                         restitution=round((i * 0.37) % 0.5, 6))})
     common = dict(duration=DURATION, require_progress=False)
     # warm every path (numba compiles lazily, e.g. at a run's first touchdown): 1 in 20
     jumpbot.jump_many(robot, runs[::20], workers=1, **common)

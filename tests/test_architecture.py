@@ -272,3 +272,20 @@ def test_the_cli_tells_a_compile_after_import(monkeypatch):
     probe(1.0)  # compiled now: a cache miss
     assert cli._compiled_in_this_process() is True
     assert before in (True, False)
+
+
+def test_the_public_names_are_what_they_say_after_every_module_is_imported():
+    """``import jumpbot`` is lazy (PEP 562): importing a submodule binds it on the package,
+    so no submodule may share a public name (``jumpbot.default_program`` must stay the
+    function, whatever was imported first)."""
+    import importlib
+    import types
+
+    import jumpbot
+
+    for name in MODULES:
+        if not name.endswith("__main__"):   # that one runs the command line
+            importlib.import_module(name)
+    for name in jumpbot.__all__:
+        value = getattr(jumpbot, name)
+        assert isinstance(value, types.ModuleType) == (name in jumpbot._SUBMODULES), name

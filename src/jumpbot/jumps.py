@@ -6,7 +6,7 @@ or None for :func:`default_program`) and runs the simulator of :mod:`jumpbot.sim
 GIL).
 
 The parts live in their own modules, re-exported here: programs as data and files
-(:mod:`jumpbot.programs`), the default program's design (:mod:`jumpbot.default_program`),
+(:mod:`jumpbot.programs`), the default program's design (:mod:`jumpbot.program_design`),
 the simulator and the jump's numbers (:mod:`jumpbot.sim.jump`), the options
 (:mod:`jumpbot.options`).
 
@@ -18,7 +18,7 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from .default_program import (
+from .program_design import (
     COP_MARGIN,
     LAND_TIME,
     SQUAT_DEPTHS,

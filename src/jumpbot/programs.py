@@ -5,7 +5,7 @@ tracked by a controller, the next stage starting when the current stage's ``unti
 fires: a time, a joint angle, or an event of the jump (``"liftoff"``, ``"touchdown"``,
 ``"landing"``, ``"apex"``, ``"flat"``). Programs load from TOML or JSON
 (:meth:`JumpProgram.from_dict`, :func:`load_program`). :func:`jumpbot.default_program`
-designs one for any robot (:mod:`jumpbot.default_program`); :func:`jumpbot.jump` runs one.
+designs one for any robot (:mod:`jumpbot.program_design`); :func:`jumpbot.jump` runs one.
 
 Units: SI and radians throughout.
 """

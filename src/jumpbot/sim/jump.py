@@ -7,7 +7,7 @@ energy bookkeeping, its status, the physical-validity check (:mod:`jumpbot.sim.v
 and the jump's numbers (:func:`jump_summary`: apex, distance, flight time, impulses).
 
 It takes a program; :func:`jumpbot.jump` is the entry point that also designs the default
-program when none is given (:mod:`jumpbot.default_program`, which runs this simulator to
+program when none is given (:mod:`jumpbot.program_design`, which runs this simulator to
 check its candidates).
 
 Units: SI and radians throughout.
