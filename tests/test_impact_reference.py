@@ -19,8 +19,9 @@ from numpy.testing import assert_allclose
 
 import jumpbot
 from jumpbot.coordinates import from_flight_coordinates, to_flight_coordinates
-from jumpbot.impact_map import impact, impact_flight_coordinates
+from jumpbot.impact_map import impact
 from jumpbot.kinematics import com_position, foot_velocity
+from tests.reference.flight_coordinates import impact_flight_coordinates
 from tests.reference.pinocchio_model import build_model, to_pinocchio
 
 ALGEBRA = 1e-9  # two different exact algorithms in double precision (issue 3: to 1e-9)

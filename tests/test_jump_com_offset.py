@@ -313,7 +313,10 @@ def test_zero_offset_jump_is_unchanged(name):
     assert abs(lift - t_lift) <= 1e-10
     assert abs(tr.summary.apex_height - apex) <= 1e-10
     np.testing.assert_allclose(tr.theta[-1], theta_end, rtol=0, atol=1e-10)
-    assert abs(tr.loss_impact[-1] - loss) <= 1e-10 * max(1.0, loss)
+    # the impact loss is the worst-conditioned of the four: on humanoid4 masses changed by a
+    # relative 1e-14 move it by 3.5e-9 J of 6.44 J (measured), so round-off in the impact map
+    # shows at 1e-9; a real change of the physics moves it by far more than 1e-8
+    assert abs(tr.loss_impact[-1] - loss) <= 1e-8 * max(1.0, loss)
 
 
 def test_tiny_offsets_jump_as_none():

@@ -21,12 +21,12 @@ The impulse each joint transmits (the "internal impact" of Section 2.4) follows 
 links' momentum changes: the links above joint j receive all their momentum change
 through it, ``R_j = sum_{i > j} m_i (v_i+ - v_i-)``.
 
-Everything is computed by compiled kernels (numba): one state by a lean scalar kernel
-(a single call costs about as much as Pinocchio's impulseDynamics from Python); a batch in
-parallel, in blocks of states computed lane by lane (bench/bench_impact.py). Results are
-checked finite: numbers so large that the impact overflows are an InputError.
-:func:`impact_flight_coordinates` is the same map written literally in the paper's q_f
-coordinates with :mod:`jumpbot.dynamics.generalized`'s D_f and J (a cross-check).
+Everything is computed by compiled kernels (numba) built from one plain-Python source
+(:mod:`jumpbot.kernels.impact`): one state at a time, or a batch in parallel, in blocks of
+states computed lane by lane. Results are checked finite: numbers so large that the impact
+overflows are an InputError. The tests check the map against Pinocchio's impulse dynamics
+and against the same map written literally in the paper's q_f coordinates
+(tests/reference/flight_coordinates.py).
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ from .kernels import impact as _k
 from .kernels.packs import packs
 from .model import Robot
 
-__all__ = ["MODELS", "Impact", "impact", "impact_flight_coordinates"]
+__all__ = ["MODELS", "Impact", "impact"]
 
 MODELS = ("frictionless", "sticking")
 _CODES = {"frictionless": 0, "sticking": 1}
@@ -263,53 +263,6 @@ def _impact_general(robot, theta, omega, com_vel, restitution, model, mu) -> Imp
                              "too large")
         raise InputError(f"state {idx}: the impact could not be computed (status {status[i]})")
     return _make(out.reshape(batch + (_k.result_size(n),)))
-
-
-def impact_flight_coordinates(robot: Robot, q_f, qd_f, restitution=0.0, model="frictionless"):
-    """The same impact written literally in the paper's q_f coordinates (eq. 15, 21-22).
-
-    ``D_f (qd_f+ - qd_f-) = J^T F``, with D_f from
-    :func:`jumpbot.dynamics.generalized.flight_mass_matrix` and J from
-    :func:`jumpbot.dynamics.generalized.foot_jacobian`, solved with dense linear algebra.
-
-    Parameters
-    ----------
-    q_f, qd_f : (..., n+2) [rad, ..., rad, m, m] and their rates
-    restitution : float in [0, 1]
-    model : {"frictionless", "sticking"}
-
-    Returns
-    -------
-    qd_f_plus : (..., n+2)
-        Velocities just after.
-    impulse : (..., 2) N s
-        The ground's impulse on the robot.
-    """
-    from .dynamics.generalized import flight_mass_matrix, foot_jacobian
-
-    code = model_code(model)
-    e = check_restitution(restitution)
-    if code == 1 and e != 0:
-        raise InputError(f"restitution = {e!r} with model='sticking': the sticking model is "
-                         "plastic (restitution 0)")
-    n = robot.n
-    q_f = as_vector("q_f", q_f, n + 2)
-    qd_f = as_vector("qd_f", qd_f, n + 2)
-    D_f = flight_mass_matrix(robot, q_f)  # eq. 2
-    J = foot_jacobian(robot, q_f)  # eq. 12
-    v_foot = np.einsum("...ij,...j->...i", J, qd_f)
-    if not (v_foot[..., 1] < 0).all():
-        raise _separating_error(float(v_foot[..., 1][~(v_foot[..., 1] < 0)].flat[0]))
-    Dinv_JT = np.linalg.solve(D_f, np.swapaxes(J, -1, -2))  # D_f^-1 J^T, (..., n+2, 2)
-    A = J @ Dinv_JT  # J D_f^-1 J^T
-    if code == 0:  # eq. 21: lambda = -(1+e) n^T J qd- / (n^T J D^-1 J^T n), F = lambda n
-        lam = -(1.0 + e) * v_foot[..., 1] / A[..., 1, 1]
-        F = np.stack([np.zeros_like(lam), lam], axis=-1)
-    else:  # sticking: F = -(J D^-1 J^T)^-1 J qd-
-        F = -np.linalg.solve(A, v_foot[..., None])[..., 0]
-    qd_f_plus = qd_f + np.einsum("...ij,...j->...i", Dinv_JT, F)  # eq. 22
-    return qd_f_plus, F
-
 
 
 def evaluate_batch(robot: Robot, theta: np.ndarray, omega: np.ndarray, com_vel: np.ndarray,

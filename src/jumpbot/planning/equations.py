@@ -11,12 +11,13 @@ operation: the mass matrix and right side of :func:`jumpbot.kernels.chain.chain_
 link 1). Only the linear solve is replaced: the kernels' in-place Cholesky
 (:func:`jumpbot.kernels.chain.cholesky_solve`) becomes ``casadi.solve`` (:func:`_solve_into`).
 
-Two small formulas the kernels do not expose in a re-runnable form are written here once,
-as plain loops that run on floats and on ``SX`` alike, and are checked against the public
-kinematics and impact map (tests/test_plan.py): :func:`chain_points` (the joint points and
-the COM relative to the foot tip, and their velocities) and :func:`sticking_impulse` (the
-plastic, no-slip touchdown impulse of :mod:`jumpbot.impact_map`, built on the re-executed
-flight mass matrix).
+The touchdown impact (:func:`sticking_impulse`) is the impact kernels' source run the
+same way (:func:`jumpbot.kernels.impact.approach` and :func:`jumpbot.kernels.impact.response`,
+written in plain Python for that), its Cholesky solve replaced by ``casadi.solve``
+(:func:`_solve_column`). One small formula the kernels do not expose in a re-runnable form
+is written here once, as plain loops that run on floats and on ``SX`` alike, and checked
+against the public kinematics (tests/test_plan.py): :func:`chain_points` (the joint points
+and the COM relative to the foot tip, and their velocities).
 
 Coordinates are the jump simulator's (:mod:`jumpbot.kernels.jump`): s = (theta_1, q_1, ...,
 q_{n-1}), theta = E s with E lower-triangular ones, so theta_j = theta_1 + q_1 + ... + q_{j-1}.
@@ -34,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from ..kernels import chain as _chain
+from ..kernels import impact as _impact
 from ..model import Robot
 
 __all__ = ["symbolic", "phase_functions", "chain_points", "sticking_impulse", "PhaseFunctions"]
@@ -122,39 +124,42 @@ def chain_points(theta, omega, lengths, b):
     return px, py, vx, vy, cx, cy, cvx, cvy
 
 
-def sticking_impulse(theta, omega, com_vel, K, I, b, m):
+def _solve_column(S, oM, n, oX, col):
+    """:func:`jumpbot.kernels.impact.substitute_lanes`' contract on object arrays, one
+    lane: solve M y = b in place for b = S[oX + 2 i + col, 0], M's lower triangle at
+    S[oM + i n + k, 0] (CasADi's ``solve``; the Cholesky factorisation is skipped)."""
+    A = ca.vertcat(*[ca.horzcat(*[S[oM + (i * n + k if k <= i else k * n + i), 0]
+                                  for k in range(n)]) for i in range(n)])
+    x = ca.solve(A, ca.vertcat(*[S[oX + 2 * i + col, 0] for i in range(n)]))
+    for i in range(n):
+        S[oX + 2 * i + col, 0] = x[i]
+
+
+_approach = symbolic(_impact.approach)
+_response = symbolic(_impact.response, cholesky_lanes=lambda S, oM, n: None,
+                     substitute_lanes=_solve_column)
+
+
+def sticking_impulse(robot: Robot, theta, omega, com_vel):
     """The plastic, no-slip touchdown impulse of the foot tip (N s), and the state after.
 
-    The sticking map of :mod:`jumpbot.impact_map` (paper eq. 15 in its consistent reading):
-    D = blockdiag(m I_2, M(theta)) with M the flight mass matrix (the re-executed
-    :func:`jumpbot.kernels.chain._terms` with the flight coefficients K), J = [I_2, -J_cm],
-    J_cm's columns b_j u'(theta_j); v_foot- = v_cm - J_cm omega, A = I_2 / m + J_cm M^-1
-    J_cm^T, F = -A^-1 v_foot-, then v_cm+ = v_cm + F / m, omega+ = omega - M^-1 J_cm^T F.
+    The sticking map of :mod:`jumpbot.impact_map`: the source of the compiled kernels
+    (:func:`jumpbot.kernels.impact.approach` and :func:`jumpbot.kernels.impact.response`,
+    one state) run on ``theta``, ``omega`` (n) and ``com_vel`` (2), CasADi scalars or
+    floats, with the Cholesky solve replaced by ``casadi.solve``.
 
     Returns (Fx, Fy, omega_plus (list), vcm_plus (2-list)).
     """
-    n = len(theta)
-    M = np.empty((n, n), dtype=object)
-    r = np.empty(n, dtype=object)
-    cs = np.empty(n, dtype=object)
-    sn = np.empty(n, dtype=object)
-    zero = np.zeros(n)
-    terms(_obj(theta, n), zero, np.zeros(n - 1), 0.0, K, I, zero, zero, n, False, False,
-          M, r, cs, sn)
-    jx = [-b[j] * sn[j] for j in range(n)]   # J_cm = [jx; jy] (2, n)
-    jy = [b[j] * cs[j] for j in range(n)]
-    vfx = com_vel[0] - sum(jx[j] * omega[j] for j in range(n))
-    vfy = com_vel[1] - sum(jy[j] * omega[j] for j in range(n))
-    Mx = ca.vertcat(*[ca.horzcat(*[M[i, j] for j in range(n)]) for i in range(n)])
-    X = ca.solve(Mx, ca.horzcat(ca.vertcat(*jx), ca.vertcat(*jy)))   # M^-1 J_cm^T (n, 2)
-    a00 = 1.0 / m + sum(jx[j] * X[j, 0] for j in range(n))
-    a01 = sum(jx[j] * X[j, 1] for j in range(n))
-    a11 = 1.0 / m + sum(jy[j] * X[j, 1] for j in range(n))
-    det = a00 * a11 - a01 * a01
-    Fx = -(a11 * vfx - a01 * vfy) / det
-    Fy = -(-a01 * vfx + a00 * vfy) / det
-    om_plus = [omega[j] - (X[j, 0] * Fx + X[j, 1] * Fy) for j in range(n)]
-    return Fx, Fy, om_plus, [com_vel[0] + Fx / m, com_vel[1] + Fy / m]
+    n = robot.n
+    pack = _impact.build_pack(robot)
+    S = np.zeros((_impact.scratch_rows(n), 1), dtype=object)
+    out = np.empty(_impact.result_size(n), dtype=object)
+    th, om, v = _obj(theta, n), _obj(omega, n), _obj(com_vel, 2)
+    _approach(th, om, v, 0, pack, S, out)
+    _response(th, om, v, 0, pack, S, _impact.STICKING, out)
+    o = n + _impact.IMPULSE
+    p = n + _impact.COM_VEL_PLUS
+    return out[o], out[o + 1], list(out[:n]), [out[p], out[p + 1]]
 
 
 class PhaseFunctions:
@@ -227,7 +232,7 @@ class PhaseFunctions:
              ca.vertcat(cx, cy), ca.vertcat(cvx, cvy)],
             ["s", "sd"], ["px", "py", "vx", "vy", "com", "com_vel"])
         vc = ca.SX.sym("com_vel", 2)
-        Fx, Fy, omp, vcp = sticking_impulse(th, om, [vc[0], vc[1]], Kf, I, b, m)
+        Fx, Fy, omp, vcp = sticking_impulse(robot, th, om, [vc[0], vc[1]])
         self.impact = ca.Function("impact", [s, sd, vc],
                                   [ca.vertcat(Fx, Fy), ca.vertcat(*_joint_rates(omp)),
                                    ca.vertcat(*vcp)],
