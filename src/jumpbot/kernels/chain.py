@@ -88,6 +88,22 @@ def chain_terms(theta, omega, tau, tau_ground, K, I, gb, lo, M, r):
     chain_terms_into(theta, omega, tau, tau_ground, K, I, gb, M, r, np.empty(n), np.empty(n))
 
 
+@nb.njit(**_JIT)
+def chain_terms_batch(theta, omega, K, I, gb, M, r):
+    """M (B, n, n) and r = -h - G (B, n) of B states (theta, omega (B, n)), no torques:
+    :func:`chain_terms_core` state by state (the batch API of :mod:`jumpbot.dynamics.terms`).
+    K, I, gb as in :func:`chain_terms_into`."""
+    B, n = theta.shape
+    c = np.empty(n)
+    s = np.empty(n)
+    tau = np.zeros(max(n - 1, 0))
+    off = K.shape[1] == 2 * n
+    offg = gb.shape[0] == 2 * n
+    for b in range(B):
+        chain_terms_core(theta[b], omega[b], tau, 0.0, K, I, gb, gb, n, off, offg, M[b], r[b],
+                         c, s)
+
+
 @nb.njit(inline="always", **_JIT)
 def cholesky_factor(A, o, n, lo):
     """The one Cholesky factorisation of jumpbot's kernels, in place on a flat array.
