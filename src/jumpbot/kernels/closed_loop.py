@@ -148,6 +148,29 @@ def take(ws, o, k):
     return ws[o:o + k], o + k
 
 
+@nb.njit(inline="always", **_JIT)
+def carve(ws, n):
+    """The work arrays of one evaluation of the closed loop, views into the scratch ``ws``:
+    (s, sd (n), qr, vr, ar, tau_ff, rho_hat, a_c, tau_cmd, tau, tau_net, tau_stop (n - 1),
+    sdd (n), the rest of ws for the plant). Shared by tracking and the whole-jump kernel."""
+    m = n - 1
+    o = 0
+    s, o = take(ws, o, n)
+    sd, o = take(ws, o, n)
+    qr, o = take(ws, o, m)
+    vr, o = take(ws, o, m)
+    ar, o = take(ws, o, m)
+    ff, o = take(ws, o, m)
+    rho_hat, o = take(ws, o, m)
+    a_c, o = take(ws, o, m)
+    tau_cmd, o = take(ws, o, m)
+    tau, o = take(ws, o, m)
+    tnet, o = take(ws, o, m)
+    tstop, o = take(ws, o, m)
+    sdd, o = take(ws, o, n)
+    return s, sd, qr, vr, ar, ff, rho_hat, a_c, tau_cmd, tau, tnet, tstop, sdd, ws[o:]
+
+
 @nb.njit(**_JIT)
 def workspace_size(n, R):
     """Length of the scratch array :func:`evaluate` needs for n links and R fuzzy sets."""
@@ -574,21 +597,7 @@ def evaluate(t, y, dy, P):
     R_ = ints[I_R]
     m = n - 1
     # carve the scratch array; the control law and then the plant use what is left
-    o = 0
-    s, o = take(ws, o, n)
-    sd, o = take(ws, o, n)
-    qr, o = take(ws, o, m)
-    vr, o = take(ws, o, m)
-    ar, o = take(ws, o, m)
-    ff, o = take(ws, o, m)
-    rho_hat, o = take(ws, o, m)
-    a_c, o = take(ws, o, m)
-    tau_cmd, o = take(ws, o, m)
-    tau, o = take(ws, o, m)
-    tnet, o = take(ws, o, m)
-    tstop, o = take(ws, o, m)
-    sdd, o = take(ws, o, n)
-    rest = ws[o:]
+    s, sd, qr, vr, ar, ff, rho_hat, a_c, tau_cmd, tau, tnet, tstop, sdd, rest = carve(ws, n)
     for i in range(n):
         s[i] = y[i]
         sd[i] = y[n + i]

@@ -118,6 +118,7 @@ from .closed_loop import (
     I_N,
     M_KP,
     M_KV,
+    carve,
     control_law,
     joint_torques,
     plant_accelerations,
@@ -288,21 +289,7 @@ def evaluate(t, y, dy, P):
     Rr = pints[_R]
     sc = pv[_SC]
     oW, oX, oE = _offsets(n, Rr)
-    o = 0
-    s, o = take(ws, o, n)
-    sd, o = take(ws, o, n)
-    qr, o = take(ws, o, m)
-    vr, o = take(ws, o, m)
-    ar, o = take(ws, o, m)
-    ff, o = take(ws, o, m)
-    rho_hat, o = take(ws, o, m)
-    a_c, o = take(ws, o, m)
-    tau_cmd, o = take(ws, o, m)
-    tau, o = take(ws, o, m)
-    tnet, o = take(ws, o, m)
-    tstop, o = take(ws, o, m)
-    sdd, o = take(ws, o, n)
-    rest = ws[o:]
+    s, sd, qr, vr, ar, ff, rho_hat, a_c, tau_cmd, tau, tnet, tstop, sdd, rest = carve(ws, n)
     for i in range(n):
         s[i] = y[i]
         sd[i] = y[n + i]
@@ -1414,13 +1401,10 @@ def read_log(P: JumpParams) -> list[LogRow]:
                    r[4:].copy()) for r in rows]
 
 
-Context = namedtuple("Context", ["phase", "segment", "segment_start", "flat_angle", "bounces"])
-"""The kernel's context after an integrator event (the columns of :func:`contexts`)."""
-
-
 def contexts(P: JumpParams, n_events: int) -> np.ndarray:
-    """(n_events, CTX_WIDTH): the context after each integrator event (:class:`Context`'s
-    columns), to replay the samples with :func:`aux_series`."""
+    """(n_events, CTX_WIDTH): the context after each integrator event, to replay the
+    samples with :func:`aux_series`; columns phase, segment, segment start (s), flat
+    angle (rad), bounces (as :func:`start_context`)."""
     return P.contexts[:n_events].copy()
 
 
