@@ -223,7 +223,16 @@ def _flight(**kw):
 
 
 def _landing(**kw):
-    return lambda: jumpbot.best_landing_posture(PAPER, [0.0, -1.0], 0.0, **kw)
+    """best_landing_posture with its search settings and ground built inside the call (they
+    refuse a bad value when they are built)."""
+    search = {k: kw.pop(k) for k in ("seed", "popsize", "maxiter", "tol") if k in kw}
+    ground = {k: kw.pop(k) for k in ("restitution", "contact") if k in kw}
+
+    def call():
+        return jumpbot.best_landing_posture(
+            PAPER, [0.0, -1.0], 0.0, search=jumpbot.PostureSearch(**search),
+            ground=jumpbot.Ground(**{"contact": "frictionless", **ground}), **kw)
+    return call
 
 
 def _unc(text):
@@ -379,7 +388,7 @@ PY_ERRORS = [
     ("landing-seed-string", _landing(seed="x"), ("seed",)),
     ("landing-seed-negative", _landing(seed=-1), ("seed",)),
     ("landing-objective", _landing(objective="comfort"), ("objective", "impulse")),
-    ("landing-sticking-elastic", _landing(model="sticking", restitution=0.5), ("plastic",)),
+    ("landing-sticking-elastic", _landing(contact="sticking", restitution=0.5), ("plastic",)),
     ("landing-foot-angle", _landing(foot_angle=4.0), ("foot_angle", "[0, pi]")),
     ("landing-clearance", _landing(clearance=-1.0), ("clearance",)),
     ("landing-com-vel-batch", lambda: jumpbot.best_landing_posture(

@@ -158,7 +158,8 @@ def test_foot_moving_away_is_an_error_not_a_result():
 def test_best_landing_posture_round_trip_and_constraints():
     v = np.array([0.3, -1.5])
     L = 0.002
-    res = best_landing_posture(PAPER, v, L, foot_angle=np.pi / 4, popsize=15, maxiter=60)
+    res = best_landing_posture(PAPER, v, L, foot_angle=np.pi / 4,
+                               search=jumpbot.PostureSearch(popsize=15, maxiter=60))
     assert res.theta[0] == pytest.approx(np.pi / 4)
     assert np.all(res.joint_angles >= PAPER.joint_lower - 1e-12)
     assert np.all(res.joint_angles <= PAPER.joint_upper + 1e-12)
@@ -179,7 +180,8 @@ def test_best_landing_posture_bad_input():
     with pytest.raises(InputError, match="com_vel"):
         best_landing_posture(PAPER, [0, -1, 3], 0.0)
     with pytest.raises(InputError, match="restitution"):
-        best_landing_posture(PAPER, [0, -1], 0.0, restitution=2.0)
+        best_landing_posture(PAPER, [0, -1], 0.0,
+                             ground=jumpbot.Ground(restitution=2.0, contact="frictionless"))
     rod = jumpbot.robot_from_dict({"name": "rod", "links": [
         {"name": "r", "length": 1.0, "com_ratio": 0.5, "mass": 1.0, "inertia": 1 / 12}]})
     with pytest.raises(InputError, match="n >= 2"):

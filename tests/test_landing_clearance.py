@@ -11,11 +11,10 @@ ROBOT = jumpbot.load_robot("paper")
 
 
 def test_clearance_keeps_every_joint_above_the_foot_tip_and_costs_impulse():
-    free = jumpbot.best_landing_posture(ROBOT, [0.0, -1.0], 0.0, clearance=0.0, popsize=15,
-                                        maxiter=80)
+    quick = jumpbot.PostureSearch(popsize=15, maxiter=80)
+    free = jumpbot.best_landing_posture(ROBOT, [0.0, -1.0], 0.0, clearance=0.0, search=quick)
     clear = 0.05
-    held = jumpbot.best_landing_posture(ROBOT, [0.0, -1.0], 0.0, clearance=clear,
-                                        popsize=15, maxiter=80)
+    held = jumpbot.best_landing_posture(ROBOT, [0.0, -1.0], 0.0, clearance=clear, search=quick)
     pts = kinematics.joint_positions(ROBOT, held.theta)
     assert np.all(pts[1:, 1] - pts[0, 1] >= clear - 1e-9)
     # a constraint can only make the optimum worse (or equal)
@@ -38,14 +37,15 @@ def test_bad_clearance_is_a_one_line_input_error(bad):
 
 def test_default_clearance_is_five_percent_of_the_chain_and_shared_with_the_study():
     from jumpbot.landing import default_clearance
-    from jumpbot.shock import case_table
+    from jumpbot.shock import Touchdowns, case_table
 
     c = default_clearance(ROBOT)
     assert c == pytest.approx(0.05 * (0.06 + 0.11 + 0.16))
-    res = jumpbot.best_landing_posture(ROBOT, [0.0, -1.0], 0.0, popsize=15, maxiter=80)
+    res = jumpbot.best_landing_posture(ROBOT, [0.0, -1.0], 0.0,
+                                       search=jumpbot.PostureSearch(popsize=15, maxiter=80))
     pts = kinematics.joint_positions(ROBOT, res.theta)
     assert np.all(pts[1:, 1] - pts[0, 1] >= c - 1e-9)
     q = np.stack(np.meshgrid(np.linspace(-1.5, 1.5, 7), np.linspace(-1.5, 1.5, 7)), -1)
-    table, _ = case_table(ROBOT, "posture", "frictionless", 0.8, q.reshape(-1, 2), 0.0,
-                          [0.0, -1.0], 0.0)
+    table, _ = case_table(ROBOT, "posture", "frictionless",
+                          Touchdowns(0.8, q.reshape(-1, 2), 0.0, [0.0, -1.0], 0.0))
     assert (table["tip_margin"] >= c - 1e-12).all()

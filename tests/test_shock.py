@@ -14,7 +14,7 @@ from jumpbot.cli import main
 from jumpbot.impact_map import impact
 from jumpbot.landing import best_landing_posture
 from jumpbot.outputs import verify
-from jumpbot.shock import MAX_SPEED, case_table, run_study
+from jumpbot.shock import MAX_SPEED, Touchdowns, case_table, run_study
 from jumpbot.viz import shock_plots
 from jumpbot.viz.stamp import provenance
 
@@ -121,7 +121,7 @@ def test_optimum_against_a_fine_posture_grid(objective, col):
     fa, v = 0.9, np.array([0.2, -1.2])
     q = np.stack(np.meshgrid(*(np.linspace(-np.pi / 2, np.pi / 2, 121),) * 2,
                              indexing="ij"), -1).reshape(-1, 2)
-    grid, _ = case_table(PAPER, "posture", "frictionless", fa, q, 0.0, v, 0.0)
+    grid, _ = case_table(PAPER, "posture", "frictionless", Touchdowns(fa, q, 0.0, v, 0.0))
     res = best_landing_posture(PAPER, v, 0.0, objective=objective, foot_angle=fa)
     assert res.objective_value <= grid[col].min() + 1e-9
     # and the optimiser's posture is where the grid's best one is (the landscape has one basin)

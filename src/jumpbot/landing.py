@@ -25,9 +25,10 @@ from .dynamics import flight
 from .errors import InputError
 from .impact_map import Impact, check_restitution, evaluate_batch, impact, model_code
 from .model import Robot
+from .options import Ground
 
-__all__ = ["OBJECTIVES", "CLEARANCE_RATIO", "LandingPosture", "best_landing_posture",
-           "default_clearance", "landing_state", "posture_bounds"]
+__all__ = ["OBJECTIVES", "CLEARANCE_RATIO", "LANDING_GROUND", "LandingPosture", "PostureSearch",
+           "best_landing_posture", "default_clearance", "landing_state", "posture_bounds"]
 
 # The foot tip lands first when every other chain point is above it. A rigid model whose
 # optimum has a second point exactly on the ground (the chain lying flat, or the top end
@@ -83,6 +84,36 @@ def _seed(value):
 
 OBJECTIVES = ("impulse", "joint_impulse")
 _PENALTY = 1e6  # added to the objective (N s) of an infeasible posture
+
+LANDING_GROUND = Ground(restitution=0.0, contact="frictionless")
+"""The ground of :func:`best_landing_posture` by default: the paper's frictionless
+touchdown (eq. 21), plastic. Not :class:`jumpbot.Ground`'s default (sticking), which is
+the whole-jump simulator's: the landing study follows the paper's map."""
+
+
+@dataclass(frozen=True)
+class PostureSearch:
+    """How :func:`best_landing_posture` searches: :func:`scipy.optimize.differential_evolution`
+    with these settings, then a local SLSQP polish.
+
+    Attributes
+    ----------
+    seed : None, an integer in [0, 2^32) or a numpy.random.Generator
+    popsize, maxiter : integers >= 1
+    tol : finite number >= 0 (the relative convergence tolerance; 0: run maxiter generations)
+    """
+
+    seed: object = 0
+    popsize: int = 30
+    maxiter: int = 200
+    tol: float = 1e-8
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "popsize", _positive_int("popsize", self.popsize))
+        set_(self, "maxiter", _positive_int("maxiter", self.maxiter))
+        set_(self, "tol", _tolerance(self.tol))
+        set_(self, "seed", _seed(self.seed))
 
 
 @dataclass(frozen=True)
@@ -178,10 +209,10 @@ def _objective_values(res: Impact, objective: str) -> np.ndarray:
     return np.asarray(res.peak_joint_impulse)
 
 
-def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.0,
-                         model="frictionless", objective="impulse", foot_angle=None, *,
-                         clearance=None, seed=0, popsize=30, maxiter=200,
-                         tol=1e-8) -> LandingPosture:
+def best_landing_posture(robot: Robot, com_vel, angular_momentum, *,
+                         ground: Ground = LANDING_GROUND, objective="impulse",
+                         foot_angle=None, clearance=None,
+                         search: PostureSearch = PostureSearch()) -> LandingPosture:
     """The touchdown posture, within joint limits, that minimises the landing impact.
 
     Parameters
@@ -192,8 +223,11 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
     angular_momentum : float, kg m^2/s
         About the COM (constant in flight, eq. 6); the links all turn at
         ``w = angular_momentum / sum(M(theta))``.
-    restitution : float in [0, 1]
-    model : {"frictionless", "sticking"}
+    ground : Ground
+        Its ``restitution`` and ``contact`` (the impact map, "frictionless" or "sticking";
+        the sticking map is plastic here: restitution 0); default :data:`LANDING_GROUND`,
+        the paper's frictionless map. Its ``mu`` is not used: the posture minimises the
+        impulse the map gives; ``r.impact.required_friction`` says what friction it needs.
     objective : {"impulse", "joint_impulse"}
         Minimise |ground impulse| or the largest |impulse through a joint| (n >= 2).
     foot_angle : float or None, rad
@@ -204,16 +238,14 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         model's optimum may be a chain that meets the ground at a second point at the same
         instant (on ``paper`` with the foot free: lying flat, theta = (pi, pi, pi)), which
         is not the single foot-tip impact this computes.
-    seed, popsize, maxiter, tol
-        Passed to :func:`scipy.optimize.differential_evolution`: ``seed`` None, an integer
-        in [0, 2^32) or a Generator; ``popsize`` and ``maxiter`` integers >= 1; ``tol`` a
-        finite number >= 0.
+    search : PostureSearch
+        The settings of the differential evolution.
 
     Returns
     -------
     LandingPosture
-        ``impact(robot, r.theta, r.omega, com_vel, restitution, model).impulse`` equals
-        ``r.impulse``.
+        ``impact(robot, r.theta, r.omega, com_vel, ground.restitution, ground.contact)
+        .impulse`` equals ``r.impulse``.
 
     Raises
     ------
@@ -221,12 +253,13 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         Bad input, or no posture in the limits lets the foot tip touch first while moving
         into the ground.
     """
-    popsize = _positive_int("popsize", popsize)
-    maxiter = _positive_int("maxiter", maxiter)
-    tol = _tolerance(tol)
-    seed = _seed(seed)
+    if not isinstance(ground, Ground):
+        raise InputError(f"ground = {ground!r}: must be a jumpbot.Ground")
+    if not isinstance(search, PostureSearch):
+        raise InputError(f"search = {search!r}: must be a jumpbot.landing.PostureSearch")
+    model = ground.contact
     code = model_code(model)
-    e = check_restitution(restitution)
+    e = check_restitution(ground.restitution)
     if code == 1 and e != 0:
         raise InputError(f"restitution = {e!r} with model='sticking': the sticking model is "
                          "plastic (restitution 0)")
@@ -275,8 +308,9 @@ def best_landing_posture(robot: Robot, com_vel, angular_momentum, restitution=0.
         best = np.zeros(0)
     else:
         de = differential_evolution(lambda X: evaluate(X.T)[0], bounds, vectorized=True,
-                                    updating="deferred", polish=False, seed=seed,
-                                    popsize=popsize, maxiter=maxiter, tol=tol)
+                                    updating="deferred", polish=False, seed=search.seed,
+                                    popsize=search.popsize, maxiter=search.maxiter,
+                                    tol=search.tol)
         best = de.x
         fbest = float(evaluate(best)[0][0])
         if fbest < _PENALTY:

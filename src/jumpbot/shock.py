@@ -32,6 +32,7 @@ import numbers
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -46,10 +47,11 @@ from .landing import (
     posture_bounds,
     resolve_clearance,
 )
-from .model import Robot, load_robot
+from .model import Robot
+from .robot_files import load_robot
 
 __all__ = ["StudyResult", "run_study", "check_study_options", "posture_grid", "case_table",
-           "MAX_SPEED"]
+           "Touchdowns", "MAX_SPEED"]
 
 MAX_SPEED = 1000.0
 """m/s: the largest nominal touchdown speed :func:`run_study` accepts (far beyond any
@@ -131,8 +133,17 @@ def posture_grid(robot: Robot, n_foot: int, n_joint: int, max_postures: int = 30
     return flat[:, 0], flat[:, 1:], axes
 
 
-def case_table(robot: Robot, sweep: str, model: str, foot_angle, joint_angles,
-               angular_momentum, com_vel, restitution, mu=None,
+class Touchdowns(NamedTuple):
+    """A batch of touchdowns for :func:`case_table`; every field broadcasts over the batch."""
+
+    foot_angle: object        # theta_1 (B,) rad
+    joint_angles: object      # (B, n-1) rad (the joints still)
+    angular_momentum: object  # (B,) kg m^2/s about the COM: every link turns at one rate
+    com_vel: object           # (B, 2) m/s
+    restitution: object       # (B,)
+
+
+def case_table(robot: Robot, sweep: str, model: str, touchdowns: Touchdowns, *, mu=None,
                clearance=None) -> tuple[pd.DataFrame, int]:
     """Impacts of a batch of touchdowns as a tidy table (one row per case) in one batch call.
 
@@ -142,6 +153,7 @@ def case_table(robot: Robot, sweep: str, model: str, foot_angle, joint_angles,
     """
     clearance = resolve_clearance(robot, clearance)
     n = robot.n
+    foot_angle, joint_angles, angular_momentum, com_vel, restitution = touchdowns
     q = np.asarray(joint_angles, float)
     q = q.reshape((1, n - 1)) if q.ndim < 2 else q
     B = max(q.shape[0], np.size(foot_angle), np.size(angular_momentum),
@@ -236,11 +248,11 @@ def run_study(robot: Robot | str, *, quick: bool = False, optimize: bool = False
     v0 = np.array([0.0, -speed])
     tables, dropped = [], {}
 
-    def add(name, *a, **kw):
+    def add(name, model, *touchdowns):
         with np.errstate(all="ignore"):  # an overflow is reported by _check_finite, once
-            df, nd = case_table(robot, name, *a, **kw)
+            df, nd = case_table(robot, name, model, Touchdowns(*touchdowns))
         tables.append(df)
-        dropped[f"{name}/{a[0]}"] = dropped.get(f"{name}/{a[0]}", 0) + nd
+        dropped[f"{name}/{model}"] = dropped.get(f"{name}/{model}", 0) + nd
         return df
 
     # 1. posture
