@@ -38,12 +38,7 @@ SRC = Path(__file__).resolve().parent.parent / "src"
 PACKAGE = SRC / "jumpbot"
 
 # (importer, imported): a deliberate upward import inside a function, with the reason.
-ON_DEMAND = {
-    # Robot.to_mjcf/to_urdf and load_robot's MJCF/URDF branch offer the file formats
-    # (which are built on the model and import it at module level) from the model itself.
-    ("jumpbot.model", "jumpbot.robot_files"): "the documented robot.to_mjcf() and "
-                                              "load_robot('x.xml') entry points",
-}
+ON_DEMAND: dict[tuple[str, str], str] = {}
 
 # Known findings still to be removed (none now): (importer, imported) left out of (a), and
 # (module, module it reads from, private name) left out of (b).

@@ -18,6 +18,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import jumpbot
+import jumpbot.sim.flight
 from jumpbot.control import JointSpaceModel
 from jumpbot.errors import RobotFileError
 from tests.reference import pinocchio_model as pm

@@ -34,13 +34,14 @@ _EXPORTS = {
     "Impact": "impact_map",
     "impact": "impact_map",
     "LandingPosture": "landing",
+    "PostureSearch": "landing",
     "best_landing_posture": "landing",
     "Actuator": "model",
     "Joint": "model",
     "Link": "model",
     "Robot": "model",
     "builtin_robots": "model",
-    "load_robot": "model",
+    "load_robot": "robot_files",
     "robot_from_dict": "model",
     "Actuation": "options",
     "Ground": "options",
@@ -104,13 +105,13 @@ if TYPE_CHECKING:  # the same names for type checkers and editors
     from .impact_map import Impact as Impact
     from .impact_map import impact as impact
     from .landing import LandingPosture as LandingPosture
+    from .landing import PostureSearch as PostureSearch
     from .landing import best_landing_posture as best_landing_posture
     from .model import Actuator as Actuator
     from .model import Joint as Joint
     from .model import Link as Link
     from .model import Robot as Robot
     from .model import builtin_robots as builtin_robots
-    from .model import load_robot as load_robot
     from .model import robot_from_dict as robot_from_dict
     from .options import Actuation as Actuation
     from .options import Ground as Ground
@@ -118,6 +119,7 @@ if TYPE_CHECKING:  # the same names for type checkers and editors
     from .quantities import angular_momentum_com as angular_momentum_com
     from .quantities import kinetic_energy as kinetic_energy
     from .quantities import potential_energy as potential_energy
+    from .robot_files import load_robot as load_robot
     from .sim.flight import simulate_flight as simulate_flight
     from .sim.tracking import Case as Case
     from .sim.tracking import ControllerSettings as ControllerSettings

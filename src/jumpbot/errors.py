@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["JumpbotError", "RobotFileError", "InputError", "SimulationError"]
+__all__ = ["JumpbotError", "RobotFileError", "InputError", "SimulationError", "show_value"]
 
 
 class JumpbotError(ValueError):
@@ -36,3 +36,17 @@ class SimulationError(JumpbotError):
         super().__init__(message)
         self.t = t
         self.partial = partial
+
+
+def show_value(value: object) -> str:
+    """``repr(value)`` for a message: short, one line, and safe for huge integers."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        digits = int(value.bit_length() * 0.30102999566398120)  # exact, or one short
+        digits += abs(value) >= 10 ** digits
+        return f"an integer of {digits} digits"
+    try:
+        text = repr(value)
+    except (ValueError, RecursionError):  # e.g. an int beyond sys.get_int_max_str_digits()
+        text = f"<a {type(value).__name__}>"
+    text = " ".join(text.split())
+    return text if len(text) <= 80 else text[:77] + "..."

@@ -32,7 +32,8 @@ from .program_design import (
 )
 from .errors import InputError, SimulationError
 from .joint_stops import STOP_DAMPING_RATIO, STOP_FREQUENCY
-from .model import Robot, load_robot
+from .model import Robot
+from .robot_files import load_robot
 from .options import CONTACT_MODELS, DEFAULT_MU, ZENO_SPEED, Actuation, Ground, Solver
 from .programs import JumpProgram, Stage, load_program, table
 from .sim.jump import SLIP_FLOOR, START_PHASES, jump_summary, simulate_jump

@@ -23,9 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, RobotFileError
+from .errors import InputError, RobotFileError, show_value
+from .robot_export import mjcf_text, urdf_text
 
-__all__ = ["Actuator", "Link", "Joint", "Robot", "load_robot", "builtin_robots", "robot_from_dict"]
+__all__ = ["Actuator", "Link", "Joint", "Robot", "builtin_robot", "builtin_robots",
+           "read_robot_toml", "robot_from_dict"]
 
 
 @dataclass(frozen=True)
@@ -340,17 +342,13 @@ class Robot:
 
     def to_mjcf(self) -> str:
         """The robot as MJCF text for MuJoCo (planar root, limits, motors): see
-        :func:`jumpbot.robot_files.to_mjcf`."""
-        from .robot_files import to_mjcf  # the file formats sit above the model: on demand
-
-        return to_mjcf(self)
+        :func:`jumpbot.robot_export.mjcf_text`."""
+        return mjcf_text(self)
 
     def to_urdf(self) -> str:
         """The robot as URDF text for Pinocchio/ROS (planar root joint, limits, effort and
-        velocity); URDF has no gravity: see :func:`jumpbot.robot_files.to_urdf`."""
-        from .robot_files import to_urdf  # the file formats sit above the model: on demand
-
-        return to_urdf(self)
+        velocity); URDF has no gravity: see :func:`jumpbot.robot_export.urdf_text`."""
+        return urdf_text(self)
 
     def to_dict(self) -> dict[str, Any]:
         """The description as plain data, in the TOML file's layout."""
@@ -414,22 +412,8 @@ def _reference_posture(n: int) -> np.ndarray:
     return np.pi / 2 + 0.5 * (-1.0) ** np.arange(n)
 
 
-def _show(value: object) -> str:
-    """``repr(value)`` for a message: short, one line, and safe for huge integers."""
-    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
-        digits = int(value.bit_length() * 0.30102999566398120)  # exact, or one short
-        digits += abs(value) >= 10 ** digits
-        return f"an integer of {digits} digits"
-    try:
-        text = repr(value)
-    except (ValueError, RecursionError):  # e.g. an int beyond sys.get_int_max_str_digits()
-        text = f"<a {type(value).__name__}>"
-    text = " ".join(text.split())
-    return text if len(text) <= 80 else text[:77] + "..."
-
-
 def _fail(where: str, fieldname: str, value: object, allowed: str) -> RobotFileError:
-    return RobotFileError(f"{where}: {fieldname} = {_show(value)}: {allowed}")
+    return RobotFileError(f"{where}: {fieldname} = {show_value(value)}: {allowed}")
 
 
 def _number(where: str, fieldname: str, value: object) -> float:
@@ -710,7 +694,7 @@ def builtin_robot_text(name: str) -> str:
     """
     builtins = builtin_robots()
     if name not in builtins:
-        raise RobotFileError(f"robot {_show(name)}: not a built-in robot "
+        raise RobotFileError(f"robot {show_value(name)}: not a built-in robot "
                              f"(built-ins: {', '.join(builtins)})")
     return resources.files("jumpbot.robots").joinpath(f"{name}.toml").read_text(
         encoding="utf-8")
@@ -732,78 +716,29 @@ def _parse_toml(content: str, source: str) -> dict:
 
 
 @lru_cache(maxsize=None)
-def _builtin_robot(name: str) -> Robot:
-    """A built-in robot, parsed once per process: a Robot never changes, so every
-    ``load_robot(name)`` can share it (and the kernels' packs kept for it)."""
-    source = f"built-in:{name}"
-    return robot_from_dict(_parse_toml(builtin_robot_text(name), source), source=source)
-
-
-def load_robot(name_or_path: str | Path | Robot, contact=None, ignore=()) -> Robot:
-    """Load a robot: a built-in name (see :func:`builtin_robots`) or a path to a TOML file,
-    an MJCF file (``.xml``/``.mjcf``, :func:`jumpbot.robot_files.from_mjcf`) or a URDF file
-    (``.urdf``, :func:`jumpbot.robot_files.from_urdf`, gravity 9.81 m/s^2).
-
-    MJCF and URDF only: ``contact`` names the body the chain stands on, at either end of
-    the file's chain (a robot described from the torso down is re-rooted there), as a
-    body name or ``(body name, (x, y, z))`` with the contact point in that body's frame;
-    ``ignore`` lists joint properties jumpbot has no place for and drops instead of
-    refusing (``"armature"``, ``"damping"``, ``"frictionloss"``, ``"stiffness"``,
-    ``"actuators"``). The robot's ``file_map`` maps joint angles and torques back to the
-    file's names and signs.
-
-    A :class:`Robot` passed in is returned unchanged. The file is read as UTF-8; a UTF-8
-    byte-order mark at its start is allowed.
+def builtin_robot(name: str) -> Robot:
+    """A built-in robot (see :func:`builtin_robots`), parsed once per process: a Robot never
+    changes, so every ``load_robot(name)`` can share it (and the kernels' packs kept for it).
 
     Raises
     ------
     RobotFileError
-        If the name is neither a built-in nor a readable file (a directory, a missing
-        file), or the file is invalid.
+        If ``name`` is not a built-in robot.
     """
-    if isinstance(name_or_path, Robot) and contact is None and not ignore:
-        return name_or_path
-    if contact is not None or ignore:
-        suffix = Path(str(name_or_path)).suffix.lower() if isinstance(name_or_path,
-                                                                        (str, Path)) else ""
-        if suffix not in (".xml", ".mjcf", ".urdf"):
-            what = "contact" if contact is not None else "ignore"
-            raise InputError(f"{what} = {_show(contact if contact is not None else ignore)}: "
-                             "applies to MJCF and URDF files only (a TOML robot already "
-                             "starts at its contact point)")
-    if not isinstance(name_or_path, (str, Path)):
-        raise RobotFileError(f"robot = {_show(name_or_path)}: must be a built-in robot name, "
-                             "the path of a TOML robot file or a jumpbot.Robot")
-    text = str(name_or_path)
-    builtins = builtin_robots()
-    if text in builtins:
-        return _builtin_robot(text)
-    else:
-        path = Path(text)
-        if path.is_dir():
-            raise RobotFileError(f"robot {text!r}: is a directory, not a robot file (give the "
-                                 "path of a TOML file or one of the built-ins: "
-                                 f"{', '.join(builtins)})")
-        if not path.exists():
-            raise RobotFileError(
-                f"robot {text!r}: no such file and not a built-in robot "
-                f"(built-ins: {', '.join(builtins)})"
-            )
-        source = str(path)
-        suffix = path.suffix.lower()
-        if suffix in (".xml", ".mjcf", ".urdf"):  # MuJoCo's or Pinocchio's own parser
-            from . import robot_files  # the file formats sit above the model: on demand
+    source = f"built-in:{name}"
+    return robot_from_dict(_parse_toml(builtin_robot_text(name), source), source=source)
 
-            reader = robot_files.from_urdf if suffix == ".urdf" else robot_files.from_mjcf
-            return reader(path, source, contact=contact, ignore=ignore)
-        try:
-            raw = path.read_bytes()
-        except OSError as exc:
-            raise RobotFileError(f"{source}: cannot read: {exc.strerror or exc}") from None
-        try:
-            content = raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is fine
-        except UnicodeDecodeError as exc:
-            raise RobotFileError(f"{source}: cannot read: not UTF-8 text (byte "
-                                 f"{raw[exc.start]:#04x} at offset {exc.start})") from None
-    data = _parse_toml(content, source)
-    return robot_from_dict(data, source=source)
+
+def read_robot_toml(path: Path, source: str) -> Robot:
+    """The robot of the TOML file at ``path`` (UTF-8, a byte-order mark allowed);
+    ``source`` names it in messages. Any failure is a one-line :class:`RobotFileError`."""
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise RobotFileError(f"{source}: cannot read: {exc.strerror or exc}") from None
+    try:
+        content = raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is fine
+    except UnicodeDecodeError as exc:
+        raise RobotFileError(f"{source}: cannot read: not UTF-8 text (byte "
+                             f"{raw[exc.start]:#04x} at offset {exc.start})") from None
+    return robot_from_dict(_parse_toml(content, source), source=source)

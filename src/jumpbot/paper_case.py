@@ -61,7 +61,8 @@ import scipy.linalg
 
 from .control.riccati import solve_riccati
 from .errors import InputError, SimulationError
-from .model import Robot, load_robot
+from .model import Robot
+from .robot_files import load_robot
 from .references import PaperReference, TabulatedReference
 from .servo import servo_limits
 from .sim import validity

@@ -18,7 +18,8 @@ import numpy as np
 
 from .errors import InputError
 from .kinematics import com_jacobian, com_position, joint_positions
-from .model import Robot, load_robot
+from .model import Robot
+from .robot_files import load_robot
 from .programs import JumpProgram, Stage
 from .quantities import angular_momentum_com
 from .references import CaptureReference, Switch, TabulatedReference

@@ -49,7 +49,8 @@ import numpy as np
 from . import kinematics as _kin
 from ._checks import as_vector
 from .errors import InputError
-from .model import Robot, load_robot
+from .model import Robot
+from .robot_files import load_robot
 
 __all__ = [
     "PHASES",

@@ -65,7 +65,7 @@ def add_robot_argument(parser: argparse.ArgumentParser, note: str = "") -> None:
 def robot_from_args(args):
     """The robot of ``--robot``, ``--contact-body`` and ``--ignore`` (jumpbot.load_robot's
     ``contact`` and ``ignore``)."""
-    from ..model import load_robot
+    from ..robot_files import load_robot
     contact = args.contact_body
     if contact is not None and ":" in contact:
         body, point = contact.split(":", 1)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import sys
 
-from ..model import builtin_robot_text, builtin_robots, load_robot
+from ..model import builtin_robot_text, builtin_robots
+from ..robot_files import load_robot
 from ._common import print_json
 
 

@@ -20,7 +20,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import InputError
-from ..model import Robot, load_robot
+from ..model import Robot
+from ..robot_files import load_robot
 from ..options import Ground
 from ..servo import servo_limits
 from . import collocation as _col

@@ -29,7 +29,8 @@ from ..kernels import dopri
 from ..kernels import jump as _k
 from ..kernels.packs import packs as _packs
 from ..kinematics import com_position, com_velocity, foot_from_com, joint_positions
-from ..model import Robot, load_robot
+from ..model import Robot
+from ..robot_files import load_robot
 from ..options import Actuation, Ground, Solver, check_number
 from ..programs import JumpProgram
 from ..quantities import angular_momentum_com, kinetic_energy, potential_energy

@@ -43,7 +43,8 @@ from ..errors import InputError, SimulationError
 from ..joint_stops import stop_arrays
 from ..kernels import closed_loop as _loop
 from ..kinematics import com_position, com_velocity
-from ..model import Robot, load_robot
+from ..model import Robot
+from ..robot_files import load_robot
 from ..options import METHODS, Actuation, Solver, check_positive
 from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
 from ..references import Program, evaluate, has_feedforward, is_compiled, make_reference

@@ -31,7 +31,8 @@ import numpy as np
 from ..errors import InputError
 from ..kernels import closed_loop as _loop
 from ..kernels import dopri
-from ..model import Robot, load_robot
+from ..model import Robot
+from ..robot_files import load_robot
 from ..options import Actuation, Solver
 from ..references import is_compiled, make_reference
 from ..sim.tracking import Case, ControllerSettings, Plant, closed_loop_setup

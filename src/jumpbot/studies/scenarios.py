@@ -222,7 +222,7 @@ class TrackScenario(Scenario):
                                   W_max=float(g["W_max"]))
 
     def _context(self, fixed):
-        from ..model import load_robot
+        from ..robot_files import load_robot
         from ..sim.tracking import Plant, Solver
         robot = load_robot(fixed["robot"])
         plant = Plant(fixed["plant"], foot_angle=float(fixed["foot_angle"]))
@@ -346,7 +346,7 @@ class ImpactScenario(Scenario):
 
     def build(self, fixed, row):
         from ..impact_map import impact
-        from ..model import load_robot
+        from ..robot_files import load_robot
         robot = load_robot(fixed["robot"])
         th, om, v, e, mu, model = self._state(fixed, row, robot.n)
         return impact(robot, th, om, v, restitution=e if model == "frictionless" else 0.0,
@@ -354,7 +354,7 @@ class ImpactScenario(Scenario):
 
     def check_study(self, study):
         """The robot and the state's sizes; a state with no impact is a result row."""
-        from ..model import load_robot
+        from ..robot_files import load_robot
         try:
             robot = load_robot(study.fixed["robot"])
             for ax in study.axes:
@@ -366,7 +366,7 @@ class ImpactScenario(Scenario):
 
     def run(self, fixed, rows, metrics, threads=1):
         from ..impact_map import impact
-        from ..model import load_robot
+        from ..robot_files import load_robot
         robot = load_robot(fixed["robot"])
         out = []
         groups: dict = {}
@@ -455,7 +455,7 @@ class JumpScenario(Scenario):
                 "solver": Solver(t_eval=np.linspace(0, fixed["duration"], max(n_out, 2)))}
 
     def build(self, fixed, row):
-        from ..model import load_robot
+        from ..robot_files import load_robot
         robot = load_robot(fixed["robot"])
         kw = self.kwargs(fixed, row, robot)
         kw["actuation"].uncertainty.apply(robot)
@@ -463,7 +463,7 @@ class JumpScenario(Scenario):
 
     def run(self, fixed, rows, metrics, threads=1):
         from ..jumps import jump_many
-        from ..model import load_robot
+        from ..robot_files import load_robot
         robot = load_robot(fixed["robot"])
         runs, errs = self.build_all(fixed, rows)
         trajs = iter(jump_many(robot, [r for r in runs if r is not None], workers=threads))
@@ -524,7 +524,8 @@ class PlanScenario(Scenario):
         return out
 
     def build(self, fixed, row):
-        from ..model import Actuator, load_robot
+        from ..model import Actuator
+        from ..robot_files import load_robot
         robot = load_robot(fixed["robot"])
         unc = _uncertainty(fixed["uncertainty"], row, robot.n)
         if not unc.is_exact:
