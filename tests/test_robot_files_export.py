@@ -25,7 +25,8 @@ import pinocchio as pin
 import pytest
 
 import jumpbot
-from jumpbot.robot_files import URDF_INF, to_mjcf, to_urdf
+from jumpbot.robot_export import URDF_INF
+from jumpbot.robot_files import to_mjcf, to_urdf
 from jumpbot.servo import servo_limits
 from tests.reference.chains import random_state, reference_robots
 from tests.reference.tolerance import close

@@ -156,7 +156,7 @@ def simulate_flight(
     else:
         T, Y, t_td, message, t_fail, info = _scipy(robot, y0, t_eval, torque, tau_const,
                                                    "DOP853" if method == "auto" else method,
-                                                   rtol, atol, max_steps, stop_at_touchdown)
+                                                   solver, stop_at_touchdown)
     info.update(wall_time_s=time.perf_counter() - wall, rtol=rtol, atol=atol,
                 status=message or ("touchdown" if (t_td is not None and stop_at_touchdown)
                                    else "duration reached"))
@@ -192,7 +192,7 @@ def _compiled(robot, y0, t_eval, tau, rtol, atol, max_steps, stop, dense):
     return T, Y, t_td, message, float(t_end), info
 
 
-def _scipy(robot, y0, t_eval, torque, tau_const, method, rtol, atol, max_steps, stop):
+def _scipy(robot, y0, t_eval, torque, tau_const, method, solver, stop):
     n = robot.n
 
     def rhs(t, y):
@@ -210,7 +210,7 @@ def _scipy(robot, y0, t_eval, torque, tau_const, method, rtol, atol, max_steps, 
         return float(foot_from_com(robot, s_to_theta(y[:n]), y[n:n + 2])[1])
 
     T, Y, nfev, steps, message, t_fail, t_td = solve_ivp_stepwise(
-        rhs, y0, t_eval, method, rtol, atol, max_steps, guard=touchdown, terminal=stop)
+        rhs, y0, t_eval, method, solver, guard=touchdown, terminal=stop)
     return T, Y, t_td, message, t_fail, {"method": f"scipy solve_ivp {method}", "nfev": nfev,
                                          "steps": steps}
 

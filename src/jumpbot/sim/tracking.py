@@ -425,7 +425,7 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
         rhs, aux_fn = _python_rhs(ctrl, ref, P, loop.plant_model.lo, n, plant.foot_angle)
         ivp_method = "DOP853" if method == "auto" else method
         T, Y, nfev, nsteps, status_msg, t_fail, _ = solve_ivp_stepwise(
-            rhs, y0, t_eval, ivp_method, solver.rtol, solver.atol, int(solver.max_steps))
+            rhs, y0, t_eval, ivp_method, solver)
         info = {"method": f"scipy solve_ivp {ivp_method}", "nfev": nfev, "steps": nsteps}
         ok = np.all(np.isfinite(Y), axis=1)
         if not ok.all():
