@@ -51,11 +51,11 @@ def _close(a, b):
 
 def _one_state(robot, code, e, th, om, v, mu=0.6):
     row = np.empty(kimp.result_size(robot.n))
-    pack = packs(robot).impact
+    pack, S = packs(robot).impact, kimp.one_state_scratch(robot.n)
     if code == kimp.FRICTIONLESS:
-        status = kimp.impact_one_frictionless(th, om, v, pack, e, row)
+        status = kimp.impact_one_frictionless(th, om, v, pack, S, e, row)
     else:
-        status = kimp.impact_one_sticking(th, om, v, pack, mu, row)
+        status = kimp.impact_one_sticking(th, om, v, pack, S, mu, row)
     assert status == kimp.OK
     return row
 

@@ -338,12 +338,13 @@ def _lean_impact():
         status = -1
         try:
             p = packs_of(robot)
-            pack, size = p.impact, p.impact_size
+            pack, scratch, size = p.impact, p.impact_scratch, p.impact_size
             out = empty(size)
             if (model is FR or model == FR) and mu is None:
-                status = one_f(theta, omega, com_vel, pack, restitution, out)
+                status = one_f(theta, omega, com_vel, pack, scratch, restitution, out)
             elif model == ST and restitution == 0.0 and (mu is None or mu >= 0.0):
-                status = one_s(theta, omega, com_vel, pack, -1.0 if mu is None else mu, out)
+                status = one_s(theta, omega, com_vel, pack, scratch, -1.0 if mu is None else mu,
+                               out)
         except (AttributeError, TypeError, ValueError):
             status = -1  # not three 1-D float64 arrays and floats: the general path
         if status == 0:

@@ -70,7 +70,7 @@ def peak_joint_impulse(out, o, n):
 # -- the pack of one robot and the scratch of the lanes ---------------------------------------
 @nb.njit(inline="always", **_JIT)
 def _pack_offsets(n):
-    """Offsets in the pack (see :func:`build_pack`): I, b, K, d, m_i, b', e, N, scratch."""
+    """Offsets in the pack (see :func:`build_pack`): I, b, K, d, m_i, b', e, N, its end."""
     oI = 3
     ob = oI + n
     oK = ob + n
@@ -86,10 +86,9 @@ def build_pack(robot) -> np.ndarray:
     """The impact kernels' constants of one robot, in the layout :func:`approach` reads.
 
     (n, m, off-line COMs 1/0, I (n), b (n), K (n*n), d = c - b (n*n), m_i (n), b' (n),
-    e (n), N (n*n)), then the scratch of one state (:func:`scratch_rows`), which the
-    single-state kernels write (under the GIL: they are compiled without ``nogil``). b', e
-    and N (the flight mass matrix's off-line terms) are zeros, and unread, for a robot
-    whose centres of mass lie on the links' lines.
+    e (n), N (n*n)). b', e and N (the flight mass matrix's off-line terms) are zeros, and
+    unread, for a robot whose centres of mass lie on the links' lines. Read only: the
+    kernels' scratch is separate (:func:`one_state_scratch`, or the batch's own).
     """
     n = robot.n
     b = robot.barycentric_offsets
@@ -100,8 +99,7 @@ def build_pack(robot) -> np.ndarray:
              robot.flight_inertia_coeffs.ravel(), d.ravel(), robot.masses,
              robot.barycentric_perpendicular_offsets if off else zero,
              robot.perpendicular_offsets if off else zero,
-             robot.flight_skew_coeffs.ravel() if off else np.zeros(n * n),
-             np.zeros(scratch_rows(n))]
+             robot.flight_skew_coeffs.ravel() if off else np.zeros(n * n)]
     return np.concatenate(parts)
 
 
@@ -452,7 +450,9 @@ def _lanes_kernel(lanes_):
     parts = {"approach": _compile(approach, lanes_, True),
              "response": _compile(response, lanes_, True, **solve),
              "friction": _compile(friction, lanes_, True)}
-    return _compile(lanes, lanes_, False, **parts)
+    # one lane inlines into its caller (measured: a call per state costs the single call
+    # about 5 %); a block is one call of eight states
+    return _compile(lanes, lanes_, lanes_ == 1, **parts)
 
 
 BLOCK = 8  # states per block of the batch kernel (one AVX-512 register of float64)
@@ -473,37 +473,43 @@ def _one(TH, OM, VV, r, P, S, e, mu, code, OUT):
 
 _IN = nb.types.Array(nb.float64, 1, "C", readonly=True)  # writable inputs convert; a
 # Trajectory's rows (read-only) would otherwise miss this path for the batch kernel's
-_SIG1 = nb.int64(_IN, _IN, _IN, nb.float64[::1], nb.float64, nb.float64[::1])
-
-
 @nb.njit(inline="always", **_JIT)
-def _single(theta, omega, v, pack, code, e, mu, out):
+def _single(theta, omega, v, pack, S, code, e, mu, out):
     n = int(pack[0])
     if theta.shape[0] != n or omega.shape[0] != n or v.shape[0] != 2 \
-            or out.shape[0] != 3 * n + 12 \
-            or pack.shape[0] != _pack_offsets(n)[8] + scratch_rows(n):
+            or out.shape[0] != 3 * n + 12 or S.shape[0] != scratch_rows(n):
         return SHAPE
     if not (0.0 <= e <= 1.0):
         return RESTITUTION
-    o = _pack_offsets(n)[8]  # the scratch at the pack's end, as one lane
-    S = pack[o:o + scratch_rows(n)].reshape((scratch_rows(n), 1))
     return _one(theta, omega, v, 0, pack, S, e, mu, code, out)
 
 
-@nb.njit(_SIG1, **_JIT)
-def impact_one_frictionless(theta, omega, v, pack, e, out):
-    """One frictionless impact (the single-state fast path) into the result row ``out``.
-    Status OK, NONFINITE, SEPARATING (the foot not moving into the ground), SHAPE (wrong
-    sizes), RESTITUTION (e outside [0, 1]) or OVERFLOW; every status but OK and SEPARATING
-    sends the public caller to the checked path, which names the problem."""
-    return _single(theta, omega, v, pack, FRICTIONLESS, e, -1.0, out)
+_SCRATCH = nb.float64[:, ::1]
+_SIG1 = nb.int64(_IN, _IN, _IN, nb.float64[::1], _SCRATCH, nb.float64, nb.float64[::1])
+
+
+def one_state_scratch(n: int) -> np.ndarray:
+    """The scratch of the single-state kernels, (scratch_rows(n), 1): one per robot (its
+    packs) or per run; the kernels write it (under the GIL: they are compiled without
+    ``nogil``), so threads do not share one."""
+    return np.zeros((scratch_rows(n), 1))
 
 
 @nb.njit(_SIG1, **_JIT)
-def impact_one_sticking(theta, omega, v, pack, mu, out):
+def impact_one_frictionless(theta, omega, v, pack, scratch, e, out):
+    """One frictionless impact (the single-state fast path) into the result row ``out``,
+    with the caller's ``scratch`` (:func:`one_state_scratch`). Status OK, NONFINITE,
+    SEPARATING (the foot not moving into the ground), SHAPE (wrong sizes), RESTITUTION (e
+    outside [0, 1]) or OVERFLOW; every status but OK and SEPARATING sends the public caller
+    to the checked path, which names the problem."""
+    return _single(theta, omega, v, pack, scratch, FRICTIONLESS, e, -1.0, out)
+
+
+@nb.njit(_SIG1, **_JIT)
+def impact_one_sticking(theta, omega, v, pack, scratch, mu, out):
     """One plastic sticking impact (``mu`` < 0: no friction limit; the public caller passes
     -1 for None and sends a user's negative mu to the checked path); status codes as above."""
-    return _single(theta, omega, v, pack, STICKING, 0.0, mu, out)
+    return _single(theta, omega, v, pack, scratch, STICKING, 0.0, mu, out)
 
 
 # -- a batch --------------------------------------------------------------------------------

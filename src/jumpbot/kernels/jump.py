@@ -139,6 +139,7 @@ from .impact import (
     impact_one_sticking,
     peak_joint_impulse,
     result_size,
+    scratch_rows,
 )
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
@@ -746,9 +747,10 @@ def _touchdown(t, y, P):
     vc[0] = y[oX + 2]
     vc[1] = y[oX + 3]
     imp = pv[_IMP]
+    S1 = np.empty((scratch_rows(n), 1))  # the impact kernels' scratch (a touchdown is rare)
     sticking = False
     if pints[_CONTACT] == STICKING:
-        st = impact_one_sticking(th, om, vc, imp, mu, out)
+        st = impact_one_sticking(th, om, vc, imp, S1, mu, out)
         if st == 0 and out[n + FEASIBLE] == 1.0:
             sticking = True
         else:
@@ -756,7 +758,7 @@ def _touchdown(t, y, P):
                  out[n + IMPULSE], out[n + IMPULSE + 1],
                  0.0, 0.0)
     if not sticking:
-        st = impact_one_frictionless(th, om, vc, imp, e, out)
+        st = impact_one_frictionless(th, om, vc, imp, S1, e, out)
     if st != 0:
         _log(P, t, EV_FAILED, FLIGHT, FLIGHT, st, tip[3], 0.0, 0.0, 0.0, 0.0)
         return 1
@@ -804,11 +806,11 @@ def _touchdown(t, y, P):
         _log(P, t, EV_ZENO, FLIGHT, STANCE, pints[_BOUNCES], t_acc, vn_plus, 0.0, 0.0, 0.0)
     # the foot comes to rest: it stays only by sticking (the plastic sticking map)
     if not (sticking and e == 0.0):
-        st = impact_one_sticking(th, om, vc, imp, mu, out0)
+        st = impact_one_sticking(th, om, vc, imp, S1, mu, out0)
         if st != 0 or out0[n + FEASIBLE] != 1.0:
             # cannot stick: the frictionless plastic map, and the tip slides on
             if e != 0.0 or sticking:
-                st = impact_one_frictionless(th, om, vc, imp, 0.0, out)
+                st = impact_one_frictionless(th, om, vc, imp, S1, 0.0, out)
                 if st != 0:
                     _log(P, t, EV_FAILED, FLIGHT, FLIGHT, st, tip[3], 0.0, 0.0, 0.0, 0.0)
                     return 1

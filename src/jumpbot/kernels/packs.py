@@ -36,6 +36,8 @@ class RobotPacks:
         0...): the single-state stance kernel (:func:`jumpbot.kernels.chain.stance_into`)
         reads all it needs from this one array
     impact : the impact kernels' pack (:func:`jumpbot.kernels.impact.build_pack`)
+    impact_scratch : the single-state impact kernels' scratch
+        (:func:`jumpbot.kernels.impact.one_state_scratch`)
     impact_size : length of one impact result row
     """
 
@@ -44,6 +46,7 @@ class RobotPacks:
     stance_C: np.ndarray
     stance_CS: np.ndarray
     impact: np.ndarray
+    impact_scratch: np.ndarray
     impact_size: int
 
 
@@ -74,6 +77,7 @@ def _build(robot) -> RobotPacks:
         stance_C=_readonly(C),
         stance_CS=_readonly(np.vstack([C, last])),
         impact=_impact.build_pack(robot),
+        impact_scratch=_impact.one_state_scratch(n),
         impact_size=_impact.result_size(n),
     )
 
