@@ -192,8 +192,9 @@ def test_impact_of_a_trajectory_row_takes_the_single_state_kernel(model):
     one = kimp.impact_one_frictionless if model == "frictionless" else kimp.impact_one_sticking
     out_ro, out_w = np.empty(p.impact_size), np.empty(p.impact_size)
     arg = 0.3 if model == "frictionless" else -1.0
-    assert one(*ro, p.impact, arg, out_ro) == 0          # no TypeError: the signature takes them
-    assert one(theta, omega, v, p.impact, arg, out_w) == 0
+    S = p.impact_scratch
+    assert one(*ro, p.impact, S, arg, out_ro) == 0       # no TypeError: the signature takes them
+    assert one(theta, omega, v, p.impact, S, arg, out_w) == 0
     np.testing.assert_array_equal(out_ro, out_w)
     e = 0.3 if model == "frictionless" else 0.0
     a = jumpbot.impact(robot, *ro, e, model)
