@@ -21,6 +21,9 @@ def as_vector(name: str, value: object, size: int, *, finite: bool = True) -> np
         b = value if isinstance(value, np.ndarray) else np.asarray(value)
         if b.dtype.kind == "c":
             raise _complex(name, value, size)
+        if not _numeric(b):  # text and booleans would convert ('0.5' -> 0.5, True -> 1.0)
+            raise InputError(f"{name} = {_short(value)}: must be numbers (not text or "
+                             f"booleans), shape (..., {size})")
         a = np.asarray(b, dtype=float)
     except (TypeError, ValueError) as exc:
         if isinstance(exc, InputError):
@@ -38,6 +41,16 @@ def as_vector(name: str, value: object, size: int, *, finite: bool = True) -> np
         index = ", ".join(str(i) for i in bad)
         raise InputError(f"{name}[{index}] = {a[bad]}: must be a finite number")
     return a
+
+
+def _numeric(b: np.ndarray) -> bool:
+    """Whether an array holds numbers only: integers or floats, not text, bytes or booleans
+    (an object array is looked at entry by entry)."""
+    if b.dtype.kind in "iuf":
+        return True
+    if b.dtype.kind != "O":
+        return False
+    return not any(isinstance(x, (str, bytes, bool, np.bool_)) for x in b.flat)
 
 
 def _short(value: object) -> str:

@@ -182,6 +182,8 @@ def _make(out: np.ndarray) -> Impact:
 
 # -- public entry point -------------------------------------------------------------------------
 def check_restitution(value) -> float:
+    if isinstance(value, (str, bytes, bool, np.bool_)):  # float() would read '0.5' and True
+        raise InputError(f"restitution = {value!r}: must be a number in [0, 1]")
     try:
         e = float(value)
     except (TypeError, ValueError):
@@ -195,6 +197,8 @@ def check_restitution(value) -> float:
 def _mu(value) -> float:
     if value is None:
         return -1.0
+    if isinstance(value, (str, bytes, bool, np.bool_)):  # float() would read '0.8' and True
+        raise InputError(f"mu = {value!r}: must be a number >= 0 or None")
     try:
         mu = float(value)
     except (TypeError, ValueError):
@@ -227,7 +231,7 @@ def _impact_general(robot, theta, omega, com_vel, restitution, model, mu) -> Imp
     if np.ndim(restitution) == 0:
         e = np.asarray(check_restitution(restitution))
     else:
-        e = as_vector("restitution", np.asarray(restitution, float)[..., None], 1)[..., 0]
+        e = as_vector("restitution", np.asarray(restitution)[..., None], 1)[..., 0]
         if not ((e >= 0) & (e <= 1)).all():
             bad = e[~((e >= 0) & (e <= 1))].flat[0]
             raise InputError(f"restitution = {float(bad)}: must be in [0, 1] (0 plastic, "
@@ -239,7 +243,7 @@ def _impact_general(robot, theta, omega, com_vel, restitution, model, mu) -> Imp
     if mu is None or np.ndim(mu) == 0:
         muv = np.asarray(_mu(mu))
     else:
-        muv = as_vector("mu", np.asarray(mu, float)[..., None], 1)[..., 0]
+        muv = as_vector("mu", np.asarray(mu)[..., None], 1)[..., 0]
         if (muv < 0).any():
             raise InputError(f"mu = {float(muv[muv < 0].flat[0])}: must be >= 0 (friction "
                              "coefficient) or None (no friction limit)")
@@ -340,6 +344,8 @@ def _lean_impact():
             p = packs_of(robot)
             pack, scratch, size = p.impact, p.impact_scratch, p.impact_size
             out = empty(size)
+            if restitution is True or restitution is False or mu is True or mu is False:
+                raise TypeError   # numba would read a bool as 1.0 or 0.0: the checked path
             if (model is FR or model == FR) and mu is None:
                 status = one_f(theta, omega, com_vel, pack, scratch, restitution, out)
             elif model == ST and restitution == 0.0 and (mu is None or mu >= 0.0):

@@ -287,6 +287,14 @@ def _controller_from_dict(d, w):
         extra = sorted(set(d) & (allowed - {"name", "Kp", "Kv"}))[0]
         raise InputError(f"{w}.{extra}: only the hybrid controller takes it, not {name!r}")
     kw = {k: (_floats(f"{w}.{k}", d[k]).tolist()) for k in ("Kp", "Kv", "Q", "Gamma") if k in d}
+    for k in ("Kp", "Kv"):   # as track refuses them (--kp -1): a negative gain destabilises
+        if k in kw:
+            a = np.asarray(kw[k], float)
+            low = np.linalg.eigvalsh(a).min() if a.ndim == 2 and a.shape[0] == a.shape[1] \
+                else a.min()
+            if not low > 0:
+                raise InputError(f"{w}.{k} = {d[k]!r}: gains must be > 0 (a matrix: positive "
+                                 "definite)")
     for k in ("W_max", "attenuation"):
         if k in d:
             kw[k] = float(_floats(f"{w}.{k}", d[k]))
@@ -303,10 +311,18 @@ def load_program(path) -> JumpProgram:
     """A :class:`JumpProgram` from a TOML (``.toml``) or JSON file (layout in
     :meth:`JumpProgram.from_dict`)."""
     p = Path(path)
+    if p.is_dir():
+        raise InputError(f"program file {str(p)!r}: is a directory, not a program file")
     try:
-        text = p.read_text()
+        raw = p.read_bytes()
     except OSError as exc:
         raise InputError(f"program file {str(p)!r}: cannot be read ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is fine
+    except UnicodeDecodeError as exc:
+        raise InputError(f"program file {str(p)!r}: not UTF-8 text (byte "
+                         f"{raw[exc.start]:#04x} at offset {exc.start}); a program is a "
+                         "TOML or JSON text file") from None
     try:
         d = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
     except (ValueError, tomllib.TOMLDecodeError) as exc:

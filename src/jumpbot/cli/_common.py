@@ -26,6 +26,10 @@ def float_list(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(
             f"{text!r} has an empty entry (number {items.index('') + 1}): give one number "
             "between each pair of commas")
+    under = [t for t in items if "_" in t]
+    if under:  # Python's float() reads '1_0' as 10
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: {under[0]!r} is not a number (no '_' inside numbers)")
     try:
         values = [float(t) for t in items]
     except ValueError:
@@ -38,6 +42,8 @@ def float_list(text: str) -> list[float]:
 
 def finite_float(text: str) -> float:
     """argparse type: one finite number."""
+    if "_" in text:  # Python's float() reads '1_0' as 10
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number (no '_' inside numbers)")
     try:
         v = float(text)
     except ValueError:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 
 from ..errors import InputError
-from ._common import float_list
+from ._common import finite_float, float_list
 
 
 def register(sub) -> None:
@@ -22,7 +22,7 @@ def register(sub) -> None:
     p.add_argument("--controller", default="both", choices=("hybrid", "computed_torque", "both"),
                    help="which controller to design (default both, compared)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--duration", type=float, default=20.0, metavar="S",
+    p.add_argument("--duration", type=finite_float, default=20.0, metavar="S",
                    help="run length, s (default 20; the metric is over the second half)")
     p.add_argument("--samples", type=int, default=16, metavar="N",
                    help="uncertainty draws per gain point in the search (default 16)")
@@ -30,9 +30,9 @@ def register(sub) -> None:
                    help="fresh draws the chosen gains are checked on (default 100)")
     p.add_argument("--points", type=int, default=3, help="grid points per gain (default 3)")
     p.add_argument("--rounds", type=int, default=2, help="grid refinements (default 2)")
-    p.add_argument("--percentile", type=float, default=95.0, metavar="P",
+    p.add_argument("--percentile", type=finite_float, default=95.0, metavar="P",
                    help="objective: this percentile of the error (default 95; 100: worst case)")
-    p.add_argument("--threshold", type=float, default=0.05, metavar="RAD",
+    p.add_argument("--threshold", type=finite_float, default=0.05, metavar="RAD",
                    help="'tracks well' below this RMS (default 0.05 rad)")
     p.add_argument("--kp", type=float_list, default=None, metavar="LO,HI",
                    help="K_p range of the first grid, 1/s^2 (default 1,100)")
@@ -42,7 +42,7 @@ def register(sub) -> None:
                    help="Gamma range of the hybrid controller (default 0.5,50)")
     p.add_argument("--riccati", default="care", choices=("care", "hinf", "printed"),
                    help="Riccati form of the hybrid controller (default care)")
-    p.add_argument("--rho", type=float, default=None,
+    p.add_argument("--rho", type=finite_float, default=None,
                    help="attenuation rho of the 'hinf' form")
     p.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
     p.add_argument("--scheduler", default=None, metavar="ADDR",

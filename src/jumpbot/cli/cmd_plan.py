@@ -66,7 +66,7 @@ def _mesh(text):
         return None
     parts = text.split(",")
     try:
-        vals = [int(x) for x in parts]
+        vals = [int(x) for x in parts if "_" not in x]   # int() reads '1_0' as 10
     except ValueError:
         vals = []
     if len(vals) != 3 or min(vals) < 2:
@@ -81,6 +81,8 @@ def _weights(text):
     for part in text.split(","):
         key, _, val = part.partition("=")
         try:
+            if "_" in val:   # float() reads '1_0' as 10
+                raise ValueError(val)
             out[key.strip()] = float(val)
         except ValueError:
             raise InputError(f"--weights = {text!r}: expected TERM=W,... with numbers W, "

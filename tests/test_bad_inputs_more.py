@@ -1,0 +1,103 @@
+"""Bad inputs that used to be read by conversion or to end in an internal error (issue 24's
+"the last bad inputs"): text and booleans for numbers, '_' inside a number on the command
+line, a binary program file, a program's negative gain. Each is one clear line."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import jumpbot
+from jumpbot.cli import main
+from jumpbot.errors import InputError
+from jumpbot.programs import load_program
+
+PAPER = jumpbot.load_robot("paper")
+TH, OM, V = np.array([0.8, 1.2, 1.5]), np.array([0.3, -0.2, 0.1]), np.array([0.1, -1.0])
+
+
+def run(capsys, *argv):
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("kw,word", [
+    ({"restitution": "0.5"}, "restitution"),
+    ({"restitution": True}, "restitution"),
+    ({"restitution": np.array(["0.5"])}, "restitution"),
+    ({"model": "sticking", "mu": "0.8"}, "mu"),
+    ({"model": "sticking", "mu": [True]}, "mu"),
+    ({"model": "sticking", "mu": True}, "mu"),
+])
+def test_text_and_booleans_are_not_numbers_in_the_api(kw, word):
+    with pytest.raises(InputError, match=word) as info:
+        jumpbot.impact(PAPER, TH, OM, V, **kw)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("field", ["theta", "omega", "com_vel"])
+@pytest.mark.parametrize("bad", ["text", "bool"])
+def test_state_arrays_refuse_text_and_booleans(field, bad):
+    args = {"theta": TH, "omega": OM, "com_vel": V}
+    good = args[field]
+    args[field] = [str(x) for x in good] if bad == "text" else [True] * len(good)
+    with pytest.raises(InputError, match=f"{field} = .*not text or booleans"):
+        jumpbot.impact(PAPER, args["theta"], args["omega"], args["com_vel"])
+
+
+def test_numbers_still_pass_as_lists_ints_and_object_arrays():
+    ref = jumpbot.impact(PAPER, TH, OM, V, 0.3)
+    for theta in (TH.tolist(), np.array(TH, dtype=object)):
+        r = jumpbot.impact(PAPER, theta, OM, V, 0.3)
+        np.testing.assert_array_equal(r.omega_plus, ref.omega_plus)
+    assert jumpbot.impact(PAPER, TH, OM, [0, -1], 1).impulse[1] > 0
+
+
+@pytest.mark.parametrize("argv,word", [
+    (["impact", "--robot", "paper", "--theta", "1_0,1,2", "--omega", "0,0,0",
+      "--com-vel", "0,-1"], "1_0"),
+    (["impact", "--robot", "paper", "--theta", "1,1,2", "--omega", "0,0,0",
+      "--com-vel", "0,-1", "--restitution", "0_5"], "0_5"),
+    (["plan", "--robot", "paper", "--mesh", "1_6,6,8"], "mesh"),
+])
+def test_underscores_inside_numbers_are_usage_errors(capsys, argv, word):
+    code, out, err = run(capsys, *argv)
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and word in lines[0] and "Traceback" not in err, err
+
+
+def test_a_binary_program_file_is_one_clear_line(tmp_path):
+    f = tmp_path / "prog.toml"
+    f.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe")
+    with pytest.raises(InputError, match="not UTF-8 text") as info:
+        load_program(f)
+    assert "\n" not in str(info.value)
+    with pytest.raises(InputError, match="directory"):
+        load_program(tmp_path)
+
+
+def test_a_binary_program_file_on_the_command_line_exits_2(capsys, tmp_path):
+    f = tmp_path / "prog.toml"
+    f.write_bytes(b"\xff\xfe\x00garbage")
+    code, out, err = run(capsys, "jump", "--robot", "paper", "--program", str(f), "--no-gif",
+                         "--out", str(tmp_path / "o"))
+    assert code == 2 and "not UTF-8" in err and "internal error" not in err, err
+
+
+@pytest.mark.parametrize("gains", ["Kp = -400.0", "Kv = 0.0", "Kp = [400.0, -1.0]",
+                                   "Kp = [[1.0, 2.0], [2.0, 1.0]]"])
+def test_a_program_with_a_gain_that_is_not_positive_is_refused(tmp_path, gains):
+    f = tmp_path / "prog.toml"
+    f.write_text(f'[controller]\nname = "computed_torque"\n{gains}\n[[stages]]\n'
+                 'reference = {kind = "step", target = [1.0, 0.3]}\n')
+    with pytest.raises(InputError, match="gains must be > 0") as info:
+        load_program(f)
+    assert "controller.K" in str(info.value)
+    f.write_text('[controller]\nname = "computed_torque"\nKp = 400.0\nKv = 40.0\n'
+                 '[[stages]]\nreference = {kind = "step", target = [1.0, 0.3]}\n')
+    assert np.all(np.asarray(load_program(f).controller.Kp) == 400.0)
