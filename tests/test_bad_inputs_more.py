@@ -101,3 +101,48 @@ def test_a_program_with_a_gain_that_is_not_positive_is_refused(tmp_path, gains):
     f.write_text('[controller]\nname = "computed_torque"\nKp = 400.0\nKv = 40.0\n'
                  '[[stages]]\nreference = {kind = "step", target = [1.0, 0.3]}\n')
     assert np.all(np.asarray(load_program(f).controller.Kp) == 400.0)
+
+
+@pytest.mark.parametrize("name,text,word", [
+    ("empty.urdf", "", "XML_ERROR_EMPTY_DOCUMENT"),
+    ("broken.urdf", '<robot name="x"><link name="a"/>', "XML_ERROR_PARSING"),
+    ("nan.xml", '<mujoco><worldbody><body name="a"><joint type="hinge"/><inertial pos="0 0 0" '
+                'mass="nan" diaginertia="1 1 1"/><body name="b" pos="1 0 0"><joint '
+                'type="hinge"/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body>'
+                '</body></worldbody></mujoco>', "NaN"),
+])
+def test_a_parser_s_own_output_is_folded_into_the_one_line(capfd, tmp_path, monkeypatch,
+                                                           name, text, word):
+    """urdfdom's two-line "Error:" block and MuJoCo's warning no longer reach the terminal
+    before jumpbot's line: they are in it; MuJoCo writes no MUJOCO_LOG.TXT."""
+    monkeypatch.chdir(tmp_path)
+    f = tmp_path / name
+    f.write_text(text)
+    capfd.readouterr()
+    with pytest.raises(jumpbot.RobotFileError) as info:
+        jumpbot.load_robot(f)
+    out, err = capfd.readouterr()
+    assert out == "" and err == "", (out, err)
+    msg = str(info.value)
+    assert "\n" not in msg and word in msg and "the parser said" in msg, msg
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_a_named_pipe_is_refused_not_read(tmp_path):
+    """`jumpbot robots FIFO` blocked forever on the read; now it is a usage error at once
+    (run in a subprocess with a timeout, so that a regression fails instead of hanging)."""
+    import os
+    import subprocess
+    import sys
+
+    fifo = tmp_path / "robot.toml"
+    os.mkfifo(fifo)
+    prog = tmp_path / "prog.toml"
+    os.mkfifo(prog)
+    for argv in (["robots", str(fifo)],
+                 ["jump", "--robot", "paper", "--program", str(prog), "--no-gif", "--out",
+                  str(tmp_path / "o")]):
+        r = subprocess.run([sys.executable, "-m", "jumpbot", *argv], capture_output=True,
+                           text=True, timeout=60)
+        assert r.returncode == 2, r.stderr
+        assert "not a regular file" in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -313,6 +313,9 @@ def load_program(path) -> JumpProgram:
     p = Path(path)
     if p.is_dir():
         raise InputError(f"program file {str(p)!r}: is a directory, not a program file")
+    if p.exists() and not p.is_file():  # a named pipe or a device would block the read
+        raise InputError(f"program file {str(p)!r}: not a regular file (a pipe, socket or "
+                         "device)")
     try:
         raw = p.read_bytes()
     except OSError as exc:

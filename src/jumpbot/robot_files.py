@@ -9,7 +9,12 @@ it builds Robots, the model does not import it.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
+import tempfile
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +23,54 @@ from .model import Actuator, Joint, Link, Robot, builtin_robot, builtin_robots, 
 from .robot_export import mjcf_text, urdf_text
 
 __all__ = ["FileMap", "load_robot", "to_mjcf", "to_urdf", "from_mjcf", "from_urdf"]
+
+
+@contextlib.contextmanager
+def _parser_output():
+    """Capture what a C/C++ parser writes to file descriptors 1 and 2 (urdfdom's "Error:"
+    block, MuJoCo's warnings) instead of letting it reach the terminal before jumpbot's
+    one-line message; yields a list that holds the captured text, one line, afterwards.
+    MuJoCo's warnings go through its user-warning hook while inside (so it writes no
+    MUJOCO_LOG.TXT either)."""
+    box: list[str] = []
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    mj, old_hook = None, None
+    if "mujoco" in sys.modules:
+        mj = sys.modules["mujoco"]
+        old_hook = mj.get_mju_user_warning()
+        mj.set_mju_user_warning(lambda msg: box.append(str(msg)))
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 1)
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield box
+        finally:
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
+            if mj is not None:
+                mj.set_mju_user_warning(old_hook)
+            tmp.seek(0)
+            text = tmp.read().decode("utf-8", "replace")
+            box[:] = [" ".join(" ".join(box + [text]).split())]
+
+
+def _pass_on(source: str, *boxes: list[str]) -> None:
+    """What the parser said about a file it read all the same, as one Python warning."""
+    said = " ".join(b[0] for b in boxes if b and b[0])
+    if said:
+        warnings.warn(f"{source}: the parser said: {said[:300]}", RuntimeWarning, stacklevel=3)
+
+
+def _with_parser_text(message: str, box: list[str]) -> str:
+    """``message`` with the parser's own words appended (one line, at most 200 characters)."""
+    said = box[0] if box else ""
+    if not said:
+        return message
+    return f"{message} (the parser said: {said[:200]}{'...' if len(said) > 200 else ''})"
 
 
 def _check(robot):
@@ -395,17 +448,21 @@ def from_mjcf(path, source: str | None = None, contact=None, ignore=()):
 
     source = str(path) if source is None else source
     try:
-        spec = mujoco.MjSpec.from_file(str(path))
+        with _parser_output() as said:
+            spec = mujoco.MjSpec.from_file(str(path))
     except ValueError as exc:
-        raise _err(source, f"not a valid MJCF file: {exc}") from None
+        raise _err(source, _with_parser_text(f"not a valid MJCF file: {exc}", said)) from None
     for b in spec.bodies[1:]:
         if not b.explicitinertial and not b.geoms:
             raise _err(source, f"body {b.name!r}: no mass: jumpbot needs an <inertial> "
                                "element (mass, pos, diaginertia) or geoms on every body")
     try:
-        model = spec.compile()
+        with _parser_output() as compiled_said:
+            model = spec.compile()
     except ValueError as exc:
-        raise _err(source, f"MuJoCo cannot compile it: {exc}") from None
+        raise _err(source, _with_parser_text(f"MuJoCo cannot compile it: {exc}",
+                                             said if said[0] else compiled_said)) from None
+    _pass_on(source, said, compiled_said)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     T = mujoco.mjtJoint
@@ -557,9 +614,11 @@ def from_urdf(path, source: str | None = None, gravity: float = 9.81, contact=No
 
     source = str(path) if source is None else source
     try:
-        model = pin.buildModelFromUrdf(str(path))
+        with _parser_output() as said:
+            model = pin.buildModelFromUrdf(str(path))
     except (ValueError, RuntimeError) as exc:
-        raise _err(source, f"not a valid URDF file: {exc}") from None
+        raise _err(source, _with_parser_text(f"not a valid URDF file: {exc}", said)) from None
+    _pass_on(source, said)
     data = model.createData()
     q0 = pin.neutral(model)
     pin.forwardKinematics(model, data, q0)
@@ -719,6 +778,9 @@ def load_robot(name_or_path: str | Path | Robot, contact=None, ignore=()) -> Rob
             f"robot {text!r}: no such file and not a built-in robot "
             f"(built-ins: {', '.join(builtins)})"
         )
+    if not path.is_file():  # a named pipe or a device would block the read, or never end
+        raise RobotFileError(f"robot {text!r}: not a regular file (a pipe, socket or device); "
+                             "give the path of a robot file")
     suffix = path.suffix.lower()
     if suffix in (".xml", ".mjcf", ".urdf"):  # MuJoCo's or Pinocchio's own parser
         reader = from_urdf if suffix == ".urdf" else from_mjcf
