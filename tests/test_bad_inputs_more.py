@@ -146,3 +146,20 @@ def test_a_named_pipe_is_refused_not_read(tmp_path):
                            text=True, timeout=60)
         assert r.returncode == 2, r.stderr
         assert "not a regular file" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_a_trajectory_file_has_the_permissions_of_every_other_output(tmp_path):
+    """trajectory.parquet was written 0600 (a mkstemp file) where every other file is 0644
+    (the umask's default): it now goes through outputs.atomic_write like the rest."""
+    import os
+    import stat
+
+    tr = jumpbot.simulate_flight(PAPER, (TH, OM, (0.0, 1.0), V), 0.05)
+    p = tr.to_parquet(tmp_path / "trajectory.parquet")
+    other = tmp_path / "other.txt"
+    jumpbot.outputs.atomic_write_text(other, "x")
+    assert stat.S_IMODE(os.stat(p).st_mode) == stat.S_IMODE(os.stat(other).st_mode)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(os.stat(p).st_mode) == 0o666 & ~umask
+    assert jumpbot.Trajectory.from_parquet(p).t.shape == tr.t.shape

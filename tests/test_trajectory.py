@@ -118,7 +118,8 @@ def test_parquet_replaces_atomically(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(pq, "write_table", broken)
-    with pytest.raises(OSError, match="disk full"):
+    # one line naming the file, as every output writer says it (outputs.atomic_write)
+    with pytest.raises(InputError, match="disk full.*unchanged"):
         make(seed=3).to_parquet(path)
     monkeypatch.undo()
     assert os.listdir(tmp_path) == ["run.parquet"]  # the temporary is removed...

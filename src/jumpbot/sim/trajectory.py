@@ -13,13 +13,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
+from ..outputs import atomic_write
 from ..state import PHASES
 
 __all__ = ["Trajectory", "Event", "Violation", "JumpSummary", "validity_line"]
@@ -679,18 +679,9 @@ class Trajectory:
         }
         table = table.replace_schema_metadata(
             {_META_KEY: json.dumps(meta, allow_nan=False).encode("utf-8")})
-        folder = path.parent if str(path.parent) else Path(".")
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-        os.close(fd)
-        try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
+        # a temporary name renamed into place (outputs.atomic_write), with the folder's usual
+        # permissions (a mkstemp file was 0600 where every other output is 0644)
+        atomic_write(path, lambda tmp: pq.write_table(table, tmp))
         return path
 
     @classmethod
