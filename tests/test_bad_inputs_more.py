@@ -163,3 +163,26 @@ def test_a_trajectory_file_has_the_permissions_of_every_other_output(tmp_path):
     os.umask(umask)
     assert stat.S_IMODE(os.stat(p).st_mode) == 0o666 & ~umask
     assert jumpbot.Trajectory.from_parquet(p).t.shape == tr.t.shape
+
+
+def test_writers_through_a_symlink_and_its_target_take_one_lock(tmp_path):
+    """The folder lock was per path string: a writer through a symlink and one through its
+    target ran at once. The lock is now on the resolved path."""
+    import os
+
+    from jumpbot.outputs import FolderLock
+
+    real = tmp_path / "real"
+    real.mkdir()
+    link = tmp_path / "link"
+    os.symlink(real, link)
+    first = FolderLock(link)
+    first.acquire()
+    try:
+        with pytest.raises(InputError, match="being written by another jumpbot run"):
+            FolderLock(real).acquire()
+    finally:
+        first.release()
+    second = FolderLock(real)     # free again once released
+    second.acquire()
+    second.release()

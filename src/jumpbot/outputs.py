@@ -230,7 +230,8 @@ def _holder(lock: Path) -> str:
 
 
 class FolderLock:
-    """An exclusive, non-blocking flock on ``.DIR.lock``; the file goes when it is released.
+    """An exclusive, non-blocking flock on ``.DIR.lock`` beside the folder's resolved path
+    (symlinks followed); the file goes when it is released.
 
     After locking, the file is checked to be the one still at the path (a releasing
     holder unlinks it): otherwise the lock is taken again on the new file.
@@ -239,7 +240,9 @@ class FolderLock:
     def __init__(self, target: Path, shown: Path | None = None):
         self.target = target
         self.shown = shown or target
-        self.path = _lock_path(target)
+        # the resolved path: two writers through a symlink and its target (or a symlinked
+        # parent folder) take the same lock
+        self.path = _lock_path(Path(os.path.realpath(target)))
         self.fd: int | None = None
 
     def acquire(self) -> None:
