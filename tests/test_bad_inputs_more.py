@@ -186,3 +186,14 @@ def test_writers_through_a_symlink_and_its_target_take_one_lock(tmp_path):
     second = FolderLock(real)     # free again once released
     second.acquire()
     second.release()
+
+
+def test_a_huge_plan_mesh_is_refused_at_once(capsys):
+    from jumpbot.planning import collocation
+
+    with pytest.raises(InputError, match="at most 400 intervals"):
+        collocation.PlanSolver(mesh=collocation.Mesh(100_000, 100_000, 100_000))
+    code, out, err = run(capsys, "plan", "--robot", "paper", "--mesh", "100000,100000,100000")
+    errors = [ln for ln in err.strip().splitlines() if "error" in ln]
+    assert code == 2 and len(errors) == 1 and "at most 400 intervals" in errors[0], err
+    assert "Traceback" not in err

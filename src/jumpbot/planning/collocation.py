@@ -85,6 +85,12 @@ RELEASE = 0.25
 below the margin to zero (on the default mesh: its last three points)."""
 
 
+MAX_INTERVALS = 400
+"""The most intervals a phase's mesh may have: the NLP grows with the mesh (the default
+16, 6, 8 is 507 variables), and 400 per phase (about 30,000 variables) is far past where
+the plan has converged; a mesh of 100,000 ran out of memory instead of answering."""
+
+
 @dataclass(frozen=True)
 class Mesh:
     """Intervals per phase (Hermite-Simpson: 2 N + 1 points each)."""
@@ -244,6 +250,9 @@ class PlanSolver:
         if not isinstance(mesh, Mesh) or min(mesh.flat, mesh.stance, mesh.flight) < 2:
             raise InputError(f"mesh = {mesh!r}: must be a jumpbot.planning.Mesh with >= 2 "
                              "intervals per phase")
+        if max(mesh.flat, mesh.stance, mesh.flight) > MAX_INTERVALS:
+            raise InputError(f"mesh = {mesh!r}: at most {MAX_INTERVALS} intervals per phase "
+                             "(the default is 16, 6, 8; 4x is within 0.02 % of the height)")
         object.__setattr__(self, "mesh", mesh)
         v = self.max_iter
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
