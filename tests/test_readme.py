@@ -3,6 +3,7 @@
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -16,3 +17,38 @@ def test_the_readme_has_examples():
 @pytest.mark.parametrize("index", range(len(BLOCKS)))
 def test_readme_example_runs(index):
     exec(compile(BLOCKS[index], f"README.md python block {index}", "exec"), {})
+
+
+TOML_BLOCKS = re.findall(r"```toml\n(.*?)```", README.read_text(), re.S)
+
+
+def test_the_readme_robot_file_is_the_built_in_paper():
+    import tomllib
+
+    import jumpbot
+
+    robot_block = next(b for b in TOML_BLOCKS if "[[links]]" in b)
+    robot = jumpbot.robot_from_dict(tomllib.loads(robot_block), source="README")
+    assert robot.to_dict() == jumpbot.load_robot("paper").to_dict()
+
+
+def test_the_readme_study_file_runs():
+    """Its every grid point runs (shortened: one draw, 0.2 s); the H-infinity form needs its
+    attenuation, which the README once left out."""
+    import tomllib
+
+    from jumpbot.studies.runner import run_chunk
+    from jumpbot.studies.spec import parse_study
+
+    study_block = next(b for b in TOML_BLOCKS if "scenario" in b)
+    d = tomllib.loads(study_block)
+    d["samples"] = 1
+    d["fixed"]["duration"] = 0.2
+    study = parse_study(d, source="README")
+    rows = run_chunk(study, 0)
+    assert len(rows) == study.n_samples == 10
+    assert set(rows["riccati"]) == {"care", "hinf"}
+    failed = rows[rows["status"] != "ok"] if "status" in rows else rows.iloc[:0]
+    assert failed.empty, failed.to_dict("records")
+    metrics = rows[d["metrics"]].to_numpy(float)
+    assert np.isfinite(metrics).all()
