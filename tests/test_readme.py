@@ -52,3 +52,26 @@ def test_the_readme_study_file_runs():
     assert failed.empty, failed.to_dict("records")
     metrics = rows[d["metrics"]].to_numpy(float)
     assert np.isfinite(metrics).all()
+
+
+def _numbers_and_words(text):
+    """(the numbers, the text with each number replaced by '#'), to compare a printed block
+    with a run's output at 4 significant digits and its words exactly."""
+    pat = r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
+    return [float(x) for x in re.findall(pat, text)], re.sub(pat, "#", " ".join(text.split()))
+
+
+def test_the_readme_humanoid4_jump_block_is_what_the_command_prints(tmp_path, capsys):
+    """The block under "It printed, for this run:" is the output of the command above it."""
+    from jumpbot.cli import main
+
+    text = README.read_text()
+    block = re.search(r"It printed, for this run:\n\n```text\n(.*?)```", text, re.S).group(1)
+    assert main(["jump", "--robot", "humanoid4", "--no-gif", "--out", str(tmp_path / "j")]) == 0
+    out = capsys.readouterr().out
+    start = out.index("jump of humanoid4")
+    printed = out[start:start + len(block) + 400].strip().splitlines()[:len(block.strip().splitlines())]
+    want_n, want_w = _numbers_and_words(block)
+    got_n, got_w = _numbers_and_words("\n".join(printed))
+    assert got_w == want_w, "\n".join(printed)
+    np.testing.assert_allclose(got_n, want_n, rtol=1e-4)
