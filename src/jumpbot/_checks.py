@@ -90,3 +90,20 @@ def broadcast_batch(**arrays: np.ndarray) -> tuple[tuple[int, ...], list[np.ndar
         # explicit size: a (..., 0) array (the torques of a one-link robot) cannot use -1
         out.append(np.ascontiguousarray(b.reshape((size, v.shape[-1]))))
     return batch, out
+
+
+def read_utf8_text(path, label: str, error: type[Exception] = InputError) -> str:
+    """The text of the file at ``path`` (UTF-8; a byte-order mark, as Windows editors
+    write, is allowed), or a one-line ``error`` starting with ``label``: the file cannot be
+    read, or is not UTF-8 text (the first bad byte and its offset named)."""
+    from pathlib import Path
+
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise error(f"{label}: cannot read: {exc.strerror or exc}") from None
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise error(f"{label}: cannot read: not UTF-8 text (byte {raw[exc.start]:#04x} at "
+                    f"offset {exc.start})") from None

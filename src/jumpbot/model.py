@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import read_utf8_text
 from .errors import InputError, RobotFileError, show_value
 from .robot_export import mjcf_text, urdf_text
 
@@ -732,13 +733,5 @@ def builtin_robot(name: str) -> Robot:
 def read_robot_toml(path: Path, source: str) -> Robot:
     """The robot of the TOML file at ``path`` (UTF-8, a byte-order mark allowed);
     ``source`` names it in messages. Any failure is a one-line :class:`RobotFileError`."""
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise RobotFileError(f"{source}: cannot read: {exc.strerror or exc}") from None
-    try:
-        content = raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is fine
-    except UnicodeDecodeError as exc:
-        raise RobotFileError(f"{source}: cannot read: not UTF-8 text (byte "
-                             f"{raw[exc.start]:#04x} at offset {exc.start})") from None
+    content = read_utf8_text(path, source, RobotFileError)
     return robot_from_dict(_parse_toml(content, source), source=source)

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._checks import read_utf8_text
 from .errors import InputError
 from .references import (
     EVENTS,
@@ -316,16 +317,7 @@ def load_program(path) -> JumpProgram:
     if p.exists() and not p.is_file():  # a named pipe or a device would block the read
         raise InputError(f"program file {str(p)!r}: not a regular file (a pipe, socket or "
                          "device)")
-    try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise InputError(f"program file {str(p)!r}: cannot be read ({exc.strerror})") from None
-    try:
-        text = raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is fine
-    except UnicodeDecodeError as exc:
-        raise InputError(f"program file {str(p)!r}: not UTF-8 text (byte "
-                         f"{raw[exc.start]:#04x} at offset {exc.start}); a program is a "
-                         "TOML or JSON text file") from None
+    text = read_utf8_text(p, f"program file {str(p)!r}")
     try:
         d = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
     except (ValueError, tomllib.TOMLDecodeError) as exc:
