@@ -247,28 +247,6 @@ def test_importing_jumpbot_prints_nothing_and_reads_no_command_line():
     assert proc.stdout == "" and proc.stderr == ""
 
 
-def test_the_cli_tells_a_compile_after_import(monkeypatch):
-    """The compile notice is decided in the CLI, after ``import jumpbot`` (whose kernels
-    with signatures compile as it runs): numba's count of compiles that missed the cache."""
-    nb = pytest.importorskip("numba")
-    import types
-
-    import jumpbot.cli as cli
-
-    module = types.ModuleType("jumpbot.kernels._probe")
-
-    @nb.njit(cache=False)
-    def probe(x):
-        return x + 1.0
-
-    module.probe = probe
-    monkeypatch.setitem(sys.modules, module.__name__, module)
-    before = cli._compiled_in_this_process()
-    probe(1.0)  # compiled now: a cache miss
-    assert cli._compiled_in_this_process() is True
-    assert before in (True, False)
-
-
 def test_the_public_names_are_what_they_say_after_every_module_is_imported():
     """``import jumpbot`` is lazy (PEP 562): importing a submodule binds it on the package,
     so no submodule may share a public name (``jumpbot.default_program`` must stay the

@@ -613,10 +613,10 @@ def _shell(script: str, *argv: str) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize("argv", [["robots"], ["robots", "--show", "paper"],
                                   I_ + ["0,-1", "--json"]], ids=["robots", "show", "impact"])
 def test_closed_stdout_is_a_one_line_error(argv):
-    from jumpbot.cli import COMPILE_NOTICE
+    from jumpbot.compile_notice import PREFIX
 
     proc = _shell('"$@" >&-', *argv)
-    lines = [ln for ln in proc.stderr.strip().splitlines() if ln != COMPILE_NOTICE]
+    lines = [ln for ln in proc.stderr.strip().splitlines() if not ln.startswith(PREFIX)]
     assert proc.returncode != 0, proc
     assert len(lines) == 1 and "standard output is closed" in lines[0], proc.stderr
     assert "Traceback" not in proc.stderr

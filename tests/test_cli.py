@@ -11,7 +11,9 @@ import argparse
 import json
 import subprocess
 import sys
+import types
 
+import numba as nb
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -268,10 +270,10 @@ def test_subprocess_dynamics_json():
 
 
 def _error_lines(stderr: str) -> list[str]:
-    """stderr's lines less the one-time note that the numba kernels are compiling."""
-    from jumpbot.cli import COMPILE_NOTICE
+    """stderr's lines less the notice that numba kernels are compiling."""
+    from jumpbot.compile_notice import PREFIX
 
-    return [line for line in stderr.strip().splitlines() if line != COMPILE_NOTICE]
+    return [line for line in stderr.strip().splitlines() if not line.startswith(PREFIX)]
 
 
 def test_subprocess_library_error(tmp_path):
@@ -340,37 +342,75 @@ def test_full_stdout_is_an_error_not_exit_0():
     assert len(lines) == 1 and "cannot write standard output" in lines[0], proc.stderr
 
 
-def test_compile_notice_when_the_numba_cache_is_missing(monkeypatch, tmp_path, capsys):
+def _probe_kernel(monkeypatch):
+    """A fresh numba function that counts as a jumpbot kernel (module jumpbot.kernels.*),
+    never cached: calling it compiles it."""
+    module = types.ModuleType("jumpbot.kernels._probe")
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    namespace = {"__name__": module.__name__}
+    exec("def probe(x):\n    return x + 1.0\n", namespace)
+    return nb.njit(cache=False)(namespace["probe"])
+
+
+def test_the_notice_says_when_a_kernel_compiles_and_when_it_is_done(monkeypatch):
+    """A line when a kernel module's first compile in the process starts and one when that
+    compile ends, whenever it happens (numba's compile events), not only on a first run."""
+    import io
+
+    from numba.core import event
+
+    from jumpbot import compile_notice
+
+    stream = io.StringIO()
+    notice = compile_notice._Notice(stream)
+    probe = _probe_kernel(monkeypatch)
+    with event.install_listener("numba:compile", notice):
+        probe(1.0)              # compiles: two lines
+        probe(2.0)              # compiled already: nothing
+        assert len(probe.signatures) == 1
+        probe(np.ones(2))       # a new signature of a module already named: no word
+        assert len(probe.signatures) == 2
+    lines = stream.getvalue().splitlines()
+    assert all(line.startswith(compile_notice.PREFIX) for line in lines), lines
+    assert len(lines) == 2, lines
+    assert "the _probe kernels (jumpbot/kernels/_probe.py" in lines[0]
+    assert lines[1].startswith(f"{compile_notice.PREFIX} done: _probe in ")
+
+
+def test_the_notice_ignores_other_packages_numba_functions(monkeypatch):
+    import io
+
+    from numba.core import event
+
+    from jumpbot import compile_notice
+
+    stream = io.StringIO()
+    with event.install_listener("numba:compile", compile_notice._Notice(stream)):
+        nb.njit(cache=False)(lambda x: x * 2.0)(1.0)
+    assert stream.getvalue() == ""
+
+
+def test_the_notice_is_only_for_the_jumpbot_command(monkeypatch, capsys):
+    """main() called from Python (argv given) installs no listener; the command line does,
+    before the command runs, so a kernel compiled by the command is announced."""
     import jumpbot.cli as cli
+    from jumpbot import compile_notice
 
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))  # an empty cache
-    assert cli._numba_cache_present() is False
-    monkeypatch.setattr(cli, "_notice_checked", False)
-    cli.early_compile_notice(["robots"])  # compiles nothing: no word
-    cli.early_compile_notice(["dynamics", "--help"])
-    assert capsys.readouterr().err == ""
-    monkeypatch.setattr(cli, "_notice_checked", False)
-    cli.early_compile_notice(["impact", "--theta", "0,1,2"])
-    assert capsys.readouterr().err == cli.COMPILE_NOTICE + "\n"
-    cli._compile_notice("impact")  # once per process
-    assert capsys.readouterr().err == ""
-    # with the cache present: nothing
-    folder = __import__("pathlib").Path(cli.__file__).resolve().parent.parent / "kernels"
-    digest = __import__("hashlib").sha1(str(folder).encode()).hexdigest()
-    (tmp_path / f"kernels_{digest}").mkdir()
-    (tmp_path / f"kernels_{digest}" / "chain.f-1.py311.nbi").write_bytes(b"")
-    assert cli._numba_cache_present() is True
-
-
-def test_the_notice_is_only_for_the_jumpbot_command(monkeypatch, tmp_path, capsys):
-    """main() called from Python (argv given) never prints it; ``import jumpbot`` neither
-    (tests/test_architecture.py): only the command line's main() does."""
-    import jumpbot.cli as cli
-
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))  # an empty cache
-    monkeypatch.setattr(cli, "_notice_checked", False)
-    code, out, err = run(capsys, "impact", "--theta", "0.8,1.2,1.5", "--com-vel", "0,-1")
-    assert code == 0 and cli.COMPILE_NOTICE not in err
+    monkeypatch.setattr(compile_notice, "_installed", None)
+    code, out, err = run(capsys, "robots")
+    assert code == 0 and compile_notice._installed is None
+    monkeypatch.setattr(sys, "argv", ["jumpbot", "robots"])
+    try:
+        assert cli.main() == 0
+        assert compile_notice._installed is not None
+        capsys.readouterr()
+        _probe_kernel(monkeypatch)(1.0)
+        err = capsys.readouterr().err
+        assert err.startswith(f"{compile_notice.PREFIX} the _probe kernels"), err
+    finally:
+        from numba.core import event
+        if compile_notice._installed is not None:
+            event.unregister("numba:compile", compile_notice._installed)
 
 
 def test_a_bug_is_one_line_on_the_command_line(monkeypatch, capsys):

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 __all__ = ["to_jsonable"]
 
 
@@ -16,6 +14,8 @@ def to_jsonable(value):
     servo's torque) or a quantity that is undefined (the centre of pressure of a foot
     that lifts) is written as null.
     """
+    import numpy as np  # here, not at the top: the command line builds its parser without numpy
+
     if value is None or isinstance(value, (str, bool)):
         return value
     if isinstance(value, dict):

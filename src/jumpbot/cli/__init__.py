@@ -9,12 +9,10 @@ other file. Usage errors exit with status 2 and a one-line message; so does any
 from __future__ import annotations
 
 import argparse
-import hashlib
 import importlib
 import os
 import pkgutil
 import sys
-from pathlib import Path
 
 from ..errors import JumpbotError
 
@@ -60,93 +58,6 @@ def _fix_negative_numbers(argv: list[str]) -> list[str]:
     return out
 
 
-def _numba_cache_present() -> bool:
-    """Whether numba's on-disk cache holds any compiled jumpbot kernel (a cheap look, no import).
-
-    numba keeps the cache of ``pkg/sub/mod.py`` under ``$NUMBA_CACHE_DIR`` when that is
-    set, else in ``pkg/sub/__pycache__`` when that folder is writable, else in the
-    user-wide cache folder; outside the package under ``<folder name>_<sha1 of the folder
-    path>`` (numba.core.caching). Any ``*.nbi`` index there for any folder of the package
-    counts.
-    """
-    root = Path(__file__).resolve().parent.parent
-    folders = [root] + [p for p in root.iterdir() if p.is_dir() and p.name != "__pycache__"]
-    user = os.environ.get("NUMBA_CACHE_DIR", "")
-    if sys.platform == "darwin":
-        wide = os.path.expanduser("~/Library/Caches/numba")
-    else:
-        wide = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
-                            "numba")
-    for folder in folders:
-        digest = hashlib.sha1(str(folder).encode()).hexdigest()
-        if user:
-            candidates = [Path(user) / f"{folder.name}_{digest}"]
-        else:
-            candidates = [folder / "__pycache__", Path(wide) / f"{folder.name}_{digest}"]
-        for c in candidates:
-            try:
-                if any(e.name.endswith(".nbi") for e in os.scandir(c)):
-                    return True
-            except OSError:
-                continue
-    return False
-
-
-COMPILE_NOTICE = "jumpbot: compiling jumpbot's numba kernels (first run only, about 30 s)..."
-_notice_checked = False
-
-
-def _compiled_in_this_process() -> bool:
-    """Whether this process compiled some jumpbot kernel rather than load it from the cache.
-
-    The kernels with an explicit signature compile while ``import jumpbot`` runs, before
-    :func:`main` (and write the cache as they do), so the cache folders alone cannot tell a
-    first run once the package is imported; numba counts every compile that missed its
-    cache (``Dispatcher.stats.cache_misses``).
-    """
-    from numba.core.dispatcher import Dispatcher
-
-    for name, module in list(sys.modules.items()):
-        if not name.startswith("jumpbot.kernels.") or module is None:
-            continue
-        for obj in list(vars(module).values()):
-            if isinstance(obj, Dispatcher) and any(obj.stats.cache_misses.values()):
-                return True
-    return False
-
-
-def _compile_notice(command: str) -> None:
-    """One line on stderr when the kernels compile (about 30 s of silence on a first run).
-
-    Checked once per process, by :func:`main` run from the command line, before the
-    command runs: when numba's cache holds no jumpbot kernel, or this process compiled one.
-    """
-    global _notice_checked
-    if _notice_checked:
-        return
-    if command == "robots":  # lists robot files; compiles nothing
-        _notice_checked = True
-        return
-    try:
-        first_run = not _numba_cache_present() or _compiled_in_this_process()
-    except (OSError, ImportError):  # pragma: no cover - an unreadable folder: say nothing
-        return
-    if first_run:
-        _notice_checked = True
-        print(COMPILE_NOTICE, file=sys.stderr, flush=True)
-
-
-def early_compile_notice(args: list[str]) -> None:
-    """The compile notice for the command line ``jumpbot ARGS`` (nothing for ``--help``,
-    ``--version`` or an unknown command), without parsing the arguments."""
-    if any(a in ("-h", "--help", "--version") for a in args):
-        return
-    command = next((a for a in args if not a.startswith("-")), None)
-    names = {m.name[4:] for m in pkgutil.iter_modules(__path__) if m.name.startswith("cmd_")}
-    if command in names:
-        _compile_notice(command)
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run the ``jumpbot`` command; returns the exit status.
 
@@ -162,12 +73,12 @@ def main(argv: list[str] | None = None) -> int:
             print("jumpbot: error: standard output is closed: the output would be lost "
                   "(redirect it to a file or to /dev/null)", file=sys.stderr)
         return 2
-    if from_command_line:  # before the parser imports the commands, which load the kernels
-        early_compile_notice(argv)
-    parser = build_parser()
+    parser = build_parser()  # loads no kernel: --help and usage errors answer at once
     args = parser.parse_args(argv)
-    if from_command_line:  # a kernel that compiled all the same (a changed source)
-        _compile_notice(args.command)
+    if from_command_line:  # a line on stderr whenever a kernel starts to compile
+        from ..compile_notice import announce
+
+        announce()
     try:
         code = int(args.func(args) or 0)
         sys.stdout.flush()  # a full disk or a closed pipe shows here, not after exit 0

@@ -6,8 +6,6 @@ import argparse
 import json
 import math
 
-import numpy as np
-
 from .._json import to_jsonable
 from ..errors import InputError
 
@@ -100,6 +98,8 @@ def print_json(data: dict) -> None:
 
 
 def _fmt(v) -> str:
+    import numpy as np
+
     if v is None:
         return "-"
     a = np.asarray(v)

@@ -4,12 +4,7 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
-
-from ..dynamics import PHASES, forward_dynamics
 from ..errors import InputError
-from ..kinematics import com_velocity
-from ..quantities import angular_momentum_com, kinetic_energy
 from ._common import (
     add_robot_argument,
     check_length,
@@ -18,6 +13,10 @@ from ._common import (
     print_table,
     robot_from_args,
 )
+
+# jumpbot.dynamics.PHASES, written out so that building the parser loads no kernel
+# (tests/test_cli_startup.py checks that the two agree)
+PHASES = ("flight", "stance", "flat")
 
 
 def register(sub) -> None:
@@ -44,6 +43,12 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from ..dynamics import forward_dynamics
+    from ..kinematics import com_velocity
+    from ..quantities import angular_momentum_com, kinetic_energy
+
     robot = robot_from_args(args)
     n = robot.n
     ntau = n if (args.phase == "stance" and robot.stance_pivot == "actuated") else n - 1

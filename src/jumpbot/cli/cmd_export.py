@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from ..outputs import atomic_write_text
-from ..robot_files import to_mjcf, to_urdf
 from ._common import add_robot_argument, robot_from_args
 
-_WRITERS = {"mjcf": to_mjcf, "urdf": to_urdf}
+FORMATS = ("mjcf", "urdf")
 
 
 def register(sub) -> None:
@@ -21,7 +19,7 @@ def register(sub) -> None:
                     "velocity = no-load speed). MJCF sets gravity along -y; URDF has none: "
                     "set Pinocchio's model.gravity to (0, -g, 0) after loading.")
     add_robot_argument(p)
-    p.add_argument("--format", required=True, choices=sorted(_WRITERS),
+    p.add_argument("--format", required=True, choices=FORMATS,
                    help="mjcf (MuJoCo XML) or urdf")
     p.add_argument("--out", metavar="FILE",
                    help="file to write (replaced atomically); default: standard output")
@@ -29,8 +27,11 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..outputs import atomic_write_text
+    from ..robot_files import to_mjcf, to_urdf
+
     robot = robot_from_args(args)
-    text = _WRITERS[args.format](robot)
+    text = (to_mjcf if args.format == "mjcf" else to_urdf)(robot)
     if args.out is None:
         sys.stdout.write(text)
         return 0

@@ -4,13 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import InputError
-from ..kinematics import com_position, joint_positions
-from ..outputs import OutputFolder
-from ..sim import validity
-from ..sim.flight import simulate_flight
 from ._common import (
     add_robot_argument,
     check_length,
@@ -51,6 +45,13 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from ..kinematics import com_position, joint_positions
+    from ..outputs import OutputFolder
+    from ..sim import validity
+    from ..sim.flight import simulate_flight
+
     robot = robot_from_args(args)
     n = robot.n
     theta = args.theta if args.theta is not None else list(

@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..errors import InputError
-from ..impact_map import MODELS, impact
 from ._common import (
     add_robot_argument,
     check_length,
@@ -15,6 +12,10 @@ from ._common import (
     print_table,
     robot_from_args,
 )
+
+# jumpbot.impact_map.MODELS, written out so that building the parser loads no kernel
+# (tests/test_cli_startup.py checks that the two agree)
+MODELS = ("frictionless", "sticking")
 
 
 def register(sub) -> None:
@@ -44,6 +45,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from ..impact_map import impact
+
     robot = robot_from_args(args)
     n = robot.n
     omega = args.omega if args.omega is not None else [0.0] * n

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import sys
 
-from ..model import builtin_robot_text, builtin_robots
-from ..robot_files import load_robot
 from ._common import print_json
 
 
@@ -23,6 +21,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..model import builtin_robot_text, builtin_robots
+    from ..robot_files import load_robot
+
     if args.show is not None:
         if args.name:
             print("jumpbot robots: error: give either NAME or --show NAME, not both",

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 
-from ..outputs import OutputFolder
-from ..shock import MAX_SPEED, check_study_options, run_study
 from ._common import add_robot_argument, finite_float, robot_from_args
+
+# jumpbot.shock.MAX_SPEED (m/s), written out so that building the parser loads no kernel
+# (tests/test_cli_startup.py checks that the two agree)
+MAX_SPEED = 1000.0
 
 
 def register(sub) -> None:
@@ -33,6 +35,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..outputs import OutputFolder
+    from ..shock import check_study_options, run_study
     from ..viz.shock_plots import OLD_FILES, write_study
 
     check_study_options(args.speed, args.foot_angle)

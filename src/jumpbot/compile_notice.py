@@ -1,0 +1,95 @@
+"""A line on stderr whenever numba starts compiling a jumpbot kernel, and one when it is done.
+
+numba compiles a kernel the first time it is called with a new type signature (or when
+its module is imported, for kernels given an explicit signature) and keeps the machine
+code in its on-disk cache; a cache hit compiles nothing. numba announces every compile
+that missed its cache as a ``numba:compile`` event (``numba.core.event``), nested when a
+kernel compiles the kernels it calls, so listening to those events is exact: no guess
+from the cache folders, whichever command or feature runs first.
+
+:func:`announce` is what the ``jumpbot`` command installs; a script or notebook can call
+it too. The line names the kernel module (``jumpbot/kernels/<module>.py``) and the time
+a cold compile of that module took for ``make demo`` on a 2-core machine (:data:`TYPICAL_S`).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from numba.core import event
+
+__all__ = ["announce", "PREFIX", "TYPICAL_S"]
+
+PREFIX = "jumpbot: compiling"
+"""Every line of the notice starts with this (tests filter stderr by it)."""
+
+TYPICAL_S = {
+    "chain": 10, "impact": 15, "closed_loop": 40, "references": 5, "dopri": 10,
+    "flight": 5, "jump": 45, "servo": 2,
+}
+"""CPU seconds a cold compile of each kernel module took for ``make demo`` (2 cores)."""
+
+
+class _Notice(event.Listener):
+    """Prints when the first compile of a kernel module in this process starts, and how
+    long it took when the outermost compile in progress ends (numba compiles one function
+    at a time, under its compiler lock, so the events nest; a kernel compiles the kernels
+    it calls inside its own compile)."""
+
+    def __init__(self, stream):
+        self.stream = stream
+        self.depth = 0
+        self.started = 0.0
+        self.announced: set[str] = set()
+        self.pending: list[str] = []
+
+    def _module(self, ev) -> str | None:
+        dispatcher = (ev.data or {}).get("dispatcher")
+        name = getattr(getattr(dispatcher, "py_func", None), "__module__", "") or ""
+        if not name.startswith("jumpbot.kernels."):
+            return None
+        return name.rsplit(".", 1)[1]
+
+    def on_start(self, ev) -> None:
+        module = self._module(ev)
+        if module is None:
+            return
+        if self.depth == 0:
+            self.started = time.perf_counter()
+        self.depth += 1
+        if module not in self.announced:
+            self.announced.add(module)
+            self.pending.append(module)
+            typical = TYPICAL_S.get(module)
+            about = f", about {typical} s" if typical else ""
+            self._say(f"{PREFIX} the {module} kernels (jumpbot/kernels/{module}.py; first "
+                      f"use only, cached on disk afterwards{about})...")
+
+    def on_end(self, ev) -> None:
+        if self._module(ev) is None or self.depth == 0:
+            return
+        self.depth -= 1
+        if self.depth == 0 and self.pending:
+            took = time.perf_counter() - self.started
+            self._say(f"{PREFIX} done: {', '.join(self.pending)} in {took:.0f} s")
+            self.pending = []
+
+    def _say(self, text: str) -> None:
+        try:
+            print(text, file=self.stream or sys.stderr, flush=True)
+        except (OSError, ValueError):  # a closed stderr: say nothing, go on
+            pass
+
+
+_installed: _Notice | None = None
+
+
+def announce(stream=None) -> None:
+    """Print a line on ``stream`` (default: standard error) whenever a jumpbot kernel
+    starts to compile, and one when it is done. Idempotent: a second call changes
+    nothing."""
+    global _installed
+    if _installed is None:
+        _installed = _Notice(stream)  # None: whatever sys.stderr is when it prints
+        event.register("numba:compile", _installed)
