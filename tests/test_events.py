@@ -17,7 +17,7 @@ from jumpbot.kernels import dopri
 from jumpbot.kernels import flight as flight_system
 from jumpbot.sim.flight import FLIGHT_SOLVER
 
-SIG, RESET_SIG = dopri.system_signatures(dopri.GENERIC)
+SIG, GUARD_SIG, RESET_SIG = dopri.system_signatures(dopri.GENERIC)
 solve = dopri.solver(dopri.GENERIC)
 
 
@@ -28,13 +28,13 @@ def ball_rhs(t, y, dy, P):
     dy[1] = -P[0][0]
 
 
-@nb.njit(SIG)
-def ball_guard(t, y, g, P):
+@nb.njit(GUARD_SIG)
+def ball_guard(t, y, g, P, rhs):
     g[0] = y[0]
 
 
 @nb.njit(RESET_SIG)
-def ball_bounce(t, y, i, P):
+def ball_bounce(t, y, i, P, rhs):
     y[0] = 0.0
     y[1] = -P[0][1] * y[1]
     return 0
@@ -47,14 +47,14 @@ def pend_rhs(t, y, dy, P):
     dy[1] = -P[0][0] * np.sin(y[0])
 
 
-@nb.njit(SIG)
-def pend_guard(t, y, g, P):
+@nb.njit(GUARD_SIG)
+def pend_guard(t, y, g, P, rhs):
     g[0] = y[0]            # crossing zero, either way
     g[1] = y[0] - 0.999    # near the top of the swing: two crossings close together
 
 
 @nb.njit(RESET_SIG)
-def go_on(t, y, i, P):
+def go_on(t, y, i, P, rhs):
     return 0
 
 
@@ -165,8 +165,8 @@ def test_two_crossings_inside_one_step_are_both_found():
         dy[0] = y[1]
         dy[1] = -y[0]
 
-    @nb.njit(SIG)
-    def near_top(t, y, g, P):
+    @nb.njit(GUARD_SIG)
+    def near_top(t, y, g, P, rhs):
         g[0] = y[0] - 0.999
 
     T = 30.0
@@ -257,8 +257,8 @@ def test_guards_at_the_stages_find_two_crossings_inside_one_step():
         dy[0] = y[1]
         dy[1] = -y[0]
 
-    @nb.njit(SIG)
-    def near_top(t, y, g, P):
+    @nb.njit(GUARD_SIG)
+    def near_top(t, y, g, P, rhs):
         g[0] = y[0] - 0.999
 
     T = 30.0

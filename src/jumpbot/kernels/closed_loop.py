@@ -646,27 +646,32 @@ PARAMS = types.NamedTuple((types.UniTuple(dopri.f8m, 6), types.UniTuple(dopri.f8
                            dopri.i8a, dopri.f8a, dopri.f8a, dopri.f8a, dopri.i8a, dopri.f8a),
                           Params)
 """The numba type of :class:`Params` (what :func:`pack` returns)."""
-_SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
+_SIG, _GUARD_SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
+_RHS = types.FunctionType(_SIG)
+"""The type of :func:`rhs` handed to the functions that need the right-hand side: an
+indirect call, so that the closed loop's code is compiled once, in :func:`rhs`
+(kernels/dopri.py)."""
 
 
 @nb.njit(_SIG, **_JIT)
 def rhs(t, y, dy, P):
+    """:func:`evaluate` compiled: the one copy of the closed loop's code."""
     evaluate(t, y, dy, P)
 
 
 @nb.njit(inline="always", **_JIT)
-def _holds(t, y, P):
+def _holds(t, y, P, f):
     """The holding torques of the stuck joints at (t, y) (P's friction vector), evaluating
-    the right-hand side unless its last evaluation was at exactly (t, y)."""
+    the right-hand side f unless its last evaluation was at exactly (t, y)."""
     m = P.ints[I_N] - 1
     fv = P.vecs[V_FRICTION]
     if not _memo_hit(t, y, fv, m):
-        evaluate(t, y, _fric_scratch(fv, m, y.shape[0]), P)
+        f(t, y, _fric_scratch(fv, m, y.shape[0]), P)
     return _fric_holds(fv, m)
 
 
-@nb.njit(_SIG, **_JIT)
-def guard(t, y, g, P):
+@nb.njit(_GUARD_SIG, **_JIT)
+def guard(t, y, g, P, f):
     """The reference program's switch triggers (on the joint angles y[1:n]); with exact
     Coulomb friction one more guard per joint after them: mode x qd while it slides (the
     rate reaching 0) and c - |holding torque| while it is stuck (the holding torque reaching
@@ -681,7 +686,7 @@ def guard(t, y, g, P):
         hold = _fric_holds(fv, m)
         for i in range(m):
             if y[mo + i] == 0.0:
-                hold = _holds(t, y, P)
+                hold = _holds(t, y, P, f)
                 break
         for i in range(m):
             md = y[mo + i]
@@ -693,8 +698,8 @@ def guard(t, y, g, P):
                 g[G0 + i] = md * y[n + 1 + i]
 
 
-@nb.njit(**_JIT)
-def settle_friction(t, y, P):
+@nb.njit(types.void(dopri.f8, dopri.f8a, PARAMS, _RHS), **_JIT)
+def settle_friction(t, y, P, f):
     """Make the friction modes in y consistent at (t, y): a stuck joint whose holding torque
     exceeds its Coulomb limit c_i slides, in the direction of that torque (the one that
     exceeds it most first, then the rest again, as one release changes the others' holding
@@ -706,7 +711,7 @@ def settle_friction(t, y, P):
         if fv[i] == 0.0:
             y[mo + i] = NO_COULOMB
     for _ in range(m + 1):
-        hold = _holds(t, y, P)
+        hold = _holds(t, y, P, f)
         worst, k = 0.0, -1
         for i in range(m):
             if y[mo + i] == 0.0:
@@ -719,7 +724,7 @@ def settle_friction(t, y, P):
 
 
 @nb.njit(_RESET_SIG, **_JIT)
-def reset(t, y, i, P):
+def reset(t, y, i, P, f):
     """Trigger i < G0 starts segment i + 1 of the reference program. With exact Coulomb
     friction, guard G0 + j is joint j's: a sliding joint whose rate reached 0 sticks (its
     rate set to exactly 0) unless holding it needs more than c_j, then it slides the other
@@ -736,12 +741,12 @@ def reset(t, y, i, P):
     j = i - G0
     mo = y.shape[0] - m
     if y[mo + j] == 0.0:
-        hold = _holds(t, y, P)
+        hold = _holds(t, y, P, f)
         y[mo + j] = 1.0 if hold[j] > 0.0 else -1.0
     else:
         y[n + 1 + j] = 0.0
         y[mo + j] = 0.0
-    settle_friction(t, y, P)
+    settle_friction(t, y, P, f)
     return 0
 
 
@@ -943,15 +948,15 @@ def solve(P: Params, y0, t_eval, rtol, atol, max_steps, max_events, interpolate=
         for i in range(m):
             w = y0[n + 1 + i]
             y0[mo + i] = 0.0 if w == 0.0 else float(np.sign(w))
-        settle_friction(float(t_eval[0]), y0, P)
+        settle_friction(float(t_eval[0]), y0, P, rhs)
         samples = 0
     return dopri.solver(PARAMS)(rhs, guard, reset, y0, t_eval, rtol, atol, 0.0,
                                 int(max_steps), directions(P), np.zeros(G, dtype=np.int64),
                                 int(max_events), samples, int(bool(interpolate)), P)
 
 
-@nb.njit(**_JIT)
-def _aux_series(t, Y, P, ev_t, ev_i):
+@nb.njit(dopri.f8m(_RHS, dopri.f8a, dopri.f8m, PARAMS, dopri.f8a, dopri.i8a), **_JIT)
+def _aux_series(f, t, Y, P, ev_t, ev_i):
     m = P.ints[I_N] - 1
     out = np.empty((t.shape[0], N_AUX * m))
     dy = np.empty(Y.shape[1])
@@ -962,7 +967,7 @@ def _aux_series(t, Y, P, ev_t, ev_i):
             if ev_i[k] < G0:     # friction events change y's modes, not P
                 refs.switch(P.ref_switch, ev_i[k] + 1, ev_t[k])
             k += 1
-        evaluate(t[i], Y[i], dy, P)
+        f(t[i], Y[i], dy, P)
         out[i] = P.aux
     return out
 
@@ -971,7 +976,7 @@ def aux_series(t, Y, P: Params, ev_t, ev_i) -> Aux:
     """The :class:`Aux` series (N, m) each at every saved state (t (N,), Y (N, len(y))),
     with the reference program switched at the events (ev_t, ev_i of :func:`solve`)."""
     restart(P)
-    out = _aux_series(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y),
+    out = _aux_series(rhs, np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(Y),
                       P, np.ascontiguousarray(ev_t, dtype=float),
                       np.ascontiguousarray(ev_i, dtype=np.int64))
     return read_aux(out, n_joints(P))

@@ -9,11 +9,17 @@ checked against ``solve_ivp`` in tests/test_events.py.
 A *system* is three compiled functions of the same parameter object ``P`` (any numba
 type; :func:`solver` compiles the integrator once per type, cached on disk):
 
-``rhs(t, y, dy, P)``        fills dy = f(t, y);
-``guard(t, y, g, P)``       fills the G guard values g (G may be 0);
-``reset(t, y, i, P) -> a``  called at an event of guard i with y the state there; it may
-                            change y in place (a bounce) and P's arrays (a switch of
-                            reference); a = 0 goes on, a = 1 stops the run.
+``rhs(t, y, dy, P)``             fills dy = f(t, y);
+``guard(t, y, g, P, rhs)``       fills the G guard values g (G may be 0);
+``reset(t, y, i, P, rhs) -> a``  called at an event of guard i with y the state there; it
+                                 may change y in place (a bounce) and P's arrays (a switch
+                                 of reference); a = 0 goes on, a = 1 stops the run.
+
+``guard`` and ``reset`` are handed the system's own ``rhs`` (a first-class function: an
+indirect call) for the guards and events that need the right-hand side (a contact force),
+so that its code is compiled once, in ``rhs``: numba links a directly called function's
+code into its caller and optimises it again there, and the right-hand side is most of a
+system's code (three copies were most of a cold compile).
 
 Event location: after every accepted step, each guard is sampled on the dense output at
 ``samples`` equal sub-intervals (:data:`EVENT_SAMPLES` by default; so two crossings inside
@@ -144,7 +150,7 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
     if at_stages:
         samples = EVENT_SAMPLES
     if G > 0:
-        guard(t, y, g0, P)
+        guard(t, y, g0, P, rhs)
     h = h0
     if h <= 0.0:  # SciPy's initial step heuristic (simplified)
         d0 = 0.0
@@ -185,7 +191,7 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
                 ytmp[i] = y[i] + hs * acc
             rhs(t + _C[st] * hs, ytmp, K[st], P)
             if at_stages and G > 0 and st != 5:  # stage 5 (c = 1) is the lower-order end
-                guard(t + _C[st] * hs, ytmp, GS[st], P)
+                guard(t + _C[st] * hs, ytmp, GS[st], P, rhs)
         for i in range(ny):
             ynew[i] = ytmp[i]
         nfev += 6
@@ -238,10 +244,10 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
             for s in range(1, samples + 1):
                 tb = s / samples
                 if s == samples:
-                    guard(t + hs, ynew, gn, P)
+                    guard(t + hs, ynew, gn, P, rhs)
                 else:
                     dense(y, K, hs, tb, ys)
-                    guard(t + tb * hs, ys, gn, P)
+                    guard(t + tb * hs, ys, gn, P, rhs)
                 best = 2.0
                 for i in range(G):
                     if _crosses(gs[i], gn[i], direction[i]):
@@ -255,7 +261,7 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
                             if not (a < c < b):
                                 c = 0.5 * (a + b)
                             dense(y, K, hs, c, ys)
-                            guard(t + c * hs, ys, gr, P)
+                            guard(t + c * hs, ys, gr, P, rhs)
                             fc = gr[i]
                             if _crosses(fa, fc, direction[i]) or (fc == 0.0):
                                 b, fb = c, fc
@@ -297,7 +303,7 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
                 ev_y[n_ev, i] = ys[i]
             action = 1
             if terminal[hit] == 0:
-                action = reset(t_ev, ys, hit, P)
+                action = reset(t_ev, ys, hit, P, rhs)
             for i in range(ny):
                 ev_y_after[n_ev, i] = ys[i]
                 y[i] = ys[i]
@@ -316,7 +322,7 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
             # so a bounce shorter than one step is still seen coming back
             for i in range(ny):
                 ys[i] = y[i] + 1e-6 * hs * K[0, i]
-            guard(t + 1e-6 * hs, ys, g0, P)
+            guard(t + 1e-6 * hs, ys, g0, P, rhs)
             h = hs
             continue
         # ---- accept the whole step ----
@@ -346,10 +352,10 @@ def _solve(rhs, guard, reset, y0, t_eval, rtol, atol, h0, max_steps, direction, 
 
 def signature(P):
     """The integrator's numba signature for systems whose parameters have type ``P``."""
-    rhs_t = types.FunctionType(types.void(f8, f8a, f8a, P))
-    reset_t = types.FunctionType(i8(f8, f8a, i8, P))
+    rhs_sig, guard_sig, reset_sig = system_signatures(P)
     out = types.Tuple((f8m, i8, i8, f8, f8a, f8a, i8a, f8m, f8m, i8, i8, i8, i8))
-    return out(rhs_t, rhs_t, reset_t, f8a, f8a, f8, f8, f8, i8, i8a, i8a, i8, i8, i8, P)
+    return out(types.FunctionType(rhs_sig), types.FunctionType(guard_sig),
+               types.FunctionType(reset_sig), f8a, f8a, f8, f8, f8, i8, i8a, i8a, i8, i8, i8, P)
 
 
 _SOLVERS: dict = {}
@@ -366,9 +372,8 @@ def solver(P):
     output times inside a step come from its dense output and never shorten a step, 0: every
     output time is a step's end. ``Y[:n_saved]`` holds the states at ``t_eval[:n_saved]``,
     rows past them are NaN. ``h0 <= 0`` picks the first step.
-    ``rhs``, ``guard`` and ``reset`` must be compiled with the signatures
-    ``void(float64, float64[::1], float64[::1], P)`` and ``int64(float64, float64[::1],
-    int64, P)`` (:func:`system_signatures`).
+    ``rhs``, ``guard`` and ``reset`` must be compiled with the signatures of
+    :func:`system_signatures`.
     """
     s = _SOLVERS.get(P)
     if s is None:
@@ -378,5 +383,9 @@ def solver(P):
 
 
 def system_signatures(P):
-    """(rhs/guard signature, reset signature) for parameters of numba type ``P``."""
-    return types.void(f8, f8a, f8a, P), i8(f8, f8a, i8, P)
+    """The numba signatures (rhs, guard, reset) of a system whose parameters have type
+    ``P``: ``void(float64, float64[::1], float64[::1], P)``, the same with the rhs as a
+    last argument, and ``int64(float64, float64[::1], int64, P, rhs)``."""
+    rhs_sig = types.void(f8, f8a, f8a, P)
+    rhs_t = types.FunctionType(rhs_sig)
+    return rhs_sig, types.void(f8, f8a, f8a, P, rhs_t), i8(f8, f8a, i8, P, rhs_t)

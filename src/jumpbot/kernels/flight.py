@@ -17,7 +17,7 @@ import numpy as np
 from . import dopri
 from .chain import chain_terms, cholesky_solve
 
-_SIG, _RESET_SIG = dopri.system_signatures(dopri.GENERIC)
+_SIG, _GUARD_SIG, _RESET_SIG = dopri.system_signatures(dopri.GENERIC)
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 
@@ -58,8 +58,8 @@ def rhs(t, y, dy, P):
     dy[o + n + 1] = -p[0]                       # the COM falls freely
 
 
-@nb.njit(_SIG, **_JIT)
-def guard(t, y, g, P):
+@nb.njit(_GUARD_SIG, **_JIT)
+def guard(t, y, g, P, f):
     """g[0] = the foot tip's height: y_cm - sum_j (b_j sin(theta_j) + b'_j cos(theta_j))."""
     p, ip = P
     n = ip[0]
@@ -76,12 +76,12 @@ def guard(t, y, g, P):
 
 
 @nb.njit(_RESET_SIG, **_JIT)
-def stop(t, y, i, P):
+def stop(t, y, i, P, f):
     """Every event ends the run."""
     return 1
 
 
 @nb.njit(_RESET_SIG, **_JIT)
-def go_on(t, y, i, P):
+def go_on(t, y, i, P, f):
     """An event is recorded and the run goes on (the chain passes through the ground)."""
     return 0

@@ -192,7 +192,10 @@ _CV = types.UniTuple(f8a, 12)
 PARAMS = types.NamedTuple((_CM, _CM, _CV, _CV, i8a, types.UniTuple(f8m, 4),
                            types.UniTuple(f8a, 17), i8a, f8a, f8a, f8a, i8a, f8a, f8m, f8m, f8a),
                           JumpParams)
-_SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
+_SIG, _GUARD_SIG, _RESET_SIG = dopri.system_signatures(PARAMS)
+_RHS = types.FunctionType(_SIG)
+"""The type of :func:`rhs` handed to the guards, the resets and :func:`aux_series`: an
+indirect call, so that the right-hand side's code is compiled once (kernels/dopri.py)."""
 
 # plant_vecs and their scalars sc (plant_vecs[_SC]). The whole COM lies at
 # sum_j rho_j u(theta_j + phi_j) from the foot tip (rho_j = |(b_j, b'_j)|, phi_j =
@@ -277,8 +280,7 @@ def _memo_hit(t, y, P):
     return True
 
 
-@nb.njit(**_JIT)
-def evaluate(t, y, dy, P):
+def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are defined
     """dy = f(t, y) in the current phase, and P's aux (see :func:`aux_size`)."""
     cmf, cms, cvf, cvs, cints, pm, pv, pints, ws, aux, R, Ri, sw = (
         P.ctrl_mats_flight, P.ctrl_mats_stance, P.ctrl_vecs_flight, P.ctrl_vecs_stance,
@@ -547,9 +549,8 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     return Fy, tg
 
 
-@nb.njit(_SIG, **_JIT)
-def rhs(t, y, dy, P):
-    evaluate(t, y, dy, P)
+evaluate = rhs = nb.njit(_SIG, **_JIT)(evaluate)
+"""The system's right-hand side (kernels/dopri.py): :func:`evaluate` itself."""
 
 
 @nb.njit(inline="always", **_JIT)
@@ -585,8 +586,8 @@ def _tip(y, P, th, om, out):
             out[3] -= rho[j] * c * om[j]
 
 
-@nb.njit(_SIG, **_JIT)
-def guard(t, y, g, P):
+@nb.njit(_GUARD_SIG, **_JIT)
+def guard(t, y, g, P, f):
     """The guards of the module's table."""
     pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
@@ -610,7 +611,7 @@ def guard(t, y, g, P):
         g[k] = 1.0
     if _sliding(ph):
         if not _memo_hit(t, y, P):
-            evaluate(t, y, scr[:ny], P)
+            f(t, y, scr[:ny], P)
         Fy = aux[8 * m + n + 1]
         g[n + 1] = Fy
         g[n + 2] = -sc[_SIGMA] * tip[2]      # the tip's speed along its sliding direction
@@ -620,7 +621,7 @@ def guard(t, y, g, P):
             g[n + 4] = L[0] * Fy - xi
     elif ph != FLIGHT:
         if not _memo_hit(t, y, P):
-            evaluate(t, y, scr[:ny], P)
+            f(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
         g[n + 1] = Fy
@@ -645,7 +646,9 @@ def _log_joint_impulse(P, out, n, scale):
         P.log[k - 1, 10] = scale * peak_joint_impulse(out, 0, n)
 
 
-@nb.njit(**_JIT)
+# explicit signatures: called with int and float mixes and literal constants, these
+# compiled 26 and 8 specialisations (a third of a cold compile of the jump kernel)
+@nb.njit(types.void(PARAMS, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8), **_JIT)
 def _log(P, t, kind, before, after, a0, a1, a2, a3, a4, a5):
     log, pints = P.log, P.plant_ints
     k = pints[_NLOG]
@@ -687,7 +690,7 @@ def _enter_segment(P, k, t, y):
     _segment_gains(P, k)
 
 
-@nb.njit(**_JIT)
+@nb.njit(types.void(PARAMS, i8, f8, i8, f8a), **_JIT)
 def _fire(P, code, t, ph, y):
     k = refs.next_on_event(P.ref_ints, P.switches, code)
     if k >= 0:
@@ -703,7 +706,7 @@ def _set_rates(y, n, om):
 
 
 @nb.njit(**_JIT)
-def _tip_normal_acc_flight(t, y, P, th, om):
+def _tip_normal_acc_flight(t, y, P, th, om, f):
     """The foot tip's vertical acceleration if the chain flew freely from state y (flight)."""
     pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
@@ -711,7 +714,7 @@ def _tip_normal_acc_flight(t, y, P, th, om):
     ny = y.shape[0]
     keep = pints[_PHASE]
     pints[_PHASE] = FLIGHT
-    evaluate(t, y, scr[ny:2 * ny], P)
+    f(t, y, scr[ny:2 * ny], P)
     pints[_PHASE] = keep
     rho, phi = pv[_RHO], pv[_PHI]
     a = -pv[_SC][_G]
@@ -724,7 +727,7 @@ def _tip_normal_acc_flight(t, y, P, th, om):
 
 
 @nb.njit(**_JIT)
-def _touchdown(t, y, P):
+def _touchdown(t, y, P, f):
     """The touchdown of the foot tip (see the module's text). Returns the reset's action."""
     pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
@@ -785,7 +788,7 @@ def _touchdown(t, y, P):
         _set_rates(ytmp, n, out[:n])
         ytmp[oX + 2] = out[n + COM_VEL_PLUS]
         ytmp[oX + 3] = out[n + COM_VEL_PLUS + 1]
-        a_n = _tip_normal_acc_flight(t, ytmp, P, th, out[:n])
+        a_n = _tip_normal_acc_flight(t, ytmp, P, th, out[:n], f)
         if a_n < 0.0:
             zeno = True
             bounce = False
@@ -831,7 +834,7 @@ def _touchdown(t, y, P):
                 ytmp = scr[2 * ny:3 * ny]
                 for i in range(ny):
                     ytmp[i] = y[i]
-                a_n = _tip_normal_acc_flight(t, ytmp, P, th, out[:n])
+                a_n = _tip_normal_acc_flight(t, ytmp, P, th, out[:n], f)
                 if out[n + FOOT_VEL_PLUS + 1] <= sc[_ZENO] and a_n < 0.0:
                     # ... but it drives the foot straight back into the ground: the tip
                     # would have to slide, with no friction coefficient to slide with (mu
@@ -846,7 +849,7 @@ def _touchdown(t, y, P):
             _log_joint_impulse(P, out, n, 1.0)
             vt = out[n + FOOT_VEL_PLUS]
             sigma = -1.0 if vt > 0.0 else 1.0       # friction against the sliding
-            _enter_slide(t, y, P, sigma, sigma * mu, 0.0)
+            _enter_slide(t, y, P, sigma, sigma * mu, 0.0, f)
             _fire(P, PE_TOUCHDOWN, t, SLIDE, y)
             _fire(P, PE_LANDING, t, SLIDE, y)
             return 0
@@ -951,14 +954,14 @@ def _com_from_tip(y, P, th, om):
 
 
 @nb.njit(**_JIT)
-def _tip_acceleration_x(t, y, P):
+def _tip_acceleration_x(t, y, P, f):
     """The tip's horizontal acceleration in the current (slide) phase, at rest velocity of
     the tip: x_tip'' = x_cm'' + sum_j rho_j (sin psi_j alpha_j + cos psi_j omega_j^2)."""
     pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
     ny = y.shape[0]
-    evaluate(t, y, scr[ny:2 * ny], P)
+    f(t, y, scr[ny:2 * ny], P)
     rho, phi = pv[_RHO], pv[_PHI]
     a = aux[8 * m + n] / pv[_SC][_MASS]
     th = 0.0
@@ -974,22 +977,22 @@ def _tip_acceleration_x(t, y, P):
 
 
 @nb.njit(**_JIT)
-def _choose_sigma(t, y, P, sigma):
+def _choose_sigma(t, y, P, sigma, f):
     """The friction must oppose the sliding it causes: if the tip (at rest) would accelerate
     along sigma mu F_y, the other direction is the consistent one (neither: Painleve's
     paradox; the first is kept and False returned)."""
     sc = P.plant_vecs[_SC]
     sc[_SIGMA] = sigma
-    if _tip_acceleration_x(t, y, P) * sigma > 0.0:
+    if _tip_acceleration_x(t, y, P, f) * sigma > 0.0:
         sc[_SIGMA] = -sigma
-        if _tip_acceleration_x(t, y, P) * -sigma > 0.0:
+        if _tip_acceleration_x(t, y, P, f) * -sigma > 0.0:
             sc[_SIGMA] = sigma
             return False
     return True
 
 
 @nb.njit(**_JIT)
-def _enter_slide(t, y, P, sigma, Fx, Fy):
+def _enter_slide(t, y, P, sigma, Fx, Fy, f):
     """Stance (or a touchdown that cannot stick) -> slide: the friction force sigma mu F_y."""
     pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
@@ -1001,7 +1004,7 @@ def _enter_slide(t, y, P, sigma, Fx, Fy):
     _com_from_tip(y, P, th, om)
     after = FLAT_SLIDE if _held(ph) else SLIDE
     pints[_PHASE] = after
-    _choose_sigma(t, y, P, sigma)
+    _choose_sigma(t, y, P, sigma, f)
     _log(P, t, EV_SLIDE, ph, after, Fx, Fy, pv[_SC][_MU], pv[_SC][_SIGMA], 0.0, 0.0)
 
 
@@ -1054,7 +1057,7 @@ def _liftoff(t, y, P):
 
 
 @nb.njit(**_JIT)
-def _entry_check(t, y, P):
+def _entry_check(t, y, P, f):
     """A contact phase just entered (touchdown, heel strike, roll) may already be impossible:
     a ground that would pull lifts off at once, a force outside the friction cone slips,
     a centre of pressure off the flat foot rolls onto the tip or tips over. Returns the
@@ -1068,7 +1071,7 @@ def _entry_check(t, y, P):
         ph = pints[_PHASE]
         if ph == FLIGHT:
             return 0
-        evaluate(t, y, scr[:ny], P)
+        f(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
         if Fy < 0.0:
@@ -1078,7 +1081,7 @@ def _entry_check(t, y, P):
             return 0
         if ph != FLAT_SLIDE and sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] \
                 and abs(Fx) > sc[_MU] * Fy:
-            _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, Fy)
+            _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, Fy, f)
             continue
         if not _held(ph) or Fy < sc[_SLIPFLOOR]:
             return 0
@@ -1088,7 +1091,7 @@ def _entry_check(t, y, P):
             after = SLIDE if ph == FLAT_SLIDE else STANCE
             pints[_PHASE] = after
             _log(P, t, EV_ROLL, ph, after, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
-            if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA]):
+            if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA], f):
                 _stick(t, y, P)   # the tip at rest slides neither way: it sticks
             continue
         if xi > pv[_L][0] * Fy:
@@ -1099,7 +1102,7 @@ def _entry_check(t, y, P):
 
 
 @nb.njit(_RESET_SIG, **_JIT)
-def reset(t, y, i, P):
+def reset(t, y, i, P, f):
     """The event of guard i (the module's table)."""
     pv, pints, ctx = P.plant_vecs, P.plant_ints, P.contexts
     n = pints[_N]
@@ -1108,14 +1111,14 @@ def reset(t, y, i, P):
     _, oX, _ = _offsets(n, pints[_R])
     action = 0
     if i == 0:
-        action = _touchdown(t, y, P)
+        action = _touchdown(t, y, P, f)
         if action == 0:
-            action = _entry_check(t, y, P)
+            action = _entry_check(t, y, P, f)
     elif i <= n:
         if ph == STANCE and i == 1:
             action = _heel_strike(t, y, P)
             if action == 0:
-                action = _entry_check(t, y, P)
+                action = _entry_check(t, y, P, f)
         else:
             _log(P, t, EV_FELL, ph, ph, i, 0.0, 0.0, 0.0, 0.0, 0.0)
             action = 1
@@ -1128,17 +1131,17 @@ def reset(t, y, i, P):
             _stick(t, y, P)
         else:
             Fx = aux[8 * m + n]
-            _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1])
-        action = _entry_check(t, y, P)
+            _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1], f)
+        action = _entry_check(t, y, P, f)
     elif i == n + 3:    # the centre of pressure at the tip: the foot rolls onto it
         y[0] = sc[_FLATANGLE]
         y[n] = 0.0
         after = SLIDE if ph == FLAT_SLIDE else STANCE
         pints[_PHASE] = after
         _log(P, t, EV_ROLL, ph, after, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA]):
+        if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA], f):
             _stick(t, y, P)
-        action = _entry_check(t, y, P)
+        action = _entry_check(t, y, P, f)
     elif i == n + 4:
         _log(P, t, EV_TIPPED, ph, ph, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
         action = 1
@@ -1171,9 +1174,16 @@ def restore(P, phase, seg, seg_start, flat_angle):
     _segment_gains(P, int(seg))
 
 
-@nb.njit(**_JIT)
 def aux_series(T, Y, P, ctx_index, ctx):
-    """aux at every saved state; sample i in the context ctx[ctx_index[i]] (-1: the start's)."""
+    """aux at every saved state (T (N,), Y (N, ny)); sample i in the context
+    ctx[ctx_index[i]] (-1: the start's)."""
+    c = np.ascontiguousarray
+    return _aux_series(rhs, c(T, dtype=float), c(Y, dtype=float), P,
+                       c(ctx_index, dtype=np.int64), c(ctx, dtype=float))
+
+
+@nb.njit(f8m(_RHS, f8a, f8m, PARAMS, i8a, f8m), **_JIT)
+def _aux_series(f, T, Y, P, ctx_index, ctx):
     na = P.aux.shape[0]
     out = np.empty((T.shape[0], na))
     dy = np.empty(Y.shape[1])
@@ -1181,7 +1191,7 @@ def aux_series(T, Y, P, ctx_index, ctx):
         k = ctx_index[i]
         if k >= 0:
             restore(P, int(ctx[k, 0]), ctx[k, 1], ctx[k, 2], ctx[k, 3])
-        evaluate(T[i], Y[i], dy, P)
+        f(T[i], Y[i], dy, P)
         out[i] = P.aux
     return out
 
