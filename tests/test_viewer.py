@@ -15,6 +15,11 @@ headless Chromium draws from it.
   appears in a stance frame and not in a flight frame; ``--dump-dom`` shows
   ``data-ready="1"`` and the frame asked for; a probe script appended to the page plays,
   changes the speed, pauses, seeks and changes the hash through ``window.jumpbotViewer``.
+* Browser, driven through the DevTools protocol (``--remote-debugging-pipe``, so real,
+  trusted key presses): the right arrow on the focused slider steps one frame, not two;
+  ``program`` events are hidden from the list and the scrubber until the toggle is
+  ticked; the length scale's bar is as long on screen as its length in metres times the
+  drawing's scale, and that scale is the chain's (its first link measured in pixels).
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ import pytest
 
 import jumpbot
 from jumpbot.errors import InputError
+from jumpbot.viz import viewer as viewer_module
 from jumpbot.kinematics import com_position, foot_from_com, joint_positions
 from jumpbot.sim.flight import simulate_flight
 from jumpbot.sim.trajectory import Event, Trajectory
@@ -365,7 +371,7 @@ def test_chromium_draws_the_robot_where_it_is(tmp_path, robot, flight, hand_made
     assert s2["playing"] and s2["speed"] == 0.5, s2
     assert s2["t"] == pytest.approx(0.176, abs=0.006), s2
     assert s3 == {"frame": hand_made.n_samples - 1, "t": 0.2, "phase": "flight",
-                  "playing": False, "speed": 0.5}
+                  "playing": False, "speed": 0.5, "showProgram": False}
     assert s4["frame"] == 20 and s4["phase"] == "stance" and not s4["playing"], s4
     # the robot is drawn (its stroke colour, a 5 px line: hundreds of pixels)
     first, top = _pixels(shots["first"], ROBOT_COLOUR), _pixels(shots["apex"], ROBOT_COLOUR)
@@ -387,3 +393,217 @@ def test_chromium_draws_the_robot_where_it_is(tmp_path, robot, flight, hand_made
     green_flight = len(_pixels(shots["flight"], FORCE_COLOUR, tol=10))
     assert len(_pixels(shots["stance"], ROBOT_COLOUR)) > 200
     assert green_stance > green_flight + 100, (green_stance, green_flight)
+
+
+# --------------------------------------------------------------------------------------
+# the page, driven by trusted input (the DevTools protocol over a pipe)
+# --------------------------------------------------------------------------------------
+
+class _DevTools:
+    """Headless Chromium driven over ``--remote-debugging-pipe`` (fds 3 and 4, JSON
+    messages ending in NUL): no network port, no websocket library."""
+
+    def __init__(self, exe: str, profile: Path, timeout: float = 60.0):
+        self.timeout = timeout
+        to_child_r, self._w = os.pipe()
+        self._r, from_child_w = os.pipe()
+
+        def fds():
+            os.dup2(to_child_r, 3)
+            os.dup2(from_child_w, 4)
+
+        self.proc = subprocess.Popen(
+            [exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+             "--no-first-run", "--disable-background-networking", "--disable-component-update",
+             "--disable-sync", "--disable-dev-shm-usage", "--hide-scrollbars",
+             f"--user-data-dir={profile}", "--remote-debugging-pipe", "about:blank"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=fds,
+            pass_fds=(3, 4))
+        os.close(to_child_r)
+        os.close(from_child_w)
+        self._buf = b""
+        self._id = 0
+        self.session = None
+
+    def close(self):
+        for fd in (self._w, self._r):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self.proc.kill()
+        self.proc.wait(timeout=10)
+
+    def _read(self, deadline: float) -> dict:
+        import select
+        import time
+
+        while b"\0" not in self._buf:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                pytest.fail("chromium's DevTools pipe did not answer in time")
+            ready, _, _ = select.select([self._r], [], [], left)
+            if ready:
+                chunk = os.read(self._r, 1 << 16)
+                if not chunk:
+                    pytest.fail("chromium closed its DevTools pipe")
+                self._buf += chunk
+        msg, self._buf = self._buf.split(b"\0", 1)
+        return json.loads(msg)
+
+    def call(self, method: str, session: bool = True, **params):
+        import time
+
+        self._id += 1
+        msg = {"id": self._id, "method": method, "params": params}
+        if session and self.session:
+            msg["sessionId"] = self.session
+        os.write(self._w, json.dumps(msg).encode() + b"\0")
+        deadline = time.monotonic() + self.timeout
+        while True:
+            reply = self._read(deadline)
+            if reply.get("id") == self._id:
+                assert "error" not in reply, (method, reply["error"])
+                return reply.get("result", {})
+
+    def open(self, url: str, width: int = 800, height: int = 600):
+        target = self.call("Target.createTarget", session=False, url="about:blank")
+        self.session = self.call("Target.attachToTarget", session=False, flatten=True,
+                                 targetId=target["targetId"])["sessionId"]
+        self.call("Emulation.setDeviceMetricsOverride", width=width, height=height,
+                  deviceScaleFactor=1, mobile=False)
+        self.call("Page.enable")
+        self.call("Page.navigate", url=url)
+        self.wait("document.body && document.body.dataset.ready === '1'")
+
+    def js(self, expression: str):
+        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True,
+                      awaitPromise=True)
+        assert "exceptionDetails" not in r, r
+        return r["result"].get("value")
+
+    def wait(self, expression: str):
+        import time
+
+        deadline = time.monotonic() + self.timeout
+        while not self.js(f"!!({expression})"):
+            if time.monotonic() > deadline:
+                pytest.fail(f"chromium: {expression} never held")
+            time.sleep(0.05)
+
+    def key(self, key: str, code: int):
+        for kind in ("rawKeyDown", "keyUp"):
+            self.call("Input.dispatchKeyEvent", type=kind, key=key, code=key,
+                      windowsVirtualKeyCode=code, nativeVirtualKeyCode=code)
+
+    def click(self, selector: str):
+        x, y = self.js(f"(function () {{ var r = document.querySelector({json.dumps(selector)})"
+                       ".getBoundingClientRect(); return [r.x + r.width / 2, "
+                       "r.y + r.height / 2]; })()")
+        for kind in ("mousePressed", "mouseReleased"):
+            self.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left",
+                      clickCount=1)
+
+    def screenshot(self, path: Path) -> Path:
+        import base64
+
+        path.write_bytes(base64.b64decode(self.call("Page.captureScreenshot",
+                                                    format="png")["data"]))
+        return path
+
+
+@pytest.fixture
+def devtools(tmp_path):
+    exe = _chromium()
+    if exe is None:
+        pytest.skip("no Chromium (looked for $JUMPBOT_CHROMIUM, /usr/bin/chromium, chromium "
+                    "and chromium-browser on PATH): the viewer's browser test needs it")
+    d = _DevTools(exe, tmp_path / "profile")
+    try:
+        yield d
+    finally:
+        d.close()
+
+
+def _with_program_events(tr: Trajectory) -> Trajectory:
+    """The hand-made run with two ``program`` events beside its two others."""
+    import dataclasses
+
+    ev = (Event(0.02, "program", "flat", "flat", {"stage": 1}), tr.events[0],
+          Event(0.1, "program", "flight", "flight", {"stage": 2}), tr.events[1])
+    return dataclasses.replace(tr, events=ev)
+
+
+def test_page_marks_program_events_and_carries_the_toggle(robot, hand_made):
+    page = viewer_html(_with_program_events(hand_made), robot)
+    assert 'id="show-program"' in page and 'type="checkbox"' in page
+    assert "body.hide-program #events li.program" in page
+    assert "#{:02x}{:02x}{:02x}".format(*viewer_module.SCALE_COLOUR) in page
+    kinds = [e["kind"] for e in _embedded(page)["events"]]
+    assert kinds == ["program", "heel_lift", "program", "liftoff"]
+
+
+def test_right_arrow_on_the_focused_slider_steps_one_frame(devtools, tmp_path, robot,
+                                                           hand_made):
+    page = write_viewer(hand_made, robot, tmp_path / "v.html")
+    devtools.open(f"{page.resolve().as_uri()}#frame=10")
+    assert devtools.js("window.jumpbotViewer.state().frame") == 10
+    devtools.js("document.getElementById('scrub').focus()")
+    assert devtools.js("document.activeElement.id") == "scrub"
+    devtools.key("ArrowRight", 39)
+    assert devtools.js("window.jumpbotViewer.state().frame") == 11
+    assert devtools.js("+document.getElementById('scrub').value") == 11
+    devtools.key("ArrowRight", 39)
+    devtools.key("ArrowLeft", 37)
+    devtools.key("ArrowLeft", 37)
+    assert devtools.js("window.jumpbotViewer.state().frame") == 10
+    # and with the focus elsewhere (the page itself), one frame too
+    devtools.js("document.activeElement.blur()")
+    devtools.key("ArrowRight", 39)
+    assert devtools.js("window.jumpbotViewer.state().frame") == 11
+
+
+def test_program_events_hidden_until_the_toggle(devtools, tmp_path, robot, hand_made):
+    page = write_viewer(_with_program_events(hand_made), robot, tmp_path / "v.html")
+    devtools.open(page.resolve().as_uri())
+    shown = ("JSON.stringify([].filter.call(document.querySelectorAll('{}'), function (e) "
+             "{{ return getComputedStyle(e).display !== 'none'; }}).map(function (e) "
+             "{{ return e.dataset.kind || e.title.split(' ')[0]; }}))")
+    items, marks = shown.format("#events li"), shown.format("#marks .mark")
+    assert json.loads(devtools.js(items)) == ["heel_lift", "liftoff"]
+    assert json.loads(devtools.js(marks)) == ["heel_lift", "liftoff"]
+    assert devtools.js("window.jumpbotViewer.state().showProgram") is False
+    assert "(2)" in devtools.js("document.getElementById('program-toggle').textContent")
+    devtools.click("#show-program")
+    assert devtools.js("window.jumpbotViewer.state().showProgram") is True
+    assert json.loads(devtools.js(items)) == ["program", "heel_lift", "program", "liftoff"]
+    assert json.loads(devtools.js(marks)) == ["program", "heel_lift", "program", "liftoff"]
+    devtools.click("#show-program")
+    assert json.loads(devtools.js(items)) == ["heel_lift", "liftoff"]
+
+
+def test_length_scale_matches_the_drawing(devtools, tmp_path, robot, flight):
+    page = write_viewer(flight, robot, tmp_path / "v.html")
+    devtools.open(f"{page.resolve().as_uri()}#frame=0")
+    scale = devtools.js("window.jumpbotViewer.scale()")
+    metres, px = scale["metres"], scale["pixels"]
+    # a round length near a quarter of the chain
+    assert metres == pytest.approx(0.05) and 0.1 < metres / robot.lengths.sum() < 0.5
+    shot = devtools.screenshot(tmp_path / "scale.png")
+    bar = _pixels(str(shot), viewer_module.SCALE_COLOUR, tol=10)
+    assert len(bar) > 50, "no scale bar drawn"
+    # the bar's horizontal run: its length on screen (3 px thick, ticks 1.5 px at its ends)
+    rows, counts = np.unique(bar[:, 0], return_counts=True)
+    row = rows[np.argmax(counts)]
+    cols = bar[bar[:, 0] == row, 1]
+    assert cols.max() - cols.min() == pytest.approx(px, abs=2.5)
+    # px / metres is the drawing's scale: the chain at frame 0, in the robot's colour,
+    # measured against its extent in metres (both drawn through the same transform)
+    assert devtools.js("window.jumpbotViewer.state().frame") == 0
+    joints = np.array(_embedded(page.read_text())["joints"][0])
+    robot_px = _pixels(str(shot), ROBOT_COLOUR)
+    extent_m = np.ptp(joints, axis=0)
+    extent_px = robot_px.max(axis=0) - robot_px.min(axis=0)   # (rows, cols)
+    # the stroke is 5 px wide with round caps: the extent grows by about 5 px
+    per_m = (extent_px[::-1] - 5.0) / extent_m
+    assert px / metres == pytest.approx(per_m.max(), rel=0.05)

@@ -25,11 +25,18 @@ time ``t`` and the ``frame`` shown for it. A run of more than ``max_frames`` sam
 time added to the grid so that each event has a frame at its exact time; the phase of a
 frame is that of the last sample at or before it.
 
-Test hook: ``window.jumpbotViewer = {frames, seek(i), state()}``; ``state()`` returns
-``{frame, t, phase, playing, speed}``. After the first draw the page sets
-``document.body.dataset.ready = "1"``, and ``document.body.dataset.frame`` on every draw.
-A URL hash ``#frame=123`` starts (or moves) the viewer at that frame. Keys: space plays /
-pauses, the arrow keys step one frame.
+The events of kind ``program`` (the jump program's own stage switches) are hidden from
+the list and the scrubber until the "show program events" box is ticked. A length scale
+(a bar of 1, 2 or 5 x 10^k m, near a quarter of the chain's length) stands in the bottom
+left corner, in the drawing's scale.
+
+Test hook: ``window.jumpbotViewer = {frames, seek(i), state(), play(), pause(),
+showProgram(on), scale()}``; ``state()`` returns ``{frame, t, phase, playing, speed,
+showProgram}``, ``scale()`` ``{metres, pixels}`` of the scale bar. After the first draw
+the page sets ``document.body.dataset.ready = "1"``, and ``document.body.dataset.frame``
+on every draw. A URL hash ``#frame=123`` starts (or moves) the viewer at that frame.
+Keys: space plays / pauses, the arrow keys step one frame (also with the scrubber
+focused).
 """
 
 from __future__ import annotations
@@ -48,11 +55,14 @@ from ..model import Robot
 from ..outputs import atomic_write_text
 from ..sim.trajectory import Trajectory
 
-__all__ = ["write_viewer", "viewer_html", "viewer_data", "ROBOT_COLOUR", "MAX_FRAMES"]
+__all__ = ["write_viewer", "viewer_html", "viewer_data", "ROBOT_COLOUR", "SCALE_COLOUR",
+           "MAX_FRAMES"]
 
 MAX_FRAMES = 2000
 #: The stroke colour of the links (the browser test looks for it in a screenshot).
 ROBOT_COLOUR = (204, 0, 102)
+#: The colour of the length scale's bar (the browser test measures it in a screenshot).
+SCALE_COLOUR = (110, 40, 170)
 _DIGITS = 6
 
 
@@ -228,6 +238,8 @@ aside h2{font-size:13px;margin:2px 0 6px}
 #marks{position:absolute;left:8px;right:8px;top:0;height:8px}
 #marks .mark{position:absolute;top:0;width:3px;height:10px;margin-left:-1px;background:#f08c00;
   cursor:pointer;border-radius:1px}
+#program-toggle{display:block;color:#555;font-size:12px;margin:0 0 6px}
+body.hide-program #events li.program,body.hide-program #marks .mark.program{display:none}
 #time,#phase{font-variant-numeric:tabular-nums;white-space:nowrap}
 #phase{min-width:96px}
 #time{min-width:104px}
@@ -237,7 +249,7 @@ _JS = r"""
 (function () {
   "use strict";
   var D = JSON.parse(document.getElementById("jumpbot-data").textContent);
-  var N = D.frames, ROBOT = "__ROBOT__";
+  var N = D.frames, ROBOT = "__ROBOT__", SCALE = "__SCALE__";
   var canvas = document.getElementById("view"), ctx = canvas.getContext("2d");
   var scrub = document.getElementById("scrub"), speedSel = document.getElementById("speed");
   var timeEl = document.getElementById("time"), phaseEl = document.getElementById("phase");
@@ -286,6 +298,24 @@ _JS = r"""
     if (!(v > 0)) return 0;
     var p = Math.pow(10, Math.floor(Math.log10(v))), r = v / p;
     return (r >= 5 ? 5 : r >= 2 ? 2 : 1) * p;
+  }
+
+  // the length scale: a bar of a round length (1, 2 or 5 x 10^k m) near a quarter of the
+  // chain's length, bottom left, in the world's scale
+  var scaleBar = {metres: niceValue(0.25 * bodyLen), pixels: 0};
+  function drawScale() {
+    var L = scaleBar.metres * view.s, x0 = 16, y0 = view.h - 16;
+    scaleBar.pixels = L;
+    if (!(L > 0)) return;
+    ctx.strokeStyle = SCALE; ctx.fillStyle = SCALE; ctx.lineWidth = 3; ctx.lineCap = "butt";
+    ctx.beginPath(); ctx.moveTo(x0, y0); ctx.lineTo(x0 + L, y0); ctx.stroke();
+    ctx.lineWidth = 1.5;
+    ctx.beginPath(); ctx.moveTo(x0, y0 - 6); ctx.lineTo(x0, y0 + 4);
+    ctx.moveTo(x0 + L, y0 - 6); ctx.lineTo(x0 + L, y0 + 4); ctx.stroke();
+    ctx.font = "12px system-ui, sans-serif"; ctx.textBaseline = "bottom"; ctx.textAlign = "left";
+    var m = scaleBar.metres;
+    ctx.fillText(m >= 1 ? m + " m" : m >= 0.01 ? +(100 * m).toPrecision(3) + " cm"
+                 : +(1000 * m).toPrecision(3) + " mm", x0, y0 - 7);
   }
 
   function arrow(x0, y0, x1, y1, colour) {
@@ -359,6 +389,7 @@ _JS = r"""
       if (fScale > 0) arrow(X(p[0]), Y(p[1]), X(p[0] + fScale * F[0]), Y(p[1] + fScale * F[1]),
                             "#2b8a3e");
     }
+    drawScale();
     // legend
     ctx.font = "12px system-ui, sans-serif"; ctx.textBaseline = "middle";
     ctx.fillStyle = "#333";
@@ -435,25 +466,42 @@ _JS = r"""
     k.textContent = ev.kind; tt.className = "et"; tt.textContent = fmt(ev.t, 4) + " s";
     li.appendChild(k); li.appendChild(tt);
     li.dataset.frame = ev.frame;
+    li.dataset.kind = ev.kind;
+    if (ev.kind === "program") li.classList.add("program");
     li.title = ev.phase_before + " \u2192 " + ev.phase_after + " at t = " + ev.t + " s";
     li.addEventListener("click", function () { pause(); seek(ev.frame); });
     evList.appendChild(li);
     var m = document.createElement("div");
-    m.className = "mark"; m.title = ev.kind + " at " + fmt(ev.t, 4) + " s";
+    m.className = "mark" + (ev.kind === "program" ? " program" : "");
+    m.title = ev.kind + " at " + fmt(ev.t, 4) + " s";
     m.style.left = (100 * (N > 1 ? ev.frame / (N - 1) : 0)) + "%";
     m.addEventListener("click", function () { pause(); seek(ev.frame); });
     marks.appendChild(m);
   });
+
+  // the program's own stage switches: hidden unless asked for
+  var nProgram = D.events.filter(function (ev) { return ev.kind === "program"; }).length;
+  var progBox = document.getElementById("show-program");
+  function showProgram(on) {
+    progBox.checked = !!on;
+    document.body.classList.toggle("hide-program", !on);
+  }
+  document.getElementById("program-count").textContent = "(" + nProgram + ")";
+  if (!nProgram) document.getElementById("program-toggle").style.display = "none";
+  progBox.addEventListener("change", function () { showProgram(progBox.checked); });
+  showProgram(false);
 
   scrub.max = String(N - 1);
   scrub.addEventListener("input", function () { pause(); seek(scrub.value); });
   playBtn.addEventListener("click", play);
   pauseBtn.addEventListener("click", pause);
   document.addEventListener("keydown", function (e) {
-    if (e.target && e.target.tagName === "SELECT") return;
+    if (e.target && (e.target.tagName === "SELECT" ||
+                     (e.target.tagName === "INPUT" && e.target.type === "checkbox"))) return;
+    // preventDefault: a focused slider would also step itself (two frames per key)
     if (e.key === " ") { e.preventDefault(); if (playing) pause(); else play(); }
-    else if (e.key === "ArrowRight") { pause(); seek(frame + 1); }
-    else if (e.key === "ArrowLeft") { pause(); seek(frame - 1); }
+    else if (e.key === "ArrowRight") { e.preventDefault(); pause(); seek(frame + 1); }
+    else if (e.key === "ArrowLeft") { e.preventDefault(); pause(); seek(frame - 1); }
   });
   function fromHash() {
     var m = /(?:^#|&)frame=(-?\d+)/.exec(location.hash || "");
@@ -468,10 +516,12 @@ _JS = r"""
     seek: seek,
     state: function () {
       return {frame: frame, t: D.t[frame], phase: D.phase_names[D.phase[frame]],
-              playing: playing, speed: +speedSel.value};
+              playing: playing, speed: +speedSel.value, showProgram: progBox.checked};
     },
     play: play,
-    pause: pause
+    pause: pause,
+    showProgram: showProgram,
+    scale: function () { return {metres: scaleBar.metres, pixels: scaleBar.pixels}; }
   };
   layout();
   pauseBtn.disabled = true;
@@ -499,6 +549,7 @@ def viewer_html(traj: Trajectory, robot: Robot, title: str | None = None, *,
                       f"t = {data['t'][0]:.6g}..{data['t'][-1]:.6g} s, "
                       f"{len(data['events'])} events")
     colour = "#{:02x}{:02x}{:02x}".format(*ROBOT_COLOUR)
+    scale_colour = "#{:02x}{:02x}{:02x}".format(*SCALE_COLOUR)
     speeds = "".join(f'<option value="{s}"{" selected" if s == "1" else ""}>{s}\u00d7</option>'
                      for s in ("0.05", "0.1", "0.25", "0.5", "1", "2"))
     return f"""<!DOCTYPE html>
@@ -514,7 +565,11 @@ def viewer_html(traj: Trajectory, robot: Robot, title: str | None = None, *,
 <header><h1>{head}</h1><span class="sub">{sub}</span></header>
 <main>
 <div id="stage"><canvas id="view" aria-label="the robot as a stick figure"></canvas></div>
-<aside><h2>Events</h2><ol id="events"></ol></aside>
+<aside><h2>Events</h2>
+<label id="program-toggle" title="the jump program's own stage switches">
+<input id="show-program" type="checkbox"> show program events
+<span id="program-count"></span></label>
+<ol id="events"></ol></aside>
 </main>
 <div id="controls">
 <button id="play" type="button">Play</button>
@@ -527,7 +582,7 @@ def viewer_html(traj: Trajectory, robot: Robot, title: str | None = None, *,
 <span id="phase"></span>
 </div>
 <script type="application/json" id="jumpbot-data">{_script_json(data)}</script>
-<script>{_JS.replace("__ROBOT__", colour)}</script>
+<script>{_JS.replace("__ROBOT__", colour).replace("__SCALE__", scale_colour)}</script>
 </body>
 </html>
 """
