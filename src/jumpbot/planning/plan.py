@@ -288,6 +288,28 @@ class Plan:
                 "solver": {k: v for k, v in self.solver.items() if not k.startswith("lam")},
                 "settings": self.settings}
 
+    def plot(self, replayed=None, which=None):
+        """The figures ``jumpbot plan`` writes, for a notebook: motion, torques, replay.
+
+        Parameters
+        ----------
+        replayed : Trajectory, optional
+            The plan's replay (:meth:`replay`), drawn over the plan in ``replay.png``;
+            None draws the plan alone (no simulation is run here).
+        which : str or list of str, optional
+            ``"motion"``, ``"torques"``, ``"replay"`` (with or without ``.png``); None: all.
+
+        Returns
+        -------
+        jumpbot.viz.figures.Figures
+            ``{file name: matplotlib Figure}`` (a dict; a notebook shows every figure),
+            built by the functions of :mod:`jumpbot.viz.plan_plots` that write the CLI's
+            PNG files.
+        """
+        from ..viz.plan_plots import figures
+
+        return figures(self, replayed, which)
+
 
 SPLIT = 1e-7
 """s: where two phases meet (a time the table holds twice) the second sample is put this

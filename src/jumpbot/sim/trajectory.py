@@ -611,6 +611,35 @@ class Trajectory:
                 f"{'/'.join(present) or '-'}, {len(self.events)} events"
                 + (f", {names})" if names else ")"))
 
+    def plot(self, robot=None, which=None):
+        """The figures ``jumpbot jump`` writes, for a notebook (phases, COM path, joint
+        angles, torques, ground force, energy).
+
+        Parameters
+        ----------
+        robot : Robot, optional
+            The robot of the run: the COM path, torque and ground-force figures draw from
+            it (link lengths, servos, foot), the joint angles name its joints. Without it
+            only the phases, joint angles and energy figures are made.
+        which : str or list of str, optional
+            Figure names, with or without ``.png`` (``"com_path"``); None: every one.
+
+        Returns
+        -------
+        jumpbot.viz.figures.Figures
+            ``{file name: matplotlib Figure}`` (a dict; a notebook shows every figure),
+            built by :func:`jumpbot.viz.jump_plots.figures`, the functions that write the
+            CLI's PNG files.
+
+        Raises
+        ------
+        InputError
+            An unknown name, or a figure that needs the robot asked for without it.
+        """
+        from ..viz.jump_plots import figures
+
+        return figures(self, robot, which)
+
     # ---------------------------------------------------------------- tables and files
     def _columns(self) -> dict[str, np.ndarray]:
         """Every per-sample array as named 1-D columns, in the order of the fields."""

@@ -38,15 +38,27 @@ from ..model import Robot
 from ..outputs import OutputFolder, atomic_write, atomic_write_bytes
 from ..servo import ServoLimits, servo_limits
 from ..sim.trajectory import Trajectory
+from . import figures as _figure
 from .stamp import stamp_figure
 
 __all__ = ["phase_timeline", "com_path", "joint_angles", "torques", "ground_force", "energy",
            "write_gif", "write_figures", "FIGURES", "PHASE_COLORS", "MAX_FRAMES",
-           "phase_segments", "apex_index", "servo_envelope"]
+           "phase_segments", "apex_index", "servo_envelope", "joint_label", "COM_COLOR",
+           "gif_frame_times", "gif_speed", "GIF_SHARES", "GIF_EVENT_WIDTH",
+           "FORCE_ARROW_COLOR", "VELOCITY_ARROW_COLOR", "figures", "NEEDS_ROBOT"]
 
 PHASE_COLORS = {"flight": "#8ecae6", "stance": "#ffb703", "flat": "#90be6d", "slide": "#e76f51"}
 """Colour of each phase in every figure (an unknown phase is drawn grey)."""
 _OTHER_COLOR = "0.7"
+
+COM_COLOR = "k"
+"""Colour of the COM (its path, its marker in the GIF)."""
+
+FORCE_ARROW_COLOR = "C3"
+"""Colour of the ground-force arrow in the GIF."""
+
+VELOCITY_ARROW_COLOR = "C4"
+"""Colour of the COM-velocity arrow in the GIF."""
 
 MAX_FRAMES = 300
 """Most frames :func:`write_gif` writes (the run is spread over them)."""
@@ -62,12 +74,8 @@ _DPI = 110
 # --------------------------------------------------------------------------------------
 
 def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    """Figure making outside pyplot (:mod:`jumpbot.viz.figures`): Agg, no global state."""
+    return _figure.shim
 
 
 def _check(traj: Trajectory, robot: Robot | None = None, what: str = "jump plot") -> int:
@@ -156,6 +164,13 @@ def _chain(robot: Robot, theta: np.ndarray, foot: np.ndarray) -> np.ndarray:
     return pts
 
 
+def joint_label(robot: Robot | None, j: int) -> str:
+    """``"joint 2 (knee)"``: joint ``j`` (0-based) by number and by its name in the robot
+    description; ``"joint 2"`` without a robot or a name. Every figure labels joints so."""
+    name = robot.joints[j].name if robot is not None and j < len(robot.joints) else ""
+    return f"joint {j + 1} ({name})" if name else f"joint {j + 1}"
+
+
 def _joint_torques(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     """(commanded, delivered) torques of the m joints, (N, m) N m each (a pivot entry dropped)."""
     k, m = traj.tau.shape[1], traj.n_joints
@@ -180,7 +195,10 @@ def phase_timeline(traj: Trajectory, robot: Robot | None = None):
     matplotlib.figure.Figure
         One axes: a :class:`~matplotlib.patches.Rectangle` (gid ``"phase"``) per phase
         segment (:func:`phase_segments`), a vertical line (gid ``"event"``) per event and,
-        for the first :data:`MAX_EVENT_LABELS` events, a text with the event's kind.
+        for the first :data:`MAX_EVENT_LABELS` events, an upright text with the event's
+        kind (gid ``"event_label"``). Events close in time have their labels spread
+        sideways until no two overlap, each tied to its event by a leader line (gid
+        ``"event_leader"``); the phase legend stands outside the axes, on the right.
 
     Raises
     ------
@@ -191,32 +209,98 @@ def phase_timeline(traj: Trajectory, robot: Robot | None = None):
 
     _check(traj, robot, "phase_timeline")
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(10, 2.8), constrained_layout=True)
+    events = _finite_events(traj)
+    labelled = events[:MAX_EVENT_LABELS]
+    longest = max((len(e.kind) for e in labelled), default=0)
+    # the labels stand upright above the band: the figure grows with the longest one
+    fig, ax = plt.subplots(figsize=(10, 2.4 + 0.075 * longest), constrained_layout=True)
     for phase, t0, t1 in phase_segments(traj):
         ax.add_patch(Rectangle((t0, 0.0), t1 - t0, 1.0, facecolor=_phase_color(phase),
                                edgecolor="0.3", lw=0.5, gid="phase", label="_" + phase))
-    events = _finite_events(traj)
-    for i, e in enumerate(events):
-        ax.axvline(e.t, ymin=0.0, ymax=1.0 / 1.9, color="k", lw=0.9, gid="event")
+    for e in events:
+        ax.plot([e.t, e.t], [0.0, 1.0], color="k", lw=0.9, gid="event")
         ax.plot([e.t], [1.0], "v", color="k", ms=4)
-        if i < MAX_EVENT_LABELS:
-            ax.text(e.t, 1.05 + 0.2 * (i % 3), e.kind, rotation=60, ha="left", va="bottom",
-                    fontsize=7, gid="event_label")
     t_lo = min([float(traj.t[0])] + [e.t for e in events])
     t_hi = max([float(traj.t[-1])] + [e.t for e in events])
     pad = 0.02 * (t_hi - t_lo) if t_hi > t_lo else 0.5
     ax.set_xlim(t_lo - pad, t_hi + pad)
-    ax.set_ylim(0.0, 1.9)
+    ax.set_ylim(0.0, 2.0)
     ax.set_yticks([])
     ax.set_xlabel("t (s)")
     more = len(events) - MAX_EVENT_LABELS
     ax.set_title(f"phases and events ({len(events)} event{'s' if len(events) != 1 else ''}"
                  + (f", the last {more} unlabelled" if more > 0 else "") + f"); ends: "
                  f"{traj.status}", fontsize=10)
-    ax.legend(handles=_phase_legend_handles(traj), loc="upper right", fontsize=7,
-              ncol=4, framealpha=0.9)
+    ax.legend(handles=_phase_legend_handles(traj), loc="upper left", fontsize=7,
+              bbox_to_anchor=(1.005, 1.0), borderaxespad=0.0, title="phase",
+              title_fontsize=7)
     _stamp(fig, traj, robot)
+    _label_events(fig, ax, labelled)
     return fig
+
+
+_LABEL_FOOT = 1.22
+"""Data y (the band is 0..1) where the upright event labels start."""
+
+
+def _spread(x: np.ndarray, gap: float, lo: float, hi: float) -> np.ndarray:
+    """Positions nearest ``x`` (sorted, least squares) at least ``gap`` apart within lo..hi.
+
+    Subtracting ``k gap`` from the k-th position turns the spacing into an order
+    constraint, solved by pool-adjacent-violators (isotonic regression); the result is
+    clipped into the bounds (``gap`` shrinks when they are too narrow for all).
+    """
+    n = x.size
+    if n == 0:
+        return x
+    if n > 1:
+        gap = min(gap, (hi - lo) / (n - 1))
+    k = np.arange(n) * gap
+    y = x - k
+    blocks: list[list[float]] = []  # [mean, weight]
+    for v in y:
+        blocks.append([float(v), 1.0])
+        while len(blocks) > 1 and blocks[-2][0] > blocks[-1][0]:
+            m2, w2 = blocks.pop()
+            m1, w1 = blocks.pop()
+            blocks.append([(m1 * w1 + m2 * w2) / (w1 + w2), w1 + w2])
+    fitted = np.concatenate([np.full(int(w), m) for m, w in blocks])
+    fitted = np.clip(fitted, lo, max(lo, hi - k[-1]))
+    return fitted + k
+
+
+def _label_events(fig, ax, events) -> None:
+    """Upright labels (gid ``"event_label"``) spread sideways so that none overlap, each
+    tied to its event's mark on the band by a leader line (gid ``"event_leader"``)."""
+    if not events:
+        return
+    texts = [ax.text(e.t, _LABEL_FOOT, e.kind, rotation=90, ha="center", va="bottom",
+                     fontsize=7, gid="event_label", clip_on=False) for e in events]
+    for t in texts:
+        t.set_in_layout(False)  # placed after the layout, inside the axes' top part
+    fig.canvas.draw()           # the constrained layout settles the axes' box
+    renderer = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(renderer) for t in texts]
+    box = ax.get_window_extent(renderer)
+    width = max(b.width for b in boxes)
+    height = max(b.height for b in boxes)
+    gap = width + 2.0
+    order = np.argsort([e.t for e in events], kind="stable")
+    want = ax.transData.transform(np.column_stack([[events[i].t for i in order],
+                                                   np.zeros(len(order))]))[:, 0]
+    got = _spread(want, gap, box.x0 + gap / 2, box.x1 - gap / 2)
+    xs = ax.transData.inverted().transform(np.column_stack([got, np.zeros(len(got))]))[:, 0]
+    for i, x in zip(order, xs, strict=True):
+        texts[i].set_x(x)
+        e = events[i]
+        ax.plot([e.t, e.t, x, x], [1.0, 1.06, _LABEL_FOOT - 0.08, _LABEL_FOOT - 0.02],
+                color="0.35", lw=0.6, gid="event_leader")
+    # the axes' height is fixed now: raise its top so that the tallest label fits under it
+    room = box.height - 4.0
+    if room > height:
+        ax.set_ylim(0.0, max(2.0, _LABEL_FOOT * room / (room - height)))
+    else:  # (a figure too small for its labels: they run over the top)
+        ax.set_ylim(0.0, 2.0 * _LABEL_FOOT)
 
 
 # --------------------------------------------------------------------------------------
@@ -270,7 +354,8 @@ def com_path(traj: Trajectory, robot: Robot):
     Returns
     -------
     matplotlib.figure.Figure
-        One axes: the COM path (gid ``"com"``; samples with a NaN COM are left out), the
+        One axes: the COM path (gid ``"com"``, drawn above the stick figures in
+        :data:`COM_COLOR`; samples with a NaN COM are left out), the
         apex -- the highest COM of the flight samples -- marked and annotated with its
         height (gid ``"apex"``, absent without a flight), one stick figure per snapshot
         (gid ``"snapshot"``: start, lift-off, apex, touchdown, end, those that exist), and
@@ -288,7 +373,12 @@ def com_path(traj: Trajectory, robot: Robot):
     ok = np.isfinite(com).all(axis=1)
     x = np.where(ok, com[:, 0], np.nan)
     y = np.where(ok, com[:, 1], np.nan)
-    ax.plot(x, y, "k-", lw=1.2, label="COM", gid="com")
+    from matplotlib import patheffects
+
+    # above the snapshots (zorder 2), with a white halo where it crosses a link
+    ax.plot(x, y, "-", color=COM_COLOR, lw=1.8, label="COM path", gid="com", zorder=4,
+            path_effects=[patheffects.Stroke(linewidth=3.6, foreground="white"),
+                          patheffects.Normal()])
     snaps = _snapshots(traj)
     chains = _chain(robot, traj.theta, _feet(traj, robot))
     cmap = plt.get_cmap("viridis")
@@ -297,12 +387,13 @@ def com_path(traj: Trajectory, robot: Robot):
         if not np.isfinite(pts).all():
             continue
         color = cmap(k / max(len(snaps) - 1, 1))
-        ax.plot(pts[:, 0], pts[:, 1], "-o", color=color, lw=2, ms=3.5, gid="snapshot",
+        ax.plot(pts[:, 0], pts[:, 1], "-o", color=color, lw=2, ms=3.5, gid="snapshot", zorder=2,
                 label=f"{label}, t = {traj.t[i]:.3f} s ({traj.phase[i]})")
     apex = apex_index(traj)
     if apex is not None:
         ax_, ay_ = com[apex]
-        ax.plot([ax_], [ay_], "r*", ms=12, gid="apex_marker")
+        ax.plot([ax_], [ay_], "*", color="r", mfc="none", mew=1.4, ms=13, gid="apex_marker",
+                zorder=5)
         ax.annotate(f"apex {ay_:.3f} m\nt = {traj.t[apex]:.3f} s", (ax_, ay_),
                     xytext=(12, 10), textcoords="offset points", fontsize=9, color="r",
                     arrowprops={"arrowstyle": "-", "color": "r", "lw": 0.8}, gid="apex")
@@ -329,13 +420,14 @@ def joint_angles(traj: Trajectory, robot: Robot | None = None):
     ----------
     traj : Trajectory
     robot : Robot, optional
-        Only named in the stamp (the joint limits come from the trajectory).
+        Names the joints (:func:`joint_label`, as the torque figure does) and the stamp;
+        the joint limits come from the trajectory.
 
     Returns
     -------
     matplotlib.figure.Figure
-        One axes per joint (one with a note for a single-link robot), sharing t: q_i
-        (gid ``"q"``), q_d,i dashed (gid ``"q_d"``) when the trajectory has a reference,
+        One axes per joint (one with a note for a single-link robot), sharing t, its
+        y label the joint's number and name: q_i (gid ``"q"``), q_d,i dashed (gid ``"q_d"``) when the trajectory has a reference,
         the finite joint limits dotted.
 
     Raises
@@ -356,14 +448,15 @@ def joint_angles(traj: Trajectory, robot: Robot | None = None):
     for j in range(m):
         ax = axs[j]
         _shade_phases(ax, traj)
-        ax.plot(traj.t, traj.q[:, j], "C0-", lw=1.4, label=f"q_{j + 1}", gid="q")
+        joint = joint_label(robot, j)
+        ax.plot(traj.t, traj.q[:, j], "C0-", lw=1.4, label=f"q_{j + 1}, {joint}", gid="q")
         if traj.q_d is not None:
             ax.plot(traj.t, traj.q_d[:, j], "C3--", lw=1.2, label=f"q_d,{j + 1} (reference)",
                     gid="q_d")
         limits = [lim for lim in (traj.joint_lower[j], traj.joint_upper[j]) if np.isfinite(lim)]
         for k, lim in enumerate(limits):
             ax.axhline(lim, color="0.4", ls=":", lw=0.9, label="joint limits" if k == 0 else None)
-        ax.set_ylabel(f"q_{j + 1} (rad)")
+        ax.set_ylabel(f"{joint}\nq_{j + 1} (rad)")
         ax.grid(alpha=0.3)
         ax.legend(handles=ax.get_legend_handles_labels()[0] + _phase_legend_handles(traj, 0.4),
                   fontsize=7, loc="best", ncol=2)
@@ -427,8 +520,7 @@ def torques(traj: Trajectory, robot: Robot):
                      traj.omega[:, 0]))
     cmd, tau = _joint_torques(traj)
     for j in range(m):
-        name = robot.joints[j].name or f"joint {j + 1}"
-        rows.append((f"joint {j + 1} ({name})", j, cmd[:, j], tau[:, j], traj.qd[:, j]))
+        rows.append((joint_label(robot, j), j, cmd[:, j], tau[:, j], traj.qd[:, j]))
     if not rows:
         fig, ax = plt.subplots(figsize=(6, 3), constrained_layout=True)
         ax.text(0.5, 0.5, "a single link: no joint torques", ha="center", va="center",
@@ -638,7 +730,100 @@ def _resample(traj: Trajectory, robot: Robot, times: np.ndarray) -> dict:
     foot = cols(_feet(traj, robot))
     return {"t": times, "phase": np.asarray(traj.phase).astype(str)[k],
             "points": _chain(robot, theta, foot), "foot": foot,
-            "force": cols(traj.ground_force), "cop": cols(traj.center_of_pressure)[:, 0]}
+            "force": cols(traj.ground_force), "cop": cols(traj.center_of_pressure)[:, 0],
+            "com": cols(traj.com_pos), "com_vel": cols(traj.com_vel)}
+
+
+GIF_SHARES = (0.2, 0.4, 0.4)
+"""How :func:`gif_frame_times` shares the frames: evenly in time, by how fast the robot
+moves, and around the events (fractions of the whole)."""
+
+GIF_EVENT_WIDTH = 0.02
+"""Width (standard deviation) of the slow-motion window around each event, as a fraction
+of the run's span (at least 2 ms)."""
+
+
+def _motion_speed(traj: Trajectory) -> np.ndarray:
+    """How fast the robot moves at each sample, m/s: the COM's speed plus every link's
+    angular rate times the mean link length (NaN counted as still)."""
+    v = np.hypot(traj.com_vel[:, 0], traj.com_vel[:, 1])
+    w = np.abs(traj.omega).sum(axis=1)
+    L = float(np.mean(np.abs(traj.com_pos[np.isfinite(traj.com_pos[:, 1]), 1]))) \
+        if np.isfinite(traj.com_pos[:, 1]).any() else 1.0
+    speed = v + L * w
+    return np.where(np.isfinite(speed), speed, 0.0)
+
+
+def gif_frame_times(traj: Trajectory, frames: int) -> np.ndarray:
+    """The simulated times, s, of the ``frames`` frames of :func:`write_gif`.
+
+    Frames are spread evenly in *interest* rather than in time: the cumulative interest
+    is split into equal steps, so a frame's time step is short (slow motion) where the
+    interest density is high. The density adds three parts, each holding the share of
+    the frames :data:`GIF_SHARES` gives it: uniform in time (so a still stretch still
+    moves on, fast forwarded), proportional to how fast the robot moves (the COM's speed
+    plus the links' rates; the push-off), and a Gaussian window of width
+    :data:`GIF_EVENT_WIDTH` around each event but the program's own stage switches (the
+    lift-off, apex, touchdown, heel strike: flight and landing in slow motion). Then the
+    frame nearest each distinct event time moves onto it, so that every event (while
+    there are frames to spare) is shown at its exact instant.
+
+    Parameters
+    ----------
+    traj : Trajectory
+    frames : int
+        At least 2; the first frame is at ``t[0]``, the last at ``t[-1]``.
+
+    Returns
+    -------
+    (frames,) float ndarray
+        Non-decreasing times in ``t[0]..t[-1]``.
+    """
+    t0, t1 = float(traj.t[0]), float(traj.t[-1])
+    frames = int(frames)
+    if frames < 2 or not t1 > t0:
+        return np.linspace(t0, t1, max(frames, 1))
+    span = t1 - t0
+    grid = np.linspace(t0, t1, 4001)
+    share_time, share_move, share_events = GIF_SHARES
+    density = np.full(grid.size, share_time / span)
+    speed = np.interp(grid, traj.t, _motion_speed(traj))
+    total = np.trapezoid(speed, grid) if hasattr(np, "trapezoid") else np.trapz(speed, grid)
+    events = sorted({e.t for e in _finite_events(traj)
+                     if e.kind != "program" and t0 <= e.t <= t1})
+    shares = [share_move if total > 0 else 0.0, share_events if events else 0.0]
+    if total > 0:
+        density += shares[0] * speed / total
+    if events:
+        width = max(GIF_EVENT_WIDTH * span, 2e-3)
+        for te in events:
+            bump = np.exp(-0.5 * ((grid - te) / width) ** 2)
+            density += shares[1] / len(events) * bump / (width * math.sqrt(2 * math.pi))
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1])
+                                           * np.diff(grid))])
+    times = np.interp(np.linspace(0.0, cum[-1], frames), cum, grid)
+    times[0], times[-1] = t0, t1
+    # each distinct event onto its nearest frame (the first and last frames stay put)
+    free = np.ones(frames, dtype=bool)
+    free[[0, -1]] = False
+    for te in events:
+        cand = np.flatnonzero(free)
+        if cand.size == 0:
+            break
+        k = int(cand[np.argmin(np.abs(times[cand] - te))])
+        times[k] = te
+        free[k] = False
+    return np.sort(times)
+
+
+def gif_speed(times: np.ndarray, fps: float) -> np.ndarray:
+    """Playback speed of each frame, simulated seconds per second of the GIF (< 1: slow
+    motion): the frame's simulated time step (centred) times ``fps``."""
+    times = np.asarray(times, dtype=float)
+    if times.size < 2:
+        return np.ones(times.size)
+    step = np.gradient(times)
+    return step * fps
 
 
 def _frame_count(traj: Trajectory, fps: float, duration: float | None) -> int:
@@ -647,15 +832,35 @@ def _frame_count(traj: Trajectory, fps: float, duration: float | None) -> int:
     return int(min(max(round(play * fps), 2), MAX_FRAMES))
 
 
+def _nice(v: float) -> float:
+    """1, 2 or 5 times a power of ten, at most ``v`` (> 0)."""
+    p = 10.0 ** math.floor(math.log10(v))
+    r = v / p
+    return (5 if r >= 5 else 2 if r >= 2 else 1) * p
+
+
+def _speed_text(speed: float) -> str:
+    if not math.isfinite(speed) or speed <= 0:
+        return "still"
+    if 0.9 <= speed <= 1.1:
+        return "real time"
+    return (f"slow motion {1 / speed:.2g}x" if speed < 1 else f"fast forward {speed:.2g}x")
+
+
 def write_gif(traj: Trajectory, robot: Robot, path, fps: float = 30,
               duration: float | None = None) -> Path:
-    """Write an animated GIF of the stick figure over the whole run.
+    """Write an animated GIF of the stick figure over the whole run, slowed at the events.
 
-    Each frame draws the links as lines, the joints as dots, the ground, the phase and
-    the time as text and, in contact, the ground force as an arrow from the contact point
-    (the foot tip, or the centre of pressure on a flat foot). The run is resampled
-    uniformly in time (linear interpolation per column; the phase of the last sample at
-    or before each frame).
+    Each frame draws the links as lines, the joints as dots, the COM as a dot with its
+    velocity as an arrow, the ground, and, in contact, the ground force as an arrow from
+    the contact point (the foot tip, or the centre of pressure on a flat foot); a legend
+    says what each arrow is and its scale. The frame times are those of
+    :func:`gif_frame_times`: dense around the events and where the robot moves fast
+    (slow motion through push-off, flight and landing), sparse where it stands still.
+    A clock in the corner gives each frame's simulated time, its playback speed
+    (:func:`gif_speed`: "slow motion 8x", "fast forward 3x"), the phase, and the events
+    the frame shows. The state between samples is linear in time per column; the phase
+    is that of the last sample at or before the frame.
 
     Parameters
     ----------
@@ -666,10 +871,11 @@ def write_gif(traj: Trajectory, robot: Robot, path, fps: float = 30,
     fps : float
         Frames per second of the GIF (> 0).
     duration : float, optional
-        Playing time of the GIF, s (> 0); None plays the run in real time,
-        t_end - t_0. The frame count is ``round(duration * fps)``, at least 2 and at most
-        :data:`MAX_FRAMES`; the frames always span the whole run. (A GIF stores a run of
-        identical frames as one: a run of zero time span gives a single frame.)
+        Playing time of the GIF, s (> 0); None plays as long as the run, t_end - t_0
+        (slower at the events, faster elsewhere). The frame count is
+        ``round(duration * fps)``, at least 2 and at most :data:`MAX_FRAMES`; the frames
+        always span the whole run. (A GIF stores a run of identical frames as one: a run
+        of zero time span gives a single frame.)
 
     Returns
     -------
@@ -682,7 +888,8 @@ def write_gif(traj: Trajectory, robot: Robot, path, fps: float = 30,
         Fewer than 2 samples, a robot with another number of links, a bad ``fps`` or
         ``duration``, or a file that cannot be written.
     """
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.lines import Line2D
+    from PIL import Image
     from matplotlib.patches import FancyArrowPatch
     from matplotlib.ticker import MaxNLocator
 
@@ -700,12 +907,20 @@ def write_gif(traj: Trajectory, robot: Robot, path, fps: float = 30,
     if not path.parent.is_dir():
         raise InputError(f"cannot write {path}: the folder {path.parent} does not exist")
     frames = _frame_count(traj, fps, duration)
-    times = np.linspace(float(traj.t[0]), float(traj.t[-1]), frames)
+    times = gif_frame_times(traj, frames)
+    speeds = gif_speed(times, fps)
     s = _resample(traj, robot, times)
     pts = s["points"]
+    at_event: dict[int, list[str]] = {}
+    for e in _finite_events(traj):
+        if e.kind == "program":
+            continue
+        k = int(np.argmin(np.abs(times - e.t)))
+        if abs(times[k] - e.t) <= 1e-12 * max(1.0, abs(e.t)):
+            at_event.setdefault(k, []).append(e.kind)
 
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(5.6, 4.4), dpi=80)
+    fig, ax = plt.subplots(figsize=(5.6, 4.8), dpi=80)
     size = float(robot.lengths.sum())
     finite = pts[np.isfinite(pts).all(axis=2)]
     if finite.size:
@@ -732,25 +947,49 @@ def write_gif(traj: Trajectory, robot: Robot, path, fps: float = 30,
     ax.set_title(f"{robot.name}", fontsize=10)
     links, = ax.plot([], [], "-", color="C0", lw=3, solid_capstyle="round")
     joints, = ax.plot([], [], "o", color="k", ms=5)
-    text = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9,
-                   family="monospace")
-    arrow = FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=12, color="C3",
-                            lw=1.5, visible=False)
-    ax.add_patch(arrow)
-    fig.tight_layout()
-    # the weight is drawn as half the robot's length (or the largest force, in no gravity)
+    com_dot, = ax.plot([], [], "o", color=COM_COLOR, mfc="white", mew=1.5, ms=6, zorder=5)
+    text = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=8,
+                   family="monospace", zorder=6)
+    force_arrow = FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=12,
+                                  color=FORCE_ARROW_COLOR, lw=1.5, visible=False, zorder=4)
+    vel_arrow = FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=12,
+                                color=VELOCITY_ARROW_COLOR, lw=1.5, visible=False, zorder=4)
+    ax.add_patch(force_arrow)
+    ax.add_patch(vel_arrow)
+    # the weight is drawn as half the robot's length (or the largest force, in no gravity);
+    # the fastest COM velocity as 0.4 of it
     weight = robot.total_mass * robot.gravity
     fmax = float(np.nanmax(np.abs(s["force"]))) if np.isfinite(s["force"]).any() else 0.0
-    scale = 0.5 * size / (weight if weight > 0 else (fmax if fmax > 0 else 1.0))
-    step = (times[-1] - times[0]) / (frames - 1)
-    digits = max(3, math.ceil(-math.log10(step)) + 1) if step > 0 else 3
+    fscale = 0.5 * size / (weight if weight > 0 else (fmax if fmax > 0 else 1.0))  # m / N
+    v_abs = np.hypot(s["com_vel"][:, 0], s["com_vel"][:, 1])
+    vmax = float(np.nanmax(v_abs)) if np.isfinite(v_abs).any() else 0.0
+    vscale = 0.4 * size / vmax if vmax > 0 else 0.0                                # m / (m/s)
+    f_ref = _nice(weight if weight > 0 else max(fmax, 1.0))
+    handles = [Line2D([], [], color=FORCE_ARROW_COLOR, lw=1.5, marker=">", ms=5,
+                      label=f"ground force on the robot ({f_ref:g} N = "
+                            f"{100 * f_ref * fscale:.2g} cm)"),
+               Line2D([], [], color=VELOCITY_ARROW_COLOR, lw=1.5, marker=">", ms=5,
+                      label="COM velocity" + (f" ({_nice(vmax):g} m/s = "
+                                              f"{100 * _nice(vmax) * vscale:.2g} cm)"
+                                              if vscale > 0 else " (still)")),
+               Line2D([], [], color=COM_COLOR, marker="o", mfc="white", mew=1.5, ms=6, lw=0,
+                      label="COM")]
+    fig.legend(handles=handles, loc="lower center", fontsize=7, ncol=1, frameon=False,
+               borderaxespad=0.2)
+    fig.tight_layout(rect=(0, 0.13, 1, 1))
+    span = times[-1] - times[0]
+    step = float(np.min(np.diff(times)[np.diff(times) > 0])) if span > 0 else 0.0
+    digits = max(3, min(6, math.ceil(-math.log10(step)) + 1)) if step > 0 else 3
 
     def draw(i):
         p = pts[i]  # NaN (nothing drawn) where the posture is unknown
         links.set_data(p[:, 0], p[:, 1])
         joints.set_data(p[:, 0], p[:, 1])
         phase = s["phase"][i]
-        text.set_text(f"t = {times[i]:.{digits}f} s\n{phase}")
+        lines = [f"t = {times[i]:.{digits}f} s", _speed_text(float(speeds[i])), phase]
+        if i in at_event:
+            lines.append(", ".join(at_event[i]))
+        text.set_text("\n".join(lines))
         F = s["force"][i]
         foot = s["foot"][i]
         contact = (phase != "flight" and np.isfinite(F).all() and np.hypot(*F) > 0
@@ -758,15 +997,40 @@ def write_gif(traj: Trajectory, robot: Robot, path, fps: float = 30,
         if contact:
             cop = s["cop"][i]
             base = (foot[0] + (cop if phase == "flat" and np.isfinite(cop) else 0.0), foot[1])
-            arrow.set_positions(base, (base[0] + scale * F[0], base[1] + scale * F[1]))
-        arrow.set_visible(bool(contact))
-        return links, joints, text, arrow
+            force_arrow.set_positions(base, (base[0] + fscale * F[0], base[1] + fscale * F[1]))
+        force_arrow.set_visible(bool(contact))
+        c, v = s["com"][i], s["com_vel"][i]
+        known = bool(np.isfinite(c).all())
+        com_dot.set_data([c[0]] if known else [], [c[1]] if known else [])
+        moving = known and vscale > 0 and np.isfinite(v).all() and np.hypot(*v) > 0
+        if moving:
+            vel_arrow.set_positions(tuple(c), (c[0] + vscale * v[0], c[1] + vscale * v[1]))
+        vel_arrow.set_visible(bool(moving))
+        return links, joints, com_dot, text, force_arrow, vel_arrow
 
-    anim = FuncAnimation(fig, draw, frames=frames, blit=False, repeat=False)
-    try:
-        atomic_write(path, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps)))
-    finally:
-        plt.close(fig)
+    # the still parts (axes, ticks, legend) are drawn once; each frame restores them and
+    # draws only what moves (blitting: a third of the drawing of a full redraw per frame)
+    moving = draw(0)
+    for a in moving:
+        a.set_animated(True)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for i in range(frames):
+        canvas.restore_region(background)
+        for a in draw(i):
+            ax.draw_artist(a)
+        w_px, h_px = canvas.get_width_height()
+        images.append(Image.frombuffer("RGBA", (w_px, h_px),
+                                       bytes(canvas.buffer_rgba()), "raw", "RGBA", 0, 1))
+    plt.close(fig)
+
+    def save(tmp):
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                       duration=int(1000 / fps), loop=0)
+
+    atomic_write(path, save)
     return path
 
 
@@ -783,6 +1047,49 @@ FIGURES: dict[str, Callable] = {
     "energy.png": energy,
 }
 """File name -> figure function; each is called as ``f(traj, robot)``."""
+
+
+NEEDS_ROBOT = frozenset({"com_path.png", "torques.png", "ground_force.png"})
+"""The figures of :data:`FIGURES` that draw from the robot (link lengths, servos, foot)."""
+
+
+def figures(traj: Trajectory, robot: Robot | None = None, which=None) -> _figure.Figures:
+    """The figures of ``jumpbot jump`` for ``traj``, in a notebook (what :meth:`Trajectory.plot` returns).
+
+    Parameters
+    ----------
+    traj : Trajectory
+    robot : Robot, optional
+        The robot of the run. Without it only the figures that need none are made
+        (phases, joint angles without joint names, energy); ``which`` naming one of
+        :data:`NEEDS_ROBOT` is then refused.
+    which : str or list of str, optional
+        Figure names of :data:`FIGURES`, with or without ``.png`` (``"com_path"``); None:
+        every one that can be made.
+
+    Returns
+    -------
+    jumpbot.viz.figures.Figures
+        ``{file name: Figure}``, in the order of :data:`FIGURES`: the very figures
+        :func:`write_figures` renders to the PNG files.
+
+    Raises
+    ------
+    InputError
+        An unknown figure name, a figure that needs the robot without one, or the errors
+        of the figure functions.
+    """
+    names = _figure.select(FIGURES, which, "Trajectory.plot")
+    if robot is None:
+        if which is None:
+            names = [n for n in names if n not in NEEDS_ROBOT]
+        else:
+            for n in names:
+                if n in NEEDS_ROBOT:
+                    raise InputError(f"Trajectory.plot: {n} draws from the robot: give it, "
+                                     "traj.plot(robot)")
+    _check(traj, robot, "Trajectory.plot")
+    return _figure.Figures((n, FIGURES[n](traj, robot)) for n in names)
 
 
 def _png(fig) -> bytes:

@@ -16,19 +16,45 @@ import numpy as np
 import pandas as pd
 
 from ..outputs import OutputFolder
+from . import figures as _figure
 from .stamp import stamp_figure
 
-__all__ = ["png_bytes", "distributions_figure", "importance_figure", "failure_map_figure",
+__all__ = ["METRIC_UNITS", "metric_label", "png_bytes", "distributions_figure", "importance_figure", "failure_map_figure",
            "write_show", "design_figure"]
 
 
 def _plt():
-    import matplotlib
+    """Figure making outside pyplot (:mod:`jumpbot.viz.figures`): Agg, no global state."""
+    return _figure.shim
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    return plt
+METRIC_UNITS: dict[str, str] = {
+    # track (jumpbot.studies.scenarios.TrackScenario)
+    "rms": "rad", "rms_second_half": "rad", "rms_second_half_worst_joint": "rad",
+    "max_error": "rad", "final_error": "rad", "peak_torque": "N m",
+    "peak_torque_ratio": "1", "saturated_fraction": "1", "joint_limit_violation": "rad",
+    "steps": "count",
+    # impact (ImpactScenario)
+    "impulse_normal": "N s", "impulse_tangential": "N s", "peak_joint_impulse": "N s",
+    "energy_loss_fraction": "1", "effective_mass": "kg", "required_friction": "1",
+    "feasible": "0 or 1",
+    # jump (JumpScenario)
+    "apex_height": "m", "apex_rise": "m", "jump_distance": "m", "flight_time": "s",
+    "peak_ground_impulse": "N s", "bounces": "count", "violations": "count",
+    # plan (PlanScenario)
+    "jump_height": "m", "apex": "m", "push_off_time": "s", "servo_work": "J",
+    "work_bound": "J", "bound_fraction": "1", "iterations": "count", "solve_time": "s",
+    "replayed_apex": "m", "replay_apex_error": "1",
+}
+"""Unit of every study metric (the scenarios' ``metrics``), SI; ``"1"`` a ratio or
+fraction, ``"count"`` a whole number. A metric name means the same in every scenario."""
+
+
+def metric_label(name: str) -> str:
+    """``"apex_height (m)"``: the metric and its unit (:data:`METRIC_UNITS`); the name
+    alone for a metric without a known unit."""
+    unit = METRIC_UNITS.get(name)
+    return f"{name} ({unit})" if unit else name
 
 
 def png_bytes(fig) -> bytes:
@@ -42,7 +68,8 @@ def png_bytes(fig) -> bytes:
 
 
 def distributions_figure(df: pd.DataFrame, metrics, title: str = ""):
-    """One histogram per metric over the samples that ran (median and p95 marked)."""
+    """One histogram per metric over the samples that ran (median and p95 marked), its x
+    axis the metric with its unit (:func:`metric_label`)."""
     plt = _plt()
     k = len(metrics)
     cols = min(3, k)
@@ -59,6 +86,7 @@ def distributions_figure(df: pd.DataFrame, metrics, title: str = ""):
         else:
             ax.text(0.5, 0.5, "no value", ha="center", transform=ax.transAxes)
         ax.set_title(m, fontsize=9)
+        ax.set_xlabel(metric_label(m), fontsize=8)
         ax.set_ylabel("samples")
     for ax in list(axes.flat)[k:]:
         ax.set_visible(False)
@@ -74,7 +102,8 @@ def importance_figure(imp: pd.DataFrame, title: str = ""):
                                     1.4 + 0.5 * max(1, imp.shape[0])), layout="constrained")
     a = imp.to_numpy(dtype=float) if imp.size else np.zeros((1, 1))
     im = ax.imshow(a, cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
-    ax.set_xticks(range(imp.shape[1]), imp.columns, rotation=35, ha="right", fontsize=8)
+    ax.set_xticks(range(imp.shape[1]), [metric_label(c) for c in imp.columns], rotation=35,
+                  ha="right", fontsize=8)
     ax.set_yticks(range(imp.shape[0]), imp.index, fontsize=8)
     for (i, j), v in np.ndenumerate(a):
         if np.isfinite(v):
