@@ -2,8 +2,8 @@
 
 Each figure function takes the trajectory (and the :class:`~jumpbot.Robot` where it needs
 link lengths or servo data), returns a matplotlib :class:`~matplotlib.figure.Figure`
-(Agg backend), writes nothing and stamps the provenance in the figure's corner
-(:func:`jumpbot.viz.stamp.stamp_figure`):
+(drawn by Agg, made outside pyplot: :mod:`jumpbot.viz.figures`), writes nothing and
+stamps the provenance in the figure's corner (:func:`jumpbot.viz.stamp.stamp_figure`):
 
 - :func:`phase_timeline`: the phase of every instant as a coloured band, the events marked;
 - :func:`com_path`: the COM path in the plane, its apex, stick-figure snapshots, the ground;
@@ -13,9 +13,11 @@ link lengths or servo data), returns a matplotlib :class:`~matplotlib.figure.Fig
 - :func:`energy`: energy change, servo work minus losses, each loss, and the residual.
 
 :data:`FIGURES` maps a file name to each of them (every one is called as
-``f(traj, robot)``); :func:`write_figures` renders them all to PNG files and
-:func:`write_gif` animates the stick figure. Files are written atomically (a temporary
-name in the same folder, then :func:`os.replace`, through :mod:`jumpbot.outputs`).
+``f(traj, robot)``); :func:`write_figures` renders them all to PNG files,
+:func:`figures` returns them for a notebook (:meth:`Trajectory.plot`) and
+:func:`write_gif` animates the stick figure, in slow motion around the events
+(:func:`gif_frame_times`). Files are written atomically (a temporary name in the same
+folder, then :func:`os.replace`, through :mod:`jumpbot.outputs`).
 
 Everything drawn comes from the trajectory's arrays; the dynamics are never called again.
 SI units throughout (s, m, rad, N, N m, J). A trajectory of fewer than two samples, or a
@@ -29,6 +31,7 @@ import io
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -37,9 +40,11 @@ from ..kinematics import foot_from_com, joint_positions
 from ..model import Robot
 from ..outputs import OutputFolder, atomic_write, atomic_write_bytes
 from ..servo import ServoLimits, servo_limits
-from ..sim.trajectory import Trajectory
 from . import figures as _figure
 from .stamp import stamp_figure
+
+if TYPE_CHECKING:  # the figures read a Trajectory's fields; Trajectory.plot calls them
+    from ..sim.trajectory import Trajectory
 
 __all__ = ["phase_timeline", "com_path", "joint_angles", "torques", "ground_force", "energy",
            "write_gif", "write_figures", "FIGURES", "PHASE_COLORS", "MAX_FRAMES",
@@ -78,9 +83,22 @@ def _pyplot():
     return _figure.shim
 
 
+_FIELDS = ("t", "phase", "theta", "omega", "com_pos", "com_vel", "foot_pos", "q", "qd",
+           "tau", "tau_command", "ground_force", "center_of_pressure", "events", "n_samples",
+           "n_links", "n_joints")
+
+
+def _is_trajectory(traj) -> bool:
+    """Whether ``traj`` carries the fields of a :class:`jumpbot.sim.Trajectory` (read by
+    field: this module does not import the class, whose :meth:`~Trajectory.plot` calls
+    it)."""
+    return all(hasattr(traj, f) for f in _FIELDS) and isinstance(getattr(traj, "t", None),
+                                                                  np.ndarray)
+
+
 def _check(traj: Trajectory, robot: Robot | None = None, what: str = "jump plot") -> int:
     """Refuse what cannot be drawn; returns N."""
-    if not isinstance(traj, Trajectory):
+    if not _is_trajectory(traj):
         raise InputError(f"{what}: traj is a {type(traj).__name__}: must be a "
                          "jumpbot.sim.Trajectory")
     N = traj.n_samples
@@ -427,7 +445,8 @@ def joint_angles(traj: Trajectory, robot: Robot | None = None):
     -------
     matplotlib.figure.Figure
         One axes per joint (one with a note for a single-link robot), sharing t, its
-        y label the joint's number and name: q_i (gid ``"q"``), q_d,i dashed (gid ``"q_d"``) when the trajectory has a reference,
+        y label the joint's number and name: q_i (gid ``"q"``), q_d,i dashed (gid
+        ``"q_d"``) when the trajectory has a reference,
         the finite joint limits dotted.
 
     Raises
@@ -976,7 +995,7 @@ def write_gif(traj: Trajectory, robot: Robot, path, fps: float = 30,
                       label="COM")]
     fig.legend(handles=handles, loc="lower center", fontsize=7, ncol=1, frameon=False,
                borderaxespad=0.2)
-    fig.tight_layout(rect=(0, 0.13, 1, 1))
+    fig.tight_layout(rect=(0, 0.13, 1, 0.97))
     span = times[-1] - times[0]
     step = float(np.min(np.diff(times)[np.diff(times) > 0])) if span > 0 else 0.0
     digits = max(3, min(6, math.ceil(-math.log10(step)) + 1)) if step > 0 else 3
@@ -1054,7 +1073,8 @@ NEEDS_ROBOT = frozenset({"com_path.png", "torques.png", "ground_force.png"})
 
 
 def figures(traj: Trajectory, robot: Robot | None = None, which=None) -> _figure.Figures:
-    """The figures of ``jumpbot jump`` for ``traj``, in a notebook (what :meth:`Trajectory.plot` returns).
+    """The figures of ``jumpbot jump`` for ``traj``, for a notebook
+    (:meth:`Trajectory.plot` returns them).
 
     Parameters
     ----------

@@ -19,7 +19,8 @@ from ..outputs import OutputFolder
 from . import figures as _figure
 from .stamp import stamp_figure
 
-__all__ = ["METRIC_UNITS", "metric_label", "png_bytes", "distributions_figure", "importance_figure", "failure_map_figure",
+__all__ = ["METRIC_UNITS", "metric_label", "png_bytes", "distributions_figure",
+           "importance_figure", "failure_map_figure",
            "write_show", "design_figure"]
 
 
