@@ -4,7 +4,10 @@ The chain lives in MuJoCo's x-z plane: our (x, y) is MuJoCo's (x, z), gravity (0
 Every hinge turns about MuJoCo's -y axis, so that a positive angle is counter-clockwise in
 our (x, y) plane ((-y) x x = +z). Each link is a body whose frame sits at its proximal
 joint with its x axis along the link; mass, COM (``ipos = (alpha l, 0, e)``, e the com_offset: our +90 degrees is MuJoCo's +z) and
-``diaginertia = (I, I, I)`` (only the -y entry plays a part); no geoms, so no contacts.
+an anisotropic inertia in a turned frame (``quat`` 60 degrees about x, ``diaginertia =
+(1.4 I, 0.6 I, 17/15 I)``: three different principal moments whose moment about y, the
+only one that plays a part, is I; a reader that swaps two of them, or ignores the quat,
+reads another); no geoms, so no contacts.
 
 Three variants (qpos = qvel coordinates):
 
@@ -27,6 +30,7 @@ __all__ = ["mjcf", "build_free", "build_pinned", "build_fixed", "set_state", "fu
            "forward", "inverse", "kinetic_energy"]
 
 _AXIS = "0 -1 0"  # CCW in our (x, y) = MuJoCo (x, z)
+_TILT = math.pi / 3  # the inertial frame's turn about the body's x axis
 
 
 def _f(x: float) -> str:
@@ -39,10 +43,13 @@ def _body(link, idx: int, pos, joints: str, inner: str, quat_angle: float = 0.0)
     c, s = math.cos(quat_angle / 2.0), math.sin(quat_angle / 2.0)
     # rotation about -y by quat_angle: quaternion (cos, 0, -sin, 0)
     quat = f"{_f(c)} 0 {_f(-s)} 0"
+    # anisotropic principal moments (1.4 I, 0.6 I, 17/15 I) about axes turned 60 degrees
+    # about the body's x: the moment about y is 0.6 I cos^2 + 17/15 I sin^2 = I
+    iq = f"{_f(math.cos(_TILT / 2))} {_f(math.sin(_TILT / 2))} 0 0"
     return (
         f'<body name="link{idx}" pos="{_f(pos[0])} 0 {_f(pos[1])}" quat="{quat}">'
         f'<inertial pos="{_f(a)} 0 {_f(link.com_offset)}" mass="{_f(link.mass)}" '
-        f'diaginertia="{_f(I)} {_f(I)} {_f(I)}"/>'
+        f'quat="{iq}" diaginertia="{_f(1.4 * I)} {_f(0.6 * I)} {_f(17.0 / 15.0 * I)}"/>'
         f"{joints}{inner}</body>"
     )
 
