@@ -30,10 +30,18 @@ def test_the_paper_case_on_the_flat_foot_violates_ground_and_centre_of_pressure(
 def test_a_standing_posture_held_still_is_possible():
     tr = jumpbot.track(ROBOT, "computed_torque", jumpbot.references.StepReference(
         target=(np.pi / 2, 0.0)), 1.0, case=Case(q0=[np.pi / 2, 0.0]))
-    # upright over the foot's middle? The shank stands at the foot tip: the COP is at the
-    # tip, inside the foot (x = 0); nothing below ground, no pull, limits kept
-    assert kinds(tr) <= {"cop_outside_foot"}
-    assert "below_ground" not in kinds(tr) and "pulling_ground" not in kinds(tr)
+    # the shank and thigh stand straight up on the ankle (x = l_1, the foot's far end from
+    # its tip at the origin), held still: statics puts the centre of pressure under the
+    # COM, sum m_i x_i / M with the foot's COM at com_ratio l_1 and the rest at x = l_1,
+    # 0.0591 m, inside the 0.06 m foot; the normal force is the weight; nothing violated
+    l1 = ROBOT.lengths[0]
+    x_com = (ROBOT.masses[0] * ROBOT.com_ratios[0] * l1 + ROBOT.masses[1:].sum() * l1) \
+        / ROBOT.total_mass
+    assert 0.0 < x_com < l1
+    np.testing.assert_allclose(tr.center_of_pressure, x_com, rtol=1e-9)
+    np.testing.assert_allclose(tr.ground_force[:, 1], ROBOT.total_mass * ROBOT.gravity,
+                               rtol=1e-9)
+    assert validity.check(ROBOT, tr, mu=1e-6) == []
 
 
 def test_joint_limits_and_saturation_are_reported():
@@ -54,6 +62,19 @@ def test_friction_needs_mu():
 
 
 def test_track_cli_prints_the_validity_line(capsys):
+    """``jumpbot track``'s last line is the validity of its run: the paper case (q(0) = (1,
+    0) on the flat plant, computed torque, 2 s) dips the knee below the floor and puts the
+    centre of pressure off the foot (Section 4), each with its worst value recomputed here
+    from the same run through the API."""
     assert main(["track", "--duration", "2"]) == 0
-    out = capsys.readouterr().out
-    assert "validity: below ground" in out and "centre" not in out.split("validity:")[0][-5:]
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    tr = jumpbot.track(ROBOT, "computed_torque", "paper", 2.0, case=Case(q0=[1.0, 0.0]))
+    depth = -jumpbot.kinematics.joint_positions(ROBOT, tr.theta)[:, 1:, 1].min()
+    x = tr.center_of_pressure * np.cos(tr.theta[:, 0])      # along the foot from its tip
+    off = np.maximum(-x, x - ROBOT.lengths[0])
+    assert depth > 0 and off.max() > 0
+    assert line.startswith("validity: ")
+    parts = line[len("validity: "):].split("; ")
+    assert [p.split(":")[0] for p in parts] == ["below ground", "cop outside foot"], line
+    worst = [float(p.rsplit("worst ", 1)[1].split()[0]) for p in parts]
+    assert worst == pytest.approx([depth, off.max()], rel=5e-3), line   # printed to 3 digits
