@@ -135,10 +135,24 @@ def test_cop_margin_with_a_ground_that_would_pull():
                               cop_margin=0.1 * r.lengths[0]),),
                        controller=jumpbot.ControllerSettings("computed_torque", Kp=400.0,
                                                              Kv=40.0))
-    tr = jumpbot.jump(r, prog, duration=0.3, actuation=Actuation(servo=False),
-                      start=FlatState(q0, np.zeros(len(q0))))
-    assert tr.t[-1] > 0.0
-    assert tr.status == "duration reached" or tr.status.startswith("ended:")
+    start = FlatState(q0, np.zeros(len(q0)))
+    tr = jumpbot.jump(r, prog, duration=0.3, actuation=Actuation(servo=False), start=start)
+    # without the limit the same command needs the ground to pull at the start
+    free = jumpbot.jump(r, dataclasses.replace(prog, stages=(dataclasses.replace(
+        prog.stages[0], cop_margin=None),)), duration=0.3, actuation=Actuation(servo=False),
+        start=start)
+    assert free.phase[0] == "flat" and free.ground_force[0, 1] < 0.0
+    # with it the ground holds no torque there: the centre of pressure is at the foot tip
+    # (tau_g = 0, the law's limit as F_y -> 0+) under a normal force that now pushes
+    assert tr.phase[0] == "flat" and tr.ground_force[0, 1] > 0.0
+    assert abs(tr.center_of_pressure[0]) <= 1e-9 * r.lengths[0]
+    # a centre of pressure on the tip's edge rolls the foot onto its tip at once, and the
+    # run goes on through events (no collapse of the steps, which raises): it rolls, lifts
+    # off and ends when a joint reaches the ground (recorded: at 4.39e-6 s; the command
+    # is computed torque at Kp = 400 with no servo limit)
+    kinds = [e.kind for e in tr.events]
+    assert kinds[:2] == ["roll", "liftoff"] and tr.events[0].t < 1e-8, kinds
+    assert tr.status.startswith("ended: fell at t = ") and tr.t[-1] < 1e-5, tr.status
 
 
 @pytest.mark.parametrize("bad", [-0.001, 0.03, float("nan"), True])
