@@ -99,8 +99,26 @@ def test_metrics_json_has_exactly_the_promised_structure(paper_run):
         c = m["cases"][name]
         for f in FIELDS:
             assert len(c[f]) == 2 and all(np.isfinite(c[f])), (name, f)
-        assert isinstance(c["time_saturated"], float) and c["time_saturated"] >= 0.0
-        assert len(c["time_saturated_per_joint"]) == 2
+        assert isinstance(c["time_saturated"], float)
+        # the time the command spends outside the servo envelope, recomputed from the run
+        # with the torque-speed line written out (stall S, no-load speed w0 of the MG995):
+        # |tau| <= S (1 - |omega| / w0) while driving, |tau| <= S braking
+        tr = paper_run.result.trajectories[name]
+        S = np.array([j.actuator.stall_torque for j in paper_run.result.robot.joints])
+        w0 = np.array([j.actuator.no_load_speed for j in paper_run.result.robot.joints])
+        env = np.where(tr.tau_command * tr.qd > 0, S * (1 - np.abs(tr.qd) / w0), S)
+        out = (np.abs(tr.tau_command) > env).astype(float)
+
+        def trapezoid(f, t=tr.t):
+            return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)))
+
+        assert c["time_saturated_per_joint"] == pytest.approx(
+            [trapezoid(f) for f in out.T], abs=1e-12)
+        assert c["time_saturated"] == pytest.approx(trapezoid(out.max(axis=1)), abs=1e-12)
+        # Section 4's gains ask for at most 56 % of the envelope (measured 0.40, 0.54 and
+        # 0.56 of it in the three cases): no saturation at all
+        assert np.max(np.abs(tr.tau_command) / env) < 0.6, name
+        assert c["time_saturated"] == 0.0 and not tr.saturated.any(), name
     assert m["ct_exact_max_deviation_from_analytic"] < 1e-6
 
 
