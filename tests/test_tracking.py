@@ -180,19 +180,35 @@ def test_servo_limits_from_the_robot_file():
     assert_allclose(lim.no_load_speed, [np.pi / 3 / 0.13] * 2, rtol=1e-3)
 
 
+def _torque_speed_line(qd):
+    """(lower, upper) of paper's MG995s at joint rates qd, written out from the robot
+    file's stall torque S and no-load speed w0: driving (the torque along omega) at most
+    S (1 - |omega| / w0), and no driving torque at all beyond w0; braking the box S."""
+    S = np.array([j.actuator.stall_torque for j in ROBOT.joints])
+    w0 = np.array([j.actuator.no_load_speed for j in ROBOT.joints])
+    qd = np.asarray(qd, dtype=float)
+    drive = S * np.maximum(0.0, 1.0 - np.abs(qd) / w0)
+    return np.where(qd < 0, -drive, -S), np.where(qd > 0, drive, S)
+
+
 def test_servo_saturation_in_a_fast_squat():
     # a fast squat with stiff gains asks for more than the MG995 gives at speed
     ref = SquatReference(period=0.25)
     tr = track(ROBOT, "computed_torque", ref, 2.0, Kp=400.0, Kv=40.0, q0=[1.2, 0.0],
                servo=True)
-    lo, hi = servo_limits(ROBOT).bounds(tr.qd)
+    lo, hi = _torque_speed_line(tr.qd)
     assert np.all(tr.tau <= hi + 1e-12) and np.all(tr.tau >= lo - 1e-12)
+    # the servo delivers the command where it can, else the nearest torque on the line
+    assert_allclose(tr.tau, np.clip(tr.tau_command, lo, hi), rtol=0, atol=1e-12)
+    outside = (tr.tau_command > hi + 1e-9) | (tr.tau_command < lo - 1e-9)
+    inside = (tr.tau_command < hi - 1e-9) & (tr.tau_command > lo + 1e-9)
+    assert np.all(tr.saturated[outside]) and not np.any(tr.saturated[inside])
     assert tr.saturated.any()
     dt = np.diff(tr.t).mean()
     assert_allclose(tr.time_saturated, tr.saturated.sum(axis=0) * dt, atol=2 * dt)
     assert tr.time_saturated.max() > 0
     free = track(ROBOT, "computed_torque", ref, 2.0, Kp=400.0, Kv=40.0, q0=[1.2, 0.0])
-    lo_f, hi_f = servo_limits(ROBOT).bounds(free.qd)
+    lo_f, hi_f = _torque_speed_line(free.qd)
     assert np.any((free.tau > hi_f + 1e-9) | (free.tau < lo_f - 1e-9))  # the line would bind
     assert not free.saturated.any() and np.all(free.time_saturated == 0)
 
@@ -241,8 +257,21 @@ def test_trajectory_fields_and_metrics():
                       "time_saturated_per_joint"}
     assert m["time_saturated"] == tr.time_any_saturated() >= 0.0
     assert_allclose(m["rms_error"], np.sqrt(np.sum((tr.error[1:]**2 + tr.error[:-1]**2) / 2 * np.diff(tr.t)[:, None], axis=0) / 2))
-    # exact model: W* = 0 and V is known
-    assert np.all(np.isfinite(tr.V))
+    # exact model: rho = 0, so W* = 0 and V = x^T P x + Tr(W^T Gamma W) (eq. 31), x = (e,
+    # e'), with the hybrid defaults Kp = 2, Kv = 1, Q = 10 I, Gamma = 8 I and P of the CARE
+    # A^T P + P A - P B B^T P + Q = 0 (A = [[0, I], [-Kp, -Kv]], B = [[0], [I]]), solved
+    # here by SciPy; the rates of q_d = (sin(t/10), cos(t/10)) by hand
+    from scipy.linalg import solve_continuous_are
+
+    I2, Z2 = np.eye(2), np.zeros((2, 2))
+    P = solve_continuous_are(np.block([[Z2, I2], [-2.0 * I2, -1.0 * I2]]),
+                             np.vstack([Z2, I2]), 10.0 * np.eye(4), I2)
+    qd_d = np.c_[np.cos(tr.t / 10) / 10, -np.sin(tr.t / 10) / 10]
+    x = np.hstack([tr.error, tr.qd - qd_d])
+    V_x = np.einsum("ni,ij,nj->n", x, P, x)
+    assert_allclose(tr.V_x, V_x, rtol=1e-9)
+    assert_allclose(tr.V, V_x + 8.0 * np.sum(tr.W ** 2, axis=(1, 2)), rtol=1e-9)
+    assert np.sum(tr.W[-1] ** 2) > 0            # the weights adapted: their term counts
     unk = track(ROBOT, "hybrid", duration=1.0, uncertainty="default")
     assert np.all(np.isnan(unk.V)) and np.all(np.isfinite(unk.V_x))
 
