@@ -90,9 +90,23 @@ def test_a_replay_that_does_not_fly_is_said(monkeypatch):
     from jumpbot.planning.plan import Plan
 
     replay = Plan.replay
-    monkeypatch.setattr(Plan, "replay", lambda self, **kw: replay(self, duration=0.01,
-                                                                 require_progress=False, **kw))
+    plans = []
+
+    def short(self, **kw):
+        plans.append(self)
+        return replay(self, duration=0.01, require_progress=False, **kw)
+
+    monkeypatch.setattr(Plan, "replay", short)
     out = SCEN.run(_fixed(replay=True), [{"stall": 0.9}], SCEN.metrics)[0]
-    assert out["jump_height"] > 0
+    (p,) = plans
+    paper = jumpbot.load_robot("paper")
+    assert [j.actuator.stall_torque for j in p.robot.joints] == pytest.approx(
+        [0.9 * j.actuator.stall_torque for j in paper.joints], rel=1e-15)
+    for k in ("jump_height", "apex", "flight_time", "servo_work", "work_bound"):
+        assert out[k] == getattr(p, k), k
+    # the plan flies: its rise is the ballistic v_y^2 / 2 g of its lift-off COM velocity
+    assert p.jump_height == pytest.approx(p.liftoff_com_vel[1] ** 2 / (2 * paper.gravity),
+                                          rel=1e-9)
+    assert p.jump_height > 0.01
     assert out["valid"] is False and out["error"].startswith("replay: no flight (")
     assert math.isnan(out["replayed_apex"])
