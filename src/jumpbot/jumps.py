@@ -36,10 +36,11 @@ from .model import Robot
 from .robot_files import load_robot
 from .options import CONTACT_MODELS, DEFAULT_MU, ZENO_SPEED, Actuation, Ground, Solver
 from .programs import JumpProgram, Stage, load_program, table
-from .sim.jump import SLIP_FLOOR, START_PHASES, jump_summary, simulate_jump
+from .sim.jump import SLIP_FLOOR, START_PHASES, _describe_switch, jump_summary, simulate_jump
 from .sim.trajectory import Trajectory
 
 __all__ = ["Stage", "JumpProgram", "default_program", "load_program", "jump", "jump_many",
+           "stalled",
            "jump_summary", "lands", "stand_posture", "com_line", "com_height_reference",
            "landing_stages", "table", "CONTACT_MODELS", "START_PHASES", "DEFAULT_MU",
            "ZENO_SPEED", "SLIP_FLOOR", "TOE_POINT", "LAND_TIME", "COP_MARGIN", "SQUAT_DEPTHS",
@@ -69,7 +70,8 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | Path | None 
         Tolerances, caps, output times (default 1000 per second) and dense output (default
         on).
     require_progress : bool
-        Raise InputError when the run ends without the program leaving its first stage.
+        Raise InputError when the run ends without the program leaving its first stage
+        (with False the run is returned; :func:`stalled` says why).
 
     Returns
     -------
@@ -112,3 +114,21 @@ def jump_many(robot, runs, workers: int = 2, **common) -> list:
         return [one(kw) for kw in runs]
     with ThreadPoolExecutor(max_workers=workers) as pool:
         return list(pool.map(one, runs))
+
+
+def stalled(traj: Trajectory, program: JumpProgram) -> str | None:
+    """Why a run of ``program`` never left its first stage, or None when it did.
+
+    A push-off that never lifts off is the common case: the run reached its duration and
+    the first stage's switch never fired (a run that ends in fell, tipped or slip, or a
+    one-stage program, is not stalled). :func:`jump` raises this reason as an InputError
+    unless ``require_progress=False``; ``jumpbot jump`` writes the run's files all the
+    same, with the reason.
+    """
+    if (len(program.stages) < 2 or traj.status != "duration reached"
+            or any(e.kind == "program" for e in traj.events)):
+        return None
+    st = program.stages[0]
+    return (f"jump program {program.name!r}: stage 1 ({st.name or 'unnamed'}) never ended "
+            f"within the duration ({traj.t[-1]:g} s): its switch "
+            f"{_describe_switch(st.until)} did not fire")

@@ -7,8 +7,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from ..outputs import OutputFolder
-from ._common import add_robot_argument, finite_float, print_table, robot_from_args, to_jsonable
+from ._common import add_robot_argument, finite_float, print_table, robot_from_args
 
 FILES = ("trajectory.parquet", "summary.json", "jump.gif", "viewer.html", "phases.png",
          "com_path.png", "joint_angles.png", "torques.png", "ground_force.png", "energy.png")
@@ -25,17 +24,25 @@ def register(sub) -> None:
         "the servo envelope, ground force and centre of pressure, energy bookkeeping), "
         "jump.gif and viewer.html (open it in a browser). Prints apex height, jump "
         "distance, flight time, peak ground impulse and force, the events and the validity "
-        "line. A run that ends in fell, tipped or slip is a result (exit 0).")
+        "line. A run that ends in fell, tipped or slip is a result (exit 0). A program whose "
+        "first stage never ends (a push-off that never lifts off) writes its files all the "
+        "same, with the reason (printed, and summary.json's 'stalled'), and exits 2: the "
+        "program did not run as written. Write your own program from the template "
+        "'jumpbot program --show default --robot R' (format: docs/programs.md).")
     add_robot_argument(p)
     p.add_argument("--program", metavar="FILE",
-                   help="a jump program (TOML or JSON, see jumpbot.jumps.JumpProgram."
-                        "from_dict; default: jumpbot.default_program for the robot)")
+                   help="a jump program (TOML or JSON; format: docs/programs.md; a template: "
+                        "'jumpbot program --show default --robot R'; examples: "
+                        "examples/programs/; a plan's: 'jumpbot plan --program-out FILE'; "
+                        "default: jumpbot.default_program for the robot)")
     p.add_argument("--duration", type=finite_float, default=1.5,
                    help="simulated time, s (default 1.5)")
     p.add_argument("--restitution", type=finite_float, default=0.0, metavar="E",
                    help="restitution of every impact, in [0, 1] (default 0)")
     p.add_argument("--mu", type=finite_float, default=0.8,
-                   help="ground friction coefficient, >= 0 (default 0.8)")
+                   help="ground friction coefficient, >= 0 (mu = 0: the foot slides at the "
+                        "first tangential force; jumpbot plan needs mu > 0, see its --mu) "
+                        "(default 0.8)")
     p.add_argument("--contact", choices=("sticking", "frictionless"), default="sticking",
                    help="touchdown impact map (default sticking)")
     p.add_argument("--no-servo", action="store_true",
@@ -56,7 +63,9 @@ def _progress(msg: str) -> None:
 def run(args) -> int:
     from .. import jumps
     from ..options import Actuation, Ground
+    from ..outputs import OutputFolder
     from ..viz import jump_plots, viewer
+    from ._common import to_jsonable
 
     if not 0.0 <= args.restitution <= 1.0:
         raise InputError(f"--restitution = {args.restitution}: must be in [0, 1]")
@@ -65,18 +74,24 @@ def run(args) -> int:
     if args.duration <= 0:
         raise InputError(f"--duration = {args.duration}: must be > 0 (s)")
     robot = robot_from_args(args)
+    ground = Ground(restitution=args.restitution, mu=args.mu, contact=args.contact)
+    actuation = Actuation(servo=not args.no_servo, joint_stops=not args.no_stops,
+                          uncertainty=args.uncertainty)
     program = jumps.load_program(args.program) if args.program else None
     t0 = time.perf_counter()
     _progress(f"building the program and simulating {args.duration:g} s of {robot.name}...")
-    traj = jumps.jump(robot, program, args.duration,
-                      ground=Ground(restitution=args.restitution, mu=args.mu,
-                                    contact=args.contact),
-                      actuation=Actuation(servo=not args.no_servo, joint_stops=not args.no_stops,
-                                          uncertainty=args.uncertainty))
+    if program is None:
+        program = jumps.default_program(robot)
+    # a program that never leaves its first stage is still a run to look at: its files are
+    # written, then the reason is the error (exit 2)
+    traj = jumps.jump(robot, program, args.duration, ground=ground, actuation=actuation,
+                      require_progress=False)
+    stalled = jumps.stalled(traj, program)
     _progress(f"simulated in {time.perf_counter() - t0:.2f} s; writing the outputs...")
     summary = traj.summary.as_dict()
     summary.update({"robot": robot.name, "status": traj.status,
                     "program": traj.info["program"], "stages": traj.info["stages"],
+                    "stalled": stalled,
                     "validity": [v.__dict__ for v in traj.validity],
                     "events": [{"t": e.t, "kind": e.kind, "phase_before": e.phase_before,
                                 "phase_after": e.phase_after, "data": e.data}
@@ -100,7 +115,8 @@ def run(args) -> int:
         return (None, "(no flight)") if v is None else (v * scale, unit)
 
     print(f"jump of {robot.name} ({traj.info['program']} program, {traj.info['contact']} "
-          f"contact, e = {args.restitution:g}, mu = {args.mu:g}): {traj.status}")
+          f"contact, e = {args.restitution:g}, mu = {args.mu:g}): {traj.status}"
+          + ("" if stalled is None else " (stalled in stage 1)"))
     print_table([
         ("apex height (COM)", *num(j["apex_height"], "m")),
         ("apex rise above the start", *num(j["apex_rise"], "mm", 1e3)),
@@ -118,4 +134,6 @@ def run(args) -> int:
     out = Path(args.out)
     print(f"wrote {out}/: trajectory.parquet, summary.json, viewer.html"
           + ("" if args.no_gif else ", jump.gif") + ", 6 figures (with manifest.json)")
+    if stalled is not None:
+        raise InputError(f"{stalled}; the run's files are written all the same ({out}/)")
     return 0

@@ -7,8 +7,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from ..outputs import OutputFolder
-from ._common import add_robot_argument, finite_float, print_table, robot_from_args, to_jsonable
+from ._common import add_robot_argument, finite_float, print_table, robot_from_args
 
 FILES = ("plan.json", "plan.csv", "replay.json", "motion.png", "torques.png", "replay.png")
 
@@ -23,8 +22,10 @@ def register(sub) -> None:
         "plan.json (durations, predictions, the servo work bound, the solver's numbers), "
         "plan.csv (t, phase, q, qd, tau at the collocation points), replay.json (plan "
         "against replay) and figures (motion.png, torques.png against the servo envelope, "
-        "replay.png). An unreachable --apex or --distance exits 1 with the best reachable "
-        "value.")
+        "replay.png); with --program-out FILE the replay's jump program as TOML, which "
+        "'jumpbot jump --program FILE' runs again (start posture, servo limits and --mu "
+        "as the replay's). An unreachable --apex or --distance exits 1 with the best "
+        "reachable value.")
     add_robot_argument(p)
     p.add_argument("--objective", choices=("height", "distance", "soft", "weighted"),
                    default="height",
@@ -41,7 +42,10 @@ def register(sub) -> None:
     p.add_argument("--distance", type=finite_float, default=None, metavar="D",
                    help="target distance of the foot tip, m (distance, soft)")
     p.add_argument("--mu", type=finite_float, default=0.8,
-                   help="ground friction coefficient, > 0 (default 0.8)")
+                   help="ground friction coefficient, > 0: the plan keeps its forces "
+                        "strictly inside the friction cone (with a margin) and plans a "
+                        "sticking touchdown, neither of which a cone of width 0 allows "
+                        "(jumpbot jump simulates mu = 0: the foot slides) (default 0.8)")
     p.add_argument("--mesh", default=None, metavar="F,S,L",
                    help="intervals of the flat, stance and flight phases (default 16,6,8)")
     p.add_argument("--land-capture", type=finite_float, default=None, metavar="C",
@@ -50,6 +54,11 @@ def register(sub) -> None:
                         "robot can stop on its foot; a height plan then flies on to the "
                         "touchdown, landing in its start posture; default: unconstrained)")
     p.add_argument("--no-replay", action="store_true", help="skip the replay")
+    p.add_argument("--program-out", metavar="FILE", default=None,
+                   help="also write the plan's jump program (what the replay runs: "
+                        "jumpbot.planning.Plan.to_program) to FILE as commented TOML (JSON "
+                        "for a .json name); replay it with 'jumpbot jump --robot R --program "
+                        "FILE --mu MU' (format: docs/programs.md)")
     p.add_argument("--quiet", action="store_true", help="no Ipopt progress lines")
     p.add_argument("--out", default="out/plan", help="output folder (default out/plan)")
     p.set_defaults(func=run)
@@ -92,10 +101,18 @@ def _weights(text):
 
 def run(args) -> int:
     from ..options import Ground
+    from ..outputs import OutputFolder
     from ..planning import InfeasibleTarget, PlanSolver, Target, plan
+    from ..programs import write_program
+    from ._common import to_jsonable
 
     if args.mu <= 0:
-        raise InputError(f"--mu = {args.mu}: must be > 0")
+        raise InputError(f"--mu = {args.mu}: must be > 0 (the plan keeps its forces strictly "
+                         "inside the friction cone and plans a sticking touchdown; jumpbot "
+                         "jump simulates mu = 0)")
+    if args.program_out is not None and Path(args.program_out).is_dir():
+        raise InputError(f"--program-out {args.program_out}: is a folder; give a file name "
+                         f"such as {Path(args.program_out) / 'program.toml'}")
     for name in ("apex", "distance"):
         v = getattr(args, name)
         if v is not None and v <= 0:
@@ -115,7 +132,7 @@ def run(args) -> int:
     robot = robot_from_args(args)
     options = {k: getattr(args, k) for k in ("robot", "contact_body", "ignore", "objective",
                                                "apex", "distance", "mu", "mesh", "no_replay",
-                                               "land_capture", "weights")}
+                                               "land_capture", "weights", "program_out")}
     comparison = None
     traj = None
     try:
@@ -142,6 +159,12 @@ def run(args) -> int:
     except InfeasibleTarget as exc:
         print(f"jumpbot plan: infeasible: {exc}", file=sys.stderr)
         return 1
+    if args.program_out is not None:   # after the folder's swap: FILE may lie inside it
+        write_program(pl.to_program(), args.program_out, header=(
+            f"The jump program of jumpbot plan's {args.objective} plan of robot {robot.name}\n"
+            f"(jumpbot.planning.Plan.to_program; mu = {args.mu:g}). Replay it with:\n"
+            f"  jumpbot jump --robot {args.robot} --program {args.program_out} "
+            f"--mu {args.mu:g}"))
     rows = [("push-off (flat, stance)", 1e3 * pl.push_time, "ms"),
             ("apex height (COM)", pl.apex, "m"),
             ("jump height (COM rise in flight)", 1e3 * pl.jump_height, "mm"),
@@ -166,6 +189,8 @@ def run(args) -> int:
         print(traj.validity_line)
     print(f"wrote {Path(args.out)}/: plan.json, plan.csv"
           + ("" if comparison is None else ", replay.json") + ", 3 figures (with manifest.json)")
+    if args.program_out is not None:
+        print(f"wrote {args.program_out}: the plan's jump program (jumpbot jump --program)")
     return 0
 
 
