@@ -1,17 +1,12 @@
-"""``jumpbot track``: one tracking-control run, summarised (optionally saved as .npz/JSON)."""
+"""``jumpbot track``: one tracking-control run, summarised; with --out its trajectory,
+figures, viewer and summary in a folder (optionally the arrays as .npz)."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import InputError
-from ..options import Actuation
-from ..outputs import atomic_write
-from ..references import REFERENCES
-from ..sim import validity
-from ..sim.tracking import CONTROLLERS, Case, ControllerSettings, Plant
 from ._common import (
     add_robot_argument,
     finite_float,
@@ -21,6 +16,18 @@ from ._common import (
     robot_from_args,
 )
 
+CONTROLLERS = ("pd", "computed_torque", "hybrid")
+"""jumpbot.sim.tracking.CONTROLLERS, written out so that the parser loads no library module
+(a test checks that they agree)."""
+
+REFERENCES = ("paper", "step", "squat")
+"""jumpbot.references.REFERENCES, written out (as CONTROLLERS)."""
+
+FILES = ("trajectory.parquet", "summary.json", "viewer.html", "joint_angles.png",
+         "tracking_errors.png", "torques.png", "ground_force.png", "adaptation.png")
+"""What --out may hold (the flight plant has no ground force and no viewer, only the
+hybrid controller has adaptation.png)."""
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -29,7 +36,12 @@ def register(sub) -> None:
         "the hybrid adaptive fuzzy controller) of a plant (flat foot, pinned stance, flight) "
         "and print the RMS/final errors, peak torques and one line on what the motion "
         "violates (ground, contact force, centre of pressure, joint limits). Angles are joint "
-        "angles (rad).")
+        "angles (rad). With --out FOLDER it writes, as jumpbot jump does: trajectory.parquet, "
+        "summary.json (the printed numbers, the run's settings and the violations), figures "
+        "(joint_angles.png against the reference, tracking_errors.png, torques.png against "
+        "the servo envelope, ground_force.png on the flat and stance plants, adaptation.png "
+        "for the hybrid controller), viewer.html (flat and stance plants) and "
+        "manifest.json.")
     add_robot_argument(p)
     p.add_argument("--controller", default="computed_torque", choices=CONTROLLERS,
                    help="pd: PD + gravity compensation; computed_torque: eq. 26; hybrid: "
@@ -77,16 +89,30 @@ def register(sub) -> None:
                    help="the joint limits as hard stops in the plant (a stiff spring and "
                    "damper beyond each; default: the limits are only checked)")
     p.add_argument("--save", metavar="FILE.npz", help="save the trajectory arrays")
+    p.add_argument("--out", metavar="FOLDER", default=None,
+                   help="write the trajectory, summary, figures and viewer into FOLDER "
+                        "(built aside and swapped in, with manifest.json; default: no files)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
 def _gain(name, v):
+    import numpy as np
+
     return v[0] if len(v) == 1 else np.array(v)
 
 
+def _progress(msg: str) -> None:
+    print(f"jumpbot track: {msg}", file=sys.stderr, flush=True)
+
+
 def run(args) -> int:
-    from ..sim.tracking import track
+    import numpy as np
+
+    from ..options import Actuation
+    from ..outputs import atomic_write
+    from ..sim import validity
+    from ..sim.tracking import Case, ControllerSettings, Plant, track
 
     if args.duration <= 0:
         raise InputError(f"--duration {args.duration:g}: must be > 0 s")
@@ -122,6 +148,8 @@ def run(args) -> int:
             "t", "q", "qd", "q_d", "error", "tau", "tau_command", "saturated", "W", "V", "V_x")}
         atomic_write(save, lambda tmp: np.savez(tmp, **arrays))
     found = validity.check(robot, tr)
+    if args.out is not None:
+        _write_folder(args, robot, tr, m, found)
     if args.json:
         print_json({**m, "info": tr.info,
                     "validity": [dict(v.__dict__) for v in found]})
@@ -137,4 +165,37 @@ def run(args) -> int:
     print(validity.summary_line(found))
     if save is not None:
         print(f"saved: {save}")
+    if args.out is not None:
+        print(f"wrote {Path(args.out)}/: trajectory.parquet, summary.json"
+              + ("" if tr.plant == "flight" else ", viewer.html")
+              + f", {len(_figure_names(tr))} figures (with manifest.json)")
     return 0
+
+
+def _figure_names(tr) -> list:
+    from ..viz import track_plots
+
+    return list(track_plots.figures_for(tr))
+
+
+def _write_folder(args, robot, tr, metrics, found) -> None:
+    """--out: the run's files, built aside and swapped in (jumpbot.outputs.OutputFolder)."""
+    from ..outputs import OutputFolder
+    from ..viz import track_plots, viewer
+    from ._common import to_jsonable
+
+    options = {k: getattr(args, k) for k in (
+        "robot", "contact_body", "ignore", "controller", "reference", "plant", "foot_angle",
+        "base0", "duration", "q0", "qd0", "kp", "kv", "Q", "gamma", "riccati", "attenuation",
+        "uncertainty", "servo", "joint_stops")}
+    summary = {**metrics, "robot": robot.name, "controller": tr.controller, "plant": tr.plant,
+               "duration_s": args.duration, "info": tr.info,
+               "validity": [dict(v.__dict__) for v in found]}
+    with OutputFolder(args.out, command="track", options=options, replaces=FILES) as folder:
+        folder.write("trajectory.parquet", tr.to_parquet)
+        folder.write_json("summary.json", to_jsonable(summary))
+        _progress("figures...")
+        track_plots.write_figures(tr, robot, folder)
+        if tr.plant != "flight":   # the flight plant does not follow the COM's position
+            folder.write("viewer.html", lambda tmp: viewer.write_viewer(
+                tr, robot, tmp, title=f"jumpbot track: {robot.name}, {tr.controller}"))
