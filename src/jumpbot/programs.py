@@ -519,8 +519,8 @@ def _toml(d: dict, header: str | None) -> str:
     lines += ["# A jumpbot jump program: its stages run in order, each a reference tracked by "
               "a controller,",
               "# the next starting when this one's `until` fires. SI units, angles in rad.",
-              "# Every key, its unit and default: docs/programs.md. Run it with",
-              "#   jumpbot jump --robot ROBOT --program THIS_FILE",
+              "# Every key, its unit and default: docs/programs.md; run it with "
+              "jumpbot jump --program.",
               f"name = {_toml_value(d['name'])}", "",
               "# The controller of every stage that names none (computed_torque and hybrid: "
               "Kp in 1/s^2,",

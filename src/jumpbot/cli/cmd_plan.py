@@ -105,6 +105,7 @@ def run(args) -> int:
     from ..planning import InfeasibleTarget, PlanSolver, Target, plan
     from ..programs import write_program
     from ._common import to_jsonable
+    from .cmd_program import robot_arguments
 
     if args.mu <= 0:
         raise InputError(f"--mu = {args.mu}: must be > 0 (the plan keeps its forces strictly "
@@ -163,7 +164,7 @@ def run(args) -> int:
         write_program(pl.to_program(), args.program_out, header=(
             f"The jump program of jumpbot plan's {args.objective} plan of robot {robot.name}\n"
             f"(jumpbot.planning.Plan.to_program; mu = {args.mu:g}). Replay it with:\n"
-            f"  jumpbot jump --robot {args.robot} --program {args.program_out} "
+            f"  jumpbot jump {robot_arguments(args)} --program {args.program_out} "
             f"--mu {args.mu:g}"))
     rows = [("push-off (flat, stance)", 1e3 * pl.push_time, "ms"),
             ("apex height (COM)", pl.apex, "m"),

@@ -27,12 +27,25 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def robot_arguments(args) -> str:
+    """The command line's robot options (--robot, --contact-body, --ignore) as given, for
+    the command a program file's header shows."""
+    words = [f"--robot {args.robot}"]
+    if args.contact_body:
+        words.append(f"--contact-body {args.contact_body}")
+    if args.ignore:
+        words.append(f"--ignore {args.ignore}")
+    return " ".join(words)
+
+
 def run(args) -> int:
     from ..program_design import default_program
 
     robot = robot_from_args(args)
     program = default_program(robot)
+    where = robot_arguments(args)
     header = (f"The default jump program of robot {robot.name} (jumpbot.default_program),\n"
-              f"printed by: jumpbot program --show default --robot {args.robot}")
+              f"printed by: jumpbot program --show default {where}\n"
+              f"Run it: jumpbot jump {where} --program THIS_FILE")
     sys.stdout.write(program.to_toml(header))
     return 0
