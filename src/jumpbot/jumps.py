@@ -36,7 +36,7 @@ from .model import Robot
 from .robot_files import load_robot
 from .options import CONTACT_MODELS, DEFAULT_MU, ZENO_SPEED, Actuation, Ground, Solver
 from .programs import JumpProgram, Stage, load_program, table
-from .sim.jump import SLIP_FLOOR, START_PHASES, _describe_switch, jump_summary, simulate_jump
+from .sim.jump import SLIP_FLOOR, START_PHASES, jump_summary, simulate_jump
 from .sim.trajectory import Trajectory
 
 __all__ = ["Stage", "JumpProgram", "default_program", "load_program", "jump", "jump_many",
@@ -128,7 +128,8 @@ def stalled(traj: Trajectory, program: JumpProgram) -> str | None:
     if (len(program.stages) < 2 or traj.status != "duration reached"
             or any(e.kind == "program" for e in traj.events)):
         return None
-    st = program.stages[0]
+    st, sw = program.stages[0], program.stages[0].until
+    what = {"event": f"the event '{sw.event}'", "time": f"{sw.value:g} s after its start"}.get(
+        sw.trigger, f"joint {sw.joint} (0-based) crossing {sw.value:g} rad")
     return (f"jump program {program.name!r}: stage 1 ({st.name or 'unnamed'}) never ended "
-            f"within the duration ({traj.t[-1]:g} s): its switch "
-            f"{_describe_switch(st.until)} did not fire")
+            f"within the duration ({traj.t[-1]:g} s): its switch, {what}, did not fire")

@@ -22,12 +22,39 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..model import Robot
 from ..sim.trajectory import Trajectory
 from . import jump_plots
-from .jump_plots import _check, _png, _pyplot, _stamp
+from .stamp import stamp_figure
 
 __all__ = ["tracking_errors", "adaptation", "figures_for", "write_figures"]
+
+
+_DPI = 110
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _check(traj, robot, what: str) -> None:
+    """Refuse what cannot be drawn (one line)."""
+    if not isinstance(traj, Trajectory) or traj.n_samples < 2:
+        raise InputError(f"{what}: needs a jumpbot.sim.Trajectory of at least 2 samples")
+    if not isinstance(robot, Robot) or robot.n != traj.n_links:
+        raise InputError(f"{what}: robot must be the jumpbot.Robot of the run "
+                         f"({traj.n_links} links)")
+
+
+def _stamp(fig, traj: Trajectory, robot: Robot) -> None:
+    stamp_figure(fig, f"robot {robot.name}; {traj.case or traj.controller}; "
+                      f"t = {traj.t[0]:.4g}..{traj.t[-1]:.4g} s")
 
 
 def _joint_label(robot: Robot, j: int) -> str:
@@ -106,5 +133,13 @@ def write_figures(traj: Trajectory, robot: Robot, folder) -> list:
     :class:`~jumpbot.outputs.OutputFolder` (its files are swapped in when its ``with``
     block ends); returns their final paths."""
     _check(traj, robot, "write_figures")
-    return [folder.write_bytes(name, _png(make(traj, robot)))
-            for name, make in figures_for(traj).items()]
+    plt = _pyplot()
+    paths = []
+    for name, make in figures_for(traj).items():
+        fig = make(traj, robot)
+        try:
+            paths.append(folder.write(name, lambda tmp, fig=fig: fig.savefig(
+                tmp, format="png", dpi=_DPI)))
+        finally:
+            plt.close(fig)
+    return paths
