@@ -475,7 +475,12 @@ def plan(robot: Robot | str = "paper", target: Target | str = "height", *, q_sta
 
 def _infeasible(robot, target, ground, solver, q_start, margin, info):
     """The best reachable value of the quantity a target asked for, as an InfeasibleTarget
-    (solved on the same mesh, from the first guess, at the default iteration cap)."""
+    (solved on the same mesh, from the first guess, at the default iteration cap).
+
+    For an apex the best is the highest the COM can get at the top of a flight, whatever the
+    rise: a robot that stretches up onto its toe and barely leaves the ground can top the
+    highest jump's apex, so the message says how the best apex is reached and gives the
+    highest jump's apex (the height objective's plan, solved too) beside it."""
     fresh = PlanSolver(mesh=solver.mesh, progress=solver.progress)
     objective, apex, distance = target.objective, target.apex, target.distance
     if objective == "height" or (objective == "soft" and distance is None):
@@ -485,11 +490,22 @@ def _infeasible(robot, target, ground, solver, q_start, margin, info):
         x, inf2 = _col.solve(prob, fresh, label="plan best apex")
         best = _make_plan(prob, x, inf2, robot)
         what, asked, value = "apex", apex, best.apex
+        how = (f" (the COM's height at the top of the flight: it lifts off at "
+               f"{best.liftoff_com[1]:.4g} m and rises {1e3 * best.jump_height:.3g} mm)")
+        try:
+            high = plan(robot, "height", q_start=q_start, margin=margin, ground=ground,
+                        solver=fresh)
+            how += (f"; the highest jump (the largest rise in flight: the height objective "
+                    f"without an apex) rises {1e3 * high.jump_height:.3g} mm, to an apex of "
+                    f"{high.apex:.4g} m")
+        except InputError as exc:
+            how += f"; the highest jump's plan did not converge on this mesh ({exc})"
     else:
         best = plan(robot, Target("distance", land_capture=target.land_capture),
                     q_start=q_start, margin=margin, ground=ground, solver=fresh)
         what, asked, value = "distance", distance, best.distance
+        how = ""
     raise InfeasibleTarget(
         f"{what} = {asked:g} m: not reachable by {robot.name!r} within its servo limits "
-        f"(Ipopt: {info['status']}); the best reachable {what} is {value:.4g} m",
+        f"(Ipopt: {info['status']}); the best reachable {what} is {value:.4g} m{how}",
         best=value, best_plan=best)
