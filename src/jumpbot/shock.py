@@ -385,6 +385,10 @@ def _summarise(robot, table, picks, speed, fa, dropped) -> dict:
         at_joints = at_joints[np.isclose(at_joints[c], picks["nominal"][c])]
     s["posture"]["foot_angle_impulse_min"] = float(at_joints["impulse_norm"].min())
     s["posture"]["foot_angle_impulse_max"] = float(at_joints["impulse_norm"].max())
+    at_foot = post[np.isclose(post["foot_angle"], picks["nominal"]["foot_angle"])]
+    s["posture"]["joint_angles_impulse_min"] = float(at_foot["impulse_norm"].min())
+    s["posture"]["joint_angles_impulse_max"] = float(at_foot["impulse_norm"].max())
+    s["posture"]["joint_angles_postures"] = len(at_foot)
     st = table[(table.sweep == "posture") & (table.model == "sticking")]
     s["posture"]["sticking_feasible_fraction"] = float(st["feasible"].mean()) if len(st) else None
     s["posture"]["sticking_required_friction_max"] = _finite_max(st["required_friction"])

@@ -267,6 +267,11 @@ def _markdown(robot, s) -> str:
          f"- At the nominal joint angles, the foot angle alone moves the impulse from "
          f"{p['foot_angle_impulse_min']:.4g} to {p['foot_angle_impulse_max']:.4g} (J only; "
          "D_f does not depend on the foot angle).",
+         f"- At the nominal foot angle ({s['nominal_foot_angle']:.3g} rad), the joint angles "
+         f"alone move the impulse from {p['joint_angles_impulse_min']:.4g} to "
+         f"{p['joint_angles_impulse_max']:.4g} (x"
+         f"{p['joint_angles_impulse_max'] / p['joint_angles_impulse_min']:.3g}, over "
+         f"{p['joint_angles_postures']} grid postures; D_f and J).",
          f"- Softest grid posture: {_fmt(p['softest'])}; hardest: {_fmt(p['hardest'])}; "
          f"nominal {_fmt(p['nominal'])} gives {p['nominal_impulse']:.4g}.",
          f"- Sticking: feasible (F_n >= 0) in {100 * (p['sticking_feasible_fraction'] or 0):.1f}%"
