@@ -13,7 +13,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: demo test bench clean chromium
+.PHONY: demo test docs bench clean chromium
 
 $(BIN)/python:
 	@echo "==> creating the virtual environment $(VENV) with $(PYTHON)"
@@ -58,6 +58,11 @@ chromium:
 test: $(VENV)/.installed-test chromium
 	@echo "==> running the test suite (five to ten minutes on 2 cores; the first run also compiles the kernels)"
 	$(BIN)/python -m pytest -n 2 -q
+
+docs: $(VENV)/.installed-test
+	@echo "==> building the documentation into $(OUT)/docs (mkdocs build --strict: a broken link fails it)"
+	$(BIN)/python -m mkdocs build --strict --site-dir $(OUT)/docs
+	@echo "==> open $(OUT)/docs/index.html"
 
 bench: $(VENV)/.installed-test
 	@echo "==> running the benchmarks (bench/run.py: exit status 1 when a target is missed)"
