@@ -28,7 +28,7 @@ def test_mkdocs_build_strict(tmp_path):
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(ROOT / "src"), os.environ.get("PYTHONPATH", "")]))
     t0 = time.perf_counter()
-    r = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--quiet",
+    r = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict",
                         "--config-file", str(ROOT / "mkdocs.yml"), "--site-dir",
                         str(tmp_path / "site")], cwd=ROOT, env=env, capture_output=True,
                        text=True, timeout=300)

@@ -48,9 +48,8 @@ def _printed_blocks():
     pairs = []
     for i, b in enumerate(BLOCKS):
         if b.lang == "text" and PRINTED_AFTER in text_before(README, b):
-            cmd = BLOCKS[i - 1]
-            assert cmd.lang == "sh", f"{b.label}: the block above is not a shell block"
-            pairs.append((cmd, b))
+            if i and BLOCKS[i - 1].lang == "sh":  # else no test knows it: see _kind
+                pairs.append((BLOCKS[i - 1], b))
     return pairs
 
 
@@ -86,7 +85,13 @@ def test_every_block_is_executed_or_listed():
 
 
 def _of_kind(kind):
-    return [b for b in BLOCKS if not _listed(b) and _kind(b) == kind]
+    def kind_or_none(b):
+        try:
+            return _kind(b)
+        except (AssertionError, ValueError):  # test_every_block_is_executed_or_listed says so
+            return None
+
+    return [b for b in BLOCKS if not _listed(b) and kind_or_none(b) == kind]
 
 
 @pytest.mark.parametrize("block", _of_kind("exec"), ids=lambda b: f"line{b.line}")
