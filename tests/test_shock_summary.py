@@ -1,5 +1,6 @@
 """summary.md of the shock study holds the range of the ground impulse over the joint
-angles at the nominal foot angle (the README's 0.0230-0.0271 N s on paper's full grid)."""
+angles at the nominal foot angle (tests/test_readme.py checks the README's 0.0230-0.0271 N s,
+paper's full grid, against it)."""
 
 import re
 
@@ -10,9 +11,8 @@ from jumpbot.shock import run_study
 from jumpbot.viz import shock_plots
 
 
-@pytest.mark.parametrize("quick", [True, False], ids=["quick", "full"])
-def test_summary_holds_the_joint_angle_range_at_the_nominal_foot_angle(quick):
-    result = run_study("paper", quick=quick, progress=None)
+def test_summary_holds_the_joint_angle_range_at_the_nominal_foot_angle():
+    result = run_study("paper", quick=True, progress=None)
     t, fa = result.table, result.summary["nominal_foot_angle"]
     post = t[(t.sweep == "posture") & (t.model == "frictionless")]
     at_foot = post[np.isclose(post["foot_angle"], fa)]
@@ -27,5 +27,3 @@ def test_summary_holds_the_joint_angle_range_at_the_nominal_foot_angle(quick):
     assert lo == pytest.approx(at_foot["impulse_norm"].min(), rel=1e-3)
     assert hi == pytest.approx(at_foot["impulse_norm"].max(), rel=1e-3)
     assert ratio == pytest.approx(hi / lo, rel=1e-2) and count == len(at_foot)
-    if not quick:  # the README's numbers
-        assert (round(lo, 4), round(hi, 4), round(fa, 2)) == (0.0230, 0.0271, 0.84)
