@@ -17,6 +17,7 @@ nav:
   - Conventions: conventions.md
   - Robot files: robots.md
   - Whole jumps: jumps.md
+  - Jump programs: programs.md
   - Planning a jump: planning.md
   - Simulations: simulation.md
   - Landing impacts: impacts.md

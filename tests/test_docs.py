@@ -113,8 +113,21 @@ def test_the_study_file_runs():
     assert np.isfinite(rows[d["metrics"]].to_numpy(float)).all()
 
 
+def test_the_program_example_loads_and_runs(tmp_path):
+    """docs/programs.md's format example is a program of its robot (it tips, as it says)."""
+    import jumpbot
+
+    block = next(b for b in _blocks("toml") if "[[stages]]" in b.text)
+    path = tmp_path / "hop.toml"
+    path.write_text(block.text)
+    program = jumpbot.load_program(path)
+    assert program.name == "hop" and len(program.stages) == 3
+    traj = jumpbot.jump(jumpbot.load_robot("paper"), program, duration=1.0)
+    assert traj.status.startswith("ended: tipped"), traj.status
+
+
 def test_every_toml_block_is_checked():
-    assert len(_blocks("toml")) == 2
+    assert len(_blocks("toml")) == 3
 
 
 @pytest.mark.slow

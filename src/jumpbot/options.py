@@ -186,6 +186,9 @@ class Ground:
 class Actuation:
     """Between the controller's command and the links.
 
+    The defaults are a real robot's: servo limits and joint stops on.
+    :data:`IDEAL` (both off) is :func:`jumpbot.track`'s default, the paper's Section 4 plant.
+
     Attributes
     ----------
     servo : bool
@@ -196,9 +199,6 @@ class Actuation:
     uncertainty : None, Uncertainty, "default", "none" or "key=value,..."
         How the plant differs from the controller's nominal robot (None: exact), stored as an
         :class:`~jumpbot.uncertainty.Uncertainty`.
-
-    The defaults are a real robot's: servo limits and joint stops on.
-    :data:`IDEAL` (both off) is :func:`jumpbot.track`'s default, the paper's Section 4 plant.
     """
 
     servo: bool = True
