@@ -108,6 +108,8 @@ def test_fast_command_blocks_run(tmp_path, monkeypatch, capsys):
         ran += len(run_commands(b, folder, capsys))
     assert ran >= 8
     assert (folder / "my_robot.toml").read_text().startswith("#")  # the commented template
+    assert (folder / "my_jump.toml").read_text().startswith("#")    # the program template
+    assert (folder / "out/my_jump/summary.json").exists()
     assert (folder / "out/shock/summary.md").exists() and (folder / "paper.urdf").exists()
 
 
