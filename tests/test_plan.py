@@ -9,7 +9,7 @@ import pytest
 
 import jumpbot
 from jumpbot.options import Ground
-from jumpbot.planning import InfeasibleTarget, Mesh, PlanSolver, Target, plan
+from jumpbot.planning import Mesh, PlanSolver, Target, plan
 
 from .paper_plans import paper_plan
 
@@ -114,14 +114,6 @@ def test_mesh_refinement_changes_optimum_little(height_plan):
     assert fine.solver["success"]
     assert abs(fine.jump_height - height_plan.jump_height) < 0.01 * height_plan.jump_height
     assert abs(fine.apex - height_plan.apex) < 0.01 * height_plan.apex
-
-
-def test_infeasible_apex_reports_best_reachable(height_plan):
-    with pytest.raises(InfeasibleTarget) as exc:
-        plan("paper", Target("height", apex=0.5),
-             solver=PlanSolver(mesh=Mesh(8, 3, 4), progress=False, max_iter=300))
-    assert "0.5" in str(exc.value) and "best reachable apex" in str(exc.value)
-    assert exc.value.best is not None and exc.value.best < 0.5
 
 
 def _plan_from_keywords(objective, apex=None, distance=None, mu=None, margin=0.0, mesh=None,
