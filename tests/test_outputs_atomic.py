@@ -68,23 +68,29 @@ def folder(tmp_path, previous):
     return d
 
 
-# (where the run is killed, what the folder must hold afterwards)
+# (where the run is killed, what the folder must hold afterwards); "two renames:" takes
+# the swap's fallback path (a file system without an atomic exchange)
 KILLS = [("file3", "old"),         # half the files written into the stage
          ("built", "old"),         # the stage complete with its manifest, not yet swapped
-         ("renamed_old", "new"),   # between the two renames: no folder until recovered
-         ("swapped", "new")]       # new folder in place, old one not yet deleted
+         ("exchange", "old"),      # just before the exchange
+         ("swapped", "new"),       # new folder in place, old one not yet deleted
+         ("two renames:renamed_old", "new"),  # between the renames: no folder until recovered
+         ("two renames:swapped", "new")]
 
 
 @pytest.mark.parametrize("point,expect", KILLS)
 def test_a_killed_run_leaves_the_old_or_the_new_folder_complete(folder, point, expect):
     before = (folder / "manifest.json").read_text()
-    p = _jumpbot(*QUICK, "--out", str(folder), "--speed", "1", hook=f"{point}:kill",
+    fallback, _, point = point.rpartition(":")
+    hook = ("exchange:fail," if fallback else "") + f"{point}:kill"
+    p = _jumpbot(*QUICK, "--out", str(folder), "--speed", "1", hook=hook,
                  stderr=subprocess.DEVNULL)
     assert p.wait(timeout=120) == -signal.SIGKILL
-    if point == "renamed_old":
-        assert not folder.exists()  # killed between the renames...
+    if fallback and point == "renamed_old":
+        assert not folder.exists()  # killed between the two renames...
     else:
         assert verify(folder) == []  # ...anywhere else the folder is complete as it is
+        assert _speed(folder) == (2.0 if expect == "old" else 1.0), point
     # the next reader (or writer) repairs what a kill between the renames left
     man = read_manifest(folder)
     assert verify(folder) == [], point

@@ -32,9 +32,16 @@ Two tools; every command that writes goes through one of them.
     ``write_bytes``/``write_json`` write there through a temporary name and fsync.
   * On a clean exit it writes ``manifest.json`` (command, options, jumpbot version, git
     commit of the package source when cheaply readable, UTC time, and every file with its
-    size and sha256) and swaps the folder in: ``DIR`` -> ``.DIR.old-<pid>-<rand>``,
-    stage -> ``DIR``, then the old folder is deleted. Files of an earlier run that this run
-    did not write are gone; a folder never mixes two runs.
+    size and sha256) and swaps the folder in with one atomic exchange of the two names
+    (:func:`exchange`: ``renameat2(RENAME_EXCHANGE)`` on Linux, ``renamex_np(RENAME_SWAP)``
+    on macOS): ``DIR`` is at every instant a real folder holding the complete old result
+    or the complete new one; the old one, now at the stage's name, is then deleted. (The
+    first run, with no ``DIR`` yet, renames the stage onto it.) Files of an earlier run
+    that this run did not write are gone; a folder never mixes two runs.
+  * Where the exchange is not available (another system, or a file system that refuses
+    it, e.g. some network file systems) the swap takes two renames, ``DIR`` ->
+    ``.DIR.old-<pid>-<rand>`` then stage -> ``DIR``: between them ``DIR`` is missing,
+    and a kill there is repaired by :func:`recover` (below).
   * On an exception (a full disk, a failed simulation, Ctrl-C) the stage is deleted and
     ``DIR`` is left exactly as it was; an OSError becomes a one-line InputError.
   * ``folder.final(name)`` is where ``name`` will be once the swap is done.
@@ -42,8 +49,13 @@ Two tools; every command that writes goes through one of them.
     is empty, or holds only files matching ``replaces=`` (the names older jumpbot versions
     wrote); a folder of other files is refused, never deleted.
 
+Reading a result. ``DIR`` is an ordinary folder: read it, copy it (``cp -r``), delete
+it as any other. A reader that must not mix two runs while a writer may be swapping checks
+the files it read against ``manifest.json`` (:func:`verify`) and reads again on a mismatch.
+
 Recovery after a kill. A run killed while building leaves a stage folder and ``DIR``
-untouched. A run killed between the two renames leaves no ``DIR`` but a complete stage
+untouched; one killed after the exchange leaves the old result at the stage's name. On the
+two-rename path, a run killed between the renames leaves no ``DIR`` but a complete stage
 (``manifest.json`` is written into the stage last, before any rename) and/or the old
 folder. :func:`recover` repairs that: with a complete stage it finishes the swap, else it
 renames the old folder back; then it deletes leftover stage and old folders. The next
@@ -53,11 +65,12 @@ checks a finished folder against its manifest (sizes and sha256).
 
 Fault injection for tests: the environment variable ``JUMPBOT_OUTPUTS_HOOK`` set to
 ``POINT:ACTION[,POINT:ACTION]`` makes the writer kill itself (``kill``: SIGKILL, as
-``kill -9`` would) or pause (``sleep=SECONDS``) at a named point: ``locked`` (lock taken,
+``kill -9`` would), pause (``sleep=SECONDS``) or fail as a file system without the
+exchange would (``fail``: an OSError EINVAL) at a named point: ``locked`` (lock taken,
 nothing written), ``fileN`` (after the N-th file of the stage, e.g. ``file3``), ``built``
-(stage complete with its manifest), ``renamed_old`` (between the two renames),
-``swapped`` (new folder in place, old not yet deleted) and, in :func:`atomic_write`,
-``before_replace``.
+(stage complete with its manifest), ``exchange`` (just before the exchange; ``fail`` there
+takes the two-rename path), ``renamed_old`` (between the two renames), ``swapped`` (new
+folder in place, old not yet deleted) and, in :func:`atomic_write`, ``before_replace``.
 """
 
 from __future__ import annotations
@@ -86,7 +99,7 @@ except ImportError:  # pragma: no cover
 
 __all__ = ["atomic_write", "atomic_write_text", "atomic_write_bytes", "OutputFolder",
            "recover", "verify", "read_manifest", "MANIFEST", "git_commit", "FolderLock",
-           "manifest_record"]
+           "manifest_record", "exchange"]
 
 MANIFEST = "manifest.json"
 HOOK_ENV = "JUMPBOT_OUTPUTS_HOOK"
@@ -112,6 +125,8 @@ def _hook(point: str) -> None:
         elif action.startswith("sleep="):
             print(f"[jumpbot outputs] hook: paused at {point}", file=sys.stderr, flush=True)
             time.sleep(float(action[len("sleep="):]))
+        elif action == "fail":
+            raise OSError(errno.EINVAL, f"{os.strerror(errno.EINVAL)} (test hook at {point})")
 
 
 # --------------------------------------------------------------------------------------
@@ -156,7 +171,75 @@ def _one_line(exc: OSError, target: Path, unchanged: str, stage: Path | None = N
 
 
 def _rmtree(path: Path) -> None:
+    if os.path.islink(path):  # a symlinked folder that was swapped out: the link goes
+        with contextlib.suppress(OSError):
+            os.unlink(path)
+        return
     shutil.rmtree(path, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------------------
+# atomic exchange of two names
+# --------------------------------------------------------------------------------------
+
+_AT_FDCWD = -100
+_RENAME_EXCHANGE = 2          # Linux <linux/fs.h>
+_RENAME_SWAP = 2              # macOS <stdio.h>
+_SYS_RENAMEAT2 = {"x86_64": 316, "amd64": 316, "aarch64": 276, "arm64": 276}
+# errors that mean "this system or file system has no exchange": take the two renames
+_UNSUPPORTED = {errno.EINVAL, errno.ENOSYS, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EXDEV}
+_exchange_fn: list = []       # the C function, looked up once ([None]: none)
+
+
+def _exchange_function():
+    if not _exchange_fn:
+        fn = None
+        try:
+            import ctypes
+            import platform
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            if sys.platform.startswith("linux"):
+                if hasattr(libc, "renameat2"):  # glibc >= 2.28
+                    c = libc.renameat2
+                    c.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                                  ctypes.c_uint]
+                    fn = lambda a, b: c(_AT_FDCWD, a, _AT_FDCWD, b, _RENAME_EXCHANGE)  # noqa: E731
+                elif platform.machine().lower() in _SYS_RENAMEAT2:  # other C libraries
+                    nr = _SYS_RENAMEAT2[platform.machine().lower()]
+                    c = libc.syscall
+                    c.argtypes = [ctypes.c_long, ctypes.c_int, ctypes.c_char_p, ctypes.c_int,
+                                  ctypes.c_char_p, ctypes.c_uint]
+                    fn = lambda a, b: c(nr, _AT_FDCWD, a, _AT_FDCWD, b, _RENAME_EXCHANGE)  # noqa: E731
+            elif sys.platform == "darwin" and hasattr(libc, "renamex_np"):  # macOS >= 10.12
+                c = libc.renamex_np
+                c.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint]
+                fn = lambda a, b: c(a, b, _RENAME_SWAP)  # noqa: E731
+        except (OSError, AttributeError, ImportError):  # pragma: no cover
+            fn = None
+        _exchange_fn.append(fn)
+    return _exchange_fn[0]
+
+
+def exchange(a, b) -> bool:
+    """Exchange the names ``a`` and ``b`` (both exist) in one atomic step.
+
+    Returns True when done, False where the system or the file system has no atomic
+    exchange (then nothing changed); any other failure raises the :class:`OSError`. Linux:
+    ``renameat2(RENAME_EXCHANGE)`` (kernel 3.15; ext4, xfs, btrfs, tmpfs and others);
+    macOS: ``renamex_np(RENAME_SWAP)`` (APFS, HFS+).
+    """
+    fn = _exchange_function()
+    if fn is None:
+        return False
+    import ctypes
+
+    if fn(os.fsencode(a), os.fsencode(b)) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in _UNSUPPORTED:
+        return False
+    raise OSError(err, os.strerror(err), str(a), None, str(b))
 
 
 # --------------------------------------------------------------------------------------
@@ -594,16 +677,10 @@ class OutputFolder:
             _fsync_dir(stage)
             _hook("built")
             old = None
-            if t.exists():
-                old = t.parent / f".{t.name}.old-{_token()}"
-                os.rename(t, old)
-                _hook("renamed_old")
-            try:
+            if t.exists() or t.is_symlink():
+                old = self._swap(t, stage)
+            else:  # the first run: nothing to replace
                 os.rename(stage, t)
-            except OSError:
-                if old is not None:  # put the old folder back before reporting
-                    os.rename(old, t)
-                raise
             _fsync_dir(t.parent)
             _hook("swapped")
         except OSError as exc:
@@ -615,3 +692,24 @@ class OutputFolder:
         if old is not None:
             _rmtree(old)
         self.manifest = man
+
+    @staticmethod
+    def _swap(t: Path, stage: Path) -> Path:
+        """Put the complete ``stage`` at ``t`` in place of the folder there; returns where
+        the old folder now is (to be deleted)."""
+        try:
+            _hook("exchange")
+            if exchange(stage, t):  # one atomic step: t is never missing
+                return stage
+        except OSError as exc:
+            if exc.errno not in _UNSUPPORTED:
+                raise
+        old = t.parent / f".{t.name}.old-{_token()}"  # two renames, repaired by recover()
+        os.rename(t, old)
+        _hook("renamed_old")
+        try:
+            os.rename(stage, t)
+        except OSError:
+            os.rename(old, t)  # put the old folder back before reporting
+            raise
+        return old
