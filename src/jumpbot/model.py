@@ -28,7 +28,14 @@ from .errors import InputError, RobotFileError, show_value
 from .robot_export import mjcf_text, urdf_text
 
 __all__ = ["Actuator", "Link", "Joint", "Robot", "builtin_robot", "builtin_robots",
-           "read_robot_toml", "robot_from_dict"]
+           "read_robot_toml", "robot_from_dict", "MAX_LINKS"]
+
+#: The most links a robot may have (docs/limits.md). The dynamics are O(n^3) a call (a
+#: dense n x n mass matrix factored at every right-hand side) and a tracking run solves a
+#: Riccati equation of size 2(n - 1): at 100 links ``jumpbot dynamics`` answers in well
+#: under a second and ``jumpbot track --duration 0.01`` in seconds, at 300 the Riccati
+#: solve alone takes about a minute, at 10,000 one ``dynamics`` call needs 8 GB.
+MAX_LINKS = 100
 
 
 @dataclass(frozen=True)
@@ -471,9 +478,16 @@ def _coerce_parts(robot: Robot) -> None:
                         "must be a jumpbot.Actuator or None")
 
 
+def _check_link_count(where: str, n: int) -> None:
+    if n > MAX_LINKS:
+        raise RobotFileError(f"{where}: links: {n} links, more than the {MAX_LINKS} a robot may "
+                             "have (jumpbot.model.MAX_LINKS; see docs/limits.md)")
+
+
 def _validate_robot(robot: Robot, where: str) -> None:
     if not isinstance(where, str):
         where = "<memory>"
+    _check_link_count(where, len(robot.links))  # first: every check below is O(n) or more
     _name(where, "name", robot.name)
     if len(robot.links) < 1:
         raise _fail(where, "links", [], "a robot needs at least one link")
@@ -629,6 +643,7 @@ def robot_from_dict(data: dict[str, Any], source: str = "<memory>") -> Robot:
     links_raw = data["links"]
     if not isinstance(links_raw, list) or not links_raw:
         raise _fail(source, "links", links_raw, "must be a non-empty array of [[links]] tables")
+    _check_link_count(source, len(links_raw))
     links = []
     for i, raw in enumerate(links_raw, start=1):
         w = f"{source}: links[{i}]"

@@ -192,33 +192,43 @@ _exchange_fn: list = []       # the C function, looked up once ([None]: none)
 
 
 def _exchange_function():
+    """The C call that exchanges two paths (bytes, bytes) -> 0 or -1, or None where none."""
     if not _exchange_fn:
-        fn = None
-        try:
-            import ctypes
-            import platform
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            if sys.platform.startswith("linux"):
-                if hasattr(libc, "renameat2"):  # glibc >= 2.28
-                    c = libc.renameat2
-                    c.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
-                                  ctypes.c_uint]
-                    fn = lambda a, b: c(_AT_FDCWD, a, _AT_FDCWD, b, _RENAME_EXCHANGE)  # noqa: E731
-                elif platform.machine().lower() in _SYS_RENAMEAT2:  # other C libraries
-                    nr = _SYS_RENAMEAT2[platform.machine().lower()]
-                    c = libc.syscall
-                    c.argtypes = [ctypes.c_long, ctypes.c_int, ctypes.c_char_p, ctypes.c_int,
-                                  ctypes.c_char_p, ctypes.c_uint]
-                    fn = lambda a, b: c(nr, _AT_FDCWD, a, _AT_FDCWD, b, _RENAME_EXCHANGE)  # noqa: E731
-            elif sys.platform == "darwin" and hasattr(libc, "renamex_np"):  # macOS >= 10.12
-                c = libc.renamex_np
-                c.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint]
-                fn = lambda a, b: c(a, b, _RENAME_SWAP)  # noqa: E731
-        except (OSError, AttributeError, ImportError):  # pragma: no cover
-            fn = None
-        _exchange_fn.append(fn)
+        _exchange_fn.append(_find_exchange())
     return _exchange_fn[0]
+
+
+def _find_exchange():
+    try:
+        import ctypes
+        import platform
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        cint, cstr, cuint = ctypes.c_int, ctypes.c_char_p, ctypes.c_uint
+        machine = platform.machine().lower()
+        if sys.platform.startswith("linux") and hasattr(libc, "renameat2"):  # glibc >= 2.28
+            c = libc.renameat2
+            c.argtypes = [cint, cstr, cint, cstr, cuint]
+
+            def fn(a, b):
+                return c(_AT_FDCWD, a, _AT_FDCWD, b, _RENAME_EXCHANGE)
+        elif sys.platform.startswith("linux") and machine in _SYS_RENAMEAT2:  # other libcs
+            c, nr = libc.syscall, _SYS_RENAMEAT2[machine]
+            c.argtypes = [ctypes.c_long, cint, cstr, cint, cstr, cuint]
+
+            def fn(a, b):
+                return c(nr, _AT_FDCWD, a, _AT_FDCWD, b, _RENAME_EXCHANGE)
+        elif sys.platform == "darwin" and hasattr(libc, "renamex_np"):  # macOS >= 10.12
+            c = libc.renamex_np
+            c.argtypes = [cstr, cstr, cuint]
+
+            def fn(a, b):
+                return c(a, b, _RENAME_SWAP)
+        else:
+            return None
+        return fn
+    except (OSError, AttributeError, ImportError):  # pragma: no cover
+        return None
 
 
 def exchange(a, b) -> bool:

@@ -3,15 +3,61 @@ computed before a failure kept.
 
 Used by the simulations' Python path (a Python controller, reference or torque function);
 the compiled path is :mod:`jumpbot.kernels.dopri`.
+
+A step here costs milliseconds (the right-hand side runs in Python, DOP853 calls it 12
+times a step; about 3.6 ms of CPU a step on ``paper``), a thousand times a compiled one, so
+the step cap of the compiled paths (``Solver.max_steps``, 2,000,000 by default) would let a
+stiff run (gains of 1e12) go on for hours: with the default ``max_steps`` this path stops
+after :data:`SCIPY_MAX_STEPS` steps instead (a smooth run takes tens to hundreds); a
+``max_steps`` given by the caller is taken as it is. See docs/limits.md.
 """
 
 from __future__ import annotations
+
+import time
+from dataclasses import fields
 
 import numpy as np
 import scipy.integrate as si
 from scipy.optimize import brentq
 
-__all__ = ["solve_ivp_stepwise", "RhsFailure"]
+from ..errors import InputError
+
+__all__ = ["solve_ivp_stepwise", "RhsFailure", "SCIPY_MAX_STEPS", "scipy_step_cap",
+           "MAX_OUTPUT_BYTES", "check_output_size"]
+
+#: Steps of the SciPy path when the Solver keeps its default ``max_steps`` (about 20 s of
+#: CPU on ``paper``; docs/limits.md).
+SCIPY_MAX_STEPS = 5_000
+
+
+#: The most memory a run's output arrays may take, bytes (docs/limits.md): checked before
+#: the integration allocates them, so that a long run of a large robot is refused at once.
+MAX_OUTPUT_BYTES = 2 * 1024**3
+
+
+def check_output_size(samples: int, values_per_sample: int, what: str) -> None:
+    """Refuse a run whose output arrays would take more than :data:`MAX_OUTPUT_BYTES`.
+
+    ``values_per_sample``: float64 values the trajectory keeps per output time (its state,
+    torques, errors and the rest); ``what`` names the run in the one-line
+    :class:`~jumpbot.errors.InputError`.
+    """
+    need = 8.0 * float(samples) * float(values_per_sample)
+    if need > MAX_OUTPUT_BYTES:
+        raise InputError(
+            f"{what}: {int(samples):,} output samples of about {int(values_per_sample)} values "
+            f"each would take about {need / 1e9:.3g} GB, more than the "
+            f"{MAX_OUTPUT_BYTES / 1e9:.3g} GB allowed (jumpbot.sim.stepping.MAX_OUTPUT_BYTES); "
+            "choose a shorter duration or coarser output times (Solver(t_eval=...))")
+
+
+def scipy_step_cap(solver) -> int:
+    """The SciPy path's step cap: ``solver.max_steps`` where the caller chose one, else
+    :data:`SCIPY_MAX_STEPS` (the default ``max_steps`` is sized for the compiled paths)."""
+    default = next(f.default for f in fields(solver) if f.name == "max_steps")
+    given = int(solver.max_steps)
+    return SCIPY_MAX_STEPS if given == default else given
 
 
 class RhsFailure(Exception):
@@ -26,7 +72,8 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, solver, guard=None, terminal=Tru
     """Step a SciPy OdeSolver from t_eval[0] to t_eval[-1], sampling its dense output at t_eval.
 
     ``method`` names SciPy's solver class (e.g. "DOP853"); ``solver`` (a
-    :class:`jumpbot.options.Solver`) gives its rtol and atol and the step cap (max_steps).
+    :class:`jumpbot.options.Solver`) gives its rtol and atol and the step cap
+    (:func:`scipy_step_cap`: its max_steps, or :data:`SCIPY_MAX_STEPS` for the default).
 
     ``guard(t, y) -> float``, optional: an event where it crosses zero downwards, located
     with Brent's method on the step's dense output; with ``terminal`` the run stops there,
@@ -35,7 +82,8 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, solver, guard=None, terminal=Tru
     event the last sample is the event.
     """
     cls = getattr(si, method)
-    rtol, atol, max_steps = solver.rtol, solver.atol, int(solver.max_steps)
+    rtol, atol, max_steps = solver.rtol, solver.atol, scipy_step_cap(solver)
+    t_start = time.perf_counter()
     T, Y = [float(t_eval[0])], [np.array(y0, dtype=float)]
     k, steps, ode = 1, 0, None
     g_old = guard(t_eval[0], y0) if guard is not None else None
@@ -45,7 +93,8 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, solver, guard=None, terminal=Tru
         while ode.status == "running":
             if steps >= max_steps:
                 return (np.array(T), np.array(Y), ode.nfev, steps,
-                        f"more than {max_steps} steps", float(ode.t), None)
+                        _cap_message(method, max_steps, ode, t_eval[-1], t_start,
+                                     solver.max_steps != max_steps), float(ode.t), None)
             t_old = ode.t
             msg = ode.step()
             steps += 1
@@ -79,3 +128,16 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, solver, guard=None, terminal=Tru
         return (np.array(T), np.array(Y), getattr(ode, "nfev", 0), steps, str(exc), exc.t,
                 None)
     return np.array(T), np.array(Y), ode.nfev, steps, None, None, t_first
+
+
+def _cap_message(method, max_steps, ode, t_end, t_start, default_cap) -> str:
+    """Why a run stopped at the step cap: where, how far it got and what to change."""
+    h = getattr(ode, "step_size", None)
+    size = f", the step size down to {h:.2g} s" if h else ""
+    more = (f"more steps: Solver(max_steps=...) above the default cap {max_steps}"
+            if default_cap else "a larger Solver(max_steps=...)")
+    return (f"the SciPy {method} integrator took its {max_steps} steps "
+            f"({time.perf_counter() - t_start:.1f} s) and reached only t = {float(ode.t):.6g} "
+            f"of {float(t_end):.6g} s{size}: the equations are stiff (very high gains?); use the "
+            "compiled path (a built-in controller and reference, method 'auto'), an implicit "
+            f"method ('Radau', 'BDF'), lower gains, or {more}")

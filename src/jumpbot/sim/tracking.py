@@ -50,13 +50,17 @@ from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
 from ..references import Program, evaluate, has_feedforward, is_compiled, make_reference
 from ..state import s_to_theta
 from ..uncertainty import Uncertainty
-from .stepping import RhsFailure, solve_ivp_stepwise
+from .stepping import RhsFailure, check_output_size, solve_ivp_stepwise
 from .trajectory import Event, Trajectory
 
 __all__ = ["track", "Plant", "ControllerSettings", "Case", "Solver", "Actuation",
            "ClosedLoop", "closed_loop_setup", "CONTROLLERS", "METHODS"]
 
 CONTROLLERS = ("pd", "computed_torque", "hybrid")
+# float64 values a tracking Trajectory keeps per output time and link beyond the
+# integrated state (measured: 20 for the hybrid law, 13 for computed torque; rounded up),
+# for the memory check before a run (docs/limits.md)
+TRACK_VALUES_PER_LINK = 24
 
 
 # --------------------------------------------------------------------------------------
@@ -374,6 +378,8 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
 
     t_eval = solver.output_times(duration, 100)
     y0 = loop.y0
+    check_output_size(t_eval.size, y0.size + TRACK_VALUES_PER_LINK * n,
+                      f"track of {robot.name} for {duration:g} s")
     name = case.name or f"{getattr(ctrl, 'name', type(ctrl).__name__)} on the {plant.kind} plant"
 
     method = solver.method
@@ -441,8 +447,10 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
     traj = _assemble(T, Y, aux, ctrl, robot, true_robot, limits, unc, m, n, plant, name, info,
                      case.W_star, settings.Q, events)
     if status_msg is not None:
-        raise SimulationError(f"tracking case {name!r} failed at t = {t_fail:.6g} s: "
-                              f"{status_msg}", t=t_fail, partial=traj)
+        phase = "" if f"the {plant.kind} plant" in name else f"on the {plant.kind} plant, "
+        raise SimulationError(f"tracking case {name!r} failed at t = {t_fail:.6g} s ({phase}"
+                              f"after {info['steps']} steps): {status_msg}", t=t_fail,
+                              partial=traj)
     return traj
 
 
