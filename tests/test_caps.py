@@ -104,6 +104,9 @@ STIFF = ControllerSettings("computed_torque", Kp=1e12, Kv=1e6)
 def test_the_scipy_path_caps_its_steps_unless_max_steps_is_given():
     assert stepping.scipy_step_cap(Solver()) == stepping.SCIPY_MAX_STEPS
     assert stepping.scipy_step_cap(Solver(max_steps=123)) == 123
+    # an entry point with a default solver of its own (simulate_flight: 10^6 steps)
+    assert stepping.scipy_step_cap(Solver(max_steps=10**6), default=10**6) == \
+        stepping.SCIPY_MAX_STEPS
     assert stepping.SCIPY_MAX_STEPS <= 10_000  # about 20 s of CPU on paper
 
 

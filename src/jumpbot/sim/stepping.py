@@ -52,10 +52,15 @@ def check_output_size(samples: int, values_per_sample: int, what: str) -> None:
             "choose a shorter duration or coarser output times (Solver(t_eval=...))")
 
 
-def scipy_step_cap(solver) -> int:
+def scipy_step_cap(solver, default: int | None = None) -> int:
     """The SciPy path's step cap: ``solver.max_steps`` where the caller chose one, else
-    :data:`SCIPY_MAX_STEPS` (the default ``max_steps`` is sized for the compiled paths)."""
-    default = next(f.default for f in fields(solver) if f.name == "max_steps")
+    :data:`SCIPY_MAX_STEPS` (the default ``max_steps`` is sized for the compiled paths).
+
+    ``default``: the ``max_steps`` of the entry point's own default solver, where it has
+    one (else the :class:`~jumpbot.options.Solver` field's default).
+    """
+    if default is None:
+        default = next(f.default for f in fields(solver) if f.name == "max_steps")
     given = int(solver.max_steps)
     return SCIPY_MAX_STEPS if given == default else given
 
@@ -68,12 +73,14 @@ class RhsFailure(Exception):
         self.t = t
 
 
-def solve_ivp_stepwise(rhs, y0, t_eval, method, solver, guard=None, terminal=True):
+def solve_ivp_stepwise(rhs, y0, t_eval, method, solver, guard=None, terminal=True,
+                       default_max_steps=None):
     """Step a SciPy OdeSolver from t_eval[0] to t_eval[-1], sampling its dense output at t_eval.
 
     ``method`` names SciPy's solver class (e.g. "DOP853"); ``solver`` (a
     :class:`jumpbot.options.Solver`) gives its rtol and atol and the step cap
-    (:func:`scipy_step_cap`: its max_steps, or :data:`SCIPY_MAX_STEPS` for the default).
+    (:func:`scipy_step_cap`: its max_steps, or :data:`SCIPY_MAX_STEPS` where it is the
+    default, ``default_max_steps`` or the Solver field's).
 
     ``guard(t, y) -> float``, optional: an event where it crosses zero downwards, located
     with Brent's method on the step's dense output; with ``terminal`` the run stops there,
@@ -82,7 +89,8 @@ def solve_ivp_stepwise(rhs, y0, t_eval, method, solver, guard=None, terminal=Tru
     event the last sample is the event.
     """
     cls = getattr(si, method)
-    rtol, atol, max_steps = solver.rtol, solver.atol, scipy_step_cap(solver)
+    rtol, atol = solver.rtol, solver.atol
+    max_steps = scipy_step_cap(solver, default_max_steps)
     t_start = time.perf_counter()
     T, Y = [float(t_eval[0])], [np.array(y0, dtype=float)]
     k, steps, ode = 1, 0, None
