@@ -32,9 +32,9 @@ __all__ = ["Actuator", "Link", "Joint", "Robot", "builtin_robot", "builtin_robot
 
 #: The most links a robot may have (docs/limits.md). The dynamics are O(n^3) a call (a
 #: dense n x n mass matrix factored at every right-hand side) and a tracking run solves a
-#: Riccati equation of size 2(n - 1): at 100 links ``jumpbot dynamics`` answers in well
-#: under a second and ``jumpbot track --duration 0.01`` in seconds, at 300 the Riccati
-#: solve alone takes about a minute, at 10,000 one ``dynamics`` call needs 8 GB.
+#: Riccati equation of size 2(n - 1): at 100 links a dynamics call takes under 0.01 s and
+#: ``jumpbot track --duration 0.01`` seconds, at 300 the Riccati solve alone takes about a
+#: minute, at 10,000 one ``jumpbot dynamics`` ran over 120 s into 8 GB.
 MAX_LINKS = 100
 
 

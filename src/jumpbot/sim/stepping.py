@@ -8,8 +8,8 @@ A step here costs milliseconds (the right-hand side runs in Python, DOP853 calls
 times a step; about 3.6 ms of CPU a step on ``paper``), a thousand times a compiled one, so
 the step cap of the compiled paths (``Solver.max_steps``, 2,000,000 by default) would let a
 stiff run (gains of 1e12) go on for hours: with the default ``max_steps`` this path stops
-after :data:`SCIPY_MAX_STEPS` steps instead (a smooth run takes tens to hundreds); a
-``max_steps`` given by the caller is taken as it is. See docs/limits.md.
+after :data:`SCIPY_MAX_STEPS` steps instead (a smooth run takes tens to a few thousand);
+a ``max_steps`` given by the caller is taken as it is. See docs/limits.md.
 """
 
 from __future__ import annotations

@@ -356,9 +356,12 @@ def track(robot: Robot | str, controller="computed_torque", reference="paper",
     ------
     InputError
         Unknown controller, reference, plant or method; non-positive gains; Q not positive
-        definite; duration <= 0; wrong sizes.
+        definite; duration <= 0; wrong sizes; output arrays over
+        :data:`jumpbot.sim.stepping.MAX_OUTPUT_BYTES`.
     SimulationError
-        The integration failed (step-size collapse, non-finite state, step or event cap);
+        The integration failed (step-size collapse, non-finite state, step or event cap;
+        the SciPy path's cap is :data:`jumpbot.sim.stepping.SCIPY_MAX_STEPS` where
+        ``max_steps`` keeps its default);
         ``partial`` holds the Trajectory up to the failure and ``t`` the time.
     """
     robot = load_robot(robot)
