@@ -75,12 +75,25 @@ def _run_of(target: Path) -> str:
     return run
 
 
+def _exchange_works(where: Path) -> bool:
+    a, b = where / "probe-a", where / "probe-b"
+    a.mkdir()
+    b.mkdir()
+    try:
+        return outputs.exchange(a, b)
+    finally:
+        a.rmdir()
+        b.rmdir()
+
+
 def _leftovers(target: Path) -> list[str]:
     return sorted(p.name for p in target.parent.iterdir() if p.name.startswith(f".{target.name}."))
 
 
 @pytest.mark.parametrize("hook", [None, "exchange:fail"], ids=["exchange", "two-renames"])
 def test_a_crash_at_any_step_of_the_swap_leaves_a_complete_result(tmp_path, hook):
+    if hook is None and not _exchange_works(tmp_path):
+        pytest.skip("no atomic exchange on this system or file system (the two renames run)")
     old = tmp_path / "old"  # a finished folder of the old run, copied before each crash
     with OutputFolder(old, command="swap-test", options={"run": "old"}) as f:
         f.write_text("summary.md", "summary of run old\n")
