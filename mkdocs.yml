@@ -26,6 +26,7 @@ nav:
   - The command line: cli.md
   - How it is checked: validation.md
   - Speed: speed.md
+  - Limits: limits.md
   - Architecture: architecture.md
   - API reference: api.md
 validation:

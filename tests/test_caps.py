@@ -152,3 +152,43 @@ def test_the_memory_cap_is_the_cli_error_too(capsys, tmp_path):
     code = main(["track", "--robot", str(f), "--duration", "2000"])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "MAX_OUTPUT_BYTES" in err, err
+
+
+# ----------------------------------------------------------------------------- design steps
+
+def test_the_default_program_refuses_a_robot_over_its_design_cap_at_once():
+    from jumpbot.program_design import MAX_DESIGN_LINKS
+
+    t0 = time.perf_counter()
+    with pytest.raises(InputError) as exc:
+        jumpbot.default_program(_chain(MAX_DESIGN_LINKS + 1))
+    assert time.perf_counter() - t0 < 1.0
+    msg = _one_line(str(exc.value))
+    assert f"{MAX_DESIGN_LINKS + 1} links" in msg and "MAX_DESIGN_LINKS" in msg
+    assert "--program" in msg
+
+
+def test_the_planner_refuses_a_robot_over_its_cap_at_once():
+    from jumpbot.planning import plan
+    from jumpbot.planning.plan import MAX_PLAN_LINKS
+
+    t0 = time.perf_counter()
+    with pytest.raises(InputError) as exc:
+        plan(_chain(MAX_PLAN_LINKS + 1), "height")
+    assert time.perf_counter() - t0 < 1.0
+    msg = _one_line(str(exc.value))
+    assert f"{MAX_PLAN_LINKS + 1} links" in msg and "MAX_PLAN_LINKS" in msg
+
+
+def test_a_jump_over_the_memory_cap_is_refused_before_the_run(monkeypatch):
+    """The whole-jump simulator checks its output arrays as track does (a 100-link robot
+    for 500 s would keep about 10 GB); here the cap is lowered for paper's 1.5 s."""
+    robot = jumpbot.load_robot("paper")
+    program = jumpbot.default_program(robot)   # it simulates its candidates: before the cap
+    monkeypatch.setattr(stepping, "MAX_OUTPUT_BYTES", 1e5)
+    t0 = time.perf_counter()
+    with pytest.raises(InputError) as exc:
+        jumpbot.jump(robot, program, duration=1.5)
+    assert time.perf_counter() - t0 < 5.0
+    msg = _one_line(str(exc.value))
+    assert "jump of paper for 1.5 s" in msg and "MAX_OUTPUT_BYTES" in msg

@@ -168,10 +168,6 @@ def _github_anchor(heading: str) -> str:
     return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
 
 
-PENDING_PAGES = {"docs/programs.md", "docs/limits.md"}
-"""Pages other branches add; linked from the README, checked once they exist."""
-
-
 def test_links_resolve_in_a_clone():
     """Every relative link and image of the README names a file of the repository (or a
     heading of the README), and nothing points outside it (the paper is not in the
@@ -188,8 +184,6 @@ def test_links_resolve_in_a_clone():
             assert anchor in anchors, link
             continue
         assert not path.startswith(("/", "..")), link
-        if path in PENDING_PAGES and not (ROOT / path).exists():
-            continue
         assert (ROOT / path).exists(), link
     assert "shared/spec" not in text
 

@@ -81,7 +81,9 @@ class Solver:
     rtol, atol : float
         Integration tolerances (default 1e-9 and 1e-11).
     max_steps : int
-        Steps (accepted and rejected) before the run stops with a SimulationError.
+        Steps (accepted and rejected) before the run stops with a SimulationError (default
+        2,000,000, sized for the compiled paths; the SciPy path stops after
+        ``jumpbot.sim.stepping.SCIPY_MAX_STEPS`` = 5,000 where it is left at its default).
     max_events : int
         Events before the run stops with a SimulationError.
     t_eval : (N,) s, optional

@@ -26,7 +26,7 @@ from .references import CaptureReference, Switch, TabulatedReference
 from .sim.jump import simulate_jump
 from .state import s_to_theta
 
-__all__ = ["default_program", "lands", "stand_posture", "com_line", "com_height_reference",
+__all__ = ["default_program", "lands", "stand_posture", "MAX_DESIGN_LINKS", "com_line", "com_height_reference",
            "landing_stages", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN"]
 
 TOE_POINT = 0.02
@@ -35,6 +35,10 @@ apex, so the foot tip, not the heel, meets the ground first."""
 LAND_TIME = 0.6
 """s: after touchdown the default program bends toward the tucked posture in this time
 while on the toe, and rises back to standing in this time once the foot is flat."""
+MAX_DESIGN_LINKS = 10
+"""The most links :func:`default_program` designs a program for: its posture searches grow
+fast with the link count (26 s of CPU at 10 links, 46 s at 12; docs/limits.md); a larger
+robot needs a program of its own (``jump --program FILE``)."""
 COP_MARGIN = 0.05
 """Fraction of the foot's length: the default program's landing stages keep the centre of
 pressure this far inside both ends of the flat foot (:attr:`Stage.cop_margin`)."""
@@ -211,7 +215,13 @@ def default_program(robot: Robot | str, push_time: float | None = None,
     ``land_check``, simulates its candidates). See :func:`_default_program`."""
     if not isinstance(land_check, bool):
         raise InputError(f"land_check = {land_check!r}: must be True or False")
-    return _default_program(load_robot(robot), push_time, extend_time, crouch, land_check)
+    robot = load_robot(robot)
+    if robot.n > MAX_DESIGN_LINKS:
+        raise InputError(f"robot {robot.name!r}: {robot.n} links, more than the "
+                         f"{MAX_DESIGN_LINKS} a default program is designed for in reasonable "
+                         "time (jumpbot.program_design.MAX_DESIGN_LINKS; see docs/limits.md): "
+                         "give the jump's stages yourself (jump --program FILE)")
+    return _default_program(robot, push_time, extend_time, crouch, land_check)
 
 
 SQUAT_DEPTHS = (1.0, 0.6, 0.4, 0.25)

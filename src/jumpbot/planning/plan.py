@@ -27,7 +27,13 @@ from ..servo import servo_limits
 from . import collocation as _col
 from .collocation import OBJECTIVES, PlanSolver, Target
 
-__all__ = ["Plan", "plan", "Target", "PlanSolver", "OBJECTIVES", "InfeasibleTarget"]
+__all__ = ["Plan", "plan", "Target", "PlanSolver", "OBJECTIVES", "InfeasibleTarget",
+           "MAX_PLAN_LINKS"]
+
+MAX_PLAN_LINKS = 5
+"""The most links :func:`plan` takes: the collocation problem's size and Ipopt's time grow
+fast with the link count (79 s of CPU and 1.9 GB at 5 links; at 6, 3 GB before Ipopt's first
+iteration; docs/limits.md)."""
 
 
 class InfeasibleTarget(InputError):
@@ -439,6 +445,10 @@ def plan(robot: Robot | str = "paper", target: Target | str = "height", *, q_sta
         ``best`` attribute give the best reachable value.
     """
     robot = load_robot(robot)
+    if robot.n > MAX_PLAN_LINKS:
+        raise InputError(f"robot {robot.name!r}: {robot.n} links, more than the "
+                         f"{MAX_PLAN_LINKS} the planner solves in reasonable time and memory "
+                         "(jumpbot.planning.plan.MAX_PLAN_LINKS; see docs/limits.md)")
     target = Target(target) if isinstance(target, str) or target is None else target
     if not isinstance(target, Target):
         raise InputError(f"target = {target!r}: must be a jumpbot.planning.Target or an "

@@ -210,7 +210,8 @@ def _scipy(robot, y0, t_eval, torque, tau_const, method, solver, stop):
         return float(foot_from_com(robot, s_to_theta(y[:n]), y[n:n + 2])[1])
 
     T, Y, nfev, steps, message, t_fail, t_td = solve_ivp_stepwise(
-        rhs, y0, t_eval, method, solver, guard=touchdown, terminal=stop)
+        rhs, y0, t_eval, method, solver, guard=touchdown, terminal=stop,
+        default_max_steps=FLIGHT_SOLVER.max_steps)
     return T, Y, t_td, message, t_fail, {"method": f"scipy solve_ivp {method}", "nfev": nfev,
                                          "steps": steps}
 

@@ -36,6 +36,7 @@ from ..programs import JumpProgram
 from ..quantities import angular_momentum_com, kinetic_energy, potential_energy
 from ..state import FlatState, FlightState, StanceState, s_to_theta
 from . import validity
+from .stepping import check_output_size
 from .trajectory import Event, JumpSummary, Trajectory
 
 __all__ = ["simulate_jump", "jump_summary", "kernel_parameters", "START_PHASES", "SLIP_FLOOR",
@@ -122,6 +123,8 @@ def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.
               solver.max_events)
     y0 = _k.initial_state(P, s0, sd0, X0, Xd0)
     t_eval = solver.output_times(duration, OUTPUT_RATE)
+    # the kept arrays: about 12 values per link and 12 more per sample (state, torques, aux)
+    check_output_size(t_eval.size, 24 * robot.n + 16, f"jump of {robot.name} for {duration:g} s")
     dense = solver.dense(True)
     (Y, n_saved, status, t_last, y_last, ev_t, ev_i, ev_y, ev_y_after, n_ev, nfev, nacc,
      nrej) = _k.solve(P, y0, t_eval, solver.rtol, solver.atol, solver.max_steps,
