@@ -81,7 +81,9 @@ class Solver:
     rtol, atol : float
         Integration tolerances (default 1e-9 and 1e-11).
     max_steps : int
-        Steps (accepted and rejected) before the run stops with a SimulationError.
+        Steps (accepted and rejected) before the run stops with a SimulationError (default
+        2,000,000, sized for the compiled paths; the SciPy path stops after
+        ``jumpbot.sim.stepping.SCIPY_MAX_STEPS`` = 5,000 where it is left at its default).
     max_events : int
         Events before the run stops with a SimulationError.
     t_eval : (N,) s, optional
@@ -186,6 +188,9 @@ class Ground:
 class Actuation:
     """Between the controller's command and the links.
 
+    The defaults are a real robot's: servo limits and joint stops on.
+    :data:`IDEAL` (both off) is :func:`jumpbot.track`'s default, the paper's Section 4 plant.
+
     Attributes
     ----------
     servo : bool
@@ -196,9 +201,6 @@ class Actuation:
     uncertainty : None, Uncertainty, "default", "none" or "key=value,..."
         How the plant differs from the controller's nominal robot (None: exact), stored as an
         :class:`~jumpbot.uncertainty.Uncertainty`.
-
-    The defaults are a real robot's: servo limits and joint stops on.
-    :data:`IDEAL` (both off) is :func:`jumpbot.track`'s default, the paper's Section 4 plant.
     """
 
     servo: bool = True

@@ -27,7 +27,13 @@ from ..servo import servo_limits
 from . import collocation as _col
 from .collocation import OBJECTIVES, PlanSolver, Target
 
-__all__ = ["Plan", "plan", "Target", "PlanSolver", "OBJECTIVES", "InfeasibleTarget"]
+__all__ = ["Plan", "plan", "Target", "PlanSolver", "OBJECTIVES", "InfeasibleTarget",
+           "MAX_PLAN_LINKS"]
+
+MAX_PLAN_LINKS = 5
+"""The most links :func:`plan` takes: the collocation problem's size and Ipopt's time grow
+fast with the link count (79 s of CPU and 1.9 GB at 5 links; at 6, 3 GB before Ipopt's first
+iteration; docs/limits.md)."""
 
 
 class InfeasibleTarget(InputError):
@@ -288,6 +294,28 @@ class Plan:
                 "solver": {k: v for k, v in self.solver.items() if not k.startswith("lam")},
                 "settings": self.settings}
 
+    def plot(self, replayed=None, which=None):
+        """The figures ``jumpbot plan`` writes, for a notebook: motion, torques, replay.
+
+        Parameters
+        ----------
+        replayed : Trajectory, optional
+            The plan's replay (:meth:`replay`), drawn over the plan in ``replay.png``;
+            None draws the plan alone (no simulation is run here).
+        which : str or list of str, optional
+            ``"motion"``, ``"torques"``, ``"replay"`` (with or without ``.png``); None: all.
+
+        Returns
+        -------
+        jumpbot.viz.figures.Figures
+            ``{file name: matplotlib Figure}`` (a dict; a notebook shows every figure),
+            built by the functions of :mod:`jumpbot.viz.plan_plots` that write the CLI's
+            PNG files.
+        """
+        from ..viz.plan_plots import figures
+
+        return figures(self, replayed, which)
+
 
 SPLIT = 1e-7
 """s: where two phases meet (a time the table holds twice) the second sample is put this
@@ -417,6 +445,10 @@ def plan(robot: Robot | str = "paper", target: Target | str = "height", *, q_sta
         ``best`` attribute give the best reachable value.
     """
     robot = load_robot(robot)
+    if robot.n > MAX_PLAN_LINKS:
+        raise InputError(f"robot {robot.name!r}: {robot.n} links, more than the "
+                         f"{MAX_PLAN_LINKS} the planner solves in reasonable time and memory "
+                         "(jumpbot.planning.plan.MAX_PLAN_LINKS; see docs/limits.md)")
     target = Target(target) if isinstance(target, str) or target is None else target
     if not isinstance(target, Target):
         raise InputError(f"target = {target!r}: must be a jumpbot.planning.Target or an "
@@ -475,7 +507,12 @@ def plan(robot: Robot | str = "paper", target: Target | str = "height", *, q_sta
 
 def _infeasible(robot, target, ground, solver, q_start, margin, info):
     """The best reachable value of the quantity a target asked for, as an InfeasibleTarget
-    (solved on the same mesh, from the first guess, at the default iteration cap)."""
+    (solved on the same mesh, from the first guess, at the default iteration cap).
+
+    For an apex the best is the highest the COM can get at the top of a flight, whatever the
+    rise: a robot that stretches up onto its toe and barely leaves the ground can top the
+    highest jump's apex, so the message says how the best apex is reached and gives the
+    highest jump's apex (the height objective's plan, solved too) beside it."""
     fresh = PlanSolver(mesh=solver.mesh, progress=solver.progress)
     objective, apex, distance = target.objective, target.apex, target.distance
     if objective == "height" or (objective == "soft" and distance is None):
@@ -485,11 +522,22 @@ def _infeasible(robot, target, ground, solver, q_start, margin, info):
         x, inf2 = _col.solve(prob, fresh, label="plan best apex")
         best = _make_plan(prob, x, inf2, robot)
         what, asked, value = "apex", apex, best.apex
+        how = (f" (the COM's height at the top of the flight: it lifts off at "
+               f"{best.liftoff_com[1]:.4g} m and rises {1e3 * best.jump_height:.3g} mm)")
+        try:
+            high = plan(robot, "height", q_start=q_start, margin=margin, ground=ground,
+                        solver=fresh)
+            how += (f"; the highest jump (the largest rise in flight: the height objective "
+                    f"without an apex) rises {1e3 * high.jump_height:.3g} mm, to an apex of "
+                    f"{high.apex:.4g} m")
+        except InputError as exc:
+            how += f"; the highest jump's plan did not converge on this mesh ({exc})"
     else:
         best = plan(robot, Target("distance", land_capture=target.land_capture),
                     q_start=q_start, margin=margin, ground=ground, solver=fresh)
         what, asked, value = "distance", distance, best.distance
+        how = ""
     raise InfeasibleTarget(
         f"{what} = {asked:g} m: not reachable by {robot.name!r} within its servo limits "
-        f"(Ipopt: {info['status']}); the best reachable {what} is {value:.4g} m",
+        f"(Ipopt: {info['status']}); the best reachable {what} is {value:.4g} m{how}",
         best=value, best_plan=best)
