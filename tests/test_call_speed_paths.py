@@ -189,12 +189,13 @@ def test_impact_of_a_trajectory_row_takes_the_single_state_kernel(model):
     for a in ro:
         a.flags.writeable = False
     p = packs_mod.packs(robot)
-    one = kimp.impact_one_frictionless if model == "frictionless" else kimp.impact_one_sticking
+    code = kimp.FRICTIONLESS if model == "frictionless" else kimp.STICKING
     out_ro, out_w = np.empty(p.impact_size), np.empty(p.impact_size)
-    arg = 0.3 if model == "frictionless" else -1.0
+    e, mu = (0.3, -1.0) if model == "frictionless" else (0.0, -1.0)
     S = p.impact_scratch
-    assert one(*ro, p.impact, S, arg, out_ro) == 0       # no TypeError: the signature takes them
-    assert one(theta, omega, v, p.impact, S, arg, out_w) == 0
+    # no TypeError: the signature takes read-only inputs
+    assert kimp.impact_one(*ro, p.impact, S, code, e, mu, out_ro) == 0
+    assert kimp.impact_one(theta, omega, v, p.impact, S, code, e, mu, out_w) == 0
     np.testing.assert_array_equal(out_ro, out_w)
     e = 0.3 if model == "frictionless" else 0.0
     a = jumpbot.impact(robot, *ro, e, model)

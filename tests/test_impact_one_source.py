@@ -53,9 +53,9 @@ def _one_state(robot, code, e, th, om, v, mu=0.6):
     row = np.empty(kimp.result_size(robot.n))
     pack, S = packs(robot).impact, kimp.one_state_scratch(robot.n)
     if code == kimp.FRICTIONLESS:
-        status = kimp.impact_one_frictionless(th, om, v, pack, S, e, row)
+        status = kimp.impact_one(th, om, v, pack, S, code, e, -1.0, row)
     else:
-        status = kimp.impact_one_sticking(th, om, v, pack, S, mu, row)
+        status = kimp.impact_one(th, om, v, pack, S, code, 0.0, mu, row)
     assert status == kimp.OK
     return row
 

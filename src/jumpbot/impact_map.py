@@ -298,7 +298,7 @@ def _lean_impact():
     # a friction limit with the frictionless model) goes to the checked general path,
     # which names the problem.
     empty, new, setter = np.empty, object.__new__, Impact.data.__set__
-    one_f, one_s = _k.impact_one_frictionless, _k.impact_one_sticking
+    one, FRICTIONLESS, STICKING = _k.impact_one, _k.FRICTIONLESS, _k.STICKING
     packs_of = packs
     general, separating = _impact_general, _separating_error
     FR, ST = "frictionless", "sticking"
@@ -347,10 +347,11 @@ def _lean_impact():
             if restitution is True or restitution is False or mu is True or mu is False:
                 raise TypeError   # numba would read a bool as 1.0 or 0.0: the checked path
             if (model is FR or model == FR) and mu is None:
-                status = one_f(theta, omega, com_vel, pack, scratch, restitution, out)
+                status = one(theta, omega, com_vel, pack, scratch, FRICTIONLESS, restitution,
+                             -1.0, out)
             elif model == ST and restitution == 0.0 and (mu is None or mu >= 0.0):
-                status = one_s(theta, omega, com_vel, pack, scratch, -1.0 if mu is None else mu,
-                               out)
+                status = one(theta, omega, com_vel, pack, scratch, STICKING, 0.0,
+                             -1.0 if mu is None else mu, out)
         except (AttributeError, TypeError, ValueError):
             status = -1  # not three 1-D float64 arrays and floats: the general path
         if status == 0:

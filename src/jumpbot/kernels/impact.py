@@ -485,31 +485,29 @@ def _single(theta, omega, v, pack, S, code, e, mu, out):
 
 
 _SCRATCH = nb.float64[:, ::1]
-_SIG1 = nb.int64(_IN, _IN, _IN, nb.float64[::1], _SCRATCH, nb.float64, nb.float64[::1])
+_SIG1 = nb.int64(_IN, _IN, _IN, nb.float64[::1], _SCRATCH, nb.int64, nb.float64, nb.float64,
+                 nb.float64[::1])
 
 
 def one_state_scratch(n: int) -> np.ndarray:
-    """The scratch of the single-state kernels, (scratch_rows(n), 1): one per robot (its
-    packs) or per run; the kernels write it (under the GIL: they are compiled without
+    """The scratch of the single-state kernel, (scratch_rows(n), 1): one per robot (its
+    packs) or per run; the kernel writes it (under the GIL: it is compiled without
     ``nogil``), so threads do not share one."""
     return np.zeros((scratch_rows(n), 1))
 
 
 @nb.njit(_SIG1, **_JIT)
-def impact_one_frictionless(theta, omega, v, pack, scratch, e, out):
-    """One frictionless impact (the single-state fast path) into the result row ``out``,
-    with the caller's ``scratch`` (:func:`one_state_scratch`). Status OK, NONFINITE,
-    SEPARATING (the foot not moving into the ground), SHAPE (wrong sizes), RESTITUTION (e
-    outside [0, 1]) or OVERFLOW; every status but OK and SEPARATING sends the public caller
-    to the checked path, which names the problem."""
-    return _single(theta, omega, v, pack, scratch, FRICTIONLESS, e, -1.0, out)
-
-
-@nb.njit(_SIG1, **_JIT)
-def impact_one_sticking(theta, omega, v, pack, scratch, mu, out):
-    """One plastic sticking impact (``mu`` < 0: no friction limit; the public caller passes
-    -1 for None and sends a user's negative mu to the checked path); status codes as above."""
-    return _single(theta, omega, v, pack, scratch, STICKING, 0.0, mu, out)
+def impact_one(theta, omega, v, pack, scratch, code, e, mu, out):
+    """One impact (the single-state fast path) into the result row ``out``, with the
+    caller's ``scratch`` (:func:`one_state_scratch`): ``code`` FRICTIONLESS (restitution
+    ``e``; ``mu`` unused) or STICKING (plastic: ``e`` = 0; ``mu`` < 0: no friction limit,
+    the public caller passes -1 for None and sends a user's negative mu to the checked
+    path). One entry point for both maps: the map's code is compiled once (two entry points
+    each inlined it, a minute of compiling each). Status OK, NONFINITE, SEPARATING (the foot
+    not moving into the ground), SHAPE (wrong sizes), RESTITUTION (e outside [0, 1]) or
+    OVERFLOW; every status but OK and SEPARATING sends the public caller to the checked
+    path, which names the problem."""
+    return _single(theta, omega, v, pack, scratch, code, e, mu, out)
 
 
 # -- a batch --------------------------------------------------------------------------------

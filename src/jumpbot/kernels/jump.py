@@ -135,8 +135,7 @@ from .impact import (
     KINETIC_ENERGY_AFTER,
     KINETIC_ENERGY_BEFORE,
     REQUIRED_FRICTION,
-    impact_one_frictionless,
-    impact_one_sticking,
+    impact_one,
     peak_joint_impulse,
     result_size,
     scratch_rows,
@@ -753,7 +752,7 @@ def _touchdown(t, y, P, f):
     S1 = np.empty((scratch_rows(n), 1))  # the impact kernels' scratch (a touchdown is rare)
     sticking = False
     if pints[_CONTACT] == STICKING:
-        st = impact_one_sticking(th, om, vc, imp, S1, mu, out)
+        st = impact_one(th, om, vc, imp, S1, STICKING, 0.0, mu, out)
         if st == 0 and out[n + FEASIBLE] == 1.0:
             sticking = True
         else:
@@ -761,7 +760,7 @@ def _touchdown(t, y, P, f):
                  out[n + IMPULSE], out[n + IMPULSE + 1],
                  0.0, 0.0)
     if not sticking:
-        st = impact_one_frictionless(th, om, vc, imp, S1, e, out)
+        st = impact_one(th, om, vc, imp, S1, FRICTIONLESS, e, -1.0, out)
     if st != 0:
         _log(P, t, EV_FAILED, FLIGHT, FLIGHT, st, tip[3], 0.0, 0.0, 0.0, 0.0)
         return 1
@@ -809,11 +808,11 @@ def _touchdown(t, y, P, f):
         _log(P, t, EV_ZENO, FLIGHT, STANCE, pints[_BOUNCES], t_acc, vn_plus, 0.0, 0.0, 0.0)
     # the foot comes to rest: it stays only by sticking (the plastic sticking map)
     if not (sticking and e == 0.0):
-        st = impact_one_sticking(th, om, vc, imp, S1, mu, out0)
+        st = impact_one(th, om, vc, imp, S1, STICKING, 0.0, mu, out0)
         if st != 0 or out0[n + FEASIBLE] != 1.0:
             # cannot stick: the frictionless plastic map, and the tip slides on
             if e != 0.0 or sticking:
-                st = impact_one_frictionless(th, om, vc, imp, S1, 0.0, out)
+                st = impact_one(th, om, vc, imp, S1, FRICTIONLESS, 0.0, -1.0, out)
                 if st != 0:
                     _log(P, t, EV_FAILED, FLIGHT, FLIGHT, st, tip[3], 0.0, 0.0, 0.0, 0.0)
                     return 1
