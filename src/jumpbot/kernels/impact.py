@@ -445,14 +445,16 @@ def _compile(source, lanes_, inline, **replace):
 
 
 def _lanes_kernel(lanes_):
-    solve = {"cholesky_lanes": _compile(cholesky_lanes, lanes_, True),
-             "substitute_lanes": _compile(substitute_lanes, lanes_, True)}
-    parts = {"approach": _compile(approach, lanes_, True),
-             "response": _compile(response, lanes_, True, **solve),
-             "friction": _compile(friction, lanes_, True)}
-    # one lane inlines into its caller (measured: a call per state costs the single call
-    # about 5 %); a block is one call of eight states
-    return _compile(lanes, lanes_, lanes_ == 1, **parts)
+    # the block's parts inline into it (one call of eight states); one lane's are separate
+    # functions, each compiled once (inlining them all into the single-state kernel at
+    # numba's level took a minute of compiling)
+    inline = lanes_ > 1
+    solve = {"cholesky_lanes": _compile(cholesky_lanes, lanes_, inline),
+             "substitute_lanes": _compile(substitute_lanes, lanes_, inline)}
+    parts = {"approach": _compile(approach, lanes_, inline),
+             "response": _compile(response, lanes_, inline, **solve),
+             "friction": _compile(friction, lanes_, inline)}
+    return _compile(lanes, lanes_, False, **parts)
 
 
 BLOCK = 8  # states per block of the batch kernel (one AVX-512 register of float64)
