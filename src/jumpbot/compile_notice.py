@@ -25,10 +25,10 @@ PREFIX = "jumpbot: compiling"
 """Every line of the notice starts with this (tests filter stderr by it)."""
 
 TYPICAL_S = {
-    "chain": 10, "impact": 15, "closed_loop": 40, "references": 5, "dopri": 10,
-    "flight": 5, "jump": 45, "servo": 2,
+    "chain": 15, "impact": 5, "closed_loop": 25, "references": 3, "dopri": 20,
+    "flight": 3, "jump": 75, "servo": 1,
 }
-"""CPU seconds a cold compile of each kernel module took for ``make demo`` (2 cores)."""
+"""CPU seconds a cold compile of each kernel module took for ``make demo`` (measured with\nnumba's compile events on a quiet 2-core machine: 162 s in all)."""
 
 
 class _Notice(event.Listener):
