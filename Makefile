@@ -4,8 +4,9 @@
 #
 # Each step says what it does before it starts: the installs take a minute or two on a
 # fresh machine (pip shows its progress), and the first run compiles the numba kernels
-# (about 30 s, announced on stderr). `make test` also installs Chromium (Debian package
-# `chromium`, through apt-get) where it is missing, for the HTML viewer's browser test; a
+# (about 3 minutes of CPU for `make demo`, each kernel module announced on stderr).
+# `make test` also installs Chromium (Debian package `chromium`, through apt-get) where it
+# is missing, for the HTML viewer's browser test; a
 # machine where it cannot be installed (not root, no sudo, no apt) still runs the suite
 # and that one test is skipped, saying why.
 PYTHON ?= python3

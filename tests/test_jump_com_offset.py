@@ -461,9 +461,9 @@ def test_kernel_tip_accelerations(name, sigma):
         P, y = _kernel_state(robot, K.SLIDE, s, sd, sigma)
         want = _tip_acc(robot, y, P)
         assert abs(want[1]) <= 1e-10 * _scale(want)                # the slide holds it down
-        assert abs(K._tip_acceleration_x(0.0, y, P) - want[0]) <= 1e-10 * _scale(want)
+        assert abs(K._tip_acceleration_x(0.0, y, P, K.rhs) - want[0]) <= 1e-10 * _scale(want)
         P, y = _kernel_state(robot, K.FLIGHT, s, sd)
         want = _tip_acc(robot, y, P)
         th, om = s_to_theta(s), s_to_theta(sd)
-        got = K._tip_normal_acc_flight(0.0, y, P, th, om)
+        got = K._tip_normal_acc_flight(0.0, y, P, th, om, K.rhs)
         assert abs(got - want[1]) <= 1e-10 * _scale(want), (got, want)

@@ -28,7 +28,8 @@ TYPICAL_S = {
     "chain": 15, "impact": 5, "closed_loop": 25, "references": 3, "dopri": 20,
     "flight": 3, "jump": 75, "servo": 1,
 }
-"""CPU seconds a cold compile of each kernel module took for ``make demo`` (measured with\nnumba's compile events on a quiet 2-core machine: 162 s in all)."""
+"""CPU seconds a cold compile of each kernel module took for ``make demo`` (measured with
+numba's compile events on a quiet 2-core machine: 162 s in all)."""
 
 
 class _Notice(event.Listener):
