@@ -212,7 +212,8 @@ def default_program(robot: Robot | str, push_time: float | None = None,
                     land_check: bool = True) -> JumpProgram:
     """Squat, extend until lift-off, hold a landing posture in flight, absorb and stand
     (built once per robot and arguments, then kept: it solves small optimisations and, with
-    ``land_check``, simulates its candidates). See :func:`_default_program`."""
+    ``land_check``, simulates its candidates; kept on disk between runs, :data:`CACHE_ENV`).
+    See :func:`_design_program`."""
     if not isinstance(land_check, bool):
         raise InputError(f"land_check = {land_check!r}: must be True or False")
     robot = load_robot(robot)
@@ -241,10 +242,74 @@ def lands(robot: Robot, program: JumpProgram, duration: float = 1.5) -> bool:
     return 0.0 <= along <= float(robot.lengths[0])
 
 
+CACHE_ENV = "JUMPBOT_CACHE_DIR"
+"""Where designed default programs are kept between runs: ``$JUMPBOT_CACHE_DIR/programs``
+(``off``: nowhere), else ``$XDG_CACHE_HOME/jumpbot/programs`` or
+``~/.cache/jumpbot/programs``. A design takes seconds (small optimisations and simulated
+candidates), half of a warm ``jumpbot jump``; loading it back takes milliseconds."""
+
+
+@functools.lru_cache(maxsize=1)
+def _sources_digest() -> str:
+    """sha256 of every module of the installed package: a kept design is one these sources
+    made (a changed design step, simulator or kernel makes new ones)."""
+    import hashlib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def _cache_file(robot: Robot, args: tuple):
+    """The file that keeps the design of ``robot`` with ``args``, or None (cache off)."""
+    import hashlib
+    import os
+    from pathlib import Path
+
+    where = os.environ.get(CACHE_ENV)
+    if where is not None and where.strip().lower() in ("off", ""):
+        return None
+    if where:
+        base = Path(where)
+    else:
+        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "jumpbot"
+    key = hashlib.sha256(repr((_sources_digest(), robot.to_dict(), args)).encode())
+    return base / "programs" / f"{key.hexdigest()}.json"
+
+
 @functools.lru_cache(maxsize=64)
 def _default_program(robot: Robot, push_time: float | None = None,
                      extend_time: float | None = None, crouch: float = 0.8,
                      land_check: bool = True) -> JumpProgram:
+    """The design of :func:`_design_program`, kept in memory and on disk (:data:`CACHE_ENV`;
+    an unreadable or unwritable cache is passed over: it only saves time)."""
+    import json
+
+    args = (push_time, extend_time, crouch, land_check)
+    path = _cache_file(robot, args)
+    if path is not None:
+        try:
+            return JumpProgram.from_dict(json.loads(path.read_text()))
+        except (OSError, ValueError, KeyError, TypeError, InputError):
+            pass  # none kept yet, or a damaged file: design again and keep the new one
+    program = _design_program(robot, *args)
+    if path is not None:
+        from .outputs import atomic_write_text
+
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(path, json.dumps(program.to_dict()))
+        except (OSError, InputError):
+            pass
+    return program
+
+
+def _design_program(robot: Robot, push_time: float | None = None,
+                    extend_time: float | None = None, crouch: float = 0.8,
+                    land_check: bool = True) -> JumpProgram:
     """Squat, extend until lift-off, draw the legs up in flight, land on the toe and stand.
 
     Push-off (:func:`com_height_reference`): the COM goes straight down above the middle of
