@@ -15,14 +15,7 @@ import jumpbot
 from jumpbot.cli import main
 from jumpbot.sim.trajectory import Trajectory
 
-
-def run(capsys, *argv):
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 2
-    out, err = capsys.readouterr()
-    return code, out, err
+from .cli_run import run
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ type; :func:`solver` compiles the integrator once per type, cached on disk):
 indirect call) for the guards and events that need the right-hand side (a contact force),
 so that its code is compiled once, in ``rhs``: numba links a directly called function's
 code into its caller and optimises it again there, and the right-hand side is most of a
-system's code (three copies were most of a cold compile).
+system's code.
 
 Event location: after every accepted step, each guard is sampled on the dense output at
 ``samples`` equal sub-intervals (:data:`EVENT_SAMPLES` by default; so two crossings inside

@@ -446,8 +446,7 @@ def _compile(source, lanes_, inline, **replace):
 
 def _lanes_kernel(lanes_):
     # the block's parts inline into it (one call of eight states); one lane's are separate
-    # functions, each compiled once (inlining them all into the single-state kernel at
-    # numba's level took a minute of compiling)
+    # functions, each compiled once (inlined at numba's level, they cost most of its compile)
     inline = lanes_ > 1
     solve = {"cholesky_lanes": _compile(cholesky_lanes, lanes_, inline),
              "substitute_lanes": _compile(substitute_lanes, lanes_, inline)}
@@ -504,10 +503,9 @@ def impact_one(theta, omega, v, pack, scratch, code, e, mu, out):
     caller's ``scratch`` (:func:`one_state_scratch`): ``code`` FRICTIONLESS (restitution
     ``e``; ``mu`` unused) or STICKING (plastic: ``e`` = 0; ``mu`` < 0: no friction limit,
     the public caller passes -1 for None and sends a user's negative mu to the checked
-    path). One entry point for both maps: the map's code is compiled once (two entry points
-    each inlined it, a minute of compiling each). Status OK, NONFINITE, SEPARATING (the foot
-    not moving into the ground), SHAPE (wrong sizes), RESTITUTION (e outside [0, 1]) or
-    OVERFLOW; every status but OK and SEPARATING sends the public caller to the checked
+    path). One entry point for both maps, so that the map's code is compiled once. Status
+    OK, NONFINITE, SEPARATING (the foot not moving into the ground), SHAPE (wrong sizes),
+    RESTITUTION (e outside [0, 1]) or OVERFLOW; every status but OK and SEPARATING sends the public caller to the checked
     path, which names the problem."""
     return _single(theta, omega, v, pack, scratch, code, e, mu, out)
 

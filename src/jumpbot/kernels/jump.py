@@ -645,8 +645,8 @@ def _log_joint_impulse(P, out, n, scale):
         P.log[k - 1, 10] = scale * peak_joint_impulse(out, 0, n)
 
 
-# explicit signatures: called with int and float mixes and literal constants, these
-# compiled 26 and 8 specialisations (a third of a cold compile of the jump kernel)
+# explicit signatures: called with int and float mixes and literal constants, these would
+# compile one specialisation per mix
 @nb.njit(types.void(PARAMS, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8), **_JIT)
 def _log(P, t, kind, before, after, a0, a1, a2, a3, a4, a5):
     log, pints = P.log, P.plant_ints
