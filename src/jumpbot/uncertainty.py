@@ -33,13 +33,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .model import Link, Robot
+from .model import Actuator, Link, Robot
 
 __all__ = ["Uncertainty", "DEFAULT_UNCERTAINTY", "parse_uncertainty"]
 
 _FIELDS_HELP = ("mass, inertia, length, com (scale factors, one number or one per link), "
                 "payload (kg), payload_at (0..1 along the top link), viscous (N m s/rad), "
-                "coulomb (N m), coulomb_velocity (rad/s)")
+                "coulomb (N m), coulomb_velocity (rad/s), stall_torque, no_load_speed "
+                "(servo scale factors, one number or one per joint)")
 
 
 def _per(name: str, value, size: int, *, positive: bool = True) -> np.ndarray:
@@ -85,6 +86,11 @@ class Uncertainty:
         (:func:`jumpbot.track` and studies on the compiled path; not in whole jumps). The
         smoothed law near qd = 0 is a damper of coulomb / coulomb_velocity N m s/rad: stiff,
         so the exact law is much cheaper to integrate.
+    stall_torque, no_load_speed : float or tuple of float
+        Scale factors (> 0) on each joint's servo: its stall torque and its no-load speed
+        (:mod:`jumpbot.servo`), one number for every joint or one per joint. They act where
+        the servo limits do (the plant's actuators); a joint without a servo stays
+        unlimited.
     """
 
     mass: float | tuple[float, ...] = 1.0
@@ -96,6 +102,8 @@ class Uncertainty:
     viscous: float | tuple[float, ...] = 0.0
     coulomb: float | tuple[float, ...] = 0.0
     coulomb_velocity: float = 0.01
+    stall_torque: float | tuple[float, ...] = 1.0
+    no_load_speed: float | tuple[float, ...] = 1.0
 
     def __post_init__(self) -> None:
         for name in ("payload", "payload_at", "coulomb_velocity"):
@@ -114,7 +122,8 @@ class Uncertainty:
     def is_exact(self) -> bool:
         """True when the plant equals the nominal robot (all factors 1, no payload, no friction)."""
         return all(np.all(np.asarray(getattr(self, k)) == 1.0)
-                   for k in ("mass", "inertia", "length", "com")) and self.payload == 0 \
+                   for k in ("mass", "inertia", "length", "com", "stall_torque",
+                             "no_load_speed")) and self.payload == 0 \
             and np.all(np.asarray(self.viscous) == 0) and np.all(np.asarray(self.coulomb) == 0)
 
     def apply(self, robot: Robot) -> Robot:
@@ -145,8 +154,14 @@ class Uncertainty:
                        + self.payload * ((p - c) ** 2 + d ** 2))
             links[-1] = Link(name=top.name, length=top.length, com_ratio=c / top.length,
                              mass=M, inertia=inertia, com_offset=d)
+        ts = _per("stall_torque", self.stall_torque, n - 1)
+        ws = _per("no_load_speed", self.no_load_speed, n - 1)
+        joints = tuple(
+            j if j.actuator is None else dataclasses.replace(j, actuator=Actuator(
+                j.actuator.stall_torque * ts[i], j.actuator.no_load_speed * ws[i]))
+            for i, j in enumerate(robot.joints))
         return dataclasses.replace(robot, name=f"{robot.name} (true plant)", links=tuple(links),
-                                   source=robot.source)
+                                   joints=joints, source=robot.source)
 
     def scaled(self, k: float) -> Uncertainty:
         """The same uncertainty with every deviation multiplied by ``k`` (0: exact model)."""
@@ -160,7 +175,8 @@ class Uncertainty:
 
         return dataclasses.replace(self, mass=sc(self.mass), inertia=sc(self.inertia),
                                    length=sc(self.length), com=sc(self.com),
-                                   payload=float(k * self.payload), viscous=lin(self.viscous),
+                                   stall_torque=sc(self.stall_torque),
+                                   no_load_speed=sc(self.no_load_speed), payload=float(k * self.payload), viscous=lin(self.viscous),
                                    coulomb=lin(self.coulomb))
 
     def friction(self, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
@@ -199,7 +215,12 @@ class Uncertainty:
             return f"{a[0]:g}" if np.all(a == a[0]) else "(" + ", ".join(f"{x:g}" for x in a) + ")"
 
         return (f"plant/model: mass x{f(self.mass)}, inertia x{f(self.inertia)}, "
-                f"length x{f(self.length)}, COM ratio x{f(self.com)}; payload "
+                f"length x{f(self.length)}, COM ratio x{f(self.com)}; "
+                + ("" if np.all(np.asarray(self.stall_torque) == 1.0)
+                   and np.all(np.asarray(self.no_load_speed) == 1.0) else
+                   f"servo stall torque x{f(self.stall_torque)}, no-load speed "
+                   f"x{f(self.no_load_speed)}; ")
+                + f"payload "
                 f"{self.payload:g} kg at {self.payload_at:g} of the top link; friction "
                 f"{f(self.viscous)} N m s/rad viscous + {f(self.coulomb)} N m Coulomb "
                 + ("(exact: stick and slip)" if self.coulomb_velocity == 0 else
