@@ -1,13 +1,15 @@
-"""The heel strike's impulses (kernels/jump.py) against Pinocchio's impulse dynamics, and the
-validity check that reports an impact the ground would have to pull (issue 22, item 1).
+"""The foot's two-point impacts (kernels/jump.py) against Pinocchio's impulse dynamics, and
+the validity check that reports an impact the ground would have to pull (issue 22, item 1).
 
-At a heel strike in stance the foot tip is pinned and link 1's far end (the heel) strikes:
-Pinocchio's ``impulseDynamics`` on the floating-base model with three contact rows (the
-tip's x and y, the heel's y) and restitution e on them (the tip's velocity before is zero,
-so e only acts at the heel) gives the tip's impulse (x, y) and the heel's. The whole jump
-logs them with the event (``tip_impulse_x``, ``tip_impulse_y``, ``impulse_y``). On
-``paper`` the pinned tip takes a negative normal impulse: the ground would have to pull it,
-and :func:`jumpbot.sim.validity.check` must say so; humanoid4's tip impulse is positive.
+A heel strike (the heel striking while the tip is pinned, or first in flight) and a tip
+strike (the tip striking while the foot pivots on its heel) are solved over both points:
+Pinocchio's ``impulseDynamics`` on the floating-base model is run with each candidate
+contact set (both points: the other point's x and y and the struck point's y; then the
+struck point alone, its x and y), restitution e on the rows, and the first set whose normal
+impulses are >= 0 (and whose free point does not move into the ground) is the answer. The
+whole jump's events must match it: the set (the phase after), the impulses and the rates.
+On ``paper`` the pinned tip would have needed a pull (the audit's 1.21 mN s): the tip
+leaves and the foot pivots on its heel; humanoid4's tip pushes and its foot lands flat.
 """
 
 from __future__ import annotations
@@ -25,19 +27,28 @@ from jumpbot.sim.trajectory import Event, Violation
 from tests.reference.pinocchio_model import build_model, to_pinocchio
 
 
-def _pinocchio_heel_strike(robot, theta, omega, e):
-    """(tip impulse (x, y), heel impulse y, absolute rates after) of the pinned-tip heel
-    strike, from Pinocchio's impulse dynamics."""
+def _pinocchio_candidates(robot, traj, i, struck, e):
+    """The two-point impact at sample i from Pinocchio's impulse dynamics, each candidate
+    contact set in turn, keeping the first whose normal impulses are >= 0 and whose free
+    point (if any) does not move into the ground: (rows' impulses, phase after, absolute
+    rates after). ``struck``: "heel" or "tip"."""
     model, data = build_model(robot)
-    q, v = to_pinocchio(theta, omega)                  # tip at rest at the origin
+    q, v = to_pinocchio(traj.theta[i], traj.omega[i], traj.foot_pos[i], traj.foot_vel[i])
     pin.computeJointJacobians(model, data, q)
     tip = pin.getFrameJacobian(model, data, model.getFrameId("foot_tip"),
                                pin.LOCAL_WORLD_ALIGNED)[:2]
-    heel = pin.getJointJacobian(model, data, 4, pin.LOCAL_WORLD_ALIGNED)[1:2]  # joint 1
-    J = np.vstack([tip, heel])
-    dq = pin.impulseDynamics(model, data, q, v, J, e, 0.0).copy()
-    lam = data.impulse_c.copy()
-    return lam[:2], lam[2], np.cumsum(dq[2:])
+    heel = pin.getJointJacobian(model, data, 4, pin.LOCAL_WORLD_ALIGNED)[:2]   # joint 1
+    s_pt, o_pt = (heel, tip) if struck == "heel" else (tip, heel)
+    # 1. both held: the other point's x and y, the struck point's y; 2. the struck alone
+    for rows, normals in ((np.vstack([o_pt, s_pt[1:]]), (1, 2)), (s_pt, (1,))):
+        # restitution e on every row: the rows other than the struck normal are at rest
+        dq = pin.impulseDynamics(model, data, q, v, rows, e, 0.0).copy()
+        lam = data.impulse_c.copy()
+        if len(normals) == 2 and min(lam[1], lam[2]) < 0.0:
+            continue
+        assert (o_pt[1] @ dq) >= -1e-9 and lam[1] >= 0.0
+        return lam, len(normals), np.cumsum(dq[2:])
+    raise AssertionError("no contact set satisfies every sign")
 
 
 RUNS = {
@@ -55,20 +66,32 @@ def run(request):
     return request.param, robot, tr
 
 
-def test_heel_strike_impulses_match_pinocchio(run):
+def test_two_point_impacts_match_pinocchio(run):
+    """Every heel strike and tip strike of the whole jump: the contact set, the impulses and
+    the rates after are Pinocchio's complementarity solution (each candidate set tried)."""
     case, robot, tr = run
-    strikes = [e for e in tr.events if e.kind == "heel_strike"]
+    strikes = [e for e in tr.events if e.kind in ("heel_strike", "tip_strike")]
     assert strikes, f"{case}: no heel strike"
     for ev in strikes:
         i = int(np.searchsorted(tr.t, ev.t))          # the sample before the event's reset
-        assert tr.phase[i] == "stance"
-        vb, va = ev.data["heel_vy_before"], ev.data["heel_vy_after"]
+        struck = "heel" if ev.kind == "heel_strike" else "tip"
+        assert tr.phase[i] == ("heel" if struck == "tip" else "stance") or \
+            (struck == "heel" and tr.phase[i] == "flight")
+        vb, va = ev.data[f"{struck}_vy_before"], ev.data[f"{struck}_vy_after"]
         e = -va / vb
-        tip, heel, omega_plus = _pinocchio_heel_strike(robot, tr.theta[i], tr.omega[i], e)
-        scale = abs(heel)
-        assert ev.data["impulse_y"] == pytest.approx(heel, rel=1e-9)
-        assert ev.data["tip_impulse_x"] == pytest.approx(tip[0], abs=1e-9 * scale)
-        assert ev.data["tip_impulse_y"] == pytest.approx(tip[1], abs=1e-9 * scale)
+        lam, held, omega_plus = _pinocchio_candidates(robot, tr, i, struck, e)
+        other = "tip" if struck == "heel" else "heel"
+        scale = abs(ev.data["impulse_y"])
+        if held == 2:    # both points stayed: flat (e = 0) or the struck point bounced
+            assert ev.phase_after in ("flat", tr.phase[i])
+            assert ev.data[f"{other}_impulse_x"] == pytest.approx(lam[0], abs=1e-9 * scale)
+            assert ev.data[f"{other}_impulse_y"] == pytest.approx(lam[1], abs=1e-9 * scale)
+            assert ev.data["impulse_y"] == pytest.approx(lam[2], rel=1e-9)
+        else:            # the struck point alone; the other left
+            assert ev.phase_after in ("flight", "heel" if struck == "heel" else "stance")
+            assert ev.data[f"{other}_impulse_y"] == 0.0
+            assert ev.data[f"{struck}_impulse_x"] == pytest.approx(lam[0], abs=1e-9 * scale)
+            assert ev.data["impulse_y"] == pytest.approx(lam[1], rel=1e-9)
         # the rates just after (the next sample, at the same instant) are Pinocchio's
         assert tr.t[i + 1] == pytest.approx(ev.t, abs=1e-12)
         np.testing.assert_allclose(tr.omega[i + 1][1:] - tr.omega[i + 1][0],
@@ -76,27 +99,22 @@ def test_heel_strike_impulses_match_pinocchio(run):
                                    atol=1e-8 * (1 + np.abs(omega_plus).max()))
 
 
-def test_a_pulling_tip_is_reported(run):
+def test_no_impact_needs_a_pulling_ground(run):
+    """The audit's case: paper's heel strike would have needed the pinned tip pulled down
+    (by 1.21 mN s); solved over both points, the tip leaves instead and the foot pivots on
+    its heel, rising at about 0.1 m/s; humanoid4's tip pushes, so its foot lands flat."""
     case, robot, tr = run
-    strikes = [e.data for e in tr.events if e.kind == "heel_strike"]
-    tips = [d["tip_impulse_y"] for d in strikes]
-    pulls = [v for v in tr.validity if v.kind == "impact_pulls"]
-    friction = [v for v in tr.validity if v.kind == "impact_friction"]
-    if robot.name == "paper":
-        # the audit's numbers: about -1.2 mN s against a heel impulse of 31-38 mN s
-        assert min(tips) < -5e-4, tips
-        assert pulls and pulls[0].worst == pytest.approx(-min(tips), rel=1e-12)
-        assert pulls[0].impacts == sum(t < -validity.TOL for t in tips)
-        assert "impact pulls" in tr.validity_line
-    else:
-        # humanoid4: the tip pushes, and almost all of the foot's tangential impulse is at
-        # the tip (the heel strike's impulse at the heel is normal); the foot's impulse is
-        # within the cone only counted over both points, as a rigid foot takes it
-        assert min(tips) > 0.0, tips
-        assert not pulls and not friction, tr.validity_line
-        d = strikes[0]
-        assert abs(d["tip_impulse_x"]) > 0.8 * d["tip_impulse_y"]
-        assert abs(d["tip_impulse_x"]) <= 0.8 * (d["tip_impulse_y"] + d["impulse_y"])
+    assert not [v for v in tr.validity if v.kind in ("impact_pulls", "impact_friction")], \
+        tr.validity_line
+    first = next(e for e in tr.events if e.kind == "heel_strike")
+    if robot.name == "paper" and case == "paper default":
+        assert first.phase_after == "heel"
+        i = int(np.searchsorted(tr.t, first.t)) + 1
+        assert tr.phase[i] == "heel"
+        assert 0.05 < tr.foot_vel[i, 1] < 0.2      # the tip rises (the audit: 93-124 mm/s)
+    if robot.name == "humanoid4":
+        assert first.phase_after == "flat"
+        assert first.data["tip_impulse_y"] > 0.0
 
 
 def _traj_with(events):
@@ -108,7 +126,9 @@ def _traj_with(events):
 @pytest.mark.parametrize("kind,keys", [("touchdown", ("impulse_x", "impulse_y", None)),
                                        ("bounce", ("impulse_x", "impulse_y", None)),
                                        ("heel_strike", ("tip_impulse_x", "tip_impulse_y",
-                                                        "impulse_y"))])
+                                                        "impulse_y")),
+                                       ("tip_strike", ("heel_impulse_x", "heel_impulse_y",
+                                                       "impulse_y"))])
 def test_impact_checks_sign_and_cone(kind, keys):
     x, y, heel = keys
 

@@ -1,6 +1,7 @@
 """A whole jump as one hybrid system of the event-locating integrator (:mod:`.dopri`).
 
-Phases (``FLIGHT``, ``STANCE``, ``FLAT``, ``SLIDE``) share one state vector and one right-hand side;
+Phases (``FLIGHT``, ``STANCE``, ``FLAT``, ``SLIDE``, ``HEEL``) share one state vector and one
+right-hand side;
 the phase lives in the parameters and the resets switch it. Everything inside the loop is
 compiled: the contact dynamics of each phase (:func:`.chain.chain_terms`), the built-in
 control laws (:func:`.closed_loop.control_law`, the one definition) on the controller's
@@ -13,8 +14,8 @@ State y (length 2n + m R + 4 + m + 4):
 ``s`` (n)      theta_1, q_1..q_{n-1}  (the base-first order of :mod:`jumpbot.state`)
 ``sd`` (n)     their rates
 ``W`` (m R)    the hybrid controller's adaptive weights
-``X, Xd`` (4)  the phase's base point: the COM in flight and slide, the foot tip (fixed) in
-               stance and flat
+``X, Xd`` (4)  the phase's base point: the COM in flight, slide and heel, the foot tip (fixed)
+               in stance and flat
 ``E`` (m + 4)  the energy bookkeeping: each servo's work (integral of tau qd), the joint
                friction loss, the impact losses (added by the resets), the stops' damper
                loss, the ground's sliding-friction loss at the foot tip (slide phases)
@@ -22,7 +23,8 @@ State y (length 2n + m R + 4 + m + 4):
 Equations (the paper's eq. 5 in flight, eq. 10 in stance, in s coordinates as in
 :mod:`.closed_loop`): flight uses the inertia coefficients about the COM with no gravity
 term (the COM falls freely, X'' = (0, -g)); stance those about the foot tip with gravity,
-theta_1 free; flat the same with theta_1 held. In contact the ground force is
+theta_1 free; flat the same with theta_1 held; heel (the foot pivoting on its heel, the tip
+in the air) the flight equations with the heel held (:func:`_heel_accelerations`). In contact the ground force is
 F = m (c'' + g e_y) with c'' = sum_j rho_j (alpha_j u'(psi_j) - omega_j^2 u(psi_j)), and
 the ground's torque on the flat foot about the tip is the residual of the theta_1 row,
 tau_ground = (M_s s'')_0 + b_s0; the centre of pressure lies tau_ground / F_y from the tip.
@@ -43,16 +45,19 @@ Guards (all non-terminal; a reset that ends the run returns 1):
 =====  ==================================  =========  =========================================
 index  value                               phases     event
 =====  ==================================  =========  =========================================
-0      foot tip height                     flight     touchdown: impact, then bounce or stance
-1..n   height of the end of link j         all        j = 1 in stance: heel strike (-> flat);
-                                                      otherwise ``fell`` (terminal)
+0      foot tip height                     flight,    flight: touchdown (impact, then bounce
+                                           heel       or stance); heel: tip strike (two-point)
+1..n   height of the end of link j         all        j = 1 in stance or flight: heel strike
+                                                      (two-point); otherwise ``fell`` (terminal)
 n+1    normal force F_y                    contact    lift-off (-> flight)
-n+2    mu F_y - |F_x| (while F_y >=     stance,    stance: ``slide``; flat: ``slip``
-       the slip floor)                     flat       (terminal), with mu given
+n+2    mu F_y - |F_x| (while F_y >=     stance,    stance: ``slide``; flat and heel: ``slip``
+       the slip floor)                     flat, heel (terminal), with mu given
 n+2    -sigma v_tip,x                      slide      ``stick``: the tip stops (-> stance)
 n+3    tau_ground cos(theta_1) (= xi F_y)  flat       the centre of pressure at the tip: the
                                                       foot rolls onto its tip (-> stance)
-n+4    l_1 F_y - tau_ground cos(theta_1)   flat       ... at the far end: ``tipped`` (terminal)
+n+4    l_1 F_y - tau_ground cos(theta_1)   flat       ... at the heel: the foot rolls onto its
+                                                      heel (-> heel; a sliding flat foot:
+                                                      ``tipped``, terminal)
 n+5    COM vertical velocity               flight     apex
 n+6..  the reference program's triggers    all        the next segment starts
 =====  ==================================  =========  =========================================
@@ -89,9 +94,25 @@ COM with the ground force at the tip and the tip's height held at 0
 tip stopping (``stick``, back to stance if the cone then holds). A flat foot that leaves
 the cone still ends the run (``slip``).
 
-Heel strike (stance, the far end of link 1 reaching the ground): an impulse at that end
-along the normal reverses its normal velocity times e (the pinned tip takes the rest);
-below ``zeno_speed`` (or e = 0) the foot is flat (theta_1 set to the nearest of 0 and pi).
+Two-point impacts (:func:`_two_point`): the heel (link 1's far end) striking in stance or
+first in flight, and the tip striking while the foot pivots on its heel. Solved as the
+complementarity problem over the foot's two points, on the chain as a free body (the
+velocities v = (c', omega), mass matrix blockdiag(m, m, M), D lam = target - J v with
+D = J M^-1 J^T): the struck point's normal velocity becomes -e times its own (Newton's
+restitution; e = 0 below ``zeno_speed``), a point on the ground sticks, and no normal
+impulse is negative. First both points held (the other point stopped); if that would need
+the ground to pull the other point, the struck point alone takes the impulse and the other
+leaves (with D positive definite the problem has one solution, so the other point's normal
+velocity then comes out >= 0). The phase after says which points stay: flat (both, at
+rest, theta_1 set to the nearest of 0 and pi), stance or heel (the struck point pivots, the
+other bounced or rising), flight (the struck point bounced, the other left). Logged with
+every impulse; :mod:`jumpbot.sim.validity` checks their cone.
+
+Heel (the foot on its heel, the tip in the air): the flight equations about the COM with
+the heel held on the ground by a force F (:func:`_heel_accelerations`), the base point the
+COM; it ends by lift-off (F_y = 0), by the tip striking (a two-point impact), or by the
+heel leaving the friction cone (``slip``, terminal, as for the flat foot). The controller
+uses its stance model there.
 
 Centre-of-pressure limit (a stage's ``cop_margin`` >= 0, ``sc[_COPMARGIN]``): on the flat
 foot the controller's ankle command is limited so that the CoP stays the margin inside both
@@ -144,16 +165,20 @@ from .impact import (
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
-FLIGHT, STANCE, FLAT, SLIDE, FLAT_SLIDE = 0, 1, 2, 3, 4
-PHASES = ("flight", "stance", "flat", "slide", "slide")
+FLIGHT, STANCE, FLAT, SLIDE, FLAT_SLIDE, HEEL = 0, 1, 2, 3, 4, 5
+PHASES = ("flight", "stance", "flat", "slide", "slide", "heel")
+COM_BASED = (FLIGHT, SLIDE, FLAT_SLIDE, HEEL)
+"""The phases whose base point X is the COM (the others': the foot tip, fixed)."""
 FRICTIONLESS, STICKING = 0, 1
 
 # event kinds of the log
 (EV_TOUCHDOWN, EV_BOUNCE, EV_ZENO, EV_LIFTOFF, EV_HEEL, EV_ROLL, EV_APEX, EV_FELL, EV_TIPPED,
- EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED, EV_STICK, EV_SLIDE) = range(15)
+ EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED, EV_STICK, EV_SLIDE, EV_TIPSTRIKE) = range(16)
 EVENT_KINDS = ("touchdown", "bounce", "zeno", "liftoff", "heel_strike", "roll", "apex", "fell",
                "tipped", "slip", "program", "friction_fallback", "impact_failed", "stick",
-               "slide")
+               "slide", "tip_strike")
+# the rows of the foot's point velocities (_foot_rows)
+TIP_X, TIP_Y, HEEL_X, HEEL_Y = 0, 1, 2, 3
 # the program's events (kernels/references.py EVENTS), as plain ints for the compiled code
 PE_LIFTOFF, PE_TOUCHDOWN, PE_LANDING, PE_APEX, PE_FLAT = (
     refs.EVENTS[k] for k in ("liftoff", "touchdown", "landing", "apex", "flat"))
@@ -234,8 +259,8 @@ def _sliding(ph):
 
 @nb.njit(inline="always", **_JIT)
 def _com_based(ph):
-    """The base point X is the COM (flight, the slides), else the pinned foot tip."""
-    return ph == FLIGHT or ph == SLIDE or ph == FLAT_SLIDE
+    """The base point X is the COM (flight, the slides, the heel), else the pinned foot tip."""
+    return ph == FLIGHT or ph == SLIDE or ph == FLAT_SLIDE or ph == HEEL
 
 
 @nb.njit(inline="always", **_JIT)
@@ -324,7 +349,7 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     lo = cints[I_LO]
     if ph == FLIGHT:
         terms_into(s, sd, pm[_KFLIGHT], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
-    elif not _sliding(ph):
+    elif not _sliding(ph) and ph != HEEL:
         terms_into(s, sd, pm[_KSTANCE], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
     if sc[_COPMARGIN] >= 0.0 and ph == FLAT:
         _limit_cop(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, rest[o:])
@@ -338,8 +363,11 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     Fslide = 0.0
     p_slide = 0.0
     tg = 0.0
+    Fheel_x = 0.0
     if _sliding(ph):
         Fslide, tg = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == FLAT_SLIDE)
+    elif ph == HEEL:
+        Fheel_x, Fslide = _heel_accelerations(s, sd, tnet, P, sdd, rest[o:])
     else:
         # with the foot held (lo = 1) tg is the ground's torque on it: the theta_1 row's residual
         tg = plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd)
@@ -357,24 +385,25 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
         dy[oX + 1] = y[oX + 3]
         dy[oX + 2] = 0.0
         dy[oX + 3] = -sc[_G]
-    elif _sliding(ph):
+    elif _sliding(ph) or ph == HEEL:
         Fy = Fslide
-        Fx = sc[_SIGMA] * sc[_MU] * Fy
+        Fx = Fheel_x if ph == HEEL else sc[_SIGMA] * sc[_MU] * Fy
         dy[oX] = y[oX + 2]
         dy[oX + 1] = y[oX + 3]
         dy[oX + 2] = Fx / sc[_MASS]
         dy[oX + 3] = Fy / sc[_MASS] - sc[_G]
-        # the friction's power at the sliding tip:
-        # v_tip = v_cm + sum_j rho_j omega_j (sin, -cos)(theta_j + phi_j)
-        rho, phi = pv[_RHO], pv[_PHI]
-        th = 0.0
-        om = 0.0
-        vt = y[oX + 2]
-        for j in range(n):
-            th += s[j]
-            om += sd[j]
-            vt += rho[j] * np.sin(th + phi[j]) * om
-        p_slide = -Fx * vt
+        if ph != HEEL:
+            # the friction's power at the sliding tip:
+            # v_tip = v_cm + sum_j rho_j omega_j (sin, -cos)(theta_j + phi_j)
+            rho, phi = pv[_RHO], pv[_PHI]
+            th = 0.0
+            om = 0.0
+            vt = y[oX + 2]
+            for j in range(n):
+                th += s[j]
+                om += sd[j]
+                vt += rho[j] * np.sin(th + phi[j]) * om
+            p_slide = -Fx * vt
     else:
         for k in range(4):
             dy[oX + k] = 0.0
@@ -551,6 +580,88 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     return Fy, tg
 
 
+@nb.njit(**_JIT)
+def _heel_accelerations(s, sd, tnet, P, sdd, w):
+    """The foot pivoting on its heel (link 1's far end P_2 held on the ground, the tip free):
+    the flight equations about the COM (eq. 5) with the ground force F at the heel, whose
+    acceleration is held at zero. The heel lies at c - sum_j rho_j u(psi_j) + l_1 u(theta_1)
+    (psi_j = theta_j + phi_j, see _RHO), so with its velocity J v (v = (c', omega)):
+    M alpha = r + F_x j_x + F_y j_y, j_x,j = rho_j sin psi_j - [j = 1] l_1 sin theta_1,
+    j_y,j = -rho_j cos psi_j + [j = 1] l_1 cos theta_1; m c'' = F - m g e_y; and
+    c'' + (j_x, j_y) . alpha + h = 0, h = sum_j rho_j omega_j^2 u(psi_j) - l_1 omega_1^2
+    u(theta_1): a 2 x 2 system in F (the Delassus matrix 1/m + j^T M^-1 j, symmetric
+    positive definite). Fills sdd, returns (F_x, F_y)."""
+    pm, pv = P.plant_mats, P.plant_vecs
+    sc = pv[_SC]
+    n = s.shape[0]
+    nn = n * n
+    th = w[0:n]
+    om = w[n:2 * n]
+    r = w[2 * n:3 * n]
+    jx = w[3 * n:4 * n]
+    c = w[4 * n:5 * n]
+    sn = w[5 * n:6 * n]
+    tz = w[6 * n:7 * n]
+    M = w[7 * n:7 * n + nn]
+    jy = w[7 * n + nn:8 * n + nn]
+    ax = w[8 * n + nn:9 * n + nn]
+    ay = w[9 * n + nn:10 * n + nn]
+    th[0] = s[0]
+    om[0] = sd[0]
+    for i in range(1, n):
+        th[i] = th[i - 1] + s[i]
+        om[i] = om[i - 1] + sd[i]
+    for i in range(n - 1):
+        tz[i] = tnet[i]
+    tz[n - 1] = 0.0
+    chain_terms_into(th, om, tz, 0.0, pm[_KFLIGHT], pv[_I], pv[_ZEROS], M.reshape((n, n)), r,
+                     c, sn)
+    rho, phi, l1 = pv[_RHO], pv[_PHI], pv[_L][0]
+    hx = 0.0
+    hy = 0.0
+    for j in range(n):
+        cp = np.cos(th[j] + phi[j])
+        sp = np.sin(th[j] + phi[j])
+        jx[j] = rho[j] * sp
+        jy[j] = -rho[j] * cp
+        hx += rho[j] * om[j] * om[j] * cp
+        hy += rho[j] * om[j] * om[j] * sp
+    c1 = np.cos(th[0])
+    s1 = np.sin(th[0])
+    jx[0] -= l1 * s1
+    jy[0] += l1 * c1
+    hx -= l1 * om[0] * om[0] * c1
+    hy -= l1 * om[0] * om[0] * s1
+    for j in range(n):
+        ax[j] = jx[j]
+        ay[j] = jy[j]
+    cholesky_factor(M, 0, n, 0)
+    cholesky_substitute(M, 0, n, r, 0, 1, 0)    # a0 = M^-1 r
+    cholesky_substitute(M, 0, n, ax, 0, 1, 0)   # M^-1 j_x
+    cholesky_substitute(M, 0, n, ay, 0, 1, 0)   # M^-1 j_y
+    inv_m = 1.0 / sc[_MASS]
+    dxx = inv_m
+    dxy = 0.0
+    dyy = inv_m
+    bx = -hx
+    by = sc[_G] - hy
+    for j in range(n):
+        dxx += jx[j] * ax[j]
+        dxy += jx[j] * ay[j]
+        dyy += jy[j] * ay[j]
+        bx -= jx[j] * r[j]
+        by -= jy[j] * r[j]
+    det = dxx * dyy - dxy * dxy
+    Fx = (dyy * bx - dxy * by) / det
+    Fy = (dxx * by - dxy * bx) / det
+    prev = 0.0
+    for j in range(n):
+        al = r[j] + Fx * ax[j] + Fy * ay[j]
+        sdd[j] = al - prev
+        prev = al
+    return Fx, Fy
+
+
 evaluate = rhs = nb.njit(_SIG, **_JIT)(evaluate)
 """The system's right-hand side (kernels/dopri.py): :func:`evaluate` itself."""
 
@@ -603,12 +714,12 @@ def guard(t, y, g, P, f):
     _angles(y, n, ph, sc[_FLATANGLE], th, om)
     _tip(y, P, th, om, tip)
     _, oX, _ = _offsets(n, pints[_R])
-    g[0] = tip[1] + GROUND_SKIN if ph == FLIGHT else 1.0
+    g[0] = tip[1] + GROUND_SKIN if (ph == FLIGHT or ph == HEEL) else 1.0
     L = pv[_L]
     h = tip[1]
     for j in range(n):
         h += L[j] * np.sin(th[j])
-        g[1 + j] = 1.0 if (_held(ph) and j == 0) else h + GROUND_SKIN
+        g[1 + j] = 1.0 if ((_held(ph) or ph == HEEL) and j == 0) else h + GROUND_SKIN
     for k in range(n + 1, n + 6):
         g[k] = 1.0
     if _sliding(ph):
@@ -621,6 +732,14 @@ def guard(t, y, g, P, f):
             xi = aux[8 * m + n + 2] * np.cos(th[0])
             g[n + 3] = xi
             g[n + 4] = L[0] * Fy - xi
+    elif ph == HEEL:
+        if not _memo_hit(t, y, P):
+            f(t, y, scr[:ny], P)
+        Fx = aux[8 * m + n]
+        Fy = aux[8 * m + n + 1]
+        g[n + 1] = Fy
+        if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR]:
+            g[n + 2] = sc[_MU] * Fy - abs(Fx)
     elif ph != FLIGHT:
         if not _memo_hit(t, y, P):
             f(t, y, scr[:ny], P)
@@ -877,72 +996,224 @@ def _touchdown(t, y, P, f):
 
 
 @nb.njit(**_JIT)
-def _heel_strike(t, y, P):
-    """Link 1's far end reaches the ground in stance: an impulse along the normal there.
+def _foot_rows(th, P, J):
+    """J (4, n + 2): the velocities of the foot tip (rows TIP_X, TIP_Y) and of the heel
+    (HEEL_X, HEEL_Y) in terms of the chain's free-body velocities v = (c_x', c_y', omega_1 ..
+    omega_n) (absolute rates): tip = c - sum_j rho_j u(psi_j), heel = tip + l_1 u(theta_1)."""
+    pv = P.plant_vecs
+    n = th.shape[0]
+    rho, phi, l1 = pv[_RHO], pv[_PHI], pv[_L][0]
+    for a in range(4):
+        for k in range(n + 2):
+            J[a, k] = 0.0
+    J[TIP_X, 0] = 1.0
+    J[TIP_Y, 1] = 1.0
+    J[HEEL_X, 0] = 1.0
+    J[HEEL_Y, 1] = 1.0
+    for j in range(n):
+        J[TIP_X, 2 + j] = rho[j] * np.sin(th[j] + phi[j])
+        J[TIP_Y, 2 + j] = -rho[j] * np.cos(th[j] + phi[j])
+        J[HEEL_X, 2 + j] = J[TIP_X, 2 + j]
+        J[HEEL_Y, 2 + j] = J[TIP_Y, 2 + j]
+    J[HEEL_X, 2] -= l1 * np.sin(th[0])
+    J[HEEL_Y, 2] += l1 * np.cos(th[0])
 
-    The tip stays pinned, so it takes an impulse too: the change of the linear momentum less
-    the heel's, p_tip = M dv_cm - lam e_y (v_cm relative to the pinned tip). It is logged
-    (``tip_impulse_x``, ``tip_impulse_y``) so that a tip the ground would have to pull
-    (p_tip,y < 0) is reported by :mod:`jumpbot.sim.validity`."""
-    pm, pv, pints, scr = P.plant_mats, P.plant_vecs, P.plant_ints, P.scratch
+
+@nb.njit(**_JIT)
+def _foot_impulse(th, om, vc, P, rows, target, lam, om_out, vc_out):
+    """The impulse on the foot's points that sets the point velocities ``rows`` (TIP_X ..
+    HEEL_Y, k of them) to ``target``, the chain a free body at angles th, rates om (absolute)
+    and COM velocity vc: with the free body's mass matrix blockdiag(m, m, M(theta)) (eq. 5's
+    rotational one about the COM), D lam = target - J v with D = J M^-1 J^T, and
+    v+ = v + M^-1 J^T lam. Fills lam (k, N s along the rows), om_out and vc_out; returns
+    the kinetic energy lost (J). Allocates: impacts are rare."""
+    pm, pv = P.plant_mats, P.plant_vecs
+    n = th.shape[0]
+    k = rows.shape[0]
+    mass = pv[_SC][_MASS]
+    J = np.empty((4, n + 2))
+    _foot_rows(th, P, J)
+    M = np.empty((n, n))
+    r = np.empty(n)
+    cc = np.empty(n)
+    ss = np.empty(n)
+    chain_terms_into(th, om, np.zeros(n), 0.0, pm[_KFLIGHT], pv[_I], pv[_ZEROS], M, r, cc, ss)
+    ke_before = 0.5 * mass * (vc[0] ** 2 + vc[1] ** 2)
+    for i in range(n):
+        for j in range(n):
+            ke_before += 0.5 * om[i] * M[i, j] * om[j]
+    Mf = M.copy().reshape(n * n)
+    cholesky_factor(Mf, 0, n, 0)
+    A = np.empty((k, n + 2))        # row a: M^-1 J_a^T
+    x = np.empty(n)
+    for a in range(k):
+        A[a, 0] = J[rows[a], 0] / mass
+        A[a, 1] = J[rows[a], 1] / mass
+        for j in range(n):
+            x[j] = J[rows[a], 2 + j]
+        cholesky_substitute(Mf, 0, n, x, 0, 1, 0)
+        for j in range(n):
+            A[a, 2 + j] = x[j]
+    D = np.empty(k * k)
+    for a in range(k):
+        v = J[rows[a], 0] * vc[0] + J[rows[a], 1] * vc[1]
+        for j in range(n):
+            v += J[rows[a], 2 + j] * om[j]
+        lam[a] = target[a] - v
+        for b in range(k):
+            d = 0.0
+            for q in range(n + 2):
+                d += J[rows[a], q] * A[b, q]
+            D[a * k + b] = d
+    cholesky_factor(D, 0, k, 0)
+    cholesky_substitute(D, 0, k, lam, 0, 1, 0)
+    vc_out[0] = vc[0]
+    vc_out[1] = vc[1]
+    for j in range(n):
+        om_out[j] = om[j]
+    for a in range(k):
+        vc_out[0] += A[a, 0] * lam[a]
+        vc_out[1] += A[a, 1] * lam[a]
+        for j in range(n):
+            om_out[j] += A[a, 2 + j] * lam[a]
+    ke_after = 0.5 * mass * (vc_out[0] ** 2 + vc_out[1] ** 2)
+    for i in range(n):
+        for j in range(n):
+            ke_after += 0.5 * om_out[i] * M[i, j] * om_out[j]
+    return ke_before - ke_after
+
+
+@nb.njit(**_JIT)
+def _log7(P, t, kind, before, after, a0, a1, a2, a3, a4, a5, a6):
+    """:func:`_log` with a seventh number, in the row's last column."""
+    k = P.plant_ints[_NLOG]
+    _log(P, t, kind, before, after, a0, a1, a2, a3, a4, a5)
+    if P.plant_ints[_NLOG] > k:
+        P.log[k, 10] = a6
+
+
+@nb.njit(**_JIT)
+def _apply_impact(t, y, P, after, om2, vc2, loss):
+    """The rates after an impact (absolute om2, COM velocity vc2) put in y, in the base point
+    of the phase ``after`` (the COM, or the tip at rest), and the loss booked."""
+    pints, scr = P.plant_ints, P.scratch
     n = pints[_N]
-    m = n - 1
     ny = y.shape[0]
+    _, oX, oE = _offsets(n, pints[_R])
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
+    _angles(y, n, pints[_PHASE], P.plant_vecs[_SC][_FLATANGLE], th, om)
+    _com_from_tip(y, P, th, om)   # the COM's position (the base point of a tip phase)
+    _set_rates(y, n, om2)
+    y[oX + 2] = vc2[0]
+    y[oX + 3] = vc2[1]
+    pints[_PHASE] = FLIGHT
+    if not _com_based(after):      # the tip, pinned, becomes the base point
+        _tip(y, P, th, om2, tip)
+        y[oX] = tip[0]
+        y[oX + 1] = 0.0
+        y[oX + 2] = 0.0
+        y[oX + 3] = 0.0
+    pints[_PHASE] = after
+    y[oE + n] += loss              # the impact losses' slot (E's m + 1)
+
+
+@nb.njit(**_JIT)
+def _two_point(t, y, P, struck, kind):
+    """An impact of the foot on the ground at its point ``struck`` (0: the tip, 1: the heel)
+    while the other point is on the ground (held, or at rest on it: ``other_down``) or in
+    the air. Unilateral over the two points (issue: the ground pushes, never pulls):
+
+    1. both held: the other point's x and y stopped, the struck point's normal velocity
+       -e times its own (Newton's restitution; e = 0 below ``zeno_speed``); kept when both
+       normal impulses are >= 0;
+    2. else the struck point alone: its x stopped and its normal velocity -e times its own;
+       the other point then leaves (its normal velocity after comes out >= 0: with the
+       Delassus matrix positive definite, the complementarity problem has one solution).
+
+    Friction: the points in contact stick (their tangential velocity stopped); the
+    validity record checks the tangential impulse against mu times the normal ones.
+    The phase after: flat (both at rest on the ground), the struck point pivoting (stance
+    on the tip, heel on the heel) with the other rising or bouncing, or flight (the struck
+    point bounced, the other left). Logged as ``kind`` (heel_strike, tip_strike) with the
+    struck point's normal impulse, the loss, its normal velocity before and after, the
+    other point's (x, y) impulses and the struck point's tangential impulse."""
+    pv, pints = P.plant_vecs, P.plant_ints
+    n = pints[_N]
     sc = pv[_SC]
     e = sc[_E]
-    _, oX, oE = _offsets(n, pints[_R])
-    J = pv[_L][0] * np.cos(y[0])     # d(height of the far end)/d theta_1
-    vh = J * y[n]
-    if not vh < 0.0:
+    ph = pints[_PHASE]
+    th = np.empty(n)
+    om = np.empty(n)
+    _angles(y, n, ph, sc[_FLATANGLE], th, om)
+    ytmp = y.copy()
+    _com_from_tip(ytmp, P, th, om)
+    _, oX, _ = _offsets(n, pints[_R])
+    vc = np.array([ytmp[oX + 2], ytmp[oX + 3]])
+    J = np.empty((4, n + 2))
+    _foot_rows(th, P, J)
+    sx, sy = (TIP_X, TIP_Y) if struck == 0 else (HEEL_X, HEEL_Y)
+    ox, oy = (HEEL_X, HEEL_Y) if struck == 0 else (TIP_X, TIP_Y)
+    vn = J[sy, 0] * vc[0] + J[sy, 1] * vc[1]
+    vo = J[oy, 0] * vc[0] + J[oy, 1] * vc[1]
+    for j in range(n):
+        vn += J[sy, 2 + j] * om[j]
+        vo += J[oy, 2 + j] * om[j]
+    if not vn < 0.0:
         return 0
-    o = 3 * ny
-    s = scr[o:o + n]
-    sd = scr[o + n:o + 2 * n]
-    x = scr[o + 2 * n:o + 3 * n]
-    bq = scr[o + 3 * n:o + 4 * n - 1]
-    bs = scr[o + 4 * n:o + 5 * n]
-    Mq = scr[o + 5 * n:o + 5 * n + m * m].reshape((m, m))
-    o2 = o + 5 * n + m * m
-    Ms = scr[o2:o2 + n * n].reshape((n, n))
-    w = scr[o2 + n * n:]
-    for i in range(n):
-        s[i] = y[i]
-        sd[i] = y[n + i]
-        x[i] = 0.0
-    terms_into(s, sd, pm[_KSTANCE], pv[_I], pv[_GB], 0, Mq, bq, Ms, bs, w)
-    x[0] = 1.0
-    cholesky_solve(Ms, x, 0)                 # x = Ms^-1 e_1
-    a = J * J * x[0]
-    rebound = e * abs(vh)
-    ee = e if rebound > sc[_ZENO] else 0.0
-    lam = -(1.0 + ee) * vh / a
-    rho, phi = pv[_RHO], pv[_PHI]
-    th = 0.0
-    dom = 0.0
-    dvx = 0.0
-    dvy = 0.0
-    for i in range(n):
-        y[n + i] += x[i] * J * lam
-        th += s[i]
-        dom += x[i] * J * lam            # the change of link i's absolute rate
-        dvx -= rho[i] * np.sin(th + phi[i]) * dom
-        dvy += rho[i] * np.cos(th + phi[i]) * dom
-    ptx = sc[_MASS] * dvx
-    pty = sc[_MASS] * dvy - lam
-    vh_plus = -ee * vh
-    dke = 0.5 * lam * (vh + vh_plus)     # the impulse's work (<= 0)
-    y[oE + m + 1] -= dke
+    ee = e if e * abs(vn) > sc[_ZENO] else 0.0
+    om2 = np.empty(n)
+    vc2 = np.empty(2)
+    # 1. both points held: the other point's x and y, the struck point's y
+    other_down = ph == STANCE or ph == HEEL
+    if other_down:
+        lam = np.empty(3)
+        loss = _foot_impulse(th, om, vc, P, np.array([ox, oy, sy]),
+                             np.array([0.0, 0.0, -ee * vn]), lam, om2, vc2)
+        slow = abs(vn) <= sc[_ZENO]
+        if slow or (lam[1] >= 0.0 and lam[2] >= 0.0):
+            if ee > 0.0:   # the struck point bounces; the other stays
+                _apply_impact(t, y, P, ph, om2, vc2, loss)
+                _log7(P, t, kind, ph, ph, lam[2], loss, vn, -ee * vn, lam[0], lam[1], 0.0)
+                return 0
+            # both at rest on the ground: flat (theta_1 the nearest of 0 and pi)
+            _apply_impact(t, y, P, FLAT, om2, vc2, loss)
+            flat = np.pi * np.floor(y[0] / np.pi + 0.5)
+            y[0] = flat
+            y[n] = 0.0
+            sc[_FLATANGLE] = flat
+            if slow and not (lam[1] >= 0.0 and lam[2] >= 0.0):
+                # the rocking's end: alternate one-point impacts, each pushing, slower than
+                # zeno_speed; taken to its limit, the foot at rest on both points (the
+                # plastic two-point map, whose split of the impulse stands for the sum of
+                # the sequence's and is not logged as an impact)
+                _log(P, t, EV_ZENO, ph, FLAT, 0.0, t, abs(vn), 0.0, 0.0, 0.0)
+            else:
+                _log7(P, t, kind, ph, FLAT, lam[2], loss, vn, 0.0, lam[0], lam[1], 0.0)
+            _fire(P, PE_FLAT, t, FLAT, y)
+            return 0
+    # 2. the struck point alone; the other leaves (or was in the air)
+    lam = np.empty(2)
+    loss = _foot_impulse(th, om, vc, P, np.array([sx, sy]), np.array([0.0, -ee * vn]), lam,
+                         om2, vc2)
     if ee > 0.0:
-        _log(P, t, EV_HEEL, STANCE, STANCE, lam, -dke, vh, vh_plus, ptx, pty)
-        return 0
-    flat = np.pi * np.floor(y[0] / np.pi + 0.5)
-    y[0] = flat
-    y[n] = 0.0
-    sc[_FLATANGLE] = flat
-    pints[_PHASE] = FLAT
-    _log(P, t, EV_HEEL, STANCE, FLAT, lam, -dke, vh, vh_plus, ptx, pty)
-    _fire(P, PE_FLAT, t, FLAT, y)
+        after = FLIGHT
+    else:
+        after = STANCE if struck == 0 else HEEL
+    _apply_impact(t, y, P, after, om2, vc2, loss)
+    _log7(P, t, kind, ph, after, lam[1], loss, vn, -ee * vn, 0.0, 0.0, lam[0])
     return 0
+
+
+@nb.njit(**_JIT)
+def _heel_strike(t, y, P):
+    """Link 1's far end (the heel) reaches the ground in stance, or first in flight: the
+    two-point impact of :func:`_two_point` at the heel. Logged as ``heel_strike``: the heel's
+    normal impulse, the loss, its normal velocity before and after, the tip's (x, y)
+    impulses (zero when the tip was not held) and the heel's tangential impulse; the phase
+    after says which points stay."""
+    return _two_point(t, y, P, 1, EV_HEEL)
 
 
 @nb.njit(**_JIT)
@@ -1094,10 +1365,19 @@ def _entry_check(t, y, P, f):
         f(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
+        if Fy < 0.0 and ph == FLAT:
+            if _rest_contact(t, y, P, f) == FLIGHT:
+                return 0
+            continue
         if Fy < 0.0:
             _liftoff(t, y, P)
             return 0
         if ph == SLIDE:
+            return 0
+        if ph == HEEL:
+            if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] and abs(Fx) > sc[_MU] * Fy:
+                _log(P, t, EV_SLIP, ph, ph, Fx, Fy, sc[_MU], 0.0, 0.0, 0.0)
+                return 1
             return 0
         if ph != FLAT_SLIDE and sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] \
                 and abs(Fx) > sc[_MU] * Fy:
@@ -1115,10 +1395,95 @@ def _entry_check(t, y, P, f):
                 _stick(t, y, P)   # the tip at rest slides neither way: it sticks
             continue
         if xi > pv[_L][0] * Fy:
+            if ph == FLAT:
+                _roll_to_heel(t, y, P, xi / Fy)
+                continue
             _log(P, t, EV_TIPPED, ph, ph, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
             return 1
         return 0
     return 0
+
+
+@nb.njit(**_JIT)
+def _foot_normal_acc(y, P):
+    """(tip, heel) vertical accelerations, m/s^2, in the current phase, from the aux of the
+    last evaluation at y: the base point's (the COM's, F / m - g; or the pinned tip's, 0)
+    and the chain's angular accelerations."""
+    pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
+    n = pints[_N]
+    m = n - 1
+    ny = y.shape[0]
+    ph = pints[_PHASE]
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    _angles(y, n, ph, pv[_SC][_FLATANGLE], th, om)
+    rho, phi = pv[_RHO], pv[_PHI]
+    a_tip = 0.0
+    if _com_based(ph):
+        a_tip = aux[8 * m + n + 1] / pv[_SC][_MASS] - pv[_SC][_G]
+        al = 0.0
+        for j in range(n):
+            al += aux[8 * m + j]
+            psi = th[j] + phi[j]
+            a_tip -= rho[j] * (np.cos(psi) * al - np.sin(psi) * om[j] * om[j])
+    al1 = aux[8 * m] if not _held(ph) else 0.0
+    a_heel = a_tip + pv[_L][0] * (np.cos(th[0]) * al1 - np.sin(th[0]) * om[0] * om[0])
+    return a_tip, a_heel
+
+
+@nb.njit(**_JIT)
+def _rest_contact(t, y, P, f):
+    """The flat foot at rest whose two points the ground would both have to pull (F_y < 0
+    with the foot held): the contact set that holds (the complementarity problem at the
+    level of forces), tried in turn: the heel alone (its force >= 0, the tip not pressed
+    into the ground), the tip alone (likewise), else flight. Returns the phase chosen; a
+    roll is logged, a lift-off by :func:`_liftoff`."""
+    pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
+    n = pints[_N]
+    m = n - 1
+    ny = y.shape[0]
+    l1 = pv[_L][0]
+    y[0] = pv[_SC][_FLATANGLE]
+    y[n] = 0.0
+    keep = y.copy()
+    k = pints[_NLOG]
+    _roll_to_heel(t, y, P, l1)           # logged below only if it holds
+    pints[_NLOG] = k
+    f(t, y, scr[:ny], P)
+    a_tip, _ = _foot_normal_acc(y, P)
+    if aux[8 * m + n + 1] >= 0.0 and a_tip >= 0.0:
+        _log(P, t, EV_ROLL, FLAT, HEEL, l1, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return HEEL
+    y[:] = keep
+    pints[_PHASE] = STANCE
+    f(t, y, scr[:ny], P)
+    _, a_heel = _foot_normal_acc(y, P)
+    if aux[8 * m + n + 1] >= 0.0 and a_heel >= 0.0:
+        _log(P, t, EV_ROLL, FLAT, STANCE, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return STANCE
+    y[:] = keep
+    pints[_PHASE] = FLAT
+    _liftoff(t, y, P)
+    return FLIGHT
+
+
+@nb.njit(**_JIT)
+def _roll_to_heel(t, y, P, cop):
+    """Flat -> heel: the centre of pressure reached the heel (or the tip's share of the
+    force went below zero); the foot starts to turn about its heel, the base point becomes
+    the COM."""
+    pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
+    n = pints[_N]
+    ny = y.shape[0]
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    ph = pints[_PHASE]
+    _angles(y, n, ph, pv[_SC][_FLATANGLE], th, om)
+    y[0] = pv[_SC][_FLATANGLE]
+    y[n] = 0.0
+    _com_from_tip(y, P, th, om)
+    pints[_PHASE] = HEEL
+    _log(P, t, EV_ROLL, ph, HEEL, cop, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @nb.njit(_RESET_SIG, **_JIT)
@@ -1131,11 +1496,14 @@ def reset(t, y, i, P, f):
     _, oX, _ = _offsets(n, pints[_R])
     action = 0
     if i == 0:
-        action = _touchdown(t, y, P, f)
+        if ph == HEEL:    # the tip comes down while the heel is on the ground
+            action = _two_point(t, y, P, 0, EV_TIPSTRIKE)
+        else:
+            action = _touchdown(t, y, P, f)
         if action == 0:
             action = _entry_check(t, y, P, f)
     elif i <= n:
-        if ph == STANCE and i == 1:
+        if i == 1 and (ph == STANCE or ph == FLIGHT):
             action = _heel_strike(t, y, P)
             if action == 0:
                 action = _entry_check(t, y, P, f)
@@ -1147,12 +1515,17 @@ def reset(t, y, i, P, f):
     elif i == n + 2:    # friction cone left (stance: slide; flat: the end) or the slide stops
         m = n - 1
         aux = P.aux
-        if _sliding(ph):
-            _stick(t, y, P)
+        if ph == HEEL:    # the heel leaves the friction cone: the end (as a flat foot's)
+            _log(P, t, EV_SLIP, ph, ph, aux[8 * m + n], aux[8 * m + n + 1], pv[_SC][_MU], 0.0,
+                 0.0, 0.0)
+            action = 1
         else:
-            Fx = aux[8 * m + n]
-            _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1], f)
-        action = _entry_check(t, y, P, f)
+            if _sliding(ph):
+                _stick(t, y, P)
+            else:
+                Fx = aux[8 * m + n]
+                _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1], f)
+            action = _entry_check(t, y, P, f)
     elif i == n + 3:    # the centre of pressure at the tip: the foot rolls onto it
         y[0] = sc[_FLATANGLE]
         y[n] = 0.0
@@ -1162,9 +1535,13 @@ def reset(t, y, i, P, f):
         if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA], f):
             _stick(t, y, P)
         action = _entry_check(t, y, P, f)
-    elif i == n + 4:
-        _log(P, t, EV_TIPPED, ph, ph, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
-        action = 1
+    elif i == n + 4:    # ... at the heel: the foot rolls onto it (a sliding one tips: the end)
+        if ph == FLAT:
+            _roll_to_heel(t, y, P, pv[_L][0])
+            action = _entry_check(t, y, P, f)
+        else:
+            _log(P, t, EV_TIPPED, ph, ph, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
+            action = 1
     elif i == n + 5:
         _log(P, t, EV_APEX, FLIGHT, FLIGHT, y[oX], y[oX + 1], 0.0, 0.0, 0.0, 0.0)
         _fire(P, PE_APEX, t, FLIGHT, y)

@@ -382,7 +382,7 @@ def _assemble(robot, true_robot, P, program, t_eval, Y, n_saved, ev_t, ev_y, ev_
     s[flat, 0] = flat_angle[flat]
     sd[flat, 0] = 0.0
     theta, omega = s_to_theta(s), s_to_theta(sd)
-    fl = np.isin(phase_code, (_k.FLIGHT, _k.SLIDE, _k.FLAT_SLIDE))   # the base point: the COM
+    fl = np.isin(phase_code, _k.COM_BASED)   # the base point: the COM
     rel = com_position(true_robot, theta)           # COM relative to the tip
     relv = com_velocity(true_robot, theta, omega)
     com_pos = np.where(fl[:, None], y.X, y.X + rel)
@@ -421,7 +421,9 @@ EVENT_DATA = {"touchdown": ("impulse_x", "impulse_y", "energy_lost", "foot_vy_be
               "zeno": ("bounces", "accumulation_time", "rebound_speed"),
               "liftoff": ("com_x", "com_y", "com_vx", "com_vy"),
               "heel_strike": ("impulse_y", "energy_lost", "heel_vy_before", "heel_vy_after",
-                              "tip_impulse_x", "tip_impulse_y"),
+                              "tip_impulse_x", "tip_impulse_y", "heel_impulse_x"),
+              "tip_strike": ("impulse_y", "energy_lost", "tip_vy_before", "tip_vy_after",
+                             "heel_impulse_x", "heel_impulse_y", "tip_impulse_x"),
               "roll": ("center_of_pressure",),
               "apex": ("com_x", "com_y"),
               "fell": ("point",),

@@ -20,7 +20,11 @@ import numpy as np
 
 from ..errors import InputError
 from ..outputs import atomic_write
-from ..state import PHASES
+from ..state import PHASES as _STATE_PHASES
+
+PHASES = _STATE_PHASES + ("heel",)
+"""The phases of a Trajectory's samples: those of :mod:`jumpbot.state`, and ``heel`` (a
+whole jump's foot pivoting on its heel, the tip in the air: its base point is the COM)."""
 
 __all__ = ["Trajectory", "Event", "Violation", "JumpSummary", "validity_line"]
 
@@ -289,8 +293,8 @@ class Trajectory:
     t : (N,) s
         Sample times, non-decreasing (a time repeats at an event: before and after).
     phase : (N,) str
-        Phase of each sample, one of ``"flight"``, ``"stance"``, ``"flat"``, ``"slide"``
-        (a single str is repeated for every sample).
+        Phase of each sample, one of ``"flight"``, ``"stance"``, ``"flat"``, ``"slide"``,
+        ``"heel"`` (:data:`PHASES`; a single str is repeated for every sample).
     theta, omega : (N, n) rad, rad/s
         Absolute link angles and rates.
     com_pos, com_vel : (N, 2) m, m/s

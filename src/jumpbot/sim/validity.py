@@ -4,7 +4,7 @@ Reads a :class:`~jumpbot.sim.trajectory.Trajectory` and the robot's geometry onl
 
 * ``below_ground`` — a point of the chain (a joint or the top end; the foot tip too in
   flight) lower than ``tol`` below y = 0;
-* ``pulling_ground`` — in contact (flat, stance) the normal force is negative: the ground
+* ``pulling_ground`` — in contact (flat, stance, slide, heel) the normal force is negative: the ground
   would have to pull;
 * ``cop_outside_foot`` — flat foot: the centre of pressure is off the foot (where the
   normal force is positive; where it is not, ``pulling_ground`` speaks);
@@ -12,14 +12,13 @@ Reads a :class:`~jumpbot.sim.trajectory.Trajectory` and the robot's geometry onl
 * ``joint_limits`` — a joint angle outside the robot file's limits;
 * ``servo_saturated`` — the command clipped by the servo limits (not a violation of
   physics, reported because a user wants to know);
-* ``impact_pulls`` — an impact whose impulse at a contact point points into the ground: the
-  ground would have to pull it (the touchdown's impulse at the foot tip, and at a heel
-  strike the pinned tip's impulse, logged as ``tip_impulse_y``);
+* ``impact_pulls`` — an impact whose impulse at a point on the ground points into the
+  ground: the ground would have to pull it (the touchdown's impulse at the foot tip; the
+  two-point impacts' normal impulses at the tip and the heel, :data:`IMPACTS`);
 * ``impact_friction`` — an impact whose tangential impulse exceeds mu times its normal
   impulse, both summed over the points on the ground (only with ``mu`` given; an impact
-  already reported as pulling is not checked again). At a heel strike the tip and the heel
-  are on one rigid foot: the normal impulses at the two are determined (the heel's is
-  ``impulse_y``), but only the sum of the tangential ones is, so the foot's impulse is
+  already reported as pulling is not checked again). On a rigid foot held at both ends
+  only the sum of the two tangential impulses is determined, so the foot's impulse is
   inside the cones if and only if its tangential part is within mu times the two normal
   impulses together.
 
@@ -38,11 +37,13 @@ __all__ = ["Violation", "check", "summary_line"]
 
 TOL = 1e-9  # m, N and N s: below this a number counts as zero
 
-IMPACTS = {"touchdown": ("impulse_x", "impulse_y", None),
-           "bounce": ("impulse_x", "impulse_y", None),
-           "heel_strike": ("tip_impulse_x", "tip_impulse_y", "impulse_y")}
-"""The impact events and their logged impulses, N s: at the foot tip (tangential, normal),
-and at the heel (normal; the heel strike's impulse there is along the normal)."""
+IMPACTS = {"touchdown": (("impulse_x",), ("impulse_y",)),
+           "bounce": (("impulse_x",), ("impulse_y",)),
+           "heel_strike": (("tip_impulse_x", "heel_impulse_x"), ("tip_impulse_y", "impulse_y")),
+           "tip_strike": (("tip_impulse_x", "heel_impulse_x"), ("impulse_y", "heel_impulse_y"))}
+"""The impact events and their logged impulses, N s: the tangential ones (summed over the
+foot's points) and the normal ones (each >= 0); a name an event lacks counts as 0 (a point
+that is not on the ground takes no impulse)."""
 
 
 def _time(t: np.ndarray, flag: np.ndarray) -> float:
@@ -61,13 +62,14 @@ def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) ->
         if flag.any():
             out.append(Violation(kind, float(flag.mean()), _time(t, flag), float(worst), unit))
 
-    contact = np.isin(traj.phase, ("flat", "stance", "slide"))
+    contact = np.isin(traj.phase, ("flat", "stance", "slide", "heel"))
     foot = np.where(np.isfinite(traj.foot_pos), traj.foot_pos, 0.0)
     known = np.all(np.isfinite(traj.foot_pos), axis=1)
     pts = joint_positions(robot, traj.theta, foot)                       # (N, n+1, 2)
-    first = np.where(contact, 1, 0)  # the foot tip is on the ground in contact
+    # the point on the ground in contact (the foot tip; the heel, point 1, in "heel")
+    on = np.where(traj.phase == "heel", 1, np.where(contact, 0, -1))
     y = pts[..., 1]
-    mask = np.arange(robot.n + 1)[None, :] >= first[:, None]
+    mask = np.arange(robot.n + 1)[None, :] != on[:, None]
     depth = np.where(mask, -y, -np.inf).max(axis=1)
     below = known & (depth > tol)
     add("below_ground", below, depth[below].max() if below.any() else 0.0, "m")
@@ -107,13 +109,14 @@ def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) ->
 
 def _impacts(traj: Trajectory, mu: float | None, tol: float) -> list[Violation]:
     """The impact checks: each logged impulse's sign, and its cone with ``mu`` given."""
-    rows = [(e.data.get(ix), e.data.get(iy), e.data.get(ih, 0.0) if ih else 0.0)
+    rows = [(sum(e.data.get(k, 0.0) for k in tangential),
+             min(e.data.get(k, 0.0) for k in normal), sum(e.data.get(k, 0.0) for k in normal))
             for e in getattr(traj, "events", ()) if e.kind in IMPACTS
-            for ix, iy, ih in (IMPACTS[e.kind],)]
-    rows = np.array([r for r in rows if None not in r], dtype=float).reshape(-1, 3)
+            for tangential, normal in (IMPACTS[e.kind],)]
+    rows = np.array(rows, dtype=float).reshape(-1, 3)
     if not len(rows):
         return []
-    px, py, heel = rows[:, 0], rows[:, 1], rows[:, 2]
+    px, normal, total = rows[:, 0], rows[:, 1], rows[:, 2]
     out = []
 
     def add(kind, flag, worst):
@@ -121,11 +124,10 @@ def _impacts(traj: Trajectory, mu: float | None, tol: float) -> list[Violation]:
             out.append(Violation(kind, float(flag.mean()), 0.0, float(worst), "N s",
                                  impacts=int(flag.sum())))
 
-    normal = np.minimum(py, heel)
     pull = normal < -tol
     add("impact_pulls", pull, -normal[pull].min() if pull.any() else 0.0)
     if mu is not None:
-        over = np.abs(px) - mu * (py + heel)
+        over = np.abs(px) - mu * total
         slip = ~pull & (over > tol)    # a pulled impact is reported as such
         add("impact_friction", slip, over[slip].max() if slip.any() else 0.0)
     return out

@@ -52,7 +52,8 @@ __all__ = ["phase_timeline", "com_path", "joint_angles", "torques", "ground_forc
            "gif_frame_times", "gif_speed", "GIF_SHARES", "GIF_EVENT_WIDTH",
            "FORCE_ARROW_COLOR", "VELOCITY_ARROW_COLOR", "figures", "NEEDS_ROBOT"]
 
-PHASE_COLORS = {"flight": "#8ecae6", "stance": "#ffb703", "flat": "#90be6d", "slide": "#e76f51"}
+PHASE_COLORS = {"flight": "#8ecae6", "stance": "#ffb703", "flat": "#90be6d", "slide": "#e76f51",
+                "heel": "#b5838d"}
 """Colour of each phase in every figure (an unknown phase is drawn grey)."""
 _OTHER_COLOR = "0.7"
 

@@ -212,6 +212,8 @@ def viewer_data(traj: Trajectory, robot: Robot, title: str | None = None, *,
     contact = foot.copy()
     flat = (phase == "flat") & np.isfinite(cop)
     contact[flat, 0] += cop[flat]
+    heel = phase == "heel"          # the foot pivoting on its heel: the force acts there
+    contact[heel] = joints[heel, 1]
     in_contact = phase != "flight"
     f_abs = np.hypot(force[:, 0], force[:, 1])
     f_abs = f_abs[in_contact & np.isfinite(f_abs)]
