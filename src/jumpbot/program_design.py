@@ -27,7 +27,7 @@ from .sim.jump import simulate_jump
 from .state import s_to_theta
 
 __all__ = ["default_program", "lands", "stand_posture", "MAX_DESIGN_LINKS", "com_line", "com_height_reference",
-           "landing_stages", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN"]
+           "landing_stages", "landing_failure", "TERMINAL_EVENTS", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN"]
 
 TOE_POINT = 0.02
 """rad: the default program points the toe by this much (the ankle angle less) after the
@@ -180,7 +180,7 @@ def com_height_reference(robot: Robot, heights, durations, foot_angle: float = 0
     grid = np.linspace(heights.max(), heights.min(), 80)
     sol = solve_ivp(lambda h, q: _path_direction(robot, q, foot_angle), (grid[0], grid[-1]),
                     start, t_eval=grid, rtol=1e-10, atol=1e-12)
-    if not sol.success or sol.y.shape[1] != grid.size:
+    if not sol.success or np.atleast_2d(sol.y).shape[1] != grid.size:   # y is [] on an early failure
         raise InputError(f"robot {robot.name!r}: no push-off path from {grid[0]:.4g} m down to "
                          f"{grid[-1]:.4g} m ({sol.message})")
     Q = sol.y.T
@@ -229,17 +229,42 @@ SQUAT_DEPTHS = (1.0, 0.6, 0.4, 0.25)
 """The default program's squats, as fractions of its ``crouch``, deepest first."""
 
 
+TERMINAL_EVENTS = ("fell", "tipped", "slip", "impact_failed")
+"""The events that end a jump before its duration (the run's last event when it ends)."""
+
+
+def landing_failure(robot: Robot, traj) -> str | None:
+    """Why the motion of a jump's Trajectory ``traj`` is not a landing, or None when it is.
+
+    A landing: the run reaches its duration after a real flight (a lift-off, then a
+    touchdown), with the foot flat on the ground and the COM above the foot (between its
+    tip and its heel, along the foot) at the end. The reasons, first that applies: the
+    terminal event (``fell``, ``tipped``, ``slip``, ``impact_failed``) or the run's status,
+    ``no flight`` (no lift-off), ``no touchdown`` (still in flight), ``not flat at the end``,
+    ``COM off the foot``. Reads ``traj.status``, ``events``, ``phase`` and the last sample's
+    COM, foot and foot angle; the physical validity is :func:`jumpbot.landing_rate.
+    landing_outcome`'s to check.
+    """
+    kinds = [e.kind for e in traj.events]
+    if traj.status != "duration reached":
+        return next((k for k in reversed(kinds) if k in TERMINAL_EVENTS), str(traj.status))
+    if "liftoff" not in kinds:
+        return "no flight"
+    if "touchdown" not in kinds[kinds.index("liftoff"):]:
+        return "no touchdown"
+    if traj.phase[-1] != "flat":
+        return "not flat at the end"
+    along = (traj.com_pos[-1, 0] - traj.foot_pos[-1, 0]) * math.cos(traj.theta[-1, 0])
+    if not 0.0 <= along <= float(robot.lengths[0]):
+        return "COM off the foot"
+    return None
+
+
 def lands(robot: Robot, program: JumpProgram, duration: float = 1.5) -> bool:
     """True when a jump with ``program`` (:func:`jumpbot.jump`'s defaults: exact model,
     sticking contact, e = 0, mu = 0.8) runs to ``duration`` and ends with the foot flat on
-    the ground, the COM above the foot, after a real flight."""
-    tr = simulate_jump(robot, program, duration)
-    kinds = [e.kind for e in tr.events]
-    if tr.status != "duration reached" or "liftoff" not in kinds \
-            or "touchdown" not in kinds[kinds.index("liftoff"):] or tr.phase[-1] != "flat":
-        return False
-    along = (tr.com_pos[-1, 0] - tr.foot_pos[-1, 0]) * math.cos(tr.theta[-1, 0])
-    return 0.0 <= along <= float(robot.lengths[0])
+    the ground, the COM above the foot, after a real flight (:func:`landing_failure`)."""
+    return landing_failure(robot, simulate_jump(robot, program, duration)) is None
 
 
 CACHE_ENV = "JUMPBOT_CACHE_DIR"
@@ -347,6 +372,8 @@ def _design_program(robot: Robot, push_time: float | None = None,
     for f in SQUAT_DEPTHS:   # the deepest paths first
         h_low = _com_x_and_height(robot, stand_posture(robot, f * crouch))[1]
         depth = h_top - h_low
+        if depth <= 0:   # a squat no deeper than the standing posture (a small crouch)
+            continue
         T1 = push_time if push_time is not None else math.sqrt(peak * depth / (0.3 * g))
         T2 = extend_time if extend_time is not None else math.sqrt(peak * depth / (2.0 * g))
         try:
@@ -386,13 +413,24 @@ def _program_from_push(robot: Robot, push: TabulatedReference) -> JumpProgram:
     ), name="default")
 
 
-def landing_stages(robot: Robot, q_toe, q_flat) -> tuple[Stage, Stage]:
+def landing_stages(robot: Robot, q_toe, q_flat, land_time: float | None = None,
+                   cop_margin: float | None = None) -> tuple[Stage, Stage]:
     """The two stages after a touchdown on the toe: toward ``q_toe`` while on the toe, then
-    toward ``q_flat`` once the foot is flat (:data:`LAND_TIME` each). Both start at an
-    impact, so from the joints' angles at rest (``keep_rates=False``), and both keep the
-    centre of pressure :data:`COP_MARGIN` of the foot inside its ends."""
-    margin = COP_MARGIN * float(robot.lengths[0]) if robot.n > 1 else None
-    return (Stage(CaptureReference(tuple(q_toe), LAND_TIME, keep_rates=False),
+    toward ``q_flat`` once the foot is flat (``land_time`` s each, default
+    :data:`LAND_TIME`). Both start at an impact, so from the joints' angles at rest
+    (``keep_rates=False``), and both keep the centre of pressure ``cop_margin`` (a fraction
+    of the foot's length, default :data:`COP_MARGIN`) inside its ends."""
+    land_time = LAND_TIME if land_time is None else land_time
+    cop_margin = COP_MARGIN if cop_margin is None else cop_margin
+    if isinstance(land_time, bool) or not isinstance(land_time, (int, float)) \
+            or not math.isfinite(land_time) or land_time <= 0:
+        raise InputError(f"land_time = {land_time!r}: must be a finite number > 0 (s)")
+    if isinstance(cop_margin, bool) or not isinstance(cop_margin, (int, float)) \
+            or not 0.0 <= cop_margin < 0.5:
+        raise InputError(f"cop_margin = {cop_margin!r}: must be a number in [0, 0.5) (a "
+                         "fraction of the foot's length)")
+    margin = cop_margin * float(robot.lengths[0]) if robot.n > 1 else None
+    return (Stage(CaptureReference(tuple(q_toe), land_time, keep_rates=False),
                   Switch("event", event="flat"), name="toe landing", cop_margin=margin),
-            Stage(CaptureReference(tuple(q_flat), LAND_TIME, keep_rates=False), None,
+            Stage(CaptureReference(tuple(q_flat), land_time, keep_rates=False), None,
                   name="stand", cop_margin=margin))

@@ -1,12 +1,15 @@
 """``jumpbot design``: controller gains for the smallest percentile tracking error over an
-uncertainty distribution, searched with the study machinery (jumpbot.studies.design)."""
+uncertainty distribution, searched with the study machinery (jumpbot.studies.design); with
+``--jump``, the highest jump that lands in a target share of draws of the plant
+(jumpbot.jump_design)."""
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 
 from ..errors import InputError
-from ._common import finite_float, float_list
+from ._common import add_robot_argument, finite_float, float_list, robot_from_args
 
 
 def register(sub) -> None:
@@ -18,12 +21,48 @@ def register(sub) -> None:
         "payload U(0, 0.02) kg, viscous U(0, 0.004) N m s/rad, Coulomb U(0, 0.01) N m), "
         "with the servo limits on; each round is a study (resumable) in --out; the chosen "
         "gains are then checked on fresh draws. Writes design.json per controller and "
-        "design.png (the out-of-sample distributions).")
+        "design.png (the out-of-sample distributions). With --jump: search the default "
+        "program's squat, push-off speed, gains and landing stages for the highest jump "
+        "whose landing rate over --draws fresh draws of the plant (masses, inertias, a "
+        "payload, restitution, friction, servos, start angles) is at least --target; "
+        "writes frontier.csv/.md/.png, program.toml, design_jump.json, draws.csv and "
+        "controllers.csv/.md (computed torque, hybrid and PD with feed-forward over the "
+        "same draws).")
+    p.add_argument("--jump", action="store_true",
+                   help="design a jump that lands over a distribution (jumpbot.jump_design) "
+                   "instead of tracking gains")
+    add_robot_argument(p, "(with --jump) ")
+    p.add_argument("--target", type=finite_float, default=0.95, metavar="RATE",
+                   help="--jump: the landing rate to reach, in (0, 1] (default 0.95)")
+    p.add_argument("--draws", type=int, default=1000, metavar="N",
+                   help="--jump: fresh draws each validated candidate runs (default 1000)")
+    p.add_argument("--search-draws", type=int, default=100, metavar="N",
+                   help="--jump: draws each candidate is screened on (default 100)")
+    p.add_argument("--best", type=int, default=3, metavar="N",
+                   help="--jump: how many screened candidates are validated (default 3)")
+    p.add_argument("--crouch", type=float_list, default=None, metavar="LIST",
+                   help="--jump: the squat depths searched, fractions in (0, 1] (default "
+                   "0.2,0.32,0.48,0.8: the default program's squats)")
+    p.add_argument("--extend", type=float_list, default=None, metavar="LIST",
+                   help="--jump: the extension-time factors searched (default 1,0.7)")
+    p.add_argument("--gains", default=None, metavar="KP:KV,...",
+                   help="--jump: the computed-torque gain pairs searched, 1/s^2:1/s "
+                   "(default 400:40,900:60)")
+    p.add_argument("--land-time", type=float_list, default=None, metavar="LIST",
+                   help="--jump: the landing stages' times searched, s (default 0.6,0.3)")
+    p.add_argument("--cop-margin", type=float_list, default=None, metavar="LIST",
+                   help="--jump: the landing stages' CoP margins searched, fractions of the "
+                   "foot (default 0.05,0.2)")
+    p.add_argument("--distribution", default=None, metavar="SPEC",
+                   help="--jump: changes to the robot's distribution, key=low:high,... "
+                   "(mass, inertia, payload kg, restitution, mu, stall_torque, no_load_speed) "
+                   "and start_angle=A rad")
     p.add_argument("--controller", default="both", choices=("hybrid", "computed_torque", "both"),
                    help="which controller to design (default both, compared)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--duration", type=finite_float, default=20.0, metavar="S",
-                   help="run length, s (default 20; the metric is over the second half)")
+    p.add_argument("--duration", type=finite_float, default=None, metavar="S",
+                   help="run length, s (default 20, the metric over the second half; with "
+                   "--jump 1.5)")
     p.add_argument("--samples", type=int, default=16, metavar="N",
                    help="uncertainty draws per gain point in the search (default 16)")
     p.add_argument("--validate", type=int, default=100, metavar="N",
@@ -48,11 +87,16 @@ def register(sub) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDR",
                    help="tcp://HOST:PORT of a running Dask scheduler")
     p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="LocalCluster worker processes (default: the cores)")
+                   help="LocalCluster worker processes (default: the cores); --jump: "
+                   "threads (default 2)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    if args.jump:
+        return run_jump(args)
+    if args.duration is None:
+        args.duration = 20.0
     from ..sim.tracking import ControllerSettings
     from ..studies.design import Execution, Search, Validation, design, write_comparison
     box = {}
@@ -89,3 +133,70 @@ def run(args) -> int:
         path = write_comparison(results, f"{args.out}/design.png", args.threshold)
         print(f"figure: {path}")
     return 0
+
+
+def run_jump(args) -> int:
+    """``design --jump``: every input checked before any run, the folder written at the end."""
+    from ..jump_design import (check_actuated, check_target, compare_controllers,
+                               design_jump, write_design)
+    from ..landing_rate import parse_distribution
+    from ..outputs import OutputFolder
+
+    robot = robot_from_args(args)
+    check_actuated(robot)
+    target = check_target(args.target)
+    for name, v in (("--draws", args.draws), ("--search-draws", args.search_draws),
+                    ("--best", args.best)):
+        if v < 1:
+            raise InputError(f"{name} = {v}: must be a whole number >= 1")
+    workers = 2 if args.workers is None else args.workers
+    if workers < 1:
+        raise InputError(f"--workers = {workers}: must be >= 1")
+    duration = 1.5 if args.duration is None else args.duration
+    if duration <= 0:
+        raise InputError(f"--duration = {duration}: must be > 0 (s)")
+    if args.seed < 0:
+        raise InputError(f"--seed = {args.seed}: must be >= 0")
+    distribution = parse_distribution(args.distribution, robot)
+    grid = _grid(args)
+
+    def log(s):
+        print(s, file=sys.stderr, flush=True)
+
+    design = design_jump(robot, distribution, target=target, draws=args.draws,
+                         search_draws=args.search_draws, validate=args.best, seed=args.seed,
+                         workers=workers, duration=duration, grid=grid, log=log)
+    log(f"comparing the controllers on the chosen jump over its {args.draws} fresh draws...")
+    comparison = compare_controllers(robot, design.program, distribution, args.draws,
+                                     args.seed + 1, workers, duration, log=log)
+    options = {"robot": robot.name, "target": target, "draws": args.draws,
+               "search_draws": args.search_draws, "best": args.best, "seed": args.seed,
+               "workers": workers, "duration": duration, "distribution": args.distribution,
+               "grid": dataclasses.asdict(grid)}
+    with OutputFolder(args.out, command="design --jump", options=options) as folder:
+        write_design(folder, robot, design, comparison, options)
+    print(design.answer())
+    print(f"files: {args.out}")
+    return 0
+
+
+def _grid(args):
+    """The SearchGrid of --crouch, --extend, --gains, --land-time, --cop-margin."""
+    from ..jump_design import SearchGrid
+
+    kw = {}
+    for name, flag in (("crouch", "crouch"), ("extend", "extend"), ("land_time", "land-time"),
+                       ("cop_margin", "cop-margin")):
+        v = getattr(args, name)
+        if v is not None:
+            kw[name] = tuple(v)
+    if args.gains is not None:
+        pairs = []
+        for item in args.gains.split(","):
+            try:
+                kp, kv = (float(x) for x in item.split(":"))
+            except ValueError:
+                raise InputError(f"--gains item {item!r}: expected KP:KV (1/s^2:1/s)") from None
+            pairs.append((kp, kv))
+        kw["gains"] = tuple(pairs)
+    return SearchGrid(**kw)
