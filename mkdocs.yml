@@ -23,6 +23,7 @@ nav:
   - Landing impacts: impacts.md
   - Tracking control: tracking.md
   - Studies: studies.md
+  - Jumps that land over a distribution: jump_design.md
   - The command line: cli.md
   - How it is checked: validation.md
   - A second simulator: crosscheck.md
