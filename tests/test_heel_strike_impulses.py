@@ -3,10 +3,11 @@ the validity check that reports an impact the ground would have to pull (issue 2
 
 A heel strike (the heel striking while the tip is pinned, or first in flight) and a tip
 strike (the tip striking while the foot pivots on its heel) are solved over both points:
-Pinocchio's ``impulseDynamics`` on the floating-base model is run with each candidate
-contact set (both points: the other point's x and y and the struck point's y; then the
-struck point alone, its x and y), restitution e on the rows, and the first set whose normal
-impulses are >= 0 (and whose free point does not move into the ground) is the answer. The
+Pinocchio's floating-base model (its mass matrix and contact Jacobians) is solved with each
+candidate contact set (both points: the other point's x and y and the struck point's y;
+then the struck point alone, its x and y), the held rows stopped and the struck normal
+reversed times e, and the first set whose normal impulses are >= 0 (and whose free point
+does not move into the ground) is the answer. The
 whole jump's events must match it: the set (the phase after), the impulses and the rates.
 On ``paper`` the pinned tip would have needed a pull (the audit's 1.21 mN s): the tip
 leaves and the foot pivots on its heel; humanoid4's tip pushes and its foot lands flat.
@@ -28,26 +29,32 @@ from tests.reference.pinocchio_model import build_model, to_pinocchio
 
 
 def _pinocchio_candidates(robot, traj, i, struck, e):
-    """The two-point impact at sample i from Pinocchio's impulse dynamics, each candidate
-    contact set in turn, keeping the first whose normal impulses are >= 0 and whose free
-    point (if any) does not move into the ground: (rows' impulses, phase after, absolute
-    rates after). ``struck``: "heel" or "tip"."""
+    """The two-point impact at sample i from Pinocchio's model (its joint-space mass matrix,
+    ``crba``, and its contact Jacobians), each candidate contact set in turn, keeping the
+    first whose normal impulses are >= 0 and whose free point does not move into the
+    ground: (the rows' impulses, how many points held, absolute rates after). The targets:
+    the held points' velocities zero, the struck point's normal velocity -e times its own
+    (Newton's restitution on the normal, the contact sticking)."""
     model, data = build_model(robot)
     q, v = to_pinocchio(traj.theta[i], traj.omega[i], traj.foot_pos[i], traj.foot_vel[i])
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
     pin.computeJointJacobians(model, data, q)
     tip = pin.getFrameJacobian(model, data, model.getFrameId("foot_tip"),
                                pin.LOCAL_WORLD_ALIGNED)[:2]
     heel = pin.getJointJacobian(model, data, 4, pin.LOCAL_WORLD_ALIGNED)[:2]   # joint 1
     s_pt, o_pt = (heel, tip) if struck == "heel" else (tip, heel)
+    vn = s_pt[1] @ v
     # 1. both held: the other point's x and y, the struck point's y; 2. the struck alone
-    for rows, normals in ((np.vstack([o_pt, s_pt[1:]]), (1, 2)), (s_pt, (1,))):
-        # restitution e on every row: the rows other than the struck normal are at rest
-        dq = pin.impulseDynamics(model, data, q, v, rows, e, 0.0).copy()
-        lam = data.impulse_c.copy()
-        if len(normals) == 2 and min(lam[1], lam[2]) < 0.0:
+    for J, target in ((np.vstack([o_pt, s_pt[1:]]), [0.0, 0.0, -e * vn]),
+                      (s_pt, [0.0, -e * vn])):
+        MiJt = np.linalg.solve(M, J.T)
+        lam = np.linalg.solve(J @ MiJt, np.asarray(target) - J @ v)
+        dq = v + MiJt @ lam
+        if len(target) == 3 and min(lam[1], lam[2]) < 0.0:
             continue
-        assert (o_pt[1] @ dq) >= -1e-9 and lam[1] >= 0.0
-        return lam, len(normals), np.cumsum(dq[2:])
+        assert (o_pt[1] @ dq) >= -1e-9 and lam[-1] >= 0.0
+        return lam, len(target) - 1, np.cumsum(dq[2:])
     raise AssertionError("no contact set satisfies every sign")
 
 

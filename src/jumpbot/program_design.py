@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, SimulationError
 from .kinematics import com_jacobian, com_position, joint_positions
 from .model import Robot
 from .robot_files import load_robot
@@ -229,7 +229,7 @@ SQUAT_DEPTHS = (1.0, 0.6, 0.4, 0.25)
 """The default program's squats, as fractions of its ``crouch``, deepest first."""
 
 
-TERMINAL_EVENTS = ("fell", "tipped", "slip", "impact_failed")
+TERMINAL_EVENTS = ("fell", "tipped", "slip", "impact_failed", "chatter")
 """The events that end a jump before its duration (the run's last event when it ends)."""
 
 
@@ -263,8 +263,16 @@ def landing_failure(robot: Robot, traj) -> str | None:
 def lands(robot: Robot, program: JumpProgram, duration: float = 1.5) -> bool:
     """True when a jump with ``program`` (:func:`jumpbot.jump`'s defaults: exact model,
     sticking contact, e = 0, mu = 0.8) runs to ``duration`` and ends with the foot flat on
-    the ground, the COM above the foot, after a real flight (:func:`landing_failure`)."""
-    return landing_failure(robot, simulate_jump(robot, program, duration)) is None
+    the ground, the COM above the foot, after a real flight (:func:`landing_failure`), and
+    nothing in it is physically impossible (:func:`jumpbot.landing_rate.landing_outcome`);
+    a run that fails (a step or event limit) does not land."""
+    from .landing_rate import LANDS, landing_outcome
+
+    try:
+        traj = simulate_jump(robot, program, duration)
+    except SimulationError:
+        return False
+    return landing_outcome(robot, traj) == LANDS
 
 
 CACHE_ENV = "JUMPBOT_CACHE_DIR"

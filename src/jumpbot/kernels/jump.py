@@ -114,6 +114,16 @@ COM; it ends by lift-off (F_y = 0), by the tip striking (a two-point impact), or
 heel leaving the friction cone (``slip``, terminal, as for the flat foot). The controller
 uses its stance model there.
 
+Rolls. A flat foot whose centre of pressure reaches the tip rolls onto the tip (stance),
+one whose centre of pressure reaches the heel onto the heel (heel); a sliding flat foot
+that reaches its heel tips (``tipped``, terminal). A flat foot at rest that the ground
+would have to pull (F_y < 0) takes the contact set that holds, tried in turn
+(:func:`_rest_contact`): the heel alone, the tip alone, flight. The controller's law uses
+the model of the phase it is in (flight or ground), so its torques change with the contact
+set; when every set's torques contradict that set (in flight a point of the foot pressed
+into the ground, on the ground a pulling ground) the run ends with ``chatter``: a real foot
+would vibrate at the ground, which a rigid contact cannot describe.
+
 Centre-of-pressure limit (a stage's ``cop_margin`` >= 0, ``sc[_COPMARGIN]``): on the flat
 foot the controller's ankle command is limited so that the CoP stays the margin inside both
 ends of the foot (:func:`_limit_cop`), before the servo limits.
@@ -173,10 +183,11 @@ FRICTIONLESS, STICKING = 0, 1
 
 # event kinds of the log
 (EV_TOUCHDOWN, EV_BOUNCE, EV_ZENO, EV_LIFTOFF, EV_HEEL, EV_ROLL, EV_APEX, EV_FELL, EV_TIPPED,
- EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED, EV_STICK, EV_SLIDE, EV_TIPSTRIKE) = range(16)
+ EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED, EV_STICK, EV_SLIDE, EV_TIPSTRIKE,
+ EV_CHATTER) = range(17)
 EVENT_KINDS = ("touchdown", "bounce", "zeno", "liftoff", "heel_strike", "roll", "apex", "fell",
                "tipped", "slip", "program", "friction_fallback", "impact_failed", "stick",
-               "slide", "tip_strike")
+               "slide", "tip_strike", "chatter")
 # the rows of the foot's point velocities (_foot_rows)
 TIP_X, TIP_Y, HEEL_X, HEEL_Y = 0, 1, 2, 3
 # the program's events (kernels/references.py EVENTS), as plain ints for the compiled code
@@ -1366,7 +1377,10 @@ def _entry_check(t, y, P, f):
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
         if Fy < 0.0 and ph == FLAT:
-            if _rest_contact(t, y, P, f) == FLIGHT:
+            k = _rest_contact(t, y, P, f)
+            if k < 0:
+                return 1      # chatter: the end
+            if k == FLIGHT:
                 return 0
             continue
         if Fy < 0.0:
@@ -1437,7 +1451,8 @@ def _rest_contact(t, y, P, f):
     with the foot held): the contact set that holds (the complementarity problem at the
     level of forces), tried in turn: the heel alone (its force >= 0, the tip not pressed
     into the ground), the tip alone (likewise), else flight. Returns the phase chosen; a
-    roll is logged, a lift-off by :func:`_liftoff`."""
+    roll is logged, a lift-off by :func:`_liftoff`. When flight presses a point into the
+    ground too, no set holds and -1 is returned after logging ``chatter`` (terminal)."""
     pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
@@ -1464,7 +1479,15 @@ def _rest_contact(t, y, P, f):
     y[:] = keep
     pints[_PHASE] = FLAT
     _liftoff(t, y, P)
-    return FLIGHT
+    f(t, y, scr[:ny], P)
+    a_tip, a_heel = _foot_normal_acc(y, P)
+    if a_tip >= 0.0 and a_heel >= 0.0:
+        return FLIGHT
+    # no contact set is consistent: the controller's torques differ with the phase it is
+    # in, and each set's torques contradict that set (a point pressed into the ground in
+    # flight, a pulling ground on it): the foot would chatter at the ground
+    _log(P, t, EV_CHATTER, FLAT, FLIGHT, a_tip, a_heel, 0.0, 0.0, 0.0, 0.0)
+    return -1
 
 
 @nb.njit(**_JIT)

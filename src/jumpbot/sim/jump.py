@@ -51,7 +51,7 @@ OUTPUT_RATE = 1000
 """Samples per second of a jump's default output grid (its events last milliseconds)."""
 
 _LAW_CODES = {"pd": _cl.PD, "computed_torque": _cl.COMPUTED_TORQUE, "hybrid": _cl.HYBRID}
-_TERMINAL = ("fell", "tipped", "slip", "impact_failed")
+_TERMINAL = ("fell", "tipped", "slip", "impact_failed", "chatter")
 
 
 def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.5, *,
@@ -433,7 +433,8 @@ EVENT_DATA = {"touchdown": ("impulse_x", "impulse_y", "energy_lost", "foot_vy_be
               "stick": ("foot_x", "foot_vx"),
               "program": ("stage", "event_code"),
               "friction_fallback": ("required_friction", "mu", "impulse_x", "impulse_y"),
-              "impact_failed": ("status", "foot_vy")}
+              "impact_failed": ("status", "foot_vy"),
+              "chatter": ("tip_vertical_acceleration", "heel_vertical_acceleration")}
 """The names of each event kind's logged numbers (its :attr:`Event.data` keys)."""
 
 
@@ -490,5 +491,6 @@ def jump_summary(traj: Trajectory) -> JumpSummary:
         peak_joint_impulse=max((e.data.get("joint_impulse", 0.0) for e in ev
                                 if e.kind in ("touchdown", "bounce")), default=0.0),
         bounces=sum(1 for e in ev if e.kind == "bounce"), end=str(traj.phase[-1]),
-        final_event=next((e.kind for e in reversed(ev) if e.kind in ("fell", "tipped", "slip")),
+        final_event=next((e.kind for e in reversed(ev) if e.kind in ("fell", "tipped", "slip",
+                                                                      "chatter")),
                          None))
