@@ -21,7 +21,7 @@ import math
 
 import jumpbot
 
-TERMINAL = ("fell", "tipped", "slip", "impact_failed")
+TERMINAL = ("fell", "tipped", "slip", "impact_failed", "chatter")
 
 
 def landing_problems(tr, robot: str) -> list[str]:
@@ -62,7 +62,8 @@ def test_paper_default_jump_lands():
 
 
 def test_the_check_sees_the_deepest_squats_fall():
-    """The check itself: paper's deepest squat (land_check off) tips at the heel strike,
+    """The check itself: paper's deepest squat (land_check off) ends at its landing (the
+    foot chatters at the ground: `chatter`),
     and the check reports it, for the reasons the run shows."""
     tr = jumpbot.jump("paper", jumpbot.default_program("paper", land_check=False))
     problems = landing_problems(tr, "paper")

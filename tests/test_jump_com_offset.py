@@ -279,11 +279,14 @@ def test_touchdown_beyond_friction_slides(name):
 # stance, slide, flight, bounces, heel strike; see the commit); 1e-10 here leaves room for
 # another libm. paper's end angles were recorded again when the state gained a slot (the
 # ground's sliding loss): the integrator's error norm is a mean over the state's
-# components, so its steps moved and the end angles with them, by 7e-10 rad.
+# components, so its steps moved and the end angles with them, by 7e-10 rad. They and its
+# impact loss were recorded again when the heel strike became unilateral (the landing now
+# rocks onto the heel and ends with ``slip`` at 0.61 s, where it ended ``tipped`` at
+# 0.393 s); lift-off and apex, before the landing, kept their records.
 BEFORE = {
     "paper": (0.28317215738663715, 0.15964337896971356,
-              (-1.750299e-09, 0.7334033740078226, 1.359667707208315),
-              0.031234812770868),
+              (-0.2189244801116572, 0.44005505155839053, 1.0543246682487812),
+              0.030535368020505577),
     "humanoid4": (0.35884390884074274, 0.910287171390908,
                   (0.0, 2.0684344704900175, 1.4396777717180584, 1.4876794065182142),
                   6.4384419442839995),

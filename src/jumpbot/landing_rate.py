@@ -30,7 +30,7 @@ import numpy as np
 from .errors import InputError, SimulationError
 from .model import Robot
 from .options import Actuation, Ground
-from .program_design import landing_failure
+from .program_design import NOT_PHYSICS, landing_failure, violations
 from .programs import JumpProgram
 from .robot_files import load_robot
 from .state import FlatState
@@ -42,9 +42,6 @@ __all__ = ["PlantDistribution", "PlantDraw", "LandingRate", "draws", "landing_ou
 
 LANDS = "lands"
 """The outcome of a draw that lands."""
-NOT_PHYSICS = ("servo_saturated",)
-"""Validity kinds that do not stop a draw from landing: they report the servo's envelope
-at work, not a violation of physics."""
 Z95 = 1.959963984540054
 """The standard normal's 97.5 % quantile: the two-sided 95 % interval's z."""
 _RANGES = ("mass", "inertia", "payload", "restitution", "mu", "stall_torque", "no_load_speed")
@@ -248,7 +245,7 @@ def landing_outcome(robot: Robot | str, traj) -> str:
     why = landing_failure(robot, traj)
     if why is not None:
         return why
-    bad = sorted({v.kind for v in traj.validity if v.kind not in NOT_PHYSICS})
+    bad = violations(traj)
     return ", ".join(bad) if bad else LANDS
 
 

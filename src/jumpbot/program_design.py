@@ -27,7 +27,8 @@ from .sim.jump import simulate_jump
 from .state import s_to_theta
 
 __all__ = ["default_program", "lands", "stand_posture", "MAX_DESIGN_LINKS", "com_line", "com_height_reference",
-           "landing_stages", "landing_failure", "TERMINAL_EVENTS", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN"]
+           "landing_stages", "landing_failure", "violations", "NOT_PHYSICS",
+           "TERMINAL_EVENTS", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN"]
 
 TOE_POINT = 0.02
 """rad: the default program points the toe by this much (the ankle angle less) after the
@@ -264,15 +265,25 @@ def lands(robot: Robot, program: JumpProgram, duration: float = 1.5) -> bool:
     """True when a jump with ``program`` (:func:`jumpbot.jump`'s defaults: exact model,
     sticking contact, e = 0, mu = 0.8) runs to ``duration`` and ends with the foot flat on
     the ground, the COM above the foot, after a real flight (:func:`landing_failure`), and
-    nothing in it is physically impossible (:func:`jumpbot.landing_rate.landing_outcome`);
-    a run that fails (a step or event limit) does not land."""
-    from .landing_rate import LANDS, landing_outcome
-
+    nothing in its validity record but :data:`NOT_PHYSICS` (what
+    :func:`jumpbot.landing_rate.landing_outcome` counts); a run that fails (a step or event
+    limit) does not land."""
     try:
         traj = simulate_jump(robot, program, duration)
     except SimulationError:
         return False
-    return landing_outcome(robot, traj) == LANDS
+    return landing_failure(robot, traj) is None and not violations(traj)
+
+
+NOT_PHYSICS = ("servo_saturated",)
+"""Validity kinds that do not stop a jump from landing: they report the servo's envelope
+at work, not a violation of physics."""
+
+
+def violations(traj) -> list[str]:
+    """The kinds in ``traj.validity`` that make a motion impossible (all but
+    :data:`NOT_PHYSICS`), sorted."""
+    return sorted({v.kind for v in traj.validity if v.kind not in NOT_PHYSICS})
 
 
 CACHE_ENV = "JUMPBOT_CACHE_DIR"

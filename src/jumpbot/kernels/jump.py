@@ -115,8 +115,9 @@ heel leaving the friction cone (``slip``, terminal, as for the flat foot). The c
 uses its stance model there.
 
 Rolls. A flat foot whose centre of pressure reaches the tip rolls onto the tip (stance),
-one whose centre of pressure reaches the heel onto the heel (heel); a sliding flat foot
-that reaches its heel tips (``tipped``, terminal). A flat foot at rest that the ground
+one whose centre of pressure reaches the heel onto the heel (heel) when the heel alone then
+holds it (the tip not pressed back into the ground by the controller's torques of the heel
+phase); otherwise, and for a sliding flat foot, it tips (``tipped``, terminal). A flat foot at rest that the ground
 would have to pull (F_y < 0) takes the contact set that holds, tried in turn
 (:func:`_rest_contact`): the heel alone, the tip alone, flight. The controller's law uses
 the model of the phase it is in (flight or ground), so its torques change with the contact
@@ -1409,8 +1410,7 @@ def _entry_check(t, y, P, f):
                 _stick(t, y, P)   # the tip at rest slides neither way: it sticks
             continue
         if xi > pv[_L][0] * Fy:
-            if ph == FLAT:
-                _roll_to_heel(t, y, P, xi / Fy)
+            if ph == FLAT and _heel_holds(t, y, P, f, xi / Fy):
                 continue
             _log(P, t, EV_TIPPED, ph, ph, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
             return 1
@@ -1461,13 +1461,7 @@ def _rest_contact(t, y, P, f):
     y[0] = pv[_SC][_FLATANGLE]
     y[n] = 0.0
     keep = y.copy()
-    k = pints[_NLOG]
-    _roll_to_heel(t, y, P, l1)           # logged below only if it holds
-    pints[_NLOG] = k
-    f(t, y, scr[:ny], P)
-    a_tip, _ = _foot_normal_acc(y, P)
-    if aux[8 * m + n + 1] >= 0.0 and a_tip >= 0.0:
-        _log(P, t, EV_ROLL, FLAT, HEEL, l1, 0.0, 0.0, 0.0, 0.0, 0.0)
+    if _heel_holds(t, y, P, f, l1):
         return HEEL
     y[:] = keep
     pints[_PHASE] = STANCE
@@ -1488,6 +1482,29 @@ def _rest_contact(t, y, P, f):
     # flight, a pulling ground on it): the foot would chatter at the ground
     _log(P, t, EV_CHATTER, FLAT, FLIGHT, a_tip, a_heel, 0.0, 0.0, 0.0, 0.0)
     return -1
+
+
+@nb.njit(**_JIT)
+def _heel_holds(t, y, P, f, cop):
+    """Flat -> heel if the heel alone holds the foot (its force >= 0 and the tip not pressed
+    into the ground, with the controller's torques of the heel phase): the roll is made and
+    logged, True; else y and the phase are left as they were (flat), False."""
+    pints, aux, scr = P.plant_ints, P.aux, P.scratch
+    n = pints[_N]
+    m = n - 1
+    ny = y.shape[0]
+    keep = y.copy()
+    k = pints[_NLOG]
+    _roll_to_heel(t, y, P, cop)
+    pints[_NLOG] = k
+    f(t, y, scr[:ny], P)
+    a_tip, _ = _foot_normal_acc(y, P)
+    if aux[8 * m + n + 1] >= 0.0 and a_tip >= 0.0:
+        _log(P, t, EV_ROLL, FLAT, HEEL, cop, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return True
+    y[:] = keep
+    pints[_PHASE] = FLAT
+    return False
 
 
 @nb.njit(**_JIT)
@@ -1559,8 +1576,7 @@ def reset(t, y, i, P, f):
             _stick(t, y, P)
         action = _entry_check(t, y, P, f)
     elif i == n + 4:    # ... at the heel: the foot rolls onto it (a sliding one tips: the end)
-        if ph == FLAT:
-            _roll_to_heel(t, y, P, pv[_L][0])
+        if ph == FLAT and _heel_holds(t, y, P, f, pv[_L][0]):
             action = _entry_check(t, y, P, f)
         else:
             _log(P, t, EV_TIPPED, ph, ph, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
