@@ -118,7 +118,8 @@ def test_no_impact_needs_a_pulling_ground(run):
         assert first.phase_after == "heel"
         i = int(np.searchsorted(tr.t, first.t)) + 1
         assert tr.phase[i] == "heel"
-        assert 0.05 < tr.foot_vel[i, 1] < 0.2      # the tip rises (the audit: 93-124 mm/s)
+        # the tip rises at the speed the audit predicted for a free tip (93-124 mm/s)
+        assert 0.090 < tr.foot_vel[i, 1] < 0.124
     if robot.name == "humanoid4":
         assert first.phase_after == "flat"
         assert first.data["tip_impulse_y"] > 0.0
