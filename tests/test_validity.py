@@ -78,3 +78,26 @@ def test_track_cli_prints_the_validity_line(capsys):
     assert [p.split(":")[0] for p in parts] == ["below ground", "cop outside foot"], line
     worst = [float(p.rsplit("worst ", 1)[1].split()[0]) for p in parts]
     assert worst == pytest.approx([depth, off.max()], rel=5e-3), line   # printed to 3 digits
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_friction_checks_the_size_of_the_tangential_force(sign):
+    """The cone is |F_t| <= mu F_n on both sides: a tangential force of either sign just
+    inside it is possible, just outside it is reported (worst |F_t| - mu F_n), with mu well
+    away from 0 so that the sign of F_t is what is tested."""
+    import dataclasses
+
+    tr = jumpbot.jump("paper", duration=0.05, require_progress=False)
+    assert set(tr.phase) == {"flat"}
+    Fn = tr.ground_force[:, 1]
+    mu = 0.5
+
+    def with_ft(ratio):
+        F = np.array(tr.ground_force)
+        F[:, 0] = sign * ratio * mu * Fn
+        return dataclasses.replace(tr, ground_force=F, validity=())
+
+    assert "friction" not in kinds(with_ft(0.99), mu=mu)
+    found = {v.kind: v for v in validity.check(ROBOT, with_ft(1.01), mu=mu)}
+    assert found["friction"].fraction == 1.0
+    assert found["friction"].worst == pytest.approx(0.01 * mu * Fn.max(), rel=1e-9)
