@@ -76,11 +76,11 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | Path | None 
     Returns
     -------
     Trajectory
-        With ``events`` (touchdown, bounce, zeno, liftoff, heel_strike, roll, apex, fell,
-        tipped, slip, program, friction_fallback), the energy bookkeeping fields,
-        ``status``, ``validity`` (the violations found) and ``summary`` (a
-        :class:`~jumpbot.sim.trajectory.JumpSummary`). A run that ends in ``fell``,
-        ``tipped`` or ``slip`` is a result: ``status`` names it.
+        With ``events`` (touchdown, bounce, zeno, liftoff, heel_strike, tip_strike, roll,
+        apex, fell, tipped, slip, chatter, slide, stick, program, friction_fallback), the
+        energy bookkeeping fields, ``status``, ``validity`` (the violations found) and
+        ``summary`` (a :class:`~jumpbot.sim.trajectory.JumpSummary`). A run that ends in
+        ``fell``, ``tipped``, ``slip`` or ``chatter`` is a result: ``status`` names it.
 
     Raises
     ------

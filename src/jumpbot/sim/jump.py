@@ -85,8 +85,8 @@ def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.
     -------
     Trajectory
         With ``events``, the energy bookkeeping fields, ``status`` (``"duration reached"``,
-        or how it ended: ``fell``, ``tipped`` and ``slip`` are results), ``validity`` (the
-        violations found) and ``summary`` (:func:`jump_summary`).
+        or how it ended: ``fell``, ``tipped``, ``slip`` and ``chatter`` are results),
+        ``validity`` (the violations found) and ``summary`` (:func:`jump_summary`).
 
     Raises
     ------
