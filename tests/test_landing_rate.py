@@ -175,13 +175,17 @@ def test_landing_rate_counts_every_draw_and_an_error_is_a_failed_draw(monkeypatc
 
     def some_fail(robot, runs, workers=2, **common):
         out = real(robot, runs, workers=workers, **common)
-        return [SimulationError("step size collapsed") if k == 0 else r
-                for k, r in enumerate(out)]
+        fail = {0: "step size collapsed",
+                1: "jump of 'paper' failed at t = 0.505 s: event limit reached (1000 events)",
+                2: "jump of 'paper' failed at t = 0.2 s: event limit reached (1000 events)"}
+        return [SimulationError(fail[k]) if k in fail else r for k, r in enumerate(out)]
 
     monkeypatch.setattr(jumps, "jump_many", some_fail)
     r = landing_rate("paper", p, draws=5, seed=2, workers=2, duration=0.6)
     assert r.draws == 5 and sum(r.counts.values()) == 5 and len(r.table) == 5
     assert r.table["outcome"].iloc[0].startswith("error: step size collapsed")
+    # draws that fail the same way at different times count together
+    assert r.counts["error: event limit reached (1000 events)"] == 2
     assert math.isnan(r.rise[0])
     assert r.rate == r.lands / 5 and r.interval == wilson_interval(r.lands, 5)
     assert set(r.table.columns) >= {"draw", "outcome", "rise_m", "mass_1", "mu"}

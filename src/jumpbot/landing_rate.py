@@ -370,7 +370,7 @@ def landing_rate(robot: Robot | str, program: JumpProgram,
     -------
     LandingRate
         A run that raises a SimulationError or an InputError is a draw that does not land,
-        its outcome the error's first words (``"error: ..."``).
+        its outcome the error's reason (``"error: event limit reached (1000 events)"``).
     """
     import pandas as pd
 
@@ -401,7 +401,9 @@ def landing_rate(robot: Robot | str, program: JumpProgram,
     rows, rise, apex = [], [], []
     for d, tr in zip(plant_draws, results, strict=True):
         if isinstance(tr, (SimulationError, InputError)):
-            outcome = f"error: {str(tr).splitlines()[0][:60]}"
+            # the reason without where and when ("jump of 'paper' failed at t = ... s: "),
+            # so that draws failing the same way count together
+            outcome = f"error: {str(tr).splitlines()[0].split(' s: ', 1)[-1][:60]}"
             r = a = math.nan
         else:
             outcome, r, a = landing_outcome(robot, tr), flight_rise(tr), apex_height(tr)
