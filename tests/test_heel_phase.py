@@ -79,3 +79,32 @@ def test_heel_phase_matches_pinocchio(name, tilt, rate):
     weight = robot.total_mass * robot.gravity
     np.testing.assert_allclose(force, ref_force, rtol=0,
                                atol=1e-9 * (weight + np.abs(ref_force).max()))
+
+
+def test_a_heel_first_landing_is_a_touchdown_and_a_landing_of_the_program():
+    """paper falling with its foot tilted heel-down: the heel strikes first (flight -> heel,
+    no longer ``fell``), and the program's ``landing`` switch fires at that instant, so the
+    landing stage starts there (it is the one event of a landing that comes heel first)."""
+    from jumpbot.jumps import jump
+    from jumpbot.references import CaptureReference, Switch
+    from jumpbot.state import FlightState
+
+    robot = jumpbot.load_robot("paper")
+    q = stand_posture(robot, 0.3)
+    s = np.r_[-0.2, q]                          # theta_1 < 0: the heel below the tip
+    theta = s_to_theta(s)
+    l1 = robot.lengths[0]
+    heel_above = 0.005
+    tip = np.array([0.0, heel_above - l1 * np.sin(theta[0])])
+    com = tip + com_position(robot, theta)
+    prog = JumpProgram((Stage(CaptureReference(tuple(q), 0.1), Switch("event", event="landing"),
+                              name="fall"),
+                        Stage(CaptureReference(tuple(q), 0.3, keep_rates=False), None,
+                              name="landed")))
+    tr = jump(robot, prog, 0.1, start=FlightState(s, com, np.zeros(robot.n),
+                                                   np.array([0.0, -0.5])))
+    first = next(e for e in tr.events if e.kind in ("heel_strike", "touchdown", "fell"))
+    assert first.kind == "heel_strike" and first.phase_before == "flight"
+    assert first.phase_after in ("heel", "flat")
+    switch = next(e for e in tr.events if e.kind == "program")
+    assert switch.t == first.t and switch.data["stage"] == 2

@@ -229,9 +229,10 @@ class Switch:
     ``Switch("joint", joint=j, value=v, direction=d)``: when joint angle q_j (0-based)
     crosses v rad (d = -1 downwards, +1 upwards, 0 either way).
     ``Switch("event", event=name)``: at an event of a whole jump (:func:`jumpbot.jump`):
-    ``"liftoff"``, ``"touchdown"`` (every touchdown of the foot tip), ``"landing"`` (stance
-    entered from flight), ``"apex"`` (the COM's highest point in flight) or ``"flat"`` (the
-    foot comes down flat: a heel strike).
+    ``"liftoff"``, ``"touchdown"`` (every touchdown of the foot: its tip, or its heel
+    first), ``"landing"`` (the foot staying on the ground after a flight), ``"apex"`` (the
+    COM's highest point in flight) or ``"flat"`` (the foot comes down flat: a heel or tip
+    strike, or the end of its rocking).
     """
 
     trigger: str = "time"

@@ -1215,6 +1215,10 @@ def _two_point(t, y, P, struck, kind):
         after = STANCE if struck == 0 else HEEL
     _apply_impact(t, y, P, after, om2, vc2, loss)
     _log7(P, t, kind, ph, after, lam[1], loss, vn, -ee * vn, 0.0, 0.0, lam[0])
+    if ph == FLIGHT:   # the heel first: a touchdown of the foot, and a landing if it stays
+        _fire(P, PE_TOUCHDOWN, t, after, y)
+        if after != FLIGHT:
+            _fire(P, PE_LANDING, t, after, y)
     return 0
 
 

@@ -44,9 +44,10 @@ KINDS = {"paper": PAPER, "step": STEP, "squat": SQUAT, "table": TABLE, "capture"
 TRIGGER_TIME, TRIGGER_JOINT, TRIGGER_EVENT = 0, 1, 2
 EVENTS = {"liftoff": 0, "touchdown": 1, "landing": 2, "apex": 3, "flat": 4}
 """Events of a whole jump a segment may start at (TRIGGER_EVENT; the code in the joint field):
-the foot leaving the ground, the foot tip's every touchdown, the landing (stance entered from
-flight), the COM's apex and the foot coming down flat (a heel strike). Only the jump
-simulation (:mod:`.jump`) fires them."""
+the foot leaving the ground, the foot's every touchdown (its tip, or its heel first), the
+landing (the foot staying on the ground after a flight), the COM's apex and the foot coming
+down flat (a heel or tip strike, or the end of its rocking). Only the jump simulation
+(:mod:`.jump`) fires them."""
 _HEAD, _ROW = 2, 6  # Ri: (S, m), then 6 numbers per segment
 
 
