@@ -129,6 +129,10 @@ def _v(kind):
     (_fake(status="ended: fell at t = 0.5 s", events=FLIGHT + (_ev("fell", 0.5),)), "fell"),
     (_fake(events=(_ev("roll", 0.1),)), "no flight"),
     (_fake(events=FLIGHT[:2], last_phase="flight"), "no touchdown"),
+    # a landing that comes heel first: its heel strike from flight is the touchdown
+    (_fake(events=FLIGHT[:2] + (Event(0.2, "heel_strike", "flight", "heel", {}),)), LANDS),
+    (_fake(events=FLIGHT[:2] + (Event(0.2, "heel_strike", "stance", "heel", {}),)),
+     "no touchdown"),
     (_fake(last_phase="stance"), "not flat at the end"),
     (_fake(com_x=0.5), "COM off the foot"),
     (_fake(com_x=-0.001), "COM off the foot"),

@@ -240,8 +240,9 @@ def landing_failure(robot: Robot, traj) -> str | None:
     A landing: the run reaches its duration after a real flight (a lift-off, then a
     touchdown), with the foot flat on the ground and the COM above the foot (between its
     tip and its heel, along the foot) at the end. The reasons, first that applies: the
-    terminal event (``fell``, ``tipped``, ``slip``, ``impact_failed``) or the run's status,
-    ``no flight`` (no lift-off), ``no touchdown`` (still in flight), ``not flat at the end``,
+    terminal event (``fell``, ``tipped``, ``slip``, ``impact_failed``, ``chatter``) or the
+    run's status, ``no flight`` (no lift-off), ``no touchdown`` (still in flight: no touchdown
+    of the tip, nor a heel strike from flight, after the lift-off), ``not flat at the end``,
     ``COM off the foot``. Reads ``traj.status``, ``events``, ``phase`` and the last sample's
     COM, foot and foot angle; the physical validity is :func:`jumpbot.landing_rate.
     landing_outcome`'s to check.
@@ -251,7 +252,10 @@ def landing_failure(robot: Robot, traj) -> str | None:
         return next((k for k in reversed(kinds) if k in TERMINAL_EVENTS), str(traj.status))
     if "liftoff" not in kinds:
         return "no flight"
-    if "touchdown" not in kinds[kinds.index("liftoff"):]:
+    first = kinds.index("liftoff")
+    # a touchdown: the tip's, or the heel's first (a heel strike from flight)
+    if not any(e.kind == "touchdown" or (e.kind == "heel_strike" and e.phase_before == "flight")
+               for e in traj.events[first:]):
         return "no touchdown"
     if traj.phase[-1] != "flat":
         return "not flat at the end"
