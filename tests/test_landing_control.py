@@ -2,8 +2,9 @@
 
 - ``CaptureReference(keep_rates=False)``: a stage that starts at an impact starts its
   reference from the joints' angles at rest, not from the jumped rates.
-- ``Stage.cop_margin``: on the flat foot the controller's ankle torque is limited so that
-  the centre of pressure stays the margin inside both ends of the foot.
+- ``Stage.cop_margin``: on the flat foot the controller's command is limited so that the
+  centre of pressure stays the margin inside both ends of the foot, the ankle's
+  acceleration giving way and every other joint's kept.
 
 The CoP checks read the trajectory's ground force and ground torque, which the plant's own
 flat-foot dynamics computes (kernels/jump.py ``evaluate``), not the limiter's prediction
@@ -123,6 +124,35 @@ def test_cop_margin_keeps_the_centre_of_pressure_on_the_foot(robot, dq, T):
     assert np.max(np.abs(tr.energy_balance)) <= 1e-6 * scale
 
 
+@pytest.mark.parametrize("robot,dq,T", LEANS)
+def test_cop_limit_gives_way_at_the_ankle_only(robot, dq, T):
+    """Where the limit binds, only the ankle's acceleration gives way: every other joint
+    keeps the acceleration the controller asked for (computed torque on the exact model:
+    qdd_d + K_v (qd_d - qd) + K_p (q_d - q)), so the knee and hip keep holding the body
+    while the ground holds what it can. Limiting the ankle's torque alone (the law of 0.2)
+    changed the knee's acceleration through the mass matrix's coupling, and the knee sagged
+    while the ankle was clipped (paper's landings tipped so)."""
+    r = jumpbot.load_robot(robot)
+    l1 = float(r.lengths[0])
+    b = 0.1 * l1
+    prog, q0 = _lean_program(robot, dq, b, T)
+    tr = jumpbot.jump(robot, prog, start=FlatState(q0, np.zeros(len(q0))), duration=0.5,
+                      actuation=Actuation(servo=False, joint_stops=False))
+    want = tr.qdd_d + 40.0 * (tr.qd_d - tr.qd) + 400.0 * (tr.q_d - tr.q)
+    Fy = tr.ground_force[:, 1]
+    loaded = (tr.phase == "flat") & (Fy > 0.05 * r.total_mass * r.gravity)
+    cop = tr.center_of_pressure
+    on = loaded & (np.isclose(cop, b, atol=1e-7) | np.isclose(cop, l1 - b, atol=1e-7))
+    free = loaded & (cop > b + 1e-4) & (cop < l1 - b - 1e-4)
+    assert on.sum() > 10 and free.sum() > 10
+    scale = np.max(np.abs(want))
+    # inside the window the law is the controller's: every joint gets what it asked for
+    np.testing.assert_allclose(tr.qdd[free], want[free], atol=1e-6 * scale)
+    # on a bound the joints beyond the ankle still do; the ankle does not
+    np.testing.assert_allclose(tr.qdd[on][:, 1:], want[on][:, 1:], atol=1e-6 * scale)
+    assert np.max(np.abs(tr.qdd[on][:, 0] - want[on][:, 0])) > 1e-2 * scale
+
+
 def test_cop_margin_with_a_ground_that_would_pull():
     """A stiff step from rest asks the ground to pull (F_y < 0 at the start); the limit then
     asks for no ground torque, continuously as F_y crosses 0, and the run integrates
@@ -146,15 +176,16 @@ def test_cop_margin_with_a_ground_that_would_pull():
     # (tau_g = 0, the law's limit as F_y -> 0+) under a normal force that now pushes
     assert tr.phase[0] == "flat" and tr.ground_force[0, 1] > 0.0
     assert abs(tr.center_of_pressure[0]) <= 1e-9 * r.lengths[0]
-    # a centre of pressure on the tip's edge rolls the foot onto its tip at once, and the
-    # run goes on through events (no collapse of the steps, which raises): it rolls, lifts
-    # off, comes down on its heel (at 4.39e-6 s), pivots there, and ends when the heel
-    # leaves its friction cone (recorded: slip at 0.154 s; the command is computed torque
-    # at Kp = 400 with no servo limit)
+    # with the CoP on the tip's edge the foot holds (the joints beyond the ankle keep their
+    # accelerations) until the ankle's reference is near: it rolls onto its tip at 10.8 ms,
+    # comes down on its heel, pivots there, and settles flat on the tip's strike; the run
+    # goes on through the events (no collapse of the steps, which raises) to its end
+    # (recorded; the command is computed torque at Kp = 400 with no servo limit)
     kinds = [e.kind for e in tr.events]
-    assert kinds[:4] == ["roll", "liftoff", "apex", "heel_strike"] and tr.events[0].t < 1e-8
-    assert tr.events[3].phase_after == "heel" and tr.events[3].t < 1e-5, kinds
-    assert tr.status.startswith("ended: slip at t = 0.154"), tr.status
+    assert kinds[:4] == ["roll", "liftoff", "heel_strike", "tip_strike"], kinds
+    assert 0.0108 < tr.events[0].t < 0.0109 and tr.events[2].phase_after == "heel"
+    assert tr.events[3].phase_after == "flat"
+    assert tr.status == "duration reached", tr.status
 
 
 @pytest.mark.parametrize("bad", [-0.001, 0.03, float("nan"), True])

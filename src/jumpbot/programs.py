@@ -82,13 +82,14 @@ class Stage:
         zero), so every hybrid stage of a program has the same settings.
     name : str
     cop_margin : float or None
-        m. With a number, while the foot is flat on the ground the controller's ankle
-        torque is limited so that the centre of pressure stays this far inside both of
-        the foot's ends (computed from the robot's own model, as a foot's force sensor
-        would measure it; see the centre-of-pressure limit in :mod:`jumpbot.kernels.jump`).
-        Without it (None) a stiff controller can ask for an ankle torque the ground cannot
-        hold: the foot rolls, or tips (a terminal event). Between 0 and half
-        the foot's length.
+        m. With a number, while the foot is flat on the ground the controller's command
+        is limited so that the centre of pressure stays this far inside both of the
+        foot's ends (computed from the robot's own model, as a foot's force sensor would
+        measure it): where the limit binds, the ankle's acceleration gives way and every
+        other joint keeps the acceleration the controller asked for (see the
+        centre-of-pressure limit in :mod:`jumpbot.kernels.jump`). Without it (None) a
+        stiff controller can ask for an ankle torque the ground cannot hold: the foot
+        rolls, or tips (a terminal event). Between 0 and half the foot's length.
     """
 
     reference: ReferenceLaw

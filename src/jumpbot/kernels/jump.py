@@ -126,8 +126,9 @@ into the ground, on the ground a pulling ground) the run ends with ``chatter``: 
 would vibrate at the ground, which a rigid contact cannot describe.
 
 Centre-of-pressure limit (a stage's ``cop_margin`` >= 0, ``sc[_COPMARGIN]``): on the flat
-foot the controller's ankle command is limited so that the CoP stays the margin inside both
-ends of the foot (:func:`_limit_cop`), before the servo limits.
+foot the controller's command is limited so that the CoP stays the margin inside both ends
+of the foot, the ankle's acceleration giving way (:func:`_limit_cop`), before the servo
+limits.
 
 Joint stops (optional, ``stops`` = 1): beyond a limit a spring and damper,
 tau = -k delta - c qd, act on the joint (k, c per joint from :func:`pack`); the spring's
@@ -484,12 +485,18 @@ def _held_ground(s, sd, tnet, bq, bs, Mq, Ms, pv, w):
 
 @nb.njit(**_JIT)
 def _limit_cop(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, w):
-    """The controller's command with the ankle's torque limited so that the centre of
-    pressure of the foot, held flat, stays ``margin`` (sc[_COPMARGIN], m) inside both of
-    its ends: the ground can hold the foot only there (beyond, the foot rolls or tips). The
-    ground's torque and normal force are affine in the ankle's torque tau_0, so the torque
-    that puts the CoP on the violated bound b solves tau_g cos theta_1 - b F_y = 0 exactly.
-    Nothing changes where the CoP is inside. Where the normal force is not positive (a
+    """The controller's command limited so that the centre of pressure of the foot, held
+    flat, stays ``margin`` (sc[_COPMARGIN], m) inside both of its ends: the ground can hold
+    the foot only there (beyond, the foot rolls or tips). Where the limit binds, the
+    ankle's acceleration gives way and every other joint keeps the acceleration the
+    command asked for: the torques change along the mass matrix's ankle column,
+    tau + Mq[:, 0] a (eq. 10 with link 1 held: Mq qdd + bq = tau, so only qdd_0 moves, by
+    a). The ground's torque and normal force are affine in a, so the a that puts the CoP on
+    the violated bound b solves tau_g cos theta_1 - b F_y = 0 exactly. (Limiting the
+    ankle's torque alone, as 0.2 did, moved the knee's acceleration too, through the
+    coupling: the knee sagged while the ankle was held back, and paper's landings tipped
+    over the heel: docs/jump_design.md has the landing rates of both laws.) Nothing changes
+    where the CoP is inside. Where the normal force is not positive (a
     ground that would have to pull: the run started so, or an instant before lift-off) the
     ground can hold no torque at all, and the law asks for tau_g = 0: the limit the window
     [b F_y, (l1 - b) F_y] closes on as F_y -> 0+, so the command stays continuous (switching
@@ -509,15 +516,20 @@ def _limit_cop(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, w):
         bound = l1 - b
     else:
         return
-    tau_cmd[0] += 1.0
+    m = tau_cmd.shape[0]
+    for i in range(m):   # a unit of ankle acceleration: the mass matrix's ankle column
+        tau_cmd[i] += Mq[i, 0]
     g1, F1 = _held_ground(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, w)
-    tau_cmd[0] -= 1.0
+    for i in range(m):
+        tau_cmd[i] -= Mq[i, 0]
     if F0 <= 0.0:   # continuous with F_y -> 0+, where the window closes on tau_g = 0
         bound = 0.0
     f0 = g0 - bound * F0
     df = (g1 - bound * F1) - f0
     if df != 0.0:
-        tau_cmd[0] -= f0 / df
+        a = f0 / df
+        for i in range(m):
+            tau_cmd[i] -= Mq[i, 0] * a
 
 
 @nb.njit(**_JIT)
