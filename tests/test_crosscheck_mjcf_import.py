@@ -106,10 +106,13 @@ def test_the_file_keeps_its_own_geoms_and_contact(paper, program, folder):
     assert cc.mujoco_model(soft).geom_solref[ball].tolist() == [0.02, 1.0]
     a, b = _replay(stiff, program), _replay(soft, program)
     assert a.model == str(folder / "stiff.xml")
-    # the soft contact stores the push-off as penetration: a later lift-off (and here a fall)
-    assert a.outcome == "stands"
-    assert b.times("liftoff")[0] > a.times("liftoff")[0] + 5e-3
-    assert b.outcome != a.outcome
+    # the soft contact stores the push-off as penetration: the foot sinks at its toe, where
+    # the program's CoP limit holds the centre of pressure in the rigid model, and the
+    # robot tips on its toe before any lift-off (recorded: tipped at 0.167 s; with the CoP
+    # limit on the landing stages only it lifted off 5 ms late, then fell)
+    assert a.outcome == "stands" and len(a.times("liftoff")) == 1
+    assert b.times("liftoff") == [] and b.outcome == "tips"
+    assert b.events[-1][1] == "tipped" and 0.16 < b.events[-1][0] < 0.17
     # the rebuilt model ignores the file's contact: both files give the same run
     ra, rb = _replay(stiff, program, model="rebuilt"), _replay(soft, program, model="rebuilt")
     assert ra.model == rb.model == "rebuilt"

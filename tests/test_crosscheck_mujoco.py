@@ -8,15 +8,16 @@ case                              lift-off    apex (COM)  rise       flight time
                                                                                    peak F_y
 ================================  ==========  ==========  =========  ============  =========
 paper, default program            +0.67 %     -0.06 %     -3.9 %     +7.7 %        +0.62 %
-humanoid4_actuated, default       +0.35 %     +0.01 %     +0.86 %    -0.70 %       +0.11 %
+humanoid4_actuated, default       +0.60 %     +0.01 %     +0.80 %    -1.61 %       +0.11 %
 paper, planned height (16,6,8)    +0.62 %     +0.00 %     +0.01 %    +5.7 %        +0.01 %
 paper, planned height (6,3,4)     +0.70 %     +0.00 %     +0.00 %    +6.0 %        +1.39 %
 ================================  ==========  ==========  =========  ============  =========
 
 (paper's flight is 2 mm high and 50 ms long: its touchdown time hangs on the foot's angle,
-a few mrad apart after the soft push-off.) The humanoid lands differently: MuJoCo's heel
-strike lasts milliseconds, the landing stage starts while the joints still move, and the
-foot tips over its heel; jumpbot's instant impact stands. The comparison says so.
+a few mrad apart after the soft push-off.) Both robots stand after their landings in
+both simulators (the humanoid tipped over its heel in MuJoCo with 0.2's centre-of-pressure
+limit, which held back the ankle's torque alone); paper at a softer contact (10 ms) falls
+in MuJoCo, and the comparison says so.
 
 A passive rod dropped flat bounces as MuJoCo's linear contact says in closed form: the
 contact is a spring and damper of the solref time constant and damping ratio on the
@@ -163,15 +164,28 @@ def test_humanoid4_actuated_jump_agrees_to_its_landing(humanoid_check):
     assert rel(c, "peak_pushoff_force") < 0.01   # +0.11 %
 
 
-def test_a_landing_that_differs_is_reported(humanoid_check):
+def test_the_humanoid_lands_alike(humanoid_check):
+    """With the CoP limit that lets the ankle alone give way (and a margin on every stage)
+    MuJoCo's humanoid stands after its landing as jumpbot's does; with 0.2's limit it
+    tipped over its heel in MuJoCo."""
     c = humanoid_check
     row = c.row("outcome")
-    assert (row.jumpbot, row.mujoco, row.difference) == ("stands", "tips", "differs")
+    assert (row.jumpbot, row.mujoco, row.difference) == ("stands", "stands", "same")
+    assert not c.landing_differs
+
+
+def test_a_landing_that_differs_is_reported():
+    """paper at a 10 ms contact time constant: MuJoCo's softer contact stores the push-off
+    as penetration and its robot falls at its landing (recorded at 0.206 s); jumpbot's
+    stands. The comparison says so."""
+    c = cc.mujoco("paper", PAPER_PROGRAM, solref=(0.01, 1.0))
+    row = c.row("outcome")
+    assert (row.jumpbot, row.mujoco, row.difference) == ("stands", "falls", "differs")
     assert c.landing_differs
-    assert c.mujoco.events[-1][1] == "tipped"
-    assert "DIFFERS: jumpbot stands, MuJoCo tips" in c.summary_lines()[0]
-    assert "landing outcome,,stands,tips,differs," in c.to_csv()
-    assert "| landing outcome |  | stands | tips | differs |  |" in c.to_markdown()
+    assert c.mujoco.events[-1][1] == "fell"
+    assert "DIFFERS: jumpbot stands, MuJoCo falls" in c.summary_lines()[0]
+    assert "landing outcome,,stands,falls,differs," in c.to_csv()
+    assert "| landing outcome |  | stands | falls | differs |  |" in c.to_markdown()
 
 
 def test_planned_height_jump_agrees():
@@ -203,9 +217,12 @@ def test_time_switches_fire_in_mujoco():
 
 def test_sweep_agreement_improves_as_the_contact_stiffens():
     sw = cc.sweep("paper", PAPER_PROGRAM, timesteps=(1e-4,))
-    lift = [abs(r.liftoff_time) for r in sw.rows]
     assert [r.time_constant for r in sw.rows] == list(cc.SWEEP_TIME_CONSTANTS)
-    assert lift == sorted(lift, reverse=True)     # 6.5, 3.4, 1.75, 0.67 %
+    # the softest contact (20 ms) lets the foot sink at its toe, where the program's CoP
+    # limit puts the centre of pressure: MuJoCo's robot tips in the push-off (recorded)
+    assert sw.rows[0].liftoff_time is None and sw.rows[0].outcome == "tips"
+    lift = [abs(r.liftoff_time) for r in sw.rows[1:]]
+    assert lift == sorted(lift, reverse=True)     # 3.4, 1.75, 0.67 %
     assert sw.agreeing == ((1e-4, 0.002),)
     assert "| 0.1 | 2 | +0.67 % |" in sw.to_markdown()
 
@@ -234,9 +251,16 @@ def test_a_run_that_diverges_is_refused(tmp_path, monkeypatch):
     """A 50 ms step: MuJoCo's accelerations blow up (it would reset the state and go on);
     its warning is in the message, not in a MUJOCO_LOG.TXT of the working folder."""
     monkeypatch.chdir(tmp_path)
+    import dataclasses
+
+    # the default program without its CoP limits (with them the robot falls at 0.15 s, at
+    # MuJoCo's third step, before the accelerations blow up)
+    prog = jumpbot.load_program(PAPER_PROGRAM)
+    prog = dataclasses.replace(prog, stages=tuple(dataclasses.replace(s, cop_margin=None)
+                                                  for s in prog.stages))
     with pytest.raises(InputError, match="diverged at t = .* take a smaller timestep "
                                          r"\(MuJoCo: .*QACC") as exc:
-        cc.run_mujoco("paper", jumpbot.load_program(PAPER_PROGRAM), duration=0.5,
+        cc.run_mujoco("paper", prog, duration=0.5,
                       settings=cc.MujocoSettings(timestep=0.05, solref=(0.1, 1.0)))
     assert "\n" not in str(exc.value)
     assert list(tmp_path.iterdir()) == []

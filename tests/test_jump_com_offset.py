@@ -295,16 +295,15 @@ BEFORE = {
 
 def _program_as_recorded(robot):
     """The default program as it was when BEFORE was recorded: its landing stages kept the
-    joints' rates at the impacts and had no CoP margin (both came later, issue 8), and its
-    squat was the deepest within the joint limits (``land_check=False``)."""
+    joints' rates at the impacts and no stage had a CoP margin (both came later, issues 8
+    and 22), and its squat was the deepest within the joint limits (``land_check=False``)."""
     prog = jumpbot.default_program(robot, land_check=False)
     st = []
     for s in prog.stages:
         r = s.reference
         if isinstance(r, CaptureReference):
-            s = dataclasses.replace(s, reference=CaptureReference(r.target, r.duration, True),
-                                    cop_margin=None)
-        st.append(s)
+            s = dataclasses.replace(s, reference=CaptureReference(r.target, r.duration, True))
+        st.append(dataclasses.replace(s, cop_margin=None))
     return dataclasses.replace(prog, stages=tuple(st))
 
 
@@ -317,7 +316,11 @@ def test_zero_offset_jump_is_unchanged(name):
     lift = next(e.t for e in tr.events if e.kind == "liftoff")
     assert abs(lift - t_lift) <= 1e-10
     assert abs(tr.summary.apex_height - apex) <= 1e-10
-    np.testing.assert_allclose(tr.theta[-1], theta_end, rtol=0, atol=1e-10)
+    # the end angles come after the landing's rocking, which carries round-off far: the
+    # default program's push-off table itself (SciPy's integration and SLSQP) differs in
+    # its last digit between machines, and paper's end angles by 3.6e-10 rad with it
+    # (measured on a second machine), so 1e-9 here
+    np.testing.assert_allclose(tr.theta[-1], theta_end, rtol=0, atol=1e-9)
     # the impact loss is the worst-conditioned of the four: on humanoid4 masses changed by a
     # relative 1e-14 move it by 3.5e-9 J of 6.44 J (measured), so round-off in the impact map
     # shows at 1e-9; a real change of the physics moves it by far more than 1e-8

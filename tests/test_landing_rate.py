@@ -163,7 +163,7 @@ def test_a_real_run_that_tips_and_one_that_never_lifts_off():
     from jumpbot.uncertainty import Uncertainty
 
     p = default_program("paper")
-    tipped = jump("paper", p, ground=Ground(restitution=0.2, mu=0.7),
+    tipped = jump("paper", p, ground=Ground(restitution=0.3, mu=0.7),
                   actuation=Actuation(uncertainty=Uncertainty(mass=1.1)))
     assert landing_outcome("paper", tipped) == "tipped"
     # a run that ends in its push-off (lift-off is at 0.16 s)

@@ -47,12 +47,17 @@ def test_distance_plan_with_land_capture_replays_and_lands(distance_plans):
 
 
 def test_without_land_capture_the_distance_plan_does_not_land(distance_plans):
-    """The same objective without the constraint goes a little farther (12.5 mm against
-    11.5) and its replay does not stand after the landing: the constraint is what lands."""
+    """The same objective without the constraint goes a little farther (16.9 mm against
+    13.7) and its replay does not land: it stands to the end (the CoP limit lets the ankle
+    alone give way; with 0.2's limit it tipped), but only with more friction than the
+    ground's mu (validity ``friction``: the landing is not physically possible)."""
+    from jumpbot.landing_rate import landing_outcome
+
     free, held = distance_plans[None], distance_plans[0.25]
     assert free.distance > held.distance
     tr = free.replay(duration=float(free.t[-1]) + 1.0)
-    assert landing_problems(tr, "paper") != []
+    assert landing_problems(tr, "paper") == []
+    assert landing_outcome("paper", tr) == "friction"
 
 
 @pytest.mark.parametrize("bad", [-0.1, 0.5, True, float("nan")])

@@ -118,7 +118,15 @@ def test_example_programs_are_listed_and_the_paper_one_is_its_default(capsys):
     code, out, _ = run(capsys, "program", "--show", "default", "--robot", "paper")
     assert code == 0
     text = (ROOT / "examples" / "programs" / "paper_default.toml").read_text()
-    assert text == out, "regenerate: jumpbot program --show default --robot paper"
+    # the same file but for round-off in the last digits of the push-off's table (its
+    # path is integrated and solved by SciPy, whose last bits vary with the machine's
+    # BLAS and CPU): the words, keys and layout exactly, every number to 1e-12
+    number = r"-?\d+\.\d+(?:e-?\d+)?"
+    assert re.sub(number, "#", text) == re.sub(number, "#", out), \
+        "regenerate: jumpbot program --show default --robot paper"
+    np.testing.assert_allclose([float(x) for x in re.findall(number, text)],
+                               [float(x) for x in re.findall(number, out)],
+                               rtol=1e-12, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", sorted(EXAMPLES))

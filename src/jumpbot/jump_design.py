@@ -63,7 +63,8 @@ class JumpCandidate:
     land_time : float
         s: each landing stage's time (:func:`~jumpbot.program_design.landing_stages`).
     cop_margin : float
-        The landing stages' centre-of-pressure margin, a fraction of the foot's length.
+        Every stage's centre-of-pressure margin, a fraction of the foot's length
+        (:data:`~jumpbot.program_design.COP_MARGIN` in the default program).
     """
 
     crouch: float = 0.8
@@ -71,7 +72,7 @@ class JumpCandidate:
     Kp: float = 400.0
     Kv: float = 40.0
     land_time: float = 0.6
-    cop_margin: float = 0.05
+    cop_margin: float = 0.02
 
     def label(self) -> str:
         return (f"crouch {self.crouch:g}, extend x{self.extend:g}, Kp {self.Kp:g}, "
@@ -87,7 +88,7 @@ class SearchGrid:
     extend: tuple[float, ...] = (1.0, 0.7)
     gains: tuple[tuple[float, float], ...] = ((400.0, 40.0), (900.0, 60.0))
     land_time: tuple[float, ...] = (0.6, 0.3)
-    cop_margin: tuple[float, ...] = (0.05, 0.2)
+    cop_margin: tuple[float, ...] = (0.02, 0.05)
 
     def __post_init__(self) -> None:
         rules = {"crouch": (lambda x: 0.0 < x <= 1.0, "fractions in (0, 1]"),
@@ -146,7 +147,9 @@ def candidate_program(robot: Robot | str, c: JumpCandidate) -> JumpProgram:
         base = default_program(robot, push_time=t1, extend_time=c.extend * (float(t[-1]) - t1),
                                crouch=c.crouch, land_check=False)
     toe, stand = base.stages[3].reference.target, base.stages[4].reference.target
-    stages = base.stages[:3] + landing_stages(robot, toe, stand, c.land_time, c.cop_margin)
+    landing = landing_stages(robot, toe, stand, c.land_time, c.cop_margin)
+    stages = tuple(dataclasses.replace(st, cop_margin=landing[0].cop_margin)
+                   for st in base.stages[:3]) + landing
     return JumpProgram(stages, name="jump design",
                        controller=ControllerSettings("computed_torque", Kp=c.Kp, Kv=c.Kv))
 

@@ -40,9 +40,12 @@ MAX_DESIGN_LINKS = 10
 """The most links :func:`default_program` designs a program for: its posture searches grow
 fast with the link count (26 s of CPU at 10 links, 46 s at 12; docs/limits.md); a larger
 robot needs a program of its own (``jump --program FILE``)."""
-COP_MARGIN = 0.05
-"""Fraction of the foot's length: the default program's landing stages keep the centre of
-pressure this far inside both ends of the flat foot (:attr:`Stage.cop_margin`)."""
+COP_MARGIN = 0.02
+"""Fraction of the foot's length: every stage of the default program keeps the centre of
+pressure this far inside both ends of the flat foot (:attr:`Stage.cop_margin`). 0.02 of
+paper's 60 mm foot is 1.2 mm; over issue 22's 1,000 draws paper lands in 61 % with it and
+56 % with 0.05 (docs/jump_design.md). 0 is no margin at all: the CoP then sits on the
+foot's end, where the foot tips."""
 
 
 def _com_x_and_height(robot, q, foot_angle=0.0):
@@ -380,7 +383,9 @@ def _design_program(robot: Robot, push_time: float | None = None,
 
     Landing: toward the tucked posture while on the toe, and back up to standing once the
     foot is flat (:data:`LAND_TIME` each), with the centre of pressure kept
-    :data:`COP_MARGIN` of the foot inside its ends (:attr:`Stage.cop_margin`). Every stage
+    :data:`COP_MARGIN` of the foot inside its ends (:attr:`Stage.cop_margin`; every other
+    stage keeps it too, wherever the foot is flat: a push-off started off its first posture
+    tipped at once without it, in 15 % of issue 22's draws on paper). Every stage
     after the push-off starts from the joints' state at its switch
     (:class:`~jumpbot.references.CaptureReference`); the two landing stages start at an
     impact (the touchdown, the heel strike), so from the joints' angles at rest
@@ -426,13 +431,16 @@ def _program_from_push(robot: Robot, push: TabulatedReference) -> JumpProgram:
         # keeps the toe lowest; with three or more the foot leaves flat and the toe is pointed
         return np.r_[np.nan, q[1:]] if robot.n - 1 == 2 else q
 
+    toe, stand = landing_stages(robot, q_tuck, q_stand)
+    margin = toe.cop_margin   # on every stage: a start off the push-off's first posture, a
+    # flight too short for its apex, a foot that comes down flat all meet the ground so
     return JumpProgram((
-        Stage(push, Switch("event", event="liftoff"), name="push-off"),
+        Stage(push, Switch("event", event="liftoff"), name="push-off", cop_margin=margin),
         Stage(CaptureReference(tuple(hold_ankle(q_tuck)), 0.1), Switch("event", event="apex"),
-              name="rise"),
+              name="rise", cop_margin=margin),
         Stage(CaptureReference(tuple(hold_ankle(q_land)), 0.1), Switch("event", event="landing"),
-              name="fall"),
-        *landing_stages(robot, q_tuck, q_stand),
+              name="fall", cop_margin=margin),
+        toe, stand,
     ), name="default")
 
 

@@ -51,8 +51,8 @@ def register(sub) -> None:
     p.add_argument("--land-time", type=float_list, default=None, metavar="LIST",
                    help="--jump: the landing stages' times searched, s (default 0.6,0.3)")
     p.add_argument("--cop-margin", type=float_list, default=None, metavar="LIST",
-                   help="--jump: the landing stages' CoP margins searched, fractions of the "
-                   "foot (default 0.05,0.2)")
+                   help="--jump: the CoP margins searched (every stage's), fractions of the "
+                   "foot (default 0.02,0.05)")
     p.add_argument("--distribution", default=None, metavar="SPEC",
                    help="--jump: changes to the robot's distribution, key=low:high,... "
                    "(mass, inertia, payload kg, restitution, mu, stall_torque, no_load_speed) "
