@@ -222,17 +222,17 @@ def _without(prog, *, keep_rates=None, cop=True):
     return dataclasses.replace(prog, stages=tuple(st))
 
 
-@pytest.mark.parametrize("crouch,kw,rates_matter", [
-    (0.25, {}, False), (0.3, {}, False), (0.25, {"ground": Ground(mu=0.5)}, True),
-    (0.3, {"ground": Ground(mu=0.5)}, True),
-    (0.3, {"ground": Ground(contact="frictionless")}, False)])
-def test_paper_lands_a_shallow_squat_with_the_landing_controls(crouch, kw, rates_matter):
+@pytest.mark.parametrize("crouch,kw", [
+    (0.25, {}), (0.3, {}), (0.25, {"ground": Ground(mu=0.5)}), (0.3, {"ground": Ground(mu=0.5)}),
+    (0.3, {"ground": Ground(contact="frictionless")})])
+def test_paper_lands_a_shallow_squat_with_the_landing_controls(crouch, kw):
     """paper, from a shallow squat (the knee's reference within about 1.2 times the MG995's
     no-load speed), lands on its foot with the landing stages of :func:`landing_stages`
     (the heel strike unilateral: the foot rocks between its ends and settles flat).
-    Without the CoP margin it tips in every case; with the rates kept at the impacts it
-    tips with mu = 0.5 (in the others it lands too). From 0.35 of the way down it tips at
-    0.82 s, its COM carried beyond the heel (recorded)."""
+    Without the CoP margin it tips in every case. With the rates kept at the impacts it
+    lands too (with mu = 0.5 it tipped until a heel strike while the tip slides became an
+    impact, issue 22); ``test_landing_starts_from_rest_at_the_touchdown`` holds what
+    keep_rates changes."""
     prog = default_program("paper", crouch=crouch, land_check=False)
     tr = jumpbot.jump("paper", prog, **kw)
     assert landing_problems(tr, "paper") == []
@@ -240,7 +240,7 @@ def test_paper_lands_a_shallow_squat_with_the_landing_controls(crouch, kw, rates
                             "paper") != []
     kept = landing_problems(jumpbot.jump("paper", _without(prog, keep_rates=True), **kw),
                             "paper")
-    assert (kept != []) == rates_matter
+    assert kept == []
 
 
 def test_landing_stages_margin_is_a_fraction_of_the_foot():

@@ -47,8 +47,9 @@ index  value                               phases     event
 =====  ==================================  =========  =========================================
 0      foot tip height                     flight,    flight: touchdown (impact, then bounce
                                            heel       or stance); heel: tip strike (two-point)
-1..n   height of the end of link j         all        j = 1 in stance or flight: heel strike
-                                                      (two-point); otherwise ``fell`` (terminal)
+1..n   height of the end of link j         all        j = 1 in stance, slide or flight: heel
+                                                      strike (two-point); otherwise ``fell``
+                                                      (terminal)
 n+1    normal force F_y                    contact    lift-off (-> flight)
 n+2    mu F_y - |F_x| (while F_y >=     stance,    stance: ``slide``; flat and heel: ``slip``
        the slip floor)                     flat, heel (terminal), with mu given
@@ -1146,12 +1147,12 @@ def _apply_impact(t, y, P, after, om2, vc2, loss):
 @nb.njit(**_JIT)
 def _two_point(t, y, P, struck, kind):
     """An impact of the foot on the ground at its point ``struck`` (0: the tip, 1: the heel)
-    while the other point is on the ground (held, or at rest on it: ``other_down``) or in
-    the air. Unilateral over the two points (issue: the ground pushes, never pulls):
+    while the other point is on the ground (held, at rest on it, or sliding: ``other_down``)
+    or in the air. Unilateral over the two points (issue: the ground pushes, never pulls):
 
-    1. both held: the other point's x and y stopped, the struck point's normal velocity
-       -e times its own (Newton's restitution; e = 0 below ``zeno_speed``); kept when both
-       normal impulses are >= 0;
+    1. both held: the other point's x and y stopped (a sliding tip too), the struck
+       point's normal velocity -e times its own (Newton's restitution; e = 0 below
+       ``zeno_speed``); kept when both normal impulses are >= 0;
     2. else the struck point alone: its x stopped and its normal velocity -e times its own;
        the other point then leaves (its normal velocity after comes out >= 0: with the
        Delassus matrix positive definite, the complementarity problem has one solution).
@@ -1189,17 +1190,19 @@ def _two_point(t, y, P, struck, kind):
     ee = e if e * abs(vn) > sc[_ZENO] else 0.0
     om2 = np.empty(n)
     vc2 = np.empty(2)
-    # 1. both points held: the other point's x and y, the struck point's y
-    other_down = ph == STANCE or ph == HEEL
+    # 1. both points held: the other point's x and y, the struck point's y (a sliding tip
+    # is stopped by the impact too: sticking, its impulse checked against the cone)
+    other_down = ph == STANCE or ph == HEEL or ph == SLIDE
     if other_down:
         lam = np.empty(3)
         loss = _foot_impulse(th, om, vc, P, np.array([ox, oy, sy]),
                              np.array([0.0, 0.0, -ee * vn]), lam, om2, vc2)
         slow = abs(vn) <= sc[_ZENO]
         if slow or (lam[1] >= 0.0 and lam[2] >= 0.0):
-            if ee > 0.0:   # the struck point bounces; the other stays
-                _apply_impact(t, y, P, ph, om2, vc2, loss)
-                _log7(P, t, kind, ph, ph, lam[2], loss, vn, -ee * vn, lam[0], lam[1], 0.0)
+            if ee > 0.0:   # the struck point bounces; the other stays (a slid tip, stopped)
+                stay = STANCE if ph == SLIDE else ph
+                _apply_impact(t, y, P, stay, om2, vc2, loss)
+                _log7(P, t, kind, ph, stay, lam[2], loss, vn, -ee * vn, lam[0], lam[1], 0.0)
                 return 0
             # both at rest on the ground: flat (theta_1 the nearest of 0 and pi)
             _apply_impact(t, y, P, FLAT, om2, vc2, loss)
@@ -1236,8 +1239,8 @@ def _two_point(t, y, P, struck, kind):
 
 @nb.njit(**_JIT)
 def _heel_strike(t, y, P):
-    """Link 1's far end (the heel) reaches the ground in stance, or first in flight: the
-    two-point impact of :func:`_two_point` at the heel. Logged as ``heel_strike``: the heel's
+    """Link 1's far end (the heel) reaches the ground in stance or while the tip slides, or
+    first in flight: the two-point impact of :func:`_two_point` at the heel. Logged as ``heel_strike``: the heel's
     normal impulse, the loss, its normal velocity before and after, the tip's (x, y)
     impulses (zero when the tip was not held) and the heel's tangential impulse; the phase
     after says which points stay."""
@@ -1559,7 +1562,7 @@ def reset(t, y, i, P, f):
         if action == 0:
             action = _entry_check(t, y, P, f)
     elif i <= n:
-        if i == 1 and (ph == STANCE or ph == FLIGHT):
+        if i == 1 and (ph == STANCE or ph == FLIGHT or ph == SLIDE):
             action = _heel_strike(t, y, P)
             if action == 0:
                 action = _entry_check(t, y, P, f)
