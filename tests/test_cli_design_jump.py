@@ -13,6 +13,7 @@ from .cli_run import run
 
 TINY = ("--draws", "4", "--search-draws", "2", "--best", "1", "--crouch", "0.32",
         "--extend", "1", "--gains", "400:40", "--land-time", "0.6", "--cop-margin", "0.05,0.2",
+        "--land-stiffness", "1",
         "--duration", "0.8")
 
 

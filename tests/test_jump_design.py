@@ -52,6 +52,28 @@ def test_candidate_parameters_reach_the_program():
     assert p.stages[3].reference.duration == 0.3
 
 
+def test_land_stiffness_softens_the_joints_beyond_the_ankle_on_the_toe():
+    """land_stiffness f: the toe-landing stage's K_p is (K_p, f K_p, ...) and its K_v
+    (K_v, sqrt(f) K_v, ...), the same damping ratio; the compared controllers keep the
+    ratio (PD's torque gains too), but for the hybrid law, whose stages share one setting."""
+    c = JumpCandidate(crouch=0.32, Kp=900.0, Kv=60.0, land_stiffness=0.25)
+    p = candidate_program("paper", c)
+    toe = p.stages[3]
+    assert toe.name == "toe landing"
+    assert toe.controller.Kp == [900.0, 225.0] and toe.controller.Kv == [60.0, 30.0]
+    assert all(st.controller is None for k, st in enumerate(p.stages) if k != 3)
+    progs = controller_programs(load_robot("paper"), p)
+    ct = progs["computed_torque"].stages[3].controller
+    assert ct.Kp == [900.0, 225.0] and ct.Kv == [60.0, 30.0]
+    pd, base = progs["pd"].stages[3].controller, progs["pd"].controller
+    np.testing.assert_allclose(pd.Kp, np.asarray(base.Kp) * [1.0, 0.25])
+    np.testing.assert_allclose(pd.Kv, np.asarray(base.Kv) * [1.0, 0.5])
+    assert all(st.controller is None for st in progs["hybrid"].stages)
+    # the file form keeps it, and 1 is the default program's toe landing
+    assert type(p).from_dict(p.to_dict()).stages[3].controller.Kp == [900.0, 225.0]
+    assert candidate_program("paper", JumpCandidate(crouch=0.32)).stages[3].controller is None
+
+
 @pytest.mark.parametrize("t", [0.0, 1.5, -0.1, True, "0.9", float("nan")])
 def test_bad_targets(t):
     with pytest.raises(InputError, match="target"):
@@ -67,7 +89,8 @@ def test_a_robot_without_actuators_is_refused():
 
 @pytest.mark.parametrize("kw", [{"crouch": ()}, {"crouch": (1.5,)}, {"extend": (0.0,)},
                                 {"gains": ((400.0,),)}, {"gains": ((400.0, -1.0),)},
-                                {"land_time": (True,)}, {"cop_margin": (0.6,)}])
+                                {"land_time": (True,)}, {"cop_margin": (0.6,)},
+                                {"land_stiffness": (0.0,)}, {"land_stiffness": (1.5,)}])
 def test_bad_grids(kw):
     with pytest.raises(InputError, match="search grid"):
         SearchGrid(**kw)
@@ -98,7 +121,7 @@ def test_the_choice_is_the_highest_jump_that_reaches_the_target(monkeypatch):
     monkeypatch.setattr(jd, "landing_rate", lambda robot, program, *a, **k: _rate(
         made[program.crouch][0]))
     grid = SearchGrid(crouch=tuple(made), extend=(1.0,), gains=((400.0, 40.0),),
-                      land_time=(0.6,), cop_margin=(0.05,))
+                      land_time=(0.6,), cop_margin=(0.05,), land_stiffness=(1.0,))
     d = design_jump("paper", target=0.95, draws=10, search_draws=10, validate=4, grid=grid)
     assert d.reached and d.candidate.crouch == 0.48 and d.nominal_rise == 0.008
     assert len(d.frontier) == 8 and d.frontier["validated"].sum() == 4
@@ -110,7 +133,7 @@ def test_the_choice_is_the_highest_jump_that_reaches_the_target(monkeypatch):
 
 def test_a_tiny_real_design_and_its_comparison():
     grid = SearchGrid(crouch=(0.32,), extend=(1.0,), gains=((400.0, 40.0),),
-                      land_time=(0.6,), cop_margin=(0.05, 0.2))
+                      land_time=(0.6,), cop_margin=(0.05, 0.2), land_stiffness=(1.0,))
     lines = []
     d = design_jump("paper", draws=3, search_draws=2, validate=1, duration=0.6, grid=grid,
                     log=lines.append)

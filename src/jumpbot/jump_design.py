@@ -65,6 +65,11 @@ class JumpCandidate:
     cop_margin : float
         Every stage's centre-of-pressure margin, a fraction of the foot's length
         (:data:`~jumpbot.program_design.COP_MARGIN` in the default program).
+    land_stiffness : float
+        The toe-landing stage's gains on every joint beyond the ankle, as a factor (0, 1]
+        of the program's: K_p times it, K_v times its square root (the same damping
+        ratio). Below 1 the knee (and hip) give on the toe and absorb the landing while
+        the ankle keeps the foot's attitude; 1 is the default program.
     """
 
     crouch: float = 0.8
@@ -73,28 +78,32 @@ class JumpCandidate:
     Kv: float = 40.0
     land_time: float = 0.6
     cop_margin: float = 0.02
+    land_stiffness: float = 1.0
 
     def label(self) -> str:
         return (f"crouch {self.crouch:g}, extend x{self.extend:g}, Kp {self.Kp:g}, "
-                f"Kv {self.Kv:g}, land {self.land_time:g} s, CoP margin {self.cop_margin:g}")
+                f"Kv {self.Kv:g}, land {self.land_time:g} s, CoP margin {self.cop_margin:g}, "
+                f"toe-landing stiffness x{self.land_stiffness:g}")
 
 
 @dataclass(frozen=True)
 class SearchGrid:
     """The candidates searched: every combination of these values (see
-    :class:`JumpCandidate`). The default has 64 candidates."""
+    :class:`JumpCandidate`). The default has 128 candidates."""
 
     crouch: tuple[float, ...] = (0.2, 0.32, 0.48, 0.8)
     extend: tuple[float, ...] = (1.0, 0.7)
     gains: tuple[tuple[float, float], ...] = ((400.0, 40.0), (900.0, 60.0))
     land_time: tuple[float, ...] = (0.6, 0.3)
     cop_margin: tuple[float, ...] = (0.02, 0.05)
+    land_stiffness: tuple[float, ...] = (1.0, 0.25)
 
     def __post_init__(self) -> None:
         rules = {"crouch": (lambda x: 0.0 < x <= 1.0, "fractions in (0, 1]"),
                  "extend": (lambda x: x > 0.0, "factors > 0"),
                  "land_time": (lambda x: x > 0.0, "times > 0 s"),
-                 "cop_margin": (lambda x: 0.0 <= x < 0.5, "fractions in [0, 0.5)")}
+                 "cop_margin": (lambda x: 0.0 <= x < 0.5, "fractions in [0, 0.5)"),
+                 "land_stiffness": (lambda x: 0.0 < x <= 1.0, "factors in (0, 1]")}
         for name, (ok, what) in rules.items():
             v = getattr(self, name)
             vals = tuple(v) if isinstance(v, (tuple, list)) else ()
@@ -110,9 +119,9 @@ class SearchGrid:
         object.__setattr__(self, "gains", tuple((float(a), float(b)) for a, b in pairs))
 
     def candidates(self) -> list[JumpCandidate]:
-        return [JumpCandidate(c, e, kp, kv, lt, cm) for c, e, (kp, kv), lt, cm in
+        return [JumpCandidate(c, e, kp, kv, lt, cm, ls) for c, e, (kp, kv), lt, cm, ls in
                 itertools.product(self.crouch, self.extend, self.gains, self.land_time,
-                                  self.cop_margin)]
+                                  self.cop_margin, self.land_stiffness)]
 
 
 def check_target(target) -> float:
@@ -147,9 +156,14 @@ def candidate_program(robot: Robot | str, c: JumpCandidate) -> JumpProgram:
         base = default_program(robot, push_time=t1, extend_time=c.extend * (float(t[-1]) - t1),
                                crouch=c.crouch, land_check=False)
     toe, stand = base.stages[3].reference.target, base.stages[4].reference.target
-    landing = landing_stages(robot, toe, stand, c.land_time, c.cop_margin)
-    stages = tuple(dataclasses.replace(st, cop_margin=landing[0].cop_margin)
-                   for st in base.stages[:3]) + landing
+    toe_stage, stand_stage = landing_stages(robot, toe, stand, c.land_time, c.cop_margin)
+    if c.land_stiffness != 1.0:
+        f = np.ones(robot.n - 1)
+        f[1:] = c.land_stiffness
+        toe_stage = dataclasses.replace(toe_stage, controller=ControllerSettings(
+            "computed_torque", Kp=(c.Kp * f).tolist(), Kv=(c.Kv * np.sqrt(f)).tolist()))
+    stages = tuple(dataclasses.replace(st, cop_margin=toe_stage.cop_margin)
+                   for st in base.stages[:3]) + (toe_stage, stand_stage)
     return JumpProgram(stages, name="jump design",
                        controller=ControllerSettings("computed_torque", Kp=c.Kp, Kv=c.Kv))
 
@@ -162,6 +176,7 @@ def _nominal(robot, program, duration):
 
 
 FRONTIER_COLUMNS = ("candidate", "crouch", "extend", "Kp", "Kv", "land_time_s", "cop_margin",
+                    "land_stiffness",
                     "nominal_outcome", "nominal_rise_m", "draws", "seed", "median_rise_m",
                     "landing_rate", "rate_low", "rate_high", "outcomes", "validated")
 
@@ -213,6 +228,7 @@ class JumpDesign:
 def _row(i, c, nominal, r: LandingRate, validated):
     return {"candidate": i, "crouch": c.crouch, "extend": c.extend, "Kp": c.Kp, "Kv": c.Kv,
             "land_time_s": c.land_time, "cop_margin": c.cop_margin,
+            "land_stiffness": c.land_stiffness,
             "nominal_outcome": nominal[3], "nominal_rise_m": nominal[1], "draws": r.draws,
             "seed": r.seed, "median_rise_m": r.median_rise, "landing_rate": r.rate,
             "rate_low": r.interval[0], "rate_high": r.interval[1],
@@ -307,9 +323,23 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
 
 
 def _with_controller(program: JumpProgram, settings) -> JumpProgram:
-    """``program`` with every stage under ``settings``."""
-    stages = tuple(dataclasses.replace(st, controller=None) for st in program.stages)
-    return dataclasses.replace(program, stages=stages, controller=settings)
+    """``program`` with every stage under ``settings``'s law; a stage with gains of its own
+    (the toe landing's ``land_stiffness``) keeps their ratio to the program's, joint by
+    joint, except under the hybrid law, whose stages share one setting (its adaptive
+    weights are one state through the jump): there every stage has ``settings``."""
+    base = program.settings(0)
+    stages = []
+    for k, st in enumerate(program.stages):
+        ctrl = None
+        if st.controller is not None and settings.name != "hybrid":
+            own = program.settings(k)
+            fp = np.asarray(own.Kp, float) / np.mean(base.Kp)
+            fv = np.asarray(own.Kv, float) / np.mean(base.Kv)
+            ctrl = dataclasses.replace(
+                settings, Kp=(np.asarray(settings.Kp, float) * fp).tolist(),
+                Kv=(np.asarray(settings.Kv, float) * fv).tolist())
+        stages.append(dataclasses.replace(st, controller=ctrl))
+    return dataclasses.replace(program, stages=tuple(stages), controller=settings)
 
 
 def _with_feedforward(robot: Robot, program: JumpProgram) -> JumpProgram:

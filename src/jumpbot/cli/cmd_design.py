@@ -53,6 +53,9 @@ def register(sub) -> None:
     p.add_argument("--cop-margin", type=float_list, default=None, metavar="LIST",
                    help="--jump: the CoP margins searched (every stage's), fractions of the "
                    "foot (default 0.02,0.05)")
+    p.add_argument("--land-stiffness", type=float_list, default=None, metavar="LIST",
+                   help="--jump: the toe-landing stage's gain factors searched for the joints "
+                   "beyond the ankle, in (0, 1] (default 1,0.25)")
     p.add_argument("--distribution", default=None, metavar="SPEC",
                    help="--jump: changes to the robot's distribution, key=low:high,... "
                    "(mass, inertia, payload kg, restitution, mu, stall_torque, no_load_speed) "
@@ -181,12 +184,13 @@ def run_jump(args) -> int:
 
 
 def _grid(args):
-    """The SearchGrid of --crouch, --extend, --gains, --land-time, --cop-margin."""
+    """The SearchGrid of --crouch, --extend, --gains, --land-time, --cop-margin,
+    --land-stiffness."""
     from ..jump_design import SearchGrid
 
     kw = {}
     for name, flag in (("crouch", "crouch"), ("extend", "extend"), ("land_time", "land-time"),
-                       ("cop_margin", "cop-margin")):
+                       ("cop_margin", "cop-margin"), ("land_stiffness", "land-stiffness")):
         v = getattr(args, name)
         if v is not None:
             kw[name] = tuple(v)
