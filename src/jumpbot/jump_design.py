@@ -89,13 +89,15 @@ class JumpCandidate:
 @dataclass(frozen=True)
 class SearchGrid:
     """The candidates searched: every combination of these values (see
-    :class:`JumpCandidate`). The default has 128 candidates."""
+    :class:`JumpCandidate`). The default has 64 candidates (one CoP margin: 0.02 and 0.05 of
+    the foot landed alike, 98.4 and 98.2 % of 1,000 draws for paper's best, and the two
+    doubled the default run to 12 min)."""
 
     crouch: tuple[float, ...] = (0.2, 0.32, 0.48, 0.8)
     extend: tuple[float, ...] = (1.0, 0.7)
     gains: tuple[tuple[float, float], ...] = ((400.0, 40.0), (900.0, 60.0))
     land_time: tuple[float, ...] = (0.6, 0.3)
-    cop_margin: tuple[float, ...] = (0.02, 0.05)
+    cop_margin: tuple[float, ...] = (0.02,)
     land_stiffness: tuple[float, ...] = (1.0, 0.25)
 
     def __post_init__(self) -> None:

@@ -43,8 +43,9 @@ robot needs a program of its own (``jump --program FILE``)."""
 COP_MARGIN = 0.02
 """Fraction of the foot's length: every stage of the default program keeps the centre of
 pressure this far inside both ends of the flat foot (:attr:`Stage.cop_margin`). 0.02 of
-paper's 60 mm foot is 1.2 mm; over issue 22's 1,000 draws paper lands in 61 % with it and
-56 % with 0.05 (docs/jump_design.md). 0 is no margin at all: the CoP then sits on the
+paper's 60 mm foot is 1.2 mm; over issue 22's 1,000 draws paper landed in 61 % with it and
+56 % with 0.05 (measured before a heel strike while the tip slides became an impact; 70 %
+with it, docs/jump_design.md). 0 is no margin at all: the CoP then sits on the
 foot's end, where the foot tips."""
 
 

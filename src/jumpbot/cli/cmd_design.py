@@ -52,7 +52,7 @@ def register(sub) -> None:
                    help="--jump: the landing stages' times searched, s (default 0.6,0.3)")
     p.add_argument("--cop-margin", type=float_list, default=None, metavar="LIST",
                    help="--jump: the CoP margins searched (every stage's), fractions of the "
-                   "foot (default 0.02,0.05)")
+                   "foot (default 0.02)")
     p.add_argument("--land-stiffness", type=float_list, default=None, metavar="LIST",
                    help="--jump: the toe-landing stage's gain factors searched for the joints "
                    "beyond the ankle, in (0, 1] (default 1,0.25)")
