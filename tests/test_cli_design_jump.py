@@ -35,7 +35,8 @@ def test_design_jump_writes_every_file(capsys, tmp_path):
                                   ("--search-draws", "0"), ("--robot", "humanoid4"),
                                   ("--distribution", "mu=-1:1"),
                                   ("--distribution", "mass=1.2:0.8"),
-                                  ("--gains", "400"), ("--crouch", "2")])
+                                  ("--gains", "400"), ("--crouch", "2"), ("--min-rise", "-0.001"),
+                                  ("--min-rise", "nan"), ("--land-stiffness", "0")])
 def test_design_jump_bad_input_exits_2_and_writes_nothing(capsys, tmp_path, args):
     out = tmp_path / "dj"
     code, _, stderr = run(capsys, "design", "--jump", "--out", str(out), *TINY, *args)

@@ -131,6 +131,32 @@ def test_the_choice_is_the_highest_jump_that_reaches_the_target(monkeypatch):
     assert not d.reached and d.candidate.crouch == 0.32 and "no candidate" in d.answer()
 
 
+def test_a_hop_without_a_rise_is_not_chosen(monkeypatch):
+    """min_rise: a candidate rising less on the nominal plant is screened but neither
+    validated nor chosen (paper's crouch 0.2 at K_p = 900 lands in 98.4 % of the draws at a
+    rise of 0.00 mm); with none rising so much, every candidate is eligible."""
+    made = {0.2: (1.0, 0.0), 0.32: (0.8, 0.0047), 0.48: (0.1, 0.0087)}
+    monkeypatch.setattr(jd, "_nominal", lambda robot, program, duration: (
+        None, made[program.crouch][1], 0.16, "lands"))
+    monkeypatch.setattr(jd, "candidate_program", lambda robot, c: type(
+        "P", (), {"crouch": c.crouch})())
+    monkeypatch.setattr(jd, "landing_rate", lambda robot, program, *a, **k: _rate(
+        made[program.crouch][0]))
+    grid = SearchGrid(crouch=tuple(made), extend=(1.0,), gains=((400.0, 40.0),),
+                      land_time=(0.6,), cop_margin=(0.02,), land_stiffness=(1.0,))
+    kw = dict(target=0.95, draws=10, search_draws=10, validate=1, grid=grid)
+    d = design_jump("paper", **kw)
+    assert not d.reached and d.candidate.crouch == 0.32       # the best rate that rises
+    assert list(d.frontier["validated"]) == [False, False, False, True]
+    assert design_jump("paper", min_rise=0.0, **kw).candidate.crouch == 0.2
+    lines = []
+    d = design_jump("paper", min_rise=0.05, log=lines.append, **kw)
+    assert d.candidate.crouch == 0.2 and any("all are eligible" in s for s in lines)
+    for bad in (-0.001, float("nan"), True):
+        with pytest.raises(InputError, match="min_rise"):
+            design_jump("paper", min_rise=bad, **kw)
+
+
 def test_a_tiny_real_design_and_its_comparison():
     grid = SearchGrid(crouch=(0.32,), extend=(1.0,), gains=((400.0, 40.0),),
                       land_time=(0.6,), cop_margin=(0.05, 0.2), land_stiffness=(1.0,))

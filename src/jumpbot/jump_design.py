@@ -38,7 +38,7 @@ from .robot_files import load_robot
 
 __all__ = ["JumpCandidate", "SearchGrid", "JumpDesign", "candidate_program", "design_jump",
            "compare_controllers", "check_target", "check_actuated", "FRONTIER_COLUMNS",
-           "controller_programs", "write_design", "frontier_figure", "DESIGN_FILES"]
+           "controller_programs", "write_design", "frontier_figure", "DESIGN_FILES", "MIN_RISE"]
 
 
 def _number(x) -> bool:
@@ -177,6 +177,13 @@ def _nominal(robot, program, duration):
     return tr, flight_rise(tr), apex_height(tr), landing_outcome(robot, tr)
 
 
+MIN_RISE = 0.001
+"""m: the least nominal flight rise (the COM's apex above its lift-off height) of a jump that
+:func:`design_jump` validates and chooses: a candidate that lifts off and comes down with
+no apex "lands" in almost every draw (paper, crouch 0.2 at K_p = 900: 98.4 % of 1,000
+draws at a rise of 0.00 mm) and is not the jump asked for."""
+
+
 FRONTIER_COLUMNS = ("candidate", "crouch", "extend", "Kp", "Kv", "land_time_s", "cop_margin",
                     "land_stiffness",
                     "nominal_outcome", "nominal_rise_m", "draws", "seed", "median_rise_m",
@@ -241,7 +248,8 @@ def _row(i, c, nominal, r: LandingRate, validated):
 def design_jump(robot: Robot | str, distribution: PlantDistribution | None = None, *,
                 target: float = 0.95, draws: int = 1000, search_draws: int = 100,
                 validate: int = 3, seed: int = 0, workers: int = 2, duration: float = 1.5,
-                grid: SearchGrid | None = None, log=None) -> JumpDesign:
+                grid: SearchGrid | None = None, min_rise: float = MIN_RISE,
+                log=None) -> JumpDesign:
     """Search :class:`SearchGrid`'s jumps for the highest whose landing rate over ``draws``
     fresh draws is at least ``target`` (see the module docstring).
 
@@ -261,6 +269,10 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
         Threads.
     duration : float
         s: each run.
+    min_rise : float
+        m (>= 0): a candidate whose nominal flight rise is below it is screened (it is in
+        the frontier) but not validated nor chosen, unless no candidate rises that much.
+        Default :data:`MIN_RISE`.
     log : callable, optional
         Called with one line per candidate.
     """
@@ -275,6 +287,9 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
     for name, v in (("draws", draws), ("search_draws", search_draws), ("validate", validate)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise InputError(f"{name} = {v!r}: must be a whole number >= 1")
+    if isinstance(min_rise, bool) or not isinstance(min_rise, (int, float)) \
+            or not math.isfinite(min_rise) or min_rise < 0:
+        raise InputError(f"min_rise = {min_rise!r}: must be a finite number >= 0 (m)")
     grid = SearchGrid() if grid is None else grid
     say = log or (lambda s: None)
     t0 = time.perf_counter()
@@ -303,7 +318,10 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
         rise = nominal[1] if np.isfinite(nominal[1]) else -1.0
         return (r.rate >= target, rise if r.rate >= target else r.rate, rise)
 
-    best = sorted(screened, key=rank, reverse=True)[:validate]
+    tall = [s for s in screened if np.isfinite(s[3][1]) and s[3][1] >= min_rise]
+    if not tall:
+        say(f"no candidate rises {1e3 * min_rise:g} mm on the nominal plant: all are eligible")
+    best = sorted(tall or screened, key=rank, reverse=True)[:validate]
     checked = []
     for i, c, program, nominal, _r in best:
         v = landing_rate(robot, program, distribution, draws, seed + 1, workers, duration,

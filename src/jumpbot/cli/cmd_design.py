@@ -6,6 +6,7 @@ uncertainty distribution, searched with the study machinery (jumpbot.studies.des
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 
 from ..errors import InputError
@@ -40,6 +41,9 @@ def register(sub) -> None:
                    help="--jump: draws each candidate is screened on (default 100)")
     p.add_argument("--best", type=int, default=3, metavar="N",
                    help="--jump: how many screened candidates are validated (default 3)")
+    p.add_argument("--min-rise", type=finite_float, default=None, metavar="M",
+                   help="--jump: the least nominal flight rise of a jump validated and chosen, "
+                   "m (default 0.001: a hop with no apex is not a jump)")
     p.add_argument("--crouch", type=float_list, default=None, metavar="LIST",
                    help="--jump: the squat depths searched, fractions in (0, 1] (default "
                    "0.2,0.32,0.48,0.8: the default program's squats)")
@@ -162,19 +166,26 @@ def run_jump(args) -> int:
         raise InputError(f"--seed = {args.seed}: must be >= 0")
     distribution = parse_distribution(args.distribution, robot)
     grid = _grid(args)
+    from ..jump_design import MIN_RISE
+
+    min_rise = MIN_RISE if args.min_rise is None else args.min_rise
+    if not math.isfinite(min_rise) or min_rise < 0:
+        raise InputError(f"--min-rise = {min_rise}: must be a finite number >= 0 (m)")
 
     def log(s):
         print(s, file=sys.stderr, flush=True)
 
     design = design_jump(robot, distribution, target=target, draws=args.draws,
                          search_draws=args.search_draws, validate=args.best, seed=args.seed,
-                         workers=workers, duration=duration, grid=grid, log=log)
+                         workers=workers, duration=duration, grid=grid, min_rise=min_rise,
+                         log=log)
     log(f"comparing the controllers on the chosen jump over its {args.draws} fresh draws...")
     comparison = compare_controllers(robot, design.program, distribution, args.draws,
                                      args.seed + 1, workers, duration, log=log)
     options = {"robot": robot.name, "target": target, "draws": args.draws,
                "search_draws": args.search_draws, "best": args.best, "seed": args.seed,
                "workers": workers, "duration": duration, "distribution": args.distribution,
+               "min_rise_m": min_rise,
                "grid": dataclasses.asdict(grid)}
     with OutputFolder(args.out, command="design --jump", options=options) as folder:
         write_design(folder, robot, design, comparison, options)
