@@ -111,17 +111,23 @@ def _rate(rate, n=10):
                        distribution=PlantDistribution())
 
 
-def test_the_choice_is_the_highest_jump_that_reaches_the_target(monkeypatch):
-    # made-up rates and rises per candidate: crouch -> (rate, nominal rise m)
-    made = {0.2: (1.0, 0.002), 0.32: (0.9, 0.010), 0.48: (1.0, 0.008), 0.8: (0.0, 0.02)}
+def _made_up(monkeypatch, made):
+    """Candidates by squat depth with made-up rates and nominal rises, ``made[crouch] =
+    (rate, rise m)`` (read when each candidate runs); returns their grid."""
     monkeypatch.setattr(jd, "_nominal", lambda robot, program, duration: (
         None, made[program.crouch][1], 0.16, "lands"))
     monkeypatch.setattr(jd, "candidate_program", lambda robot, c: type(
         "P", (), {"crouch": c.crouch})())
     monkeypatch.setattr(jd, "landing_rate", lambda robot, program, *a, **k: _rate(
         made[program.crouch][0]))
-    grid = SearchGrid(crouch=tuple(made), extend=(1.0,), gains=((400.0, 40.0),),
-                      land_time=(0.6,), cop_margin=(0.05,), land_stiffness=(1.0,))
+    return SearchGrid(crouch=tuple(made), extend=(1.0,), gains=((400.0, 40.0),),
+                      land_time=(0.6,), cop_margin=(0.02,), land_stiffness=(1.0,))
+
+
+def test_the_choice_is_the_highest_jump_that_reaches_the_target(monkeypatch):
+    # made-up rates and rises per candidate: crouch -> (rate, nominal rise m)
+    made = {0.2: (1.0, 0.002), 0.32: (0.9, 0.010), 0.48: (1.0, 0.008), 0.8: (0.0, 0.02)}
+    grid = _made_up(monkeypatch, made)
     d = design_jump("paper", target=0.95, draws=10, search_draws=10, validate=4, grid=grid)
     assert d.reached and d.candidate.crouch == 0.48 and d.nominal_rise == 0.008
     assert len(d.frontier) == 8 and d.frontier["validated"].sum() == 4
@@ -136,14 +142,7 @@ def test_a_hop_without_a_rise_is_not_chosen(monkeypatch):
     validated nor chosen (paper's crouch 0.2 at K_p = 900 lands in 98.4 % of the draws at a
     rise of 0.00 mm); with none rising so much, every candidate is eligible."""
     made = {0.2: (1.0, 0.0), 0.32: (0.8, 0.0047), 0.48: (0.1, 0.0087)}
-    monkeypatch.setattr(jd, "_nominal", lambda robot, program, duration: (
-        None, made[program.crouch][1], 0.16, "lands"))
-    monkeypatch.setattr(jd, "candidate_program", lambda robot, c: type(
-        "P", (), {"crouch": c.crouch})())
-    monkeypatch.setattr(jd, "landing_rate", lambda robot, program, *a, **k: _rate(
-        made[program.crouch][0]))
-    grid = SearchGrid(crouch=tuple(made), extend=(1.0,), gains=((400.0, 40.0),),
-                      land_time=(0.6,), cop_margin=(0.02,), land_stiffness=(1.0,))
+    grid = _made_up(monkeypatch, made)
     kw = dict(target=0.95, draws=10, search_draws=10, validate=1, grid=grid)
     d = design_jump("paper", **kw)
     assert not d.reached and d.candidate.crouch == 0.32       # the best rate that rises
