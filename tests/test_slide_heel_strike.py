@@ -81,3 +81,20 @@ def test_a_heel_strike_while_the_tip_slides_is_an_impact(mu, e):
             np.testing.assert_allclose(tr.foot_vel[a], 0.0, atol=1e-12)
     # no impact of the run needs a pulling ground
     assert "impact_pulls" not in {v.kind for v in tr.validity}
+
+
+@pytest.mark.parametrize("mu,e", CASES)
+def test_a_sliding_touchdown_puts_the_tip_on_the_ground(mu, e):
+    """The touchdown fires GROUND_SKIN (1e-10 m) below the ground; a stance's pinned tip is
+    put on it, and so is a sliding one: it slid at -1e-10 m, and the flight after its
+    lift-off started with the touchdown guard at 0 and missed the tip sinking 0.1-0.5 um
+    into the ground (``below_ground`` in 2.8 % of paper's draws)."""
+    robot = jumpbot.load_robot("paper")
+    tr = jumpbot.jump(robot, ground=Ground(mu=mu, restitution=e))
+    slides = [ev for ev in tr.events if ev.kind == "touchdown" and ev.phase_after == "slide"]
+    assert slides
+    for ev in slides:
+        _, a = _around(tr, ev.t)
+        assert abs(tr.foot_pos[a, 1]) <= 1e-15    # on the ground to round-off, not -1e-10
+    slid = tr.phase == "slide"
+    assert np.all(np.abs(tr.foot_pos[slid, 1]) <= 1e-12)

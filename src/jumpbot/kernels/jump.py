@@ -1324,6 +1324,15 @@ def _enter_slide(t, y, P, sigma, Fx, Fy, f):
     om = scr[3 * ny + n:3 * ny + 2 * n]
     _angles(y, n, ph, pv[_SC][_FLATANGLE], th, om)
     _com_from_tip(y, P, th, om)
+    if ph == FLIGHT:
+        # the touchdown fired with the tip GROUND_SKIN below the ground: the sliding tip is
+        # put on it, as a stance's pinned tip is (else the slide keeps it below, and a
+        # flight after its lift-off starts with the touchdown's guard at 0, so a tip that
+        # sinks again is never seen: 2.8 % of paper's draws went 0.1-0.5 um below so)
+        _, oX, _ = _offsets(n, pints[_R])
+        tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
+        _tip(y, P, th, om, tip)
+        y[oX + 1] -= tip[1]
     after = FLAT_SLIDE if _held(ph) else SLIDE
     pints[_PHASE] = after
     _choose_sigma(t, y, P, sigma, f)
