@@ -121,7 +121,8 @@ def _made_up(monkeypatch, made):
     monkeypatch.setattr(jd, "landing_rate", lambda robot, program, *a, **k: _rate(
         made[program.crouch][0]))
     return SearchGrid(crouch=tuple(made), extend=(1.0,), gains=((400.0, 40.0),),
-                      land_time=(0.6,), cop_margin=(0.02,), land_stiffness=(1.0,))
+                      land_time=(0.6,), cop_margin=(0.02,), land_stiffness=(1.0,),
+                      lean=(0.5,), heel_down=(None,))
 
 
 def test_the_choice_is_the_highest_jump_that_reaches_the_target(monkeypatch):
@@ -158,7 +159,8 @@ def test_a_hop_without_a_rise_is_not_chosen(monkeypatch):
 
 def test_a_tiny_real_design_and_its_comparison():
     grid = SearchGrid(crouch=(0.32,), extend=(1.0,), gains=((400.0, 40.0),),
-                      land_time=(0.6,), cop_margin=(0.05, 0.2), land_stiffness=(1.0,))
+                      land_time=(0.6,), cop_margin=(0.05, 0.2), land_stiffness=(1.0,),
+                      lean=(0.5,), heel_down=(None,))
     lines = []
     d = design_jump("paper", draws=3, search_draws=2, validate=1, duration=0.6, grid=grid,
                     log=lines.append)

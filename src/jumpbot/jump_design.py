@@ -70,6 +70,15 @@ class JumpCandidate:
         of the program's: K_p times it, K_v times its square root (the same damping
         ratio). Below 1 the knee (and hip) give on the toe and absorb the landing while
         the ankle keeps the foot's attitude; 1 is the default program.
+    lean : float
+        Where the push-off keeps the COM along the flat foot, a fraction (0, 1) of its
+        length from the tip (0.5: the middle, the default program's; less: toward the toe,
+        so a push-off that rolls onto the toe leaves moving less heelward).
+    heel_down : float or None
+        None: the flight holds the ankle (the default program's, for two joints). A number
+        (rad): the flight turns the foot so that the nominal jump touches down tilted this
+        much, heel down (0: level; :func:`~jumpbot.program_design.default_program`), so a
+        robot that leaves moving heelward comes down on its heel.
     """
 
     crouch: float = 0.8
@@ -79,33 +88,43 @@ class JumpCandidate:
     land_time: float = 0.6
     cop_margin: float = 0.02
     land_stiffness: float = 1.0
+    lean: float = 0.5
+    heel_down: float | None = None
 
     def label(self) -> str:
+        heel = "hold" if self.heel_down is None else f"{self.heel_down:g} rad"
         return (f"crouch {self.crouch:g}, extend x{self.extend:g}, Kp {self.Kp:g}, "
                 f"Kv {self.Kv:g}, land {self.land_time:g} s, CoP margin {self.cop_margin:g}, "
-                f"toe-landing stiffness x{self.land_stiffness:g}")
+                f"toe-landing stiffness x{self.land_stiffness:g}, lean {self.lean:g}, "
+                f"heel down {heel}")
 
 
 @dataclass(frozen=True)
 class SearchGrid:
     """The candidates searched: every combination of these values (see
-    :class:`JumpCandidate`). The default has 64 candidates (one CoP margin: 0.02 and 0.05 of
-    the foot landed alike, 98.4 and 98.2 % of 1,000 draws for paper's best, and the two
-    doubled the default run to 12 min)."""
+    :class:`JumpCandidate`). The default has 40 candidates: five squats, two extension
+    speeds, the push-off's COM above the middle of the foot or leaned toward the toe (0.3),
+    the ankle held in flight or the foot turned to come down 0.02 rad heel first; the gains,
+    landing time, margin and toe-landing stiffness at the values that landed best over every
+    squat of the earlier grid (K_p 900, K_v 60, 0.3 s, 0.02, 0.25; docs/jump_design.md), so
+    that a run with 1,000 validation draws stays within 10 minutes on 2 cores."""
 
-    crouch: tuple[float, ...] = (0.2, 0.32, 0.48, 0.8)
-    extend: tuple[float, ...] = (1.0, 0.7)
-    gains: tuple[tuple[float, float], ...] = ((400.0, 40.0), (900.0, 60.0))
-    land_time: tuple[float, ...] = (0.6, 0.3)
+    crouch: tuple[float, ...] = (0.32, 0.48, 0.64, 0.8, 0.9)
+    extend: tuple[float, ...] = (1.0, 0.85)
+    gains: tuple[tuple[float, float], ...] = ((900.0, 60.0),)
+    land_time: tuple[float, ...] = (0.3,)
     cop_margin: tuple[float, ...] = (0.02,)
-    land_stiffness: tuple[float, ...] = (1.0, 0.25)
+    land_stiffness: tuple[float, ...] = (0.25,)
+    lean: tuple[float, ...] = (0.5, 0.3)
+    heel_down: tuple[float | None, ...] = (None, 0.02)
 
     def __post_init__(self) -> None:
         rules = {"crouch": (lambda x: 0.0 < x <= 1.0, "fractions in (0, 1]"),
                  "extend": (lambda x: x > 0.0, "factors > 0"),
                  "land_time": (lambda x: x > 0.0, "times > 0 s"),
                  "cop_margin": (lambda x: 0.0 <= x < 0.5, "fractions in [0, 0.5)"),
-                 "land_stiffness": (lambda x: 0.0 < x <= 1.0, "factors in (0, 1]")}
+                 "land_stiffness": (lambda x: 0.0 < x <= 1.0, "factors in (0, 1]"),
+                 "lean": (lambda x: 0.0 < x < 1.0, "fractions in (0, 1)")}
         for name, (ok, what) in rules.items():
             v = getattr(self, name)
             vals = tuple(v) if isinstance(v, (tuple, list)) else ()
@@ -119,11 +138,19 @@ class SearchGrid:
             raise InputError(f"search grid gains = {g!r}: must be one or more (Kp, Kv) pairs "
                              "of numbers > 0 (1/s^2, 1/s)")
         object.__setattr__(self, "gains", tuple((float(a), float(b)) for a, b in pairs))
+        h = self.heel_down
+        hs = tuple(h) if isinstance(h, (tuple, list)) else ()
+        if not hs or not all(x is None or (_number(x) and -0.5 <= x <= 0.5) for x in hs):
+            raise InputError(f"search grid heel_down = {h!r}: must be one or more of None (the "
+                             "flight holds the ankle) and angles in [-0.5, 0.5] rad")
+        object.__setattr__(self, "heel_down", tuple(None if x is None else float(x) for x in hs))
 
     def candidates(self) -> list[JumpCandidate]:
-        return [JumpCandidate(c, e, kp, kv, lt, cm, ls) for c, e, (kp, kv), lt, cm, ls in
+        return [JumpCandidate(c, e, kp, kv, lt, cm, ls, ln, hd)
+                for c, e, (kp, kv), lt, cm, ls, ln, hd in
                 itertools.product(self.crouch, self.extend, self.gains, self.land_time,
-                                  self.cop_margin, self.land_stiffness)]
+                                  self.cop_margin, self.land_stiffness, self.lean,
+                                  self.heel_down)]
 
 
 def check_target(target) -> float:
@@ -146,17 +173,18 @@ def check_actuated(robot: Robot) -> None:
 
 def candidate_program(robot: Robot | str, c: JumpCandidate) -> JumpProgram:
     """The default program of ``robot`` with the parameters of ``c``."""
-    from .program_design import default_program, landing_stages
+    from .program_design import (_turned_for_touchdown, check_heel_down, default_program,
+                                 landing_stages)
     from .sim.tracking import ControllerSettings
 
     robot = load_robot(robot)
-    base = default_program(robot, crouch=c.crouch, land_check=False)
+    base = default_program(robot, crouch=c.crouch, land_check=False, lean=c.lean)
     if c.extend != 1.0:
         push = base.stages[0].reference
         t = np.asarray(push.times)
         t1 = float(t[len(t) // 2])
         base = default_program(robot, push_time=t1, extend_time=c.extend * (float(t[-1]) - t1),
-                               crouch=c.crouch, land_check=False)
+                               crouch=c.crouch, land_check=False, lean=c.lean)
     toe, stand = base.stages[3].reference.target, base.stages[4].reference.target
     toe_stage, stand_stage = landing_stages(robot, toe, stand, c.land_time, c.cop_margin)
     if c.land_stiffness != 1.0:
@@ -166,8 +194,11 @@ def candidate_program(robot: Robot | str, c: JumpCandidate) -> JumpProgram:
             "computed_torque", Kp=(c.Kp * f).tolist(), Kv=(c.Kv * np.sqrt(f)).tolist()))
     stages = tuple(dataclasses.replace(st, cop_margin=toe_stage.cop_margin)
                    for st in base.stages[:3]) + (toe_stage, stand_stage)
-    return JumpProgram(stages, name="jump design",
-                       controller=ControllerSettings("computed_torque", Kp=c.Kp, Kv=c.Kv))
+    heel_down = check_heel_down(c.heel_down)
+    program = JumpProgram(stages, name="jump design",
+                          controller=ControllerSettings("computed_torque", Kp=c.Kp, Kv=c.Kv))
+    # the foot turned from the candidate's own nominal lift-off (its gains, its margins)
+    return program if heel_down is None else _turned_for_touchdown(robot, program, heel_down)
 
 
 def _nominal(robot, program, duration):
@@ -185,7 +216,7 @@ draws at a rise of 0.00 mm) and is not the jump asked for."""
 
 
 FRONTIER_COLUMNS = ("candidate", "crouch", "extend", "Kp", "Kv", "land_time_s", "cop_margin",
-                    "land_stiffness",
+                    "land_stiffness", "lean", "heel_down",
                     "nominal_outcome", "nominal_rise_m", "draws", "seed", "median_rise_m",
                     "landing_rate", "rate_low", "rate_high", "outcomes", "validated")
 
@@ -237,7 +268,8 @@ class JumpDesign:
 def _row(i, c, nominal, r: LandingRate, validated):
     return {"candidate": i, "crouch": c.crouch, "extend": c.extend, "Kp": c.Kp, "Kv": c.Kv,
             "land_time_s": c.land_time, "cop_margin": c.cop_margin,
-            "land_stiffness": c.land_stiffness,
+            "land_stiffness": c.land_stiffness, "lean": c.lean,
+            "heel_down": math.nan if c.heel_down is None else c.heel_down,
             "nominal_outcome": nominal[3], "nominal_rise_m": nominal[1], "draws": r.draws,
             "seed": r.seed, "median_rise_m": r.median_rise, "landing_rate": r.rate,
             "rate_low": r.interval[0], "rate_high": r.interval[1],

@@ -11,6 +11,7 @@ Units: SI and radians throughout.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -28,7 +29,8 @@ from .state import s_to_theta
 
 __all__ = ["default_program", "lands", "stand_posture", "MAX_DESIGN_LINKS", "com_line", "com_height_reference",
            "landing_stages", "landing_failure", "violations", "NOT_PHYSICS",
-           "TERMINAL_EVENTS", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN"]
+           "TERMINAL_EVENTS", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN",
+           "TURN_TIME", "check_lean", "check_heel_down", "touchdown_tilt"]
 
 TOE_POINT = 0.02
 """rad: the default program points the toe by this much (the ankle angle less) after the
@@ -36,6 +38,9 @@ apex, so the foot tip, not the heel, meets the ground first."""
 LAND_TIME = 0.6
 """s: after touchdown the default program bends toward the tucked posture in this time
 while on the toe, and rises back to standing in this time once the foot is flat."""
+TURN_TIME = 0.03
+"""s: with ``heel_down``, the default program's flight stages turn the ankle in this time
+(paper's flights last 50-110 ms)."""
 MAX_DESIGN_LINKS = 10
 """The most links :func:`default_program` designs a program for: its posture searches grow
 fast with the link count (26 s of CPU at 10 links, 46 s at 12; docs/limits.md); a larger
@@ -55,8 +60,9 @@ def _com_x_and_height(robot, q, foot_angle=0.0):
     return c[0], c[1]
 
 
-def _posture(robot, sense, foot_angle=0.0, height=None, margin=0.02):
-    """Joint angles with the COM above the middle of the flat foot and every joint point at
+def _posture(robot, sense, foot_angle=0.0, height=None, margin=0.02, lean=0.5):
+    """Joint angles with the COM above the flat foot, ``lean`` of its length from the tip
+    (0.5: the middle), and every joint point at
     least 5 % of the chain's length above the ground, within the joint limits (less
     ``margin`` of their range): the highest (sense = -1), the lowest (+1), or the one closest
     to ``height`` (sense = 0). SLSQP from a few starts."""
@@ -65,7 +71,7 @@ def _posture(robot, sense, foot_angle=0.0, height=None, margin=0.02):
     lo = np.where(np.isfinite(robot.joint_lower), robot.joint_lower, -np.pi)
     hi = np.where(np.isfinite(robot.joint_upper), robot.joint_upper, np.pi)
     pad = margin * (hi - lo)
-    x_mid = 0.5 * robot.lengths[0] * math.cos(foot_angle)
+    x_mid = lean * robot.lengths[0] * math.cos(foot_angle)
     reach = float(robot.lengths.sum())
     clear = 0.05 * reach
 
@@ -96,20 +102,35 @@ def _posture(robot, sense, foot_angle=0.0, height=None, margin=0.02):
     return best.x
 
 
-def stand_posture(robot: Robot, crouch: float = 0.0, foot_angle: float = 0.0) -> np.ndarray:
-    """Joint angles (m,) with the COM above the middle of the flat foot: the highest such
-    posture within the joint limits for ``crouch`` = 0, the lowest for 1, in between the one
-    whose COM height is that fraction of the way down."""
+def stand_posture(robot: Robot, crouch: float = 0.0, foot_angle: float = 0.0,
+                  lean: float = 0.5) -> np.ndarray:
+    """Joint angles (m,) with the COM above the flat foot, ``lean`` of its length from the
+    tip (0.5, the default: the middle): the highest such posture within the joint limits
+    for ``crouch`` = 0, the lowest for 1, in between the one whose COM height is that
+    fraction of the way down."""
     robot = load_robot(robot)
-    top = _posture(robot, -1.0, foot_angle)
+    lean = check_lean(lean)
+    top = _posture(robot, -1.0, foot_angle, lean=lean)
     if crouch == 0.0:
         return top
-    bottom = _posture(robot, 1.0, foot_angle)
+    bottom = _posture(robot, 1.0, foot_angle, lean=lean)
     if crouch == 1.0:
         return bottom
     h_top = _com_x_and_height(robot, top, foot_angle)[1]
     h_bot = _com_x_and_height(robot, bottom, foot_angle)[1]
-    return _posture(robot, 0.0, foot_angle, height=h_top + crouch * (h_bot - h_top))
+    return _posture(robot, 0.0, foot_angle, height=h_top + crouch * (h_bot - h_top), lean=lean)
+
+
+def check_lean(lean) -> float:
+    """``lean`` as a float in (0, 1) (a fraction of the foot's length from its tip), else
+    an InputError."""
+    if isinstance(lean, (bool, np.bool_)) or not isinstance(lean, (int, float, np.integer,
+                                                                    np.floating)) \
+            or not 0.0 < lean < 1.0:
+        raise InputError(f"lean = {lean!r}: must be a number in (0, 1) (where the COM stands "
+                         "along the foot, a fraction of its length from the tip; 0.5: the "
+                         "middle)")
+    return float(lean)
 
 
 def com_line(robot: Robot, heights, foot_angle: float = 0.0, q_start=None):
@@ -165,23 +186,25 @@ def _path_direction(robot, q, foot_angle):
 
 
 def com_height_reference(robot: Robot, heights, durations, foot_angle: float = 0.0,
-                         samples: int = 30) -> TabulatedReference:
-    """A joint reference that moves the COM straight up and down above the middle of the
-    flat foot through ``heights`` (m), rest to rest in ``durations`` (s) each (a quintic in
-    height), so the ground force stays vertical; with three joints or more also without
-    angular momentum about the COM, so the centre of pressure stays under it (the path is
-    the solution of :func:`_path_direction`'s ODE, integrated in height by SciPy)."""
+                         samples: int = 30, lean: float = 0.5) -> TabulatedReference:
+    """A joint reference that moves the COM straight up and down above the flat foot,
+    ``lean`` of its length from the tip (0.5, the default: the middle), through ``heights``
+    (m), rest to rest in ``durations`` (s) each (a quintic in height), so the ground force
+    stays vertical; with three joints or more also without angular momentum about the COM,
+    so the centre of pressure stays under it (the path is the solution of
+    :func:`_path_direction`'s ODE, integrated in height by SciPy)."""
     from scipy.integrate import solve_ivp
     from scipy.interpolate import CubicSpline
 
     robot = load_robot(robot)
     heights = np.asarray(heights, dtype=float)
-    top = _com_x_and_height(robot, _posture(robot, -1.0, foot_angle), foot_angle)[1]
+    lean = check_lean(lean)
+    top = _com_x_and_height(robot, _posture(robot, -1.0, foot_angle, lean=lean), foot_angle)[1]
     if heights.max() > top - 1e-3 * (top - heights.min()):
         raise InputError(f"COM heights up to {heights.max():.4g} m: the highest posture above "
                          f"the foot is {top:.4g} m; stay below it (the postures' rates grow "
                          "without bound at the top)")
-    start = _posture(robot, 0.0, foot_angle, height=heights.max())
+    start = _posture(robot, 0.0, foot_angle, height=heights.max(), lean=lean)
     grid = np.linspace(heights.max(), heights.min(), 80)
     sol = solve_ivp(lambda h, q: _path_direction(robot, q, foot_angle), (grid[0], grid[-1]),
                     start, t_eval=grid, rtol=1e-10, atol=1e-12)
@@ -214,20 +237,39 @@ def com_height_reference(robot: Robot, heights, durations, foot_angle: float = 0
 
 def default_program(robot: Robot | str, push_time: float | None = None,
                     extend_time: float | None = None, crouch: float = 0.8,
-                    land_check: bool = True) -> JumpProgram:
+                    land_check: bool = True, lean: float = 0.5,
+                    heel_down: float | None = None) -> JumpProgram:
     """Squat, extend until lift-off, hold a landing posture in flight, absorb and stand
     (built once per robot and arguments, then kept: it solves small optimisations and, with
     ``land_check``, simulates its candidates; kept on disk between runs, :data:`CACHE_ENV`).
+    ``lean``: where the push-off keeps the COM along the foot (a fraction of its length from
+    the tip); ``heel_down``: None (the flight holds the ankle, for two joints, or points the
+    toe), or the foot's tilt at the nominal touchdown the flight turns it to (rad, heel
+    down; :func:`_turned_for_touchdown`).
     See :func:`_design_program`."""
     if not isinstance(land_check, bool):
         raise InputError(f"land_check = {land_check!r}: must be True or False")
+    lean = check_lean(lean)
+    heel_down = check_heel_down(heel_down)
     robot = load_robot(robot)
     if robot.n > MAX_DESIGN_LINKS:
         raise InputError(f"robot {robot.name!r}: {robot.n} links, more than the "
                          f"{MAX_DESIGN_LINKS} a default program is designed for in reasonable "
                          "time (jumpbot.program_design.MAX_DESIGN_LINKS; see docs/limits.md): "
                          "give the jump's stages yourself (jump --program FILE)")
-    return _default_program(robot, push_time, extend_time, crouch, land_check)
+    return _default_program(robot, push_time, extend_time, crouch, land_check, lean, heel_down)
+
+
+def check_heel_down(heel_down) -> float | None:
+    """``heel_down`` as None or a float in [-0.5, 0.5] rad, else an InputError."""
+    if heel_down is None:
+        return None
+    if isinstance(heel_down, (bool, np.bool_)) or not isinstance(
+            heel_down, (int, float, np.integer, np.floating)) or not -0.5 <= heel_down <= 0.5:
+        raise InputError(f"heel_down = {heel_down!r}: must be None (the flight holds the "
+                         "ankle) or a number in [-0.5, 0.5] (rad: the foot's tilt at the "
+                         "nominal touchdown, heel down; 0: level)")
+    return float(heel_down)
 
 
 SQUAT_DEPTHS = (1.0, 0.6, 0.4, 0.25)
@@ -335,12 +377,15 @@ def _cache_file(robot: Robot, args: tuple):
 @functools.lru_cache(maxsize=64)
 def _default_program(robot: Robot, push_time: float | None = None,
                      extend_time: float | None = None, crouch: float = 0.8,
-                     land_check: bool = True) -> JumpProgram:
+                     land_check: bool = True, lean: float = 0.5,
+                     heel_down: float | None = None) -> JumpProgram:
     """The design of :func:`_design_program`, kept in memory and on disk (:data:`CACHE_ENV`;
     an unreadable or unwritable cache is passed over: it only saves time)."""
     import json
 
     args = (push_time, extend_time, crouch, land_check)
+    if (lean, heel_down) != (0.5, None):   # the key of a design kept before these existed
+        args += (lean, heel_down)
     path = _cache_file(robot, args)
     if path is not None:
         try:
@@ -361,7 +406,8 @@ def _default_program(robot: Robot, push_time: float | None = None,
 
 def _design_program(robot: Robot, push_time: float | None = None,
                     extend_time: float | None = None, crouch: float = 0.8,
-                    land_check: bool = True) -> JumpProgram:
+                    land_check: bool = True, lean: float = 0.5,
+                    heel_down: float | None = None) -> JumpProgram:
     """Squat, extend until lift-off, draw the legs up in flight, land on the toe and stand.
 
     Push-off (:func:`com_height_reference`): the COM goes straight down above the middle of
@@ -382,6 +428,13 @@ def _design_program(robot: Robot, push_time: float | None = None,
     rad less, in 0.1 s) until landing, so the tip meets the ground first. With two joints,
     whose push-off rolls the foot onto its toe, the ankle holds its lift-off angle instead.
 
+    ``lean`` (default 0.5) puts the push-off's COM line that fraction of the foot's length
+    from the tip instead of above its middle (the standing postures too); ``heel_down`` (a
+    number, rad) replaces the flight's held or pointed ankle by a turn that brings the
+    nominal foot down tilted that much, heel first (:func:`_turned_for_touchdown`). Both
+    are for :func:`jumpbot.jump_design.design_jump`'s search; the defaults are the program
+    described here.
+
     Landing: toward the tucked posture while on the toe, and back up to standing once the
     foot is flat (:data:`LAND_TIME` each), with the centre of pressure kept
     :data:`COP_MARGIN` of the foot inside its ends (:attr:`Stage.cop_margin`; every other
@@ -393,23 +446,23 @@ def _design_program(robot: Robot, push_time: float | None = None,
     (``keep_rates=False``): the impact's jump in the rates is damped, not kept.
     """
     robot = load_robot(robot)
-    q_stand = stand_posture(robot, 0.1)
+    q_stand = stand_posture(robot, 0.1, lean=lean)
     h_top = _com_x_and_height(robot, q_stand)[1]
     g = robot.gravity
     peak = 10 / math.sqrt(3)  # the rest-to-rest quintic's peak |acceleration| / (d / T^2)
     programs = []
     for f in SQUAT_DEPTHS:   # the deepest paths first
-        h_low = _com_x_and_height(robot, stand_posture(robot, f * crouch))[1]
+        h_low = _com_x_and_height(robot, stand_posture(robot, f * crouch, lean=lean))[1]
         depth = h_top - h_low
         if depth <= 0:   # a squat no deeper than the standing posture (a small crouch)
             continue
         T1 = push_time if push_time is not None else math.sqrt(peak * depth / (0.3 * g))
         T2 = extend_time if extend_time is not None else math.sqrt(peak * depth / (2.0 * g))
         try:
-            push = com_height_reference(robot, [h_top, h_low, h_top], [T1, T2])
+            push = com_height_reference(robot, [h_top, h_low, h_top], [T1, T2], lean=lean)
+            programs.append(_program_from_push(robot, push, heel_down))
         except InputError:
             continue
-        programs.append(_program_from_push(robot, push))
         if not land_check or lands(robot, programs[-1]):
             return programs[-1]
     if not programs:
@@ -418,8 +471,10 @@ def _design_program(robot: Robot, push_time: float | None = None,
     return programs[0]
 
 
-def _program_from_push(robot: Robot, push: TabulatedReference) -> JumpProgram:
-    """The default program's stages around its push-off table ``push``."""
+def _program_from_push(robot: Robot, push: TabulatedReference,
+                       heel_down: float | None = None) -> JumpProgram:
+    """The default program's stages around its push-off table ``push`` (with ``heel_down``
+    a number, the flight turns the foot for the touchdown: :func:`_turned_for_touchdown`)."""
     q_stand, q_crouch = push.q_d[0], push.q_d[len(push.times) // 2]   # the path's own
     # every stage after the push-off starts from the joints' state at its switch
     # (CaptureReference), so a lift-off or a touchdown never meets a jerk of the reference
@@ -435,7 +490,7 @@ def _program_from_push(robot: Robot, push: TabulatedReference) -> JumpProgram:
     toe, stand = landing_stages(robot, q_tuck, q_stand)
     margin = toe.cop_margin   # on every stage: a start off the push-off's first posture, a
     # flight too short for its apex, a foot that comes down flat all meet the ground so
-    return JumpProgram((
+    program = JumpProgram((
         Stage(push, Switch("event", event="liftoff"), name="push-off", cop_margin=margin),
         Stage(CaptureReference(tuple(hold_ankle(q_tuck)), 0.1), Switch("event", event="apex"),
               name="rise", cop_margin=margin),
@@ -443,6 +498,77 @@ def _program_from_push(robot: Robot, push: TabulatedReference) -> JumpProgram:
               name="fall", cop_margin=margin),
         toe, stand,
     ), name="default")
+    return program if heel_down is None else _turned_for_touchdown(robot, program, heel_down)
+
+
+def _turned_for_touchdown(robot: Robot, program: JumpProgram, heel_down: float) -> JumpProgram:
+    """``program`` with its flight stages (``rise``, ``fall``) turning the ankle, in
+    :data:`TURN_TIME` s, so that the foot of its nominal jump
+    (:func:`jumpbot.sim.jump.simulate_jump` with its defaults) touches down tilted
+    ``heel_down`` rad, heel down (0: level).
+
+    The first guess turns the ankle by the foot's tilt at lift-off: the foot is light, so
+    the ankle's turn in flight turns the foot and hardly the chain above it (their angular
+    momentum is shared by inertia); the chain's own turn in flight then moves the tilt at
+    touchdown, and two or three corrections of the ankle's target by the miss (d tilt /
+    d ankle = -1, the same reason) bring it within 1 mrad. Why: a two-joint push-off rolls
+    the foot onto its toe and the robot leaves moving heelward; a toe touchdown then rocks
+    it heelward faster still (the COM pivots about the tip onto the heel), past where an
+    ankle torque can stop it, while a touchdown on the heel, the end it moves toward, rocks
+    it back over the foot (docs/jump_design.md, measured)."""
+    duration = float(program.stages[0].reference.times[-1]) + 0.3
+
+    def run(p):
+        try:
+            return simulate_jump(robot, p, duration)
+        except SimulationError as exc:
+            raise InputError(f"robot {robot.name!r}: the nominal jump failed ({exc}): no "
+                             "touchdown to turn the foot for") from None
+
+    def with_ankle(angle):
+        stages = list(program.stages)
+        for j in (1, 2):   # rise, fall
+            target = np.array(stages[j].reference.target, dtype=float)
+            target[0] = angle
+            stages[j] = dataclasses.replace(stages[j], reference=CaptureReference(
+                tuple(target), TURN_TIME, keep_rates=stages[j].reference.keep_rates))
+        return dataclasses.replace(program, stages=tuple(stages))
+
+    traj = run(program)
+    kinds = [e.kind for e in traj.events]
+    if "liftoff" not in kinds:
+        raise InputError(f"robot {robot.name!r}: the nominal push-off does not lift off within "
+                         f"{duration:.3g} s: heel_down needs a flight to turn the foot in")
+    k = min(int(np.searchsorted(traj.t, traj.events[kinds.index("liftoff")].t)),
+            traj.t.size - 1)
+    angle = float(traj.q[k, 0] + traj.theta[k, 0])
+    for _ in range(4):
+        turned = with_ankle(angle)
+        tilt = touchdown_tilt(run(turned))
+        if tilt is None:
+            raise InputError(f"robot {robot.name!r}: the nominal jump does not touch down "
+                             f"within {duration:.3g} s: no touchdown to turn the foot for")
+        miss = tilt + heel_down
+        if abs(miss) < 1e-3:
+            break
+        angle += miss
+    return turned
+
+
+def touchdown_tilt(traj) -> float | None:
+    """The foot's angle theta_1 (rad; > 0: toe down, < 0: heel down) at the last sample
+    before the first contact after the first lift-off (a touchdown of the tip, or a heel
+    strike from flight), or None when there is none."""
+    kinds = [e.kind for e in traj.events]
+    if "liftoff" not in kinds:
+        return None
+    first = next((e for e in traj.events[kinds.index("liftoff") + 1:]
+                  if e.kind == "touchdown" or (e.kind == "heel_strike"
+                                               and e.phase_before == "flight")), None)
+    if first is None:
+        return None
+    k = max(int(np.searchsorted(traj.t, first.t)) - 1, 0)
+    return float(traj.theta[k, 0])
 
 
 def landing_stages(robot: Robot, q_toe, q_flat, land_time: float | None = None,

@@ -46,20 +46,27 @@ def register(sub) -> None:
                    "m (default 0.001: a hop with no apex is not a jump)")
     p.add_argument("--crouch", type=float_list, default=None, metavar="LIST",
                    help="--jump: the squat depths searched, fractions in (0, 1] (default "
-                   "0.2,0.32,0.48,0.8: the default program's squats)")
+                   "0.32,0.48,0.64,0.8,0.9; the default program's own is 0.32 for paper)")
     p.add_argument("--extend", type=float_list, default=None, metavar="LIST",
-                   help="--jump: the extension-time factors searched (default 1,0.7)")
+                   help="--jump: the extension-time factors searched (default 1,0.85)")
     p.add_argument("--gains", default=None, metavar="KP:KV,...",
                    help="--jump: the computed-torque gain pairs searched, 1/s^2:1/s "
-                   "(default 400:40,900:60)")
+                   "(default 900:60)")
     p.add_argument("--land-time", type=float_list, default=None, metavar="LIST",
-                   help="--jump: the landing stages' times searched, s (default 0.6,0.3)")
+                   help="--jump: the landing stages' times searched, s (default 0.3)")
     p.add_argument("--cop-margin", type=float_list, default=None, metavar="LIST",
                    help="--jump: the CoP margins searched (every stage's), fractions of the "
                    "foot (default 0.02)")
     p.add_argument("--land-stiffness", type=float_list, default=None, metavar="LIST",
                    help="--jump: the toe-landing stage's gain factors searched for the joints "
-                   "beyond the ankle, in (0, 1] (default 1,0.25)")
+                   "beyond the ankle, in (0, 1] (default 0.25)")
+    p.add_argument("--lean", type=float_list, default=None, metavar="LIST",
+                   help="--jump: where the push-off keeps the COM along the foot, fractions "
+                   "(0, 1) of its length from the tip, searched (default 0.5,0.3)")
+    p.add_argument("--heel-down", default=None, metavar="LIST",
+                   help="--jump: the foot's tilts at the nominal touchdown searched, rad, "
+                   "heel down, comma-separated, the flight turning the ankle to it (0: "
+                   "level); 'hold' holds the ankle (default hold,0.02)")
     p.add_argument("--distribution", default=None, metavar="SPEC",
                    help="--jump: changes to the robot's distribution, key=low:high,... "
                    "(mass, inertia, payload kg, restitution, mu, stall_torque, no_load_speed) "
@@ -196,12 +203,13 @@ def run_jump(args) -> int:
 
 def _grid(args):
     """The SearchGrid of --crouch, --extend, --gains, --land-time, --cop-margin,
-    --land-stiffness."""
+    --land-stiffness, --lean, --heel-down."""
     from ..jump_design import SearchGrid
 
     kw = {}
     for name, flag in (("crouch", "crouch"), ("extend", "extend"), ("land_time", "land-time"),
-                       ("cop_margin", "cop-margin"), ("land_stiffness", "land-stiffness")):
+                       ("cop_margin", "cop-margin"), ("land_stiffness", "land-stiffness"),
+                       ("lean", "lean")):
         v = getattr(args, name)
         if v is not None:
             kw[name] = tuple(v)
@@ -214,4 +222,19 @@ def _grid(args):
                 raise InputError(f"--gains item {item!r}: expected KP:KV (1/s^2:1/s)") from None
             pairs.append((kp, kv))
         kw["gains"] = tuple(pairs)
+    if args.heel_down is not None:
+        kw["heel_down"] = tuple(_heel_down_item(x) for x in args.heel_down.split(","))
     return SearchGrid(**kw)
+
+
+def _heel_down_item(item: str):
+    item = item.strip()
+    if item.lower() == "hold":
+        return None
+    try:
+        value = float(item)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise InputError(f"--heel-down item {item!r}: expected 'hold' or a finite angle, rad")
+    return value
