@@ -113,9 +113,10 @@ def _rate(rate, n=10):
 
 def _made_up(monkeypatch, made):
     """Candidates by squat depth with made-up rates and nominal rises, ``made[crouch] =
-    (rate, rise m)`` (read when each candidate runs); returns their grid."""
+    (rate, rise m[, nominal outcome])`` (read when each candidate runs; the outcome
+    "lands" unless given); returns their grid."""
     monkeypatch.setattr(jd, "_nominal", lambda robot, program, duration: (
-        None, made[program.crouch][1], 0.16, "lands"))
+        None, made[program.crouch][1], 0.16, (made[program.crouch] + ("lands",))[2]))
     monkeypatch.setattr(jd, "candidate_program", lambda robot, c: type(
         "P", (), {"crouch": c.crouch})())
     monkeypatch.setattr(jd, "landing_rate", lambda robot, program, *a, **k: _rate(
@@ -202,3 +203,17 @@ def test_the_frontier_figure_takes_a_rate_of_zero():
                    program=None, validation=_rate(0.0), reached=False, target=0.95,
                    nominal_rise=0.01, wall_time_s=0.0)
     frontier_figure(d).savefig(__import__("io").BytesIO(), format="png")
+
+
+def test_a_jump_that_fails_on_its_own_model_is_not_chosen_while_one_lands(monkeypatch):
+    """The best screening rate and the highest rise, but its nominal run leaves the friction
+    cone: the candidate that lands on the nominal plant is validated and chosen instead;
+    when none lands nominally, all are ranked as before."""
+    made = {0.2: (1.0, 0.02, "friction"), 0.32: (0.8, 0.01), 0.48: (0.6, 0.015)}
+    grid = _made_up(monkeypatch, made)
+    d = design_jump("paper", draws=10, search_draws=10, validate=1, grid=grid)
+    assert d.candidate.crouch == 0.32
+    made = {0.2: (1.0, 0.02, "friction"), 0.32: (0.8, 0.01, "tipped")}
+    d = design_jump("paper", draws=10, search_draws=10, validate=1, grid=_made_up(
+        monkeypatch, made))
+    assert d.candidate.crouch == 0.2

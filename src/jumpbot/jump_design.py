@@ -3,9 +3,13 @@
 
 :func:`design_jump` searches a family of default programs (:func:`jumpbot.program_design.
 default_program`): the squat's depth (``crouch``), the extension's speed (its time as a
-factor of the default's), the controller's gains, and the landing stages' time and
-centre-of-pressure margin (:func:`jumpbot.program_design.landing_stages`). Each candidate
-is screened on ``search_draws`` draws of the distribution (seed ``seed``); the best few
+factor of the default's), the controller's gains, the landing stages' time and
+centre-of-pressure margin (:func:`jumpbot.program_design.landing_stages`), the toe
+landing's stiffness, where the push-off keeps the COM along the foot (``lean``) and how the
+flight turns the foot for the touchdown (``heel_down``). Each candidate
+is screened on ``search_draws`` draws of the distribution (seed ``seed``); among those that
+rise at least ``min_rise`` and land on the nominal plant (all of them when none does), the
+best few
 (by the screening: those that reach the target first, highest nominal rise first, then the
 highest rates) are validated on ``draws`` fresh draws (seed ``seed + 1``). The chosen jump
 is the validated one with the highest nominal flight rise whose validated landing rate is
@@ -353,7 +357,14 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
     tall = [s for s in screened if np.isfinite(s[3][1]) and s[3][1] >= min_rise]
     if not tall:
         say(f"no candidate rises {1e3 * min_rise:g} mm on the nominal plant: all are eligible")
-    best = sorted(tall or screened, key=rank, reverse=True)[:validate]
+    tall = tall or screened
+    # a jump that does not land on the model it was designed on is not the answer while
+    # one that does is there (humanoid4_actuated: its best screening rate, 53 %, was a jump
+    # whose nominal run left the friction cone)
+    landing = [s for s in tall if s[3][3] == "lands"]
+    if not landing:
+        say("no eligible candidate lands on the nominal plant: all are ranked")
+    best = sorted(landing or tall, key=rank, reverse=True)[:validate]
     checked = []
     for i, c, program, nominal, _r in best:
         v = landing_rate(robot, program, distribution, draws, seed + 1, workers, duration,
