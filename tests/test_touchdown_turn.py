@@ -155,3 +155,27 @@ def test_design_help_states_the_default_grid(capsys):
     assert said("--lean") == nums(g.lean)
     assert said("--heel-down") == ",".join("hold" if x is None else f"{x:g}"
                                            for x in g.heel_down)
+
+
+def test_a_heel_first_landing_ends_the_flight_and_its_impulse_is_the_momentum_change():
+    """The summary of a jump that comes down heel first: its flight ends at the heel strike,
+    its peak ground impulse is that impact's, equal to the COM's momentum change across it
+    (m dv, gravity adding nothing over an instant), and the joint impulse, which a heel
+    strike does not log, is None, not 0."""
+    from pathlib import Path
+
+    robot = load_robot("paper")
+    root = Path(__file__).resolve().parents[1]
+    traj = jumpbot.jump(robot, jumpbot.load_program(root / "examples" / "programs"
+                                                    / "paper_design.toml"), 0.6)
+    lift = next(e for e in traj.events if e.kind == "liftoff")
+    strike = next(e for e in traj.events if e.kind == "heel_strike")
+    assert strike.phase_before == "flight"
+    assert not any(e.kind == "touchdown" for e in traj.events)
+    s = traj.summary
+    assert s.touchdown_time == strike.t and s.flight_time == pytest.approx(strike.t - lift.t)
+    k = int(np.searchsorted(traj.t, strike.t))          # the samples before and after it
+    assert traj.t[k] == traj.t[k + 1] == strike.t
+    dp = robot.masses.sum() * (traj.com_vel[k + 1] - traj.com_vel[k])
+    assert s.peak_ground_impulse == pytest.approx(float(np.hypot(*dp)), rel=1e-9)
+    assert s.peak_joint_impulse is None

@@ -184,7 +184,9 @@ def run(args) -> int:
         ("flight time", *num(j["flight_time"], "ms", 1e3)),
         ("peak ground impulse", j["peak_ground_impulse"], "N s"),
         ("peak ground force", j["peak_ground_force"], "N"),
-        ("peak joint impulse", j["peak_joint_impulse"], "N s"),
+        ("peak joint impulse", *((None, "(not logged: the heel struck first)")
+                                 if j["peak_joint_impulse"] is None
+                                 else (j["peak_joint_impulse"], "N s"))),
         ("bounces", j["bounces"], ""),
     ])
     shown = [e for e in traj.events if e.kind != "program"]

@@ -467,19 +467,39 @@ def _describe_switch(sw):
 # numbers of a jump
 # --------------------------------------------------------------------------------------
 
+def _lands(e) -> bool:
+    """An impact that ends a flight: the tip's touchdown or bounce, or the heel striking
+    first (a heel strike from flight)."""
+    return e.kind in ("touchdown", "bounce") or (e.kind == "heel_strike"
+                                                 and e.phase_before == "flight")
+
+
+def _ground_impulse(e) -> float:
+    """|the ground's impulse| (N s) of a landing impact: the touchdown's logged one, or a
+    heel strike's over both points (the heel's and the tip's)."""
+    d = e.data
+    if e.kind == "heel_strike":
+        return math.hypot(d.get("heel_impulse_x", 0.0) + d.get("tip_impulse_x", 0.0),
+                          d.get("impulse_y", 0.0) + d.get("tip_impulse_y", 0.0))
+    return math.hypot(d.get("impulse_x", 0.0), d.get("impulse_y", 0.0))
+
+
 def jump_summary(traj: Trajectory) -> JumpSummary:
     """Apex height (COM, m), jump distance (foot tip, m), flight time (s), peak ground and
-    joint impulses (N s, as the touchdowns logged them), peak ground force (N), bounces and
-    how it ended, of a jump trajectory."""
+    joint impulses (N s, as the landing impacts logged them), peak ground force (N),
+    bounces and how it ended, of a jump trajectory. A flight ends at the tip's touchdown
+    or bounce, or at a heel strike from flight (a foot that comes down heel first); the
+    joint impulse is logged at a touchdown or bounce of the tip only, so it is None when
+    every landing came down heel first."""
     ev = traj.events
     lift = [e for e in ev if e.kind == "liftoff"]
-    land = [e for e in ev if e.kind in ("touchdown", "bounce")]
+    land = [e for e in ev if _lands(e)]
     fl = traj.phase == "flight"
     apex = float(np.max(traj.com_pos[fl, 1])) if fl.any() else None
     t_lift = lift[0].t if lift else None
     t_land = next((e.t for e in land if t_lift is not None and e.t > t_lift), None)
-    imp = [math.hypot(e.data.get("impulse_x", 0.0), e.data.get("impulse_y", 0.0))
-           for e in ev if e.kind in ("touchdown", "bounce")]
+    imp = [_ground_impulse(e) for e in land]
+    joint = [e.data.get("joint_impulse", 0.0) for e in land if e.kind != "heel_strike"]
     return JumpSummary(
         liftoff_time=t_lift, touchdown_time=t_land,
         flight_time=(t_land - t_lift) if (t_lift is not None and t_land is not None) else None,
@@ -488,8 +508,7 @@ def jump_summary(traj: Trajectory) -> JumpSummary:
         jump_distance=float(traj.foot_pos[-1, 0] - traj.foot_pos[0, 0]),
         peak_ground_impulse=max(imp) if imp else 0.0,
         peak_ground_force=float(np.max(np.abs(traj.ground_force[:, 1]))),
-        peak_joint_impulse=max((e.data.get("joint_impulse", 0.0) for e in ev
-                                if e.kind in ("touchdown", "bounce")), default=0.0),
+        peak_joint_impulse=(max(joint) if joint else None) if land else 0.0,
         bounces=sum(1 for e in ev if e.kind == "bounce"), end=str(traj.phase[-1]),
         final_event=next((e.kind for e in reversed(ev) if e.kind in ("fell", "tipped", "slip",
                                                                       "chatter")),

@@ -121,7 +121,8 @@ class JumpSummary:
     Attributes
     ----------
     liftoff_time, touchdown_time, flight_time : float or None
-        s: the first lift-off, the first touchdown after it, and the time between.
+        s: the first lift-off, the first landing impact after it (the tip's touchdown, or
+        the heel's strike when the foot comes down heel first), and the time between.
     apex_height : float or None
         m: the COM's highest point in flight (None without a flight).
     apex_rise : float or None
@@ -129,11 +130,14 @@ class JumpSummary:
     jump_distance : float
         m: the foot tip's horizontal travel from the start to the end.
     peak_ground_impulse : float
-        N s: the largest touchdown impulse of the ground.
+        N s: the largest ground impulse of a landing impact (a heel strike's over both
+        points; 0 without one).
     peak_ground_force : float
         N: the largest normal force of the ground.
-    peak_joint_impulse : float
-        N s: the largest impulse through a joint at a touchdown.
+    peak_joint_impulse : float or None
+        N s: the largest impulse through a joint at a touchdown or bounce of the tip (0
+        without a landing; None when every landing came down heel first, whose impact
+        does not log it).
     bounces : int
     end : str
         The phase of the last sample.
@@ -149,7 +153,7 @@ class JumpSummary:
     jump_distance: float
     peak_ground_impulse: float
     peak_ground_force: float
-    peak_joint_impulse: float
+    peak_joint_impulse: float | None
     bounces: int
     end: str
     final_event: str | None
