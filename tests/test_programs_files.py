@@ -36,8 +36,21 @@ from .cli_run import run
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = {"paper_default.toml": "paper",
-            "humanoid4_actuated_default.toml": "examples/robots/humanoid4_actuated.toml"}
+            "humanoid4_actuated_default.toml": "examples/robots/humanoid4_actuated.toml",
+            "paper_design.toml": "paper",
+            "humanoid4_actuated_design.toml": "examples/robots/humanoid4_actuated.toml"}
 """Each example program and the robot it is for."""
+
+DESIGNED = {"paper_design.toml": dict(crouch=0.8, extend=0.85, Kp=900.0, Kv=60.0, land_time=0.3,
+                                      cop_margin=0.02, land_stiffness=0.25, lean=0.3,
+                                      heel_down=0.02),
+            "humanoid4_actuated_design.toml": dict(crouch=0.64, extend=1.0, Kp=900.0, Kv=60.0,
+                                                   land_time=0.3, cop_margin=0.02,
+                                                   land_stiffness=0.25, lean=0.3,
+                                                   heel_down=None)}
+"""The example programs `jumpbot design --jump` chose, with the candidate it chose (its
+header line says so): the file must be what :func:`jumpbot.jump_design.candidate_program`
+builds from it."""
 
 
 def _settings(c):
@@ -137,7 +150,32 @@ def test_example_programs_run_in_jump(capsys, tmp_path, monkeypatch, name):
     assert code == 0, err
     summary = json.loads((tmp_path / "j" / "summary.json").read_text())
     kinds = [e["kind"] for e in summary["events"]]
-    assert "liftoff" in kinds and "touchdown" in kinds and summary["stalled"] is None
+    assert "liftoff" in kinds and summary["stalled"] is None
+    assert "touchdown" in kinds or any(e["kind"] == "heel_strike" and e["phase_before"]
+                                       == "flight" for e in summary["events"])
+
+
+def _same_numbers(a: str, b: str, tol: float) -> None:
+    """The same program text but for comment lines, with every number equal to ``tol``."""
+    number = r"-?\d+\.\d+(?:e-?\d+)?"
+    a, b = ("\n".join(ln for ln in t.splitlines() if not ln.startswith("#")) for t in (a, b))
+    assert re.sub(number, "#", a) == re.sub(number, "#", b)
+    np.testing.assert_allclose([float(x) for x in re.findall(number, a)],
+                               [float(x) for x in re.findall(number, b)], rtol=tol, atol=tol)
+
+
+@pytest.mark.parametrize("name", sorted(DESIGNED))
+def test_a_designed_example_is_its_candidate(name):
+    """The file is the program its candidate builds (to 1e-9: the push-off path and the
+    flight's turn come from SciPy solves and a simulation, whose last bits vary with the
+    machine), and its header names that candidate."""
+    from jumpbot.jump_design import JumpCandidate, candidate_program
+
+    text = (ROOT / "examples" / "programs" / name).read_text()
+    c = JumpCandidate(**DESIGNED[name])
+    assert c.label() in next(ln for ln in text.splitlines() if ln.startswith(
+        "# jumpbot design --jump:"))
+    _same_numbers(text, candidate_program(EXAMPLES[name], c).to_toml(), 1e-9)
 
 
 def _doc_sections() -> dict[str, str]:
