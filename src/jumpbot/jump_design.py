@@ -177,7 +177,7 @@ def check_actuated(robot: Robot) -> None:
 
 def candidate_program(robot: Robot | str, c: JumpCandidate) -> JumpProgram:
     """The default program of ``robot`` with the parameters of ``c``."""
-    from .program_design import (_turned_for_touchdown, check_heel_down, default_program,
+    from .program_design import (turned_for_touchdown, check_heel_down, default_program,
                                  landing_stages)
     from .sim.tracking import ControllerSettings
 
@@ -202,7 +202,7 @@ def candidate_program(robot: Robot | str, c: JumpCandidate) -> JumpProgram:
     program = JumpProgram(stages, name="jump design",
                           controller=ControllerSettings("computed_torque", Kp=c.Kp, Kv=c.Kv))
     # the foot turned from the candidate's own nominal lift-off (its gains, its margins)
-    return program if heel_down is None else _turned_for_touchdown(robot, program, heel_down)
+    return program if heel_down is None else turned_for_touchdown(robot, program, heel_down)
 
 
 def _nominal(robot, program, duration):

@@ -30,7 +30,7 @@ from .state import s_to_theta
 __all__ = ["default_program", "lands", "stand_posture", "MAX_DESIGN_LINKS", "com_line", "com_height_reference",
            "landing_stages", "landing_failure", "violations", "NOT_PHYSICS",
            "TERMINAL_EVENTS", "SQUAT_DEPTHS", "TOE_POINT", "LAND_TIME", "COP_MARGIN",
-           "TURN_TIME", "check_lean", "check_heel_down", "touchdown_tilt"]
+           "TURN_TIME", "check_lean", "check_heel_down", "touchdown_tilt", "turned_for_touchdown"]
 
 TOE_POINT = 0.02
 """rad: the default program points the toe by this much (the ankle angle less) after the
@@ -245,7 +245,7 @@ def default_program(robot: Robot | str, push_time: float | None = None,
     ``lean``: where the push-off keeps the COM along the foot (a fraction of its length from
     the tip); ``heel_down``: None (the flight holds the ankle, for two joints, or points the
     toe), or the foot's tilt at the nominal touchdown the flight turns it to (rad, heel
-    down; :func:`_turned_for_touchdown`).
+    down; :func:`turned_for_touchdown`).
     See :func:`_design_program`."""
     if not isinstance(land_check, bool):
         raise InputError(f"land_check = {land_check!r}: must be True or False")
@@ -431,7 +431,7 @@ def _design_program(robot: Robot, push_time: float | None = None,
     ``lean`` (default 0.5) puts the push-off's COM line that fraction of the foot's length
     from the tip instead of above its middle (the standing postures too); ``heel_down`` (a
     number, rad) replaces the flight's held or pointed ankle by a turn that brings the
-    nominal foot down tilted that much, heel first (:func:`_turned_for_touchdown`). Both
+    nominal foot down tilted that much, heel first (:func:`turned_for_touchdown`). Both
     are for :func:`jumpbot.jump_design.design_jump`'s search; the defaults are the program
     described here.
 
@@ -474,7 +474,7 @@ def _design_program(robot: Robot, push_time: float | None = None,
 def _program_from_push(robot: Robot, push: TabulatedReference,
                        heel_down: float | None = None) -> JumpProgram:
     """The default program's stages around its push-off table ``push`` (with ``heel_down``
-    a number, the flight turns the foot for the touchdown: :func:`_turned_for_touchdown`)."""
+    a number, the flight turns the foot for the touchdown: :func:`turned_for_touchdown`)."""
     q_stand, q_crouch = push.q_d[0], push.q_d[len(push.times) // 2]   # the path's own
     # every stage after the push-off starts from the joints' state at its switch
     # (CaptureReference), so a lift-off or a touchdown never meets a jerk of the reference
@@ -498,10 +498,10 @@ def _program_from_push(robot: Robot, push: TabulatedReference,
               name="fall", cop_margin=margin),
         toe, stand,
     ), name="default")
-    return program if heel_down is None else _turned_for_touchdown(robot, program, heel_down)
+    return program if heel_down is None else turned_for_touchdown(robot, program, heel_down)
 
 
-def _turned_for_touchdown(robot: Robot, program: JumpProgram, heel_down: float) -> JumpProgram:
+def turned_for_touchdown(robot: Robot, program: JumpProgram, heel_down: float) -> JumpProgram:
     """``program`` with its flight stages (``rise``, ``fall``) turning the ankle, in
     :data:`TURN_TIME` s, so that the foot of its nominal jump
     (:func:`jumpbot.sim.jump.simulate_jump` with its defaults) touches down tilted
