@@ -107,12 +107,14 @@ def test_the_file_keeps_its_own_geoms_and_contact(paper, program, folder):
     a, b = _replay(stiff, program), _replay(soft, program)
     assert a.model == str(folder / "stiff.xml")
     # the soft contact stores the push-off as penetration: the foot sinks at its toe, where
-    # the program's CoP limit holds the centre of pressure in the rigid model, and the
-    # robot tips on its toe before any lift-off (recorded: tipped at 0.167 s; with the CoP
-    # limit on the landing stages only it lifted off 5 ms late, then fell)
-    assert a.outcome == "stands" and len(a.times("liftoff")) == 1
-    assert b.times("liftoff") == [] and b.outcome == "tips"
-    assert b.events[-1][1] == "tipped" and 0.16 < b.events[-1][0] < 0.17
+    # the program's CoP limit holds the centre of pressure in the rigid model, rolls and
+    # lifts off 8.6 ms later than the stiff one, and comes down heel first where the stiff
+    # one lands on its toe (recorded: lift-off 0.1671 s against 0.1585 s; a heel strike at
+    # 0.2058 s against a touchdown at 0.2114 s); both stand
+    assert a.outcome == b.outcome == "stands"
+    assert len(a.times("liftoff")) == len(b.times("liftoff")) == 1
+    assert b.times("liftoff")[0] - a.times("liftoff")[0] == pytest.approx(0.0086, abs=5e-4)
+    assert a.times("touchdown") and not b.times("touchdown") and b.times("heel_strike")
     # the rebuilt model ignores the file's contact: both files give the same run
     ra, rb = _replay(stiff, program, model="rebuilt"), _replay(soft, program, model="rebuilt")
     assert ra.model == rb.model == "rebuilt"

@@ -175,10 +175,10 @@ def test_the_humanoid_lands_alike(humanoid_check):
 
 
 def test_a_landing_that_differs_is_reported():
-    """paper at a 10 ms contact time constant: MuJoCo's softer contact stores the push-off
-    as penetration and its robot falls at its landing (recorded at 0.206 s); jumpbot's
-    stands. The comparison says so."""
-    c = cc.mujoco("paper", PAPER_PROGRAM, solref=(0.01, 1.0))
+    """paper at a 30 ms contact time constant: MuJoCo's soft contact stores the push-off as
+    penetration, its robot comes down heel first (0.208 s) and falls, a link on the ground,
+    12 ms later (recorded at 0.220 s); jumpbot's stands. The comparison says so."""
+    c = cc.mujoco("paper", PAPER_PROGRAM, solref=(0.03, 1.0))
     row = c.row("outcome")
     assert (row.jumpbot, row.mujoco, row.difference) == ("stands", "falls", "differs")
     assert c.landing_differs
@@ -218,11 +218,12 @@ def test_time_switches_fire_in_mujoco():
 def test_sweep_agreement_improves_as_the_contact_stiffens():
     sw = cc.sweep("paper", PAPER_PROGRAM, timesteps=(1e-4,))
     assert [r.time_constant for r in sw.rows] == list(cc.SWEEP_TIME_CONSTANTS)
-    # the softest contact (20 ms) lets the foot sink at its toe, where the program's CoP
-    # limit puts the centre of pressure: MuJoCo's robot tips in the push-off (recorded)
-    assert sw.rows[0].liftoff_time is None and sw.rows[0].outcome == "tips"
-    lift = [abs(r.liftoff_time) for r in sw.rows[1:]]
-    assert lift == sorted(lift, reverse=True)     # 3.4, 1.75, 0.67 %
+    # every contact stands, on its heel phase as jumpbot's; the softest (20 ms) lets the
+    # foot sink at its toe, where the program's CoP limit puts the centre of pressure, and
+    # its lift-off is 6.3 % late (recorded)
+    assert all(r.outcome == "stands" for r in sw.rows)
+    lift = [abs(r.liftoff_time) for r in sw.rows]
+    assert lift == sorted(lift, reverse=True)     # 6.3, 3.4, 1.75, 0.67 %
     assert sw.agreeing == ((1e-4, 0.002),)
     assert "| 0.1 | 2 | +0.67 % |" in sw.to_markdown()
 
@@ -354,3 +355,21 @@ def test_cli_robot_mujoco_cannot_compile_exits_2(capsys, tmp_path):
         lines = [x for x in err.splitlines() if "error" in x]
         assert len(lines) == 1 and "robot 'tiny': MuJoCo cannot compile" in lines[0]
         assert not (tmp_path / cmd).exists()
+
+
+def test_the_designed_heel_first_jump_agrees_in_mujoco():
+    """paper's designed jump (examples/programs/paper_design.toml: it comes down heel
+    first) replayed in MuJoCo at the default 2 ms contact: MuJoCo's foot lands on its heel
+    too (MuJoCo's heel phase, as jumpbot's), rocks onto its toe and stands; lift-off,
+    touchdown and flight time within 1 %, the energy at the end within 0.1 % (recorded:
+    +0.25, +0.04, -0.47, -0.00 %). Classifying the heel alone on the ground as a fall, as
+    the replay did before jumpbot had a heel phase, made it 'falls'."""
+    c = cc.mujoco("paper", ROOT / "examples" / "programs" / "paper_design.toml")
+    assert (c.row("outcome").jumpbot, c.row("outcome").mujoco) == ("stands", "stands")
+    assert not c.landing_differs
+    kinds = [k for _, k in c.mujoco.events]
+    first = next(k for k in kinds[kinds.index("liftoff"):] if k in ("touchdown", "heel_strike"))
+    assert first == "heel_strike" and "tip_strike" in kinds
+    for key in ("liftoff_time", "touchdown_time", "flight_time"):
+        assert rel(c, key) < 0.01, key
+    assert rel(c, "energy_end") < 1e-3

@@ -59,12 +59,14 @@ The events
     opens), ``touchdown`` and ``landing`` (a foot contact closes after a flight: the first
     closing is the landing, MuJoCo's contact has no bounce to wait for), ``flat`` (both ends
     of the foot on the ground after stance: a heel strike), ``apex`` (the COM's vertical
-    velocity turns negative in flight); ``roll`` (the heel lifts off a flat foot) is logged.
+    velocity turns negative in flight); ``roll`` (one end lifts off a flat foot) is logged.
+    The heel alone on the ground with the tip above it by more than :data:`TIP_CLEARANCE`
+    of the foot's length is jumpbot's heel phase (a heel-first touchdown, logged
+    ``heel_strike``, or a foot rocked onto its heel), the law run in the kernel's heel phase;
+    the tip coming down again is a ``tip_strike`` (``flat`` fired when both ends are down).
     Time and joint-angle switches use the kernel's own guards and reset
     (:func:`jumpbot.kernels.jump.guard`, :func:`jumpbot.kernels.jump.reset`). As in jumpbot
-    a run ends at ``fell`` (a link other than the foot on the ground, or the heel landing
-    first from a flight) and at ``tipped`` (the heel alone on the ground, the tip above it by
-    more than :data:`TIP_CLEARANCE` of the foot's length).
+    a run ends at ``fell`` (a link other than the foot on the ground).
 
 Units: SI and radians throughout.
 """
@@ -112,8 +114,8 @@ is seen from the instant it touches (a start at rest on the ground included) to 
 it leaves, whatever its force."""
 TIP_CLEARANCE = 0.02
 """Fraction of the foot's length: the heel alone on the ground with the tip higher than this
-is a tipped foot (after a flat foot) or a heel-first landing (after a flight, a fall);
-below it the foot counts as flat."""
+is the foot on its heel (jumpbot's heel phase: after a flight a heel-first touchdown, after
+a flat foot a roll onto the heel); below it the foot counts as flat."""
 
 
 @dataclass(frozen=True)
@@ -545,7 +547,8 @@ class MujocoRun:
     work_servo : (N,) J
         The servos' work so far, sum of the integral of tau q'.
     events : tuple of (t, kind)
-        liftoff, touchdown, heel_strike, roll, apex, program (a stage switch), fell, tipped.
+        liftoff, touchdown, heel_strike, tip_strike, roll, apex, program (a stage switch),
+        fell.
     outcome : str
         One of :data:`OUTCOMES`.
     settings : MujocoSettings
@@ -579,8 +582,8 @@ class MujocoRun:
         return [t for t, k in self.events if k == kind]
 
 
-_FLIGHT, _STANCE, _FLAT = 0, 1, 2
-_PHASE_WORDS = np.array(["flight", "stance", "flat"])
+_FLIGHT, _STANCE, _FLAT, _HEEL = 0, 1, 2, 3
+_PHASE_WORDS = np.array(["flight", "stance", "flat", "heel"])
 
 
 def _start_qpos(robot, program, start):
@@ -644,7 +647,7 @@ class _Law:
         self.program, self.robot = program, robot
         self.n = robot.n
         m = robot.n - 1
-        code = {_FLIGHT: K.FLIGHT, _STANCE: K.STANCE, _FLAT: K.FLAT}
+        code = {_FLIGHT: K.FLIGHT, _STANCE: K.STANCE, _FLAT: K.FLAT, _HEEL: K.HEEL}
         self.code = code
         try:
             self.P = kernel_parameters(robot, program, code[phase0], s0, ground=ground,
@@ -829,8 +832,9 @@ def run_mujoco(robot, program=None, *, duration: float = 1.5,
         return QV_now[:2] + com_velocity(robot, np.cumsum(QP_now[2:]), omega)
 
     def base_point(ph):
-        """The kernel's base point X, Xd: the COM in flight, else the foot tip."""
-        if ph == _FLIGHT:
+        """The kernel's base point X, Xd: the COM in flight and on the heel, else the foot
+        tip."""
+        if ph in (_FLIGHT, _HEEL):
             theta = np.cumsum(QP_now[2:])
             return QP_now[:2] + com_position(robot, theta), com_velocity_now()
         return QP_now[:2].copy(), np.zeros(2)
@@ -891,17 +895,15 @@ def run_mujoco(robot, program=None, *, duration: float = 1.5,
                 events.append((t, "fell"))
                 outcome_event = "fell"
                 continue
-            if why == "tipped":
-                events.append((t, "tipped"))
-                outcome_event = "tipped"
-                continue
             fire = []
             if ph != _FLIGHT and new == _FLIGHT:
                 events.append((t, "liftoff"))
                 fire.append("liftoff")
                 vy_prev = None
             elif ph == _FLIGHT and new != _FLIGHT:
-                events.append((t, "touchdown"))
+                # the tip first (touchdown), both at once, or the heel first (a heel strike
+                # from flight, as jumpbot logs it): a touchdown of the foot either way
+                events.append((t, "heel_strike" if new == _HEEL else "touchdown"))
                 fire += ["touchdown"] + ([] if landed else ["landing"])
                 landed = True
                 if new == _FLAT:
@@ -910,7 +912,11 @@ def run_mujoco(robot, program=None, *, duration: float = 1.5,
             elif ph == _STANCE and new == _FLAT:
                 events.append((t, "heel_strike"))
                 fire.append("flat")
-            elif ph == _FLAT and new == _STANCE:
+            elif ph == _HEEL and new in (_FLAT, _STANCE):
+                events.append((t, "tip_strike"))
+                if new == _FLAT:
+                    fire.append("flat")
+            elif ph == _FLAT and new in (_STANCE, _HEEL):
                 events.append((t, "roll"))
             ph = new
             if ph == _FLIGHT:
@@ -961,19 +967,17 @@ def _warnings_kept():
 
 
 def _classify(tip, heel, ph, tip_height, l1):
-    """(the phase after a step, "fell" / "tipped" / "") from the foot's contacts."""
+    """(the phase after a step, "fell" / "") from the foot's contacts."""
     if tip and heel:
         return _FLAT, ""
     if tip:
         return _STANCE, ""
     if heel:
-        # the tip's height above the ground (y = 0 is the ground)
+        # the tip's height above the ground (y = 0 is the ground); raised, the foot is on
+        # its heel (jumpbot's heel phase: a heel-first touchdown, or the foot rocked onto
+        # its heel), which ends only by a tip strike, a lift-off or a fall
         raised = tip_height > TIP_CLEARANCE * l1
-        if not raised:
-            return _FLAT, ""
-        if ph == _FLIGHT:
-            return ph, "fell"
-        return ph, "tipped"
+        return (_HEEL if raised else _FLAT), ""
     return _FLIGHT, ""
 
 
@@ -1011,7 +1015,9 @@ def _jumpbot_outcome(traj) -> str:
 def _mujoco_numbers(run: MujocoRun) -> dict:
     lift = run.times("liftoff")
     t_lift = lift[0] if lift else None
-    td = [t for t in run.times("touchdown") if t_lift is not None and t > t_lift]
+    # the foot's first contact after the lift-off: the tip's touchdown or a heel strike
+    td = sorted(t for t in run.times("touchdown") + run.times("heel_strike")
+                if t_lift is not None and t > t_lift)
     t_td = td[0] if td else None
     fl = run.phase == "flight"
     apex = float(np.max(run.com_pos[fl, 1])) if fl.any() else None
