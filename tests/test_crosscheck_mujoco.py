@@ -329,7 +329,6 @@ def test_plan_check_mujoco_writes_the_comparison(capsys, tmp_path):
     (("jump", "--check-mujoco", "--mujoco-timestep", "0"), "--mujoco-timestep = 0.0"),
     (("jump", "--check-mujoco", "--mujoco-timestep", "-1e-4"), "--mujoco-timestep"),
     (("plan", "--check-mujoco", "--mujoco-timestep", "0"), "--mujoco-timestep"),
-    (("jump", "--check-mujoco", "--uncertainty", "default"), "exact plant"),
 ])
 def test_cli_bad_mujoco_input_exits_2(capsys, tmp_path, argv, words):
     code, _, err = run(capsys, *argv, "--out", str(tmp_path / "o"))
@@ -373,3 +372,37 @@ def test_the_designed_heel_first_jump_agrees_in_mujoco():
     for key in ("liftoff_time", "touchdown_time", "flight_time"):
         assert rel(c, key) < 0.01, key
     assert rel(c, "energy_end") < 1e-3
+
+
+def test_a_drawn_plant_is_replayed_on_its_own_model_with_the_nominal_law(tmp_path):
+    """An uncertainty (issue 22's draws): MuJoCo's model is the drawn robot (its masses
+    and inertias, the payload on the top link), the law keeps the nominal model, and
+    jumpbot's side runs the same plant; the same program on the heavier plant rises less
+    in both simulators, by the same amount within 5 % of the rise (recorded: the payload
+    lowers the designed jump's apex in both)."""
+    import mujoco as mj
+
+    import jumpbot
+
+    robot = jumpbot.load_robot("paper")
+    from jumpbot.uncertainty import Uncertainty
+
+    u = Uncertainty(mass=(1.2, 1.1, 1.15), inertia=(1.2, 1.1, 1.15), payload=0.02)
+    plant = u.apply(robot)
+    model = cc.mujoco_model(plant)
+    assert float(model.body_mass.sum()) == pytest.approx(float(plant.masses.sum()), rel=1e-9)
+    program = ROOT / "examples" / "programs" / "paper_design.toml"
+    exact = cc.mujoco(robot, program, duration=0.5)
+    drawn = cc.mujoco(robot, program, duration=0.5, actuation=jumpbot.Actuation(uncertainty=u))
+    assert drawn.mujoco.outcome == drawn.row("outcome").jumpbot
+    rise = {k: (c.row("apex_rise").jumpbot, c.row("apex_rise").mujoco)
+            for k, c in (("exact", exact), ("drawn", drawn))}
+    for i in (0, 1):
+        assert rise["drawn"][i] < rise["exact"][i]
+    assert rise["drawn"][1] - rise["exact"][1] == pytest.approx(
+        rise["drawn"][0] - rise["exact"][0], abs=0.05 * rise["exact"][0])
+    path = tmp_path / "paper.xml"
+    path.write_text(robot.to_mjcf())
+    with pytest.raises(InputError, match="rebuilt"):
+        cc.run_mujoco(jumpbot.load_robot(path), program=jumpbot.load_program(program),
+                      actuation=jumpbot.Actuation(uncertainty=u))

@@ -746,7 +746,9 @@ def run_mujoco(robot, program=None, *, duration: float = 1.5,
 
     ``ground`` (:class:`jumpbot.Ground`) gives the friction (its restitution is jumpbot's
     impact law: in MuJoCo a bounce comes from ``solref``'s damping ratio); ``actuation``
-    (:class:`jumpbot.Actuation`) the servo limits and the stops (the plant exact); ``start``
+    (:class:`jumpbot.Actuation`) the servo limits and the stops, and with an uncertainty the
+    true plant (MuJoCo's model is ``actuation.uncertainty.apply(robot)``, rebuilt; the law
+    keeps the nominal model and drives the plant's servos, as in jumpbot's draws); ``start``
     as :func:`jumpbot.jump`'s ("flat", "stance" or a FlatState, StanceState, FlightState);
     ``model`` one of :data:`MODELS` (a robot read from an MJCF file runs on the file's own
     geoms and contact settings unless "rebuilt": then ``ground.mu`` and the settings'
@@ -770,18 +772,24 @@ def run_mujoco(robot, program=None, *, duration: float = 1.5,
     actuation = Actuation() if actuation is None else actuation
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
         raise InputError(f"duration = {duration!r}: must be a finite number > 0 (s)")
+    plant = robot
     if not actuation.uncertainty.is_exact:
-        raise InputError("actuation: the MuJoCo replay runs the exact plant; give an Actuation "
-                         "without uncertainty")
-    built = _build(robot, settings, ground.mu, model)
+        # a drawn plant (issue 22's distribution): MuJoCo's model is the true robot, the
+        # law runs on the nominal one with the plant's servos, as jumpbot's own draws do
+        if _mjcf_file(robot) is not None and model != "rebuilt":
+            raise InputError("actuation: a plant with uncertainty is replayed on the model "
+                             "rebuilt from it, not on the robot's MJCF file: give "
+                             "model='rebuilt'")
+        plant = actuation.uncertainty.apply(robot)
+    built = _build(plant, settings, ground.mu, model)
     layout = built.layout
     model = built.model
     data = mj.MjData(model)
     m = robot.n - 1
-    qpos0, qvel0, ph = _start_qpos(robot, program, start)
+    qpos0, qvel0, ph = _start_qpos(plant, program, start)
     layout.set(model, data, qpos0, qvel0)
     mj.mj_forward(model, data)
-    l1 = float(robot.lengths[0])
+    l1 = float(plant.lengths[0])
     foot_geoms, others = built.foot, built.others
     QP_now, QV_now = layout.read(model, data)
     f6 = np.zeros(6)
@@ -829,14 +837,14 @@ def run_mujoco(robot, program=None, *, duration: float = 1.5,
 
     def com_velocity_now():
         omega = np.cumsum(QV_now[2:])
-        return QV_now[:2] + com_velocity(robot, np.cumsum(QP_now[2:]), omega)
+        return QV_now[:2] + com_velocity(plant, np.cumsum(QP_now[2:]), omega)
 
     def base_point(ph):
         """The kernel's base point X, Xd: the COM in flight and on the heel, else the foot
         tip."""
         if ph in (_FLIGHT, _HEEL):
             theta = np.cumsum(QP_now[2:])
-            return QP_now[:2] + com_position(robot, theta), com_velocity_now()
+            return QP_now[:2] + com_position(plant, theta), com_velocity_now()
         return QP_now[:2].copy(), np.zeros(2)
 
     def flat_angle(ph):
@@ -933,10 +941,10 @@ def run_mujoco(robot, program=None, *, duration: float = 1.5,
                         events.append((t, "program"))
     QP, QV = np.array(QP), np.array(QV)
     TH, OM = np.cumsum(QP[:, 2:], axis=1), np.cumsum(QV[:, 2:], axis=1)
-    COM = QP[:, :2] + com_position(robot, TH)
-    COMV = QV[:, :2] + com_velocity(robot, TH, OM)
-    ke = kinetic_energy(robot, TH, OM, COMV)
-    pe = potential_energy(robot, TH, COM)
+    COM = QP[:, :2] + com_position(plant, TH)
+    COMV = QV[:, :2] + com_velocity(plant, TH, OM)
+    ke = kinetic_energy(plant, TH, OM, COMV)
+    pe = potential_energy(plant, TH, COM)
     phase = _PHASE_WORDS[np.array(PH)]
     outcome = _outcome(outcome_event, str(phase[-1]))
     N = len(PH)
@@ -1219,7 +1227,8 @@ def mujoco(robot, program_or_plan=None, *, timestep: float = 1e-4,
         s (None: 1.5 for a program, the plan's replay duration for a plan).
     ground, actuation, start
         As :func:`jumpbot.jump` (ground: friction for MuJoCo too; actuation: the servo
-        limits and stops of both runs, the plant exact).
+        limits and stops of both runs, and their true plant: with an uncertainty MuJoCo's
+        model is the drawn robot, rebuilt, and both laws keep the nominal model).
     reference : jumpbot.Trajectory, optional
         jumpbot's run of the same program, to reuse (:func:`sweep` runs it once).
     model : str

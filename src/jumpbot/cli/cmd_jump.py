@@ -20,7 +20,8 @@ def add_mujoco_arguments(p, impact_note: bool = True) -> None:
                    help="also replay the same program in MuJoCo (soft contacts, the same "
                         "control law and servo limits on MuJoCo's state every step; a robot "
                         "read from an MJCF file runs on that file's own geoms and contact "
-                        "settings; "
+                        "settings; with jump's --uncertainty MuJoCo's model is the drawn plant, "
+                        "rebuilt, the law keeping the nominal model; "
                         "jumpbot.crosscheck) and write the comparison: mujoco_check.csv, "
                         "mujoco_check.md (lift-off, apex, flight, touchdown, peak ground "
                         "force, landing, energy) and mujoco_check.png (COM height, ground "
@@ -101,9 +102,6 @@ def check_mujoco_arguments(args) -> None:
     """--check-mujoco's settings, refused before any run."""
     if not args.mujoco_timestep > 0:
         raise InputError(f"--mujoco-timestep = {args.mujoco_timestep}: must be > 0 (s)")
-    if getattr(args, "uncertainty", None) not in (None, "none"):
-        raise InputError(f"--check-mujoco: --uncertainty {args.uncertainty}: the MuJoCo "
-                         "replay runs the exact plant; leave --uncertainty out")
 
 
 def run(args) -> int:
