@@ -898,8 +898,8 @@ def run_mujoco(robot, program=None, *, duration: float = 1.5,
             t = (k + 1) * dt
             QP_now, QV_now = layout.read(model, data)
             tip, heel, fallen, F = contacts()
-            new, why = _classify(tip, heel, ph, QP_now[1], l1)
-            if fallen or why == "fell":
+            new = _classify(tip, heel, QP_now[1], l1)
+            if fallen:
                 events.append((t, "fell"))
                 outcome_event = "fell"
                 continue
@@ -974,19 +974,18 @@ def _warnings_kept():
         mj.set_mju_user_warning(before)
 
 
-def _classify(tip, heel, ph, tip_height, l1):
-    """(the phase after a step, "fell" / "") from the foot's contacts."""
+def _classify(tip, heel, tip_height, l1):
+    """The phase after a step, from the foot's contacts."""
     if tip and heel:
-        return _FLAT, ""
+        return _FLAT
     if tip:
-        return _STANCE, ""
+        return _STANCE
     if heel:
         # the tip's height above the ground (y = 0 is the ground); raised, the foot is on
         # its heel (jumpbot's heel phase: a heel-first touchdown, or the foot rocked onto
         # its heel), which ends only by a tip strike, a lift-off or a fall
-        raised = tip_height > TIP_CLEARANCE * l1
-        return (_HEEL if raised else _FLAT), ""
-    return _FLIGHT, ""
+        return _HEEL if tip_height > TIP_CLEARANCE * l1 else _FLAT
+    return _FLIGHT
 
 
 # --------------------------------------------------------------------------------------

@@ -535,12 +535,10 @@ def turned_for_touchdown(robot: Robot, program: JumpProgram, heel_down: float) -
         return dataclasses.replace(program, stages=tuple(stages))
 
     traj = run(program)
-    kinds = [e.kind for e in traj.events]
-    if "liftoff" not in kinds:
+    if traj.summary.liftoff_time is None:
         raise InputError(f"robot {robot.name!r}: the nominal push-off does not lift off within "
                          f"{duration:.3g} s: heel_down needs a flight to turn the foot in")
-    k = min(int(np.searchsorted(traj.t, traj.events[kinds.index("liftoff")].t)),
-            traj.t.size - 1)
+    k = min(int(np.searchsorted(traj.t, traj.summary.liftoff_time)), traj.t.size - 1)
     angle = float(traj.q[k, 0] + traj.theta[k, 0])
     for _ in range(4):
         turned = with_ankle(angle)
@@ -557,17 +555,13 @@ def turned_for_touchdown(robot: Robot, program: JumpProgram, heel_down: float) -
 
 def touchdown_tilt(traj) -> float | None:
     """The foot's angle theta_1 (rad; > 0: toe down, < 0: heel down) at the last sample
-    before the first contact after the first lift-off (a touchdown of the tip, or a heel
-    strike from flight), or None when there is none."""
-    kinds = [e.kind for e in traj.events]
-    if "liftoff" not in kinds:
+    before the first landing impact after the first lift-off (the jump summary's
+    ``touchdown_time``: the tip's touchdown or bounce, or a heel strike from flight), or
+    None when there is none."""
+    t_td = traj.summary.touchdown_time
+    if t_td is None:
         return None
-    first = next((e for e in traj.events[kinds.index("liftoff") + 1:]
-                  if e.kind == "touchdown" or (e.kind == "heel_strike"
-                                               and e.phase_before == "flight")), None)
-    if first is None:
-        return None
-    k = max(int(np.searchsorted(traj.t, first.t)) - 1, 0)
+    k = max(int(np.searchsorted(traj.t, t_td)) - 1, 0)
     return float(traj.theta[k, 0])
 
 

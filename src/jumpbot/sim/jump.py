@@ -476,11 +476,10 @@ def _lands(e) -> bool:
 
 def _ground_impulse(e) -> float:
     """|the ground's impulse| (N s) of a landing impact: the touchdown's logged one, or a
-    heel strike's over both points (the heel's and the tip's)."""
+    heel strike's from flight (the heel's alone: the tip was in the air)."""
     d = e.data
     if e.kind == "heel_strike":
-        return math.hypot(d.get("heel_impulse_x", 0.0) + d.get("tip_impulse_x", 0.0),
-                          d.get("impulse_y", 0.0) + d.get("tip_impulse_y", 0.0))
+        return math.hypot(d.get("heel_impulse_x", 0.0), d.get("impulse_y", 0.0))
     return math.hypot(d.get("impulse_x", 0.0), d.get("impulse_y", 0.0))
 
 

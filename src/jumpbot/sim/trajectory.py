@@ -130,8 +130,8 @@ class JumpSummary:
     jump_distance : float
         m: the foot tip's horizontal travel from the start to the end.
     peak_ground_impulse : float
-        N s: the largest ground impulse of a landing impact (a heel strike's over both
-        points; 0 without one).
+        N s: the largest ground impulse of a landing impact (the tip's touchdown or
+        bounce, or a heel strike from flight; 0 without one).
     peak_ground_force : float
         N: the largest normal force of the ground.
     peak_joint_impulse : float or None
