@@ -101,3 +101,33 @@ def test_friction_checks_the_size_of_the_tangential_force(sign):
     found = {v.kind: v for v in validity.check(ROBOT, with_ft(1.01), mu=mu)}
     assert found["friction"].fraction == 1.0
     assert found["friction"].worst == pytest.approx(0.01 * mu * Fn.max(), rel=1e-9)
+
+
+def test_the_instant_a_contact_starts_to_slide_is_on_the_cone_to_the_events_precision():
+    """At a ``slide`` event the cone's guard mu F_n - |F_t| has just crossed zero, so the
+    samples at that instant lie on the cone to the event's precision: an excess up to
+    EVENT_PRECISION of the force there is not a violation (on humanoid4_actuated's lift-offs
+    it reached 2.4e-8 N, over the 1e-9 N of TOL), a larger one is, and the same excess at an
+    instant without the event is too."""
+    import dataclasses
+
+    from jumpbot.options import Ground
+
+    mu = 0.1
+    tr = jumpbot.jump("paper", duration=0.16, ground=Ground(mu=mu), require_progress=False)
+    t_slide = next(e.t for e in tr.events if e.kind == "slide" and e.phase_before == "stance")
+    (k,) = np.nonzero((tr.t == t_slide) & (tr.phase == "stance"))[0]
+    other = k - 1     # the sample before, on the ground, at no event's instant
+    assert tr.phase[other] in ("flat", "stance")
+    assert tr.t[other] < t_slide and tr.t[other] not in {e.t for e in tr.events}
+    assert "friction" not in kinds(tr, mu=mu)
+
+    def with_excess(j, excess):
+        F = np.array(tr.ground_force)
+        F[j, 0] = np.sign(F[j, 0]) * (mu * F[j, 1] + excess)
+        return dataclasses.replace(tr, ground_force=F, validity=())
+
+    size = float(np.hypot(*tr.ground_force[k]))
+    assert "friction" not in kinds(with_excess(k, 0.5 * validity.EVENT_PRECISION * size), mu=mu)
+    assert "friction" in kinds(with_excess(k, 2.0 * validity.EVENT_PRECISION * size), mu=mu)
+    assert "friction" in kinds(with_excess(other, 0.5 * validity.EVENT_PRECISION * size), mu=mu)

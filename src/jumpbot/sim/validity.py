@@ -8,7 +8,8 @@ Reads a :class:`~jumpbot.sim.trajectory.Trajectory` and the robot's geometry onl
   would have to pull;
 * ``cop_outside_foot`` — flat foot: the centre of pressure is off the foot (where the
   normal force is positive; where it is not, ``pulling_ground`` speaks);
-* ``friction`` — in contact, |F_t| > mu F_n (only with ``mu`` given);
+* ``friction`` — in contact, |F_t| > mu F_n (only with ``mu`` given; at the instant a contact
+  starts to slide, the cone's edge, beyond :data:`EVENT_PRECISION` of the force);
 * ``joint_limits`` — a joint angle outside the robot file's limits;
 * ``servo_saturated`` — the command clipped by the servo limits (not a violation of
   physics, reported because a user wants to know);
@@ -36,6 +37,9 @@ from .trajectory import Trajectory, Violation, validity_line
 __all__ = ["Violation", "check", "summary_line"]
 
 TOL = 1e-9  # m, N and N s: below this a number counts as zero
+EVENT_PRECISION = 1e-6
+"""At the instant a contact starts to slide, the friction cone's excess that counts as zero,
+as a fraction of the ground force's size there (the event's precision; see :func:`check`)."""
 
 IMPACTS = {"touchdown": (("impulse_x",), ("impulse_y",)),
            "bounce": (("impulse_x",), ("impulse_y",)),
@@ -93,7 +97,16 @@ def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) ->
             else 0.0, "m")
     if mu is not None:
         Ft = np.abs(traj.ground_force[:, 0])
-        slip = contact & (Ft > mu * np.maximum(Fn, 0.0) + tol)
+        over = Ft - mu * np.maximum(Fn, 0.0)
+        # the samples at the instant a contact starts to slide (a ``slide`` event: the cone's
+        # guard mu F_n - |F_t| crossed zero) lie on the cone to the event's precision (its
+        # root up to 1e-12 s past the crossing, with the forces changing by up to 1e5 N/s:
+        # 2e-8 N measured on humanoid4_actuated's lift-offs): there the excess counts from
+        # EVENT_PRECISION of the force on
+        edge = np.array([e.t for e in getattr(traj, "events", ()) if e.kind == "slide"])
+        at_edge = np.isin(t, edge) if edge.size else np.zeros(t.size, dtype=bool)
+        allowed = tol + np.where(at_edge, EVENT_PRECISION * np.hypot(Ft, Fn), 0.0)
+        slip = contact & (over > allowed)
         add("friction", slip, (Ft - mu * Fn)[slip].max() if slip.any() else 0.0, "N")
     lo, hi = np.asarray(traj.joint_lower), np.asarray(traj.joint_upper)
     over = np.maximum(lo - traj.q, traj.q - hi).max(axis=1) if traj.q.shape[1] else \
