@@ -102,18 +102,19 @@ def test_a_program_that_never_leaves_its_first_stage_is_refused(capsys, tmp_path
 
 def test_a_run_that_ends_in_a_terminal_event_is_a_result(capsys, tmp_path):
     """On ice (mu = 0.05) paper's default jump slides at touchdown, strikes its heel while
-    the tip slides and slips (the heel leaves its friction cone): the run ends at that
-    terminal event, and the command still exits 0 with its outputs, saying so. (On the
-    default mu = 0.8 the same jump lands and stands to the end of the second.)"""
+    the tip slides, the heel sliding on, brings its tip down and tips over its heel with
+    the flat foot sliding: the run ends at that terminal event, and the command still exits
+    0 with its outputs, saying so. (On the default mu = 0.8 the same jump lands and stands
+    to the end of the second.)"""
     code, out, err = run(capsys, "jump", "--robot", "paper", "--duration", "1.0", "--no-gif",
                          "--mu", "0.05", "--out", str(tmp_path / "p"))
     assert code == 0, err
     traj = Trajectory.from_parquet(tmp_path / "p" / "trajectory.parquet")
     kinds = [e.kind for e in traj.events]
-    assert "touchdown" in kinds and kinds[-1] == "slip", kinds
+    assert "touchdown" in kinds and kinds[-1] == "tipped", kinds
     assert kinds[kinds.index("touchdown") + 1] == "slide", kinds
-    assert kinds[-2] == "heel_strike" and traj.events[-2].phase_before == "slide", kinds
+    assert any(e.kind == "heel_strike" and e.phase_before == "slide" for e in traj.events)
     assert traj.t[-1] < 1.0
     head = next(line for line in out.splitlines() if line.startswith("jump of paper"))
-    assert head.endswith(f"mu = 0.05): ended: slip at t = {traj.t[-1]:.6g} s"), head
-    assert json.loads((tmp_path / "p" / "summary.json").read_text())["final_event"] == "slip"
+    assert head.endswith(f"mu = 0.05): ended: tipped at t = {traj.t[-1]:.6g} s"), head
+    assert json.loads((tmp_path / "p" / "summary.json").read_text())["final_event"] == "tipped"

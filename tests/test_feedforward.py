@@ -100,7 +100,8 @@ def plans():
 def test_pd_about_the_plans_torque_replays_the_plan(plans, objective, gains):
     """PD about the plan's feed-forward torque replays the plan (lift-off on time, the apex
     and jump height to 1 %); the same PD without it, compensating gravity only, lifts off
-    late, a different jump: the feed-forward is what replays it."""
+    at another time (height: 9.7 % late; distance: its heel slides and it lifts off 4 %
+    early, 80 % lower), a different jump: the feed-forward is what replays it."""
     p = plans[objective]
     ctrl = ControllerSettings("pd", *gains)
     prog = p.to_program(controller=ctrl)
@@ -116,4 +117,5 @@ def test_pd_about_the_plans_torque_replays_the_plan(plans, objective, gains):
     if objective == "distance":
         assert abs(err["distance"]) < 0.05, c
     c0 = p.compare(jump(p.robot, _without_ff(prog), duration, **kw))
-    assert c0["relative_error"].get("liftoff_time", np.inf) > 0.05, c0
+    # more than four times the replay's lift-off tolerance (none: inf)
+    assert abs(c0["relative_error"].get("liftoff_time", np.inf)) > 0.02, c0

@@ -135,8 +135,10 @@ def test_the_foot_stays_on_the_ground_and_the_energy_balance_closes(whole_jumps,
         Fx, Fy = tr.ground_force[slide, 0], tr.ground_force[slide, 1]
         assert np.allclose(np.abs(Fx), 0.3 * np.abs(Fy), rtol=1e-12, atol=1e-12)
         # ... against the sliding (the direction chosen from the tip's acceleration)
+        # (where the ground pushes: at a lift-off's instant F_y crosses 0 by round-off,
+        # -2e-11 N, and F_x = sigma mu F_y with it)
         vx = tr.foot_vel[slide, 0]
-        moving = np.abs(vx) > 1e-6
+        moving = (np.abs(vx) > 1e-6) & (Fy > 1e-9 * np.abs(Fy).max())
         assert moving.sum() >= 3 and np.all(Fx[moving] * vx[moving] < 0)
     # E(t) - E(0) = servo work - friction, impact and stop losses (the slides' friction
     # power is -F_x v_tip with the tip's velocity through the off-line COMs)
@@ -282,10 +284,13 @@ def test_touchdown_beyond_friction_slides(name):
 # components, so its steps moved and the end angles with them, by 7e-10 rad. They and its
 # impact loss were recorded again when the heel strike became unilateral (the landing now
 # rocks onto the heel and ends with ``slip`` at 0.61 s, where it ended ``tipped`` at
-# 0.393 s); lift-off and apex, before the landing, kept their records.
+# 0.393 s); lift-off and apex, before the landing, kept their records. The end angles
+# again when the heel could slide (HEEL_SLIDE: the heel slides at 0.61 s instead of
+# ending the run with ``slip``, and the robot falls at 0.669 s); the impact loss, all of it
+# before 0.61 s, kept its record.
 BEFORE = {
     "paper": (0.28317215738663715, 0.15964337896971356,
-              (-0.2189244801116572, 0.44005505155839053, 1.0543246682487812),
+              (-1.016883538459861, -2.935429677108914e-13, 0.5848056644326763),
               0.030535368020505577),
     "humanoid4": (0.35884390884074274, 0.910287171390908,
                   (0.0, 2.0684344704900175, 1.4396777717180584, 1.4876794065182142),

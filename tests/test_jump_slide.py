@@ -16,7 +16,7 @@ from jumpbot.sim.jump import kernel_parameters
 from jumpbot.state import s_to_theta
 
 
-def _evaluate(robot, phase, y_s, mu, sigma, servo=False):
+def _evaluate(robot, phase, y_s, mu, sigma, servo=False, tip=(0.0, 0.0), tip_vel=(0.0, 0.0)):
     m, n = robot.n - 1, robot.n
     q0 = y_s[1:n]
     prog = J.JumpProgram((J.Stage(StepReference(tuple(q0))),))   # hold the posture
@@ -25,14 +25,15 @@ def _evaluate(robot, phase, y_s, mu, sigma, servo=False):
     y = np.zeros(K.n_state(n, 0))
     y[:2 * n] = y_s
     theta, omega = s_to_theta(y_s[:n]), s_to_theta(y_s[n:])
-    if phase in (K.SLIDE, K.FLAT_SLIDE):   # the base point is the COM
-        y[2 * n:2 * n + 2] = com_position(robot, theta)
-        y[2 * n + 2:2 * n + 4] = com_velocity(robot, theta, omega)
+    if phase in K.COM_BASED:   # the base point is the COM (the tip at tip, moving at tip_vel)
+        y[2 * n:2 * n + 2] = com_position(robot, theta) + tip
+        y[2 * n + 2:2 * n + 4] = com_velocity(robot, theta, omega) + tip_vel
     K.set_slide_sign(P, sigma)
     dy = np.zeros_like(y)
     K.evaluate(0.0, y, dy, P)
     aux = K.read_aux(P.aux[None, :], n)
-    return (dy[n:2 * n].copy(), np.r_[aux.ground_force[0], aux.ground_torque[0]], dy)
+    return (dy[n:2 * n].copy(), np.r_[aux.ground_force[0], aux.ground_torque[0]], dy,
+            aux.tau[0])
 
 
 @pytest.mark.parametrize("name", ["paper", "humanoid4"])
@@ -50,10 +51,10 @@ def test_frictionless_slides_equal_the_pinned_phases_when_the_ground_force_is_ve
     rng = np.random.default_rng(seed)
     q = J.stand_posture(robot, rng.uniform(0.0, 0.6))
     y = np.r_[0.0, q, np.zeros(n)]
-    sdd_flat, (fx, fy, tg), _ = _evaluate(robot, K.FLAT, y, 0.8, 1.0)
+    sdd_flat, (fx, fy, tg), _, _ = _evaluate(robot, K.FLAT, y, 0.8, 1.0)
     # the computed-torque law holds the posture: no acceleration, so no sideways force
     assert np.max(np.abs(sdd_flat)) < 1e-9 and abs(fx) < 1e-9
-    sdd_s, (fx_s, fy_s, tg_s), _ = _evaluate(robot, K.FLAT_SLIDE, y, 0.0, 1.0)
+    sdd_s, (fx_s, fy_s, tg_s), _, _ = _evaluate(robot, K.FLAT_SLIDE, y, 0.0, 1.0)
     np.testing.assert_allclose(sdd_s, sdd_flat, atol=1e-9)
     assert abs(fx_s) == 0.0
     np.testing.assert_allclose([fy_s, tg_s], [fy, tg], rtol=1e-10, atol=1e-12)
@@ -69,7 +70,7 @@ def test_a_slide_keeps_the_tip_on_the_ground_with_coulomb_friction(phase, sigma)
     rng = np.random.default_rng(5)
     s = np.r_[0.0 if phase == K.FLAT_SLIDE else 0.2, J.stand_posture(robot, 0.3)]
     sd = np.r_[0.0 if phase == K.FLAT_SLIDE else 0.7, rng.normal(0, 1.0, n - 1)]
-    sdd, (fx, fy, tg), dy = _evaluate(robot, phase, np.r_[s, sd], 0.6, sigma)
+    sdd, (fx, fy, tg), dy, _ = _evaluate(robot, phase, np.r_[s, sd], 0.6, sigma)
     assert fx == pytest.approx(sigma * 0.6 * fy, rel=1e-14)
     # tip height = c_y - sum b_j sin theta_j: its second derivative must vanish
     theta, omega = s_to_theta(s), s_to_theta(sd)
@@ -80,3 +81,68 @@ def test_a_slide_keeps_the_tip_on_the_ground_with_coulomb_friction(phase, sigma)
     assert abs(tip_dd) < 1e-10
     if phase == K.FLAT_SLIDE:
         assert sdd[0] == 0.0
+
+
+def _heel_state(robot, seed, sigma):
+    """A state of the foot on its heel (theta_1 < 0: the heel at y = 0, the tip raised), the
+    heel's vertical velocity 0 and its horizontal one against sigma (friction opposes the
+    sliding): (s, sd, tip position, tip velocity)."""
+    n = robot.n
+    rng = np.random.default_rng(seed)
+    l1 = robot.lengths[0]
+    s = np.r_[-rng.uniform(0.02, 0.2), J.stand_posture(robot, rng.uniform(0.1, 0.5))]
+    sd = rng.normal(0.0, 1.0, n)
+    th1, om1 = s[0], sd[0]
+    tip = np.array([0.0, -l1 * np.sin(th1)])
+    heel_vel = np.array([-sigma * 0.1, 0.0])
+    tip_vel = heel_vel - l1 * om1 * np.array([-np.sin(th1), np.cos(th1)])
+    return s, sd, tip, tip_vel
+
+
+@pytest.mark.parametrize("name", ["paper", "humanoid4"])
+@pytest.mark.parametrize("sigma", [1.0, -1.0])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_sliding_heel_matches_pinocchio(name, sigma, seed):
+    """HEEL_SLIDE: the foot on its heel, the heel sliding with Coulomb friction F_x = sigma
+    mu F_y and its height held. Pinocchio's floating-base model (the tip as its root) with
+    the same joint torques and that force at the heel (joint rz_1's origin), M a + h =
+    S^T tau + J_h^T (sigma mu, 1) F_y and the heel's vertical acceleration J_h,y a +
+    (J_h' v)_y = 0, solved for (a, F_y): the accelerations, F_y and the COM's acceleration
+    must be the kernel's."""
+    import pinocchio as pin
+
+    from tests.reference.pinocchio_model import build_model, to_pinocchio
+
+    robot = jumpbot.load_robot(name)
+    n = robot.n
+    mu = 0.7
+    s, sd, tip, tip_vel = _heel_state(robot, seed, sigma)
+    # tau: the joint torques the kernel applied (no servo, friction or stops: the command)
+    sdd, (fx, fy, _), dy, tau = _evaluate(robot, K.HEEL_SLIDE, np.r_[s, sd], mu, sigma,
+                                          tip=tip, tip_vel=tip_vel)
+    assert fx == pytest.approx(sigma * mu * fy, rel=1e-14)
+    theta, omega = s_to_theta(s), s_to_theta(sd)
+
+    model, data = build_model(robot)
+    q, v = to_pinocchio(theta, omega, tip, tip_vel)
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    h = pin.nonLinearEffects(model, data, q, v)
+    pin.computeJointJacobians(model, data, q)
+    Jh = pin.getJointJacobian(model, data, 4, pin.LOCAL_WORLD_ALIGNED)[:2]
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    drift = pin.getClassicalAcceleration(model, data, 4, pin.LOCAL_WORLD_ALIGNED).linear[:2]
+    assert abs(Jh[1] @ v) < 1e-12                    # the heel does not move vertically
+    direction = Jh.T @ np.array([sigma * mu, 1.0])
+    A = np.zeros((model.nv + 1, model.nv + 1))
+    A[:model.nv, :model.nv] = M
+    A[:model.nv, -1] = -direction
+    A[-1, :model.nv] = Jh[1]
+    rhs = np.r_[np.r_[0.0, 0.0, 0.0, tau] - h, -drift[1]]
+    sol = np.linalg.solve(A, rhs)
+    a, Fy = sol[:-1], sol[-1]
+    np.testing.assert_allclose(sdd, a[2:], rtol=1e-8, atol=1e-8 * (1 + np.abs(a).max()))
+    assert fy == pytest.approx(Fy, rel=1e-8)
+    pin.centerOfMass(model, data, q, v, a)
+    np.testing.assert_allclose(dy[2 * n + 2:2 * n + 4], data.acom[0][:2], rtol=1e-8,
+                               atol=1e-8 * robot.gravity)

@@ -157,15 +157,21 @@ def test_flight_rise_is_the_apex_above_the_liftoff():
 
 # ---- real runs --------------------------------------------------------------------------
 
-def test_a_real_run_that_tips_and_one_that_never_lifts_off():
+def test_a_real_run_that_tips_one_that_falls_and_one_that_never_lifts_off():
     from jumpbot.jumps import jump
     from jumpbot.options import Actuation, Ground
     from jumpbot.uncertainty import Uncertainty
 
     p = default_program("paper")
-    tipped = jump("paper", p, ground=Ground(restitution=0.3, mu=0.7),
-                  actuation=Actuation(uncertainty=Uncertainty(mass=1.1)))
+    # on ice the flat foot slides and tips over its heel (the run's terminal event)
+    tipped = jump("paper", p, ground=Ground(mu=0.05))
+    assert tipped.events[-1].kind == "tipped"
     assert landing_outcome("paper", tipped) == "tipped"
+    # heavier and bouncier: the foot rolls onto its heel, slides and the knee meets the floor
+    fell = jump("paper", p, ground=Ground(restitution=0.3, mu=0.7),
+                actuation=Actuation(uncertainty=Uncertainty(mass=1.1)))
+    assert fell.events[-1].kind == "fell"
+    assert landing_outcome("paper", fell) == "fell"
     # a run that ends in its push-off (lift-off is at 0.16 s)
     short = jump("paper", p, 0.1, require_progress=False)
     assert landing_outcome("paper", short) == "no flight"

@@ -49,9 +49,11 @@ def _heel(tr, k, robot):
 def test_a_heel_strike_while_the_tip_slides_is_an_impact(mu, e):
     robot = jumpbot.load_robot("paper")
     tr = jumpbot.jump(robot, ground=Ground(mu=mu, restitution=e))
-    assert "fell" not in [ev.kind for ev in tr.events]
     hs = _strikes(tr)
     assert hs, [ev.kind for ev in tr.events]
+    # the strikes are impacts, not the end (a fall comes, if at all, after them: with
+    # mu 0.6, e 0.3 the flat foot rolls onto its heel at 0.71 s and the robot falls over it)
+    assert all(ev.t > hs[-1].t for ev in tr.events if ev.kind == "fell")
     M = robot.total_mass
     for ev in hs:
         d = ev.data
@@ -98,3 +100,39 @@ def test_a_sliding_touchdown_puts_the_tip_on_the_ground(mu, e):
         assert abs(tr.foot_pos[a, 1]) <= 1e-15    # on the ground to round-off, not -1e-10
     slid = tr.phase == "slide"
     assert np.all(np.abs(tr.foot_pos[slid, 1]) <= 1e-12)
+
+
+# (mu, e): nominal jumps of paper whose heel, struck while the tip slides or from flight,
+# slides on under the foot (HEEL_SLIDE; recorded: 8, 13 and 5 heel slides)
+HEEL_SLIDES = [(0.1, 0.2), (0.15, 0.2), (0.2, 0.2)]
+
+
+@pytest.mark.parametrize("mu,e", HEEL_SLIDES)
+def test_a_sliding_heel_stays_on_the_ground_with_coulomb_friction(mu, e):
+    """The foot on its heel alone, the heel sliding (the heel phase's slide; until 0.3 the
+    run ended ``slip`` there): the heel on the ground, F_x = -+mu F_y against its sliding,
+    and the energy balance closed with the ground's sliding loss at the heel."""
+    robot = jumpbot.load_robot("paper")
+    tr = jumpbot.jump(robot, ground=Ground(mu=mu, restitution=e))
+    assert "slip" not in [ev.kind for ev in tr.events]
+    assert any(ev.kind == "slide" and ev.phase_before == "heel" for ev in tr.events)
+    on_heel = tr.phase == "heel"
+    th, om = tr.theta[:, 0], tr.omega[:, 0]
+    l1 = robot.lengths[0]
+    heel_y = tr.foot_pos[:, 1] + l1 * np.sin(th)
+    heel_vx = tr.foot_vel[:, 0] - l1 * np.sin(th) * om
+    # held where its strike found it: on the ground or at the strike guard's skin below it
+    # (GROUND_SKIN, 1e-10 m), not drifting
+    assert np.max(np.abs(heel_y[on_heel])) <= 1.0001e-10 * 1.001
+    Fx, Fy = tr.ground_force[:, 0], tr.ground_force[:, 1]
+    sliding = on_heel & (np.abs(heel_vx) > 1e-6) & (Fy > 1e-9 * np.abs(Fy).max())
+    assert sliding.sum() >= 3
+    np.testing.assert_allclose(np.abs(Fx[sliding]), mu * Fy[sliding], rtol=1e-12)
+    assert np.all(Fx[sliding] * heel_vx[sliding] < 0.0)
+    assert tr.loss_sliding[-1] > 0.0
+    E = tr.kinetic_energy + tr.potential_energy + tr.stop_energy
+    bal = E - E[0] - (tr.work_servo.sum(axis=1) - tr.loss_friction - tr.loss_impact
+                      - tr.loss_stops - tr.loss_sliding)
+    scale = float(np.max(np.abs(E)) + np.max(np.sum(np.abs(tr.work_servo), axis=1)))
+    assert np.max(np.abs(bal)) <= 1e-6 * scale, (np.max(np.abs(bal)), scale)
+    assert "friction" not in {v.kind for v in tr.validity}

@@ -1,7 +1,7 @@
 """A whole jump as one hybrid system of the event-locating integrator (:mod:`.dopri`).
 
-Phases (``FLIGHT``, ``STANCE``, ``FLAT``, ``SLIDE``, ``HEEL``) share one state vector and one
-right-hand side;
+Phases (``FLIGHT``, ``STANCE``, ``FLAT``, ``SLIDE``, ``FLAT_SLIDE``, ``HEEL``,
+``HEEL_SLIDE``) share one state vector and one right-hand side;
 the phase lives in the parameters and the resets switch it. Everything inside the loop is
 compiled: the contact dynamics of each phase (:func:`.chain.chain_terms`), the built-in
 control laws (:func:`.closed_loop.control_law`, the one definition) on the controller's
@@ -14,11 +14,11 @@ State y (length 2n + m R + 4 + m + 4):
 ``s`` (n)      theta_1, q_1..q_{n-1}  (the base-first order of :mod:`jumpbot.state`)
 ``sd`` (n)     their rates
 ``W`` (m R)    the hybrid controller's adaptive weights
-``X, Xd`` (4)  the phase's base point: the COM in flight, slide and heel, the foot tip (fixed)
-               in stance and flat
+``X, Xd`` (4)  the phase's base point: the COM in flight, the slides and on the heel, the
+               foot tip (fixed) in stance and flat
 ``E`` (m + 4)  the energy bookkeeping: each servo's work (integral of tau qd), the joint
                friction loss, the impact losses (added by the resets), the stops' damper
-               loss, the ground's sliding-friction loss at the foot tip (slide phases)
+               loss, the ground's sliding-friction loss at the sliding point (the slides)
 
 Equations (the paper's eq. 5 in flight, eq. 10 in stance, in s coordinates as in
 :mod:`.closed_loop`): flight uses the inertia coefficients about the COM with no gravity
@@ -51,14 +51,16 @@ index  value                               phases     event
                                                       strike (two-point); otherwise ``fell``
                                                       (terminal)
 n+1    normal force F_y                    contact    lift-off (-> flight)
-n+2    mu F_y - |F_x| (while F_y >=     stance,    stance: ``slide``; flat and heel: ``slip``
-       the slip floor)                     flat, heel (terminal), with mu given
-n+2    -sigma v_tip,x                      slide      ``stick``: the tip stops (-> stance)
+n+2    mu F_y - |F_x| (while F_y >=     stance,    ``slide``: the point on the ground slides
+       the slip floor)                     flat, heel on (-> slide, flat slide, heel slide),
+                                                      with mu given
+n+2    -sigma v_x of the sliding point     the        ``stick``: the point stops (-> stance,
+                                           slides     flat, heel)
 n+3    tau_ground cos(theta_1) (= xi F_y)  flat       the centre of pressure at the tip: the
                                                       foot rolls onto its tip (-> stance)
 n+4    l_1 F_y - tau_ground cos(theta_1)   flat       ... at the heel: the foot rolls onto its
-                                                      heel (-> heel; a sliding flat foot:
-                                                      ``tipped``, terminal)
+                                                      heel (-> heel, a sliding flat foot ->
+                                                      heel slide; else ``tipped``, terminal)
 n+5    COM vertical velocity               flight     apex
 n+6..  the reference program's triggers    all        the next segment starts
 =====  ==================================  =========  =========================================
@@ -92,8 +94,10 @@ tip slides along the ground with Coulomb friction F_x = sigma mu F_y, sigma the 
 tangential force sticking would need (against the sliding): the flight equations about the
 COM with the ground force at the tip and the tip's height held at 0
 (:func:`_slide_accelerations`); the base point is the COM. It ends by lift-off, or by the
-tip stopping (``stick``, back to stance if the cone then holds). A flat foot that leaves
-the cone still ends the run (``slip``).
+tip stopping (``stick``, back to stance if the cone then holds). A flat foot that leaves the
+cone slides flat (FLAT_SLIDE: theta_1 held too), and a heel that leaves it slides on the heel
+(HEEL_SLIDE: :func:`_heel_accelerations` with F_x = sigma mu F_y and the heel's height held),
+each until it stops or lifts off.
 
 Two-point impacts (:func:`_two_point`): the heel (link 1's far end) striking in stance or
 first in flight, and the tip striking while the foot pivots on its heel. Solved as the
@@ -104,7 +108,10 @@ restitution; e = 0 below ``zeno_speed``), a point on the ground sticks, and no n
 impulse is negative. First both points held (the other point stopped); if that would need
 the ground to pull the other point, the struck point alone takes the impulse and the other
 leaves (with D positive definite the problem has one solution, so the other point's normal
-velocity then comes out >= 0). The phase after says which points stay: flat (both, at
+velocity then comes out >= 0); where the struck point sticking alone would need the ground
+to pull, or more friction than mu, it slides through the impact (Coulomb's impulse, against
+its tangential velocity before, with Newton's restitution on the normal: kept where it
+loses energy, else the frictionless impulse) and slides on after (SLIDE, HEEL_SLIDE). The phase after says which points stay: flat (both, at
 rest, theta_1 set to the nearest of 0 and pi), stance or heel (the struck point pivots, the
 other bounced or rising), flight (the struck point bounced, the other left). Logged with
 every impulse; :mod:`jumpbot.sim.validity` checks their cone.
@@ -112,13 +119,13 @@ every impulse; :mod:`jumpbot.sim.validity` checks their cone.
 Heel (the foot on its heel, the tip in the air): the flight equations about the COM with
 the heel held on the ground by a force F (:func:`_heel_accelerations`), the base point the
 COM; it ends by lift-off (F_y = 0), by the tip striking (a two-point impact), or by the
-heel leaving the friction cone (``slip``, terminal, as for the flat foot). The controller
-uses its stance model there.
+heel leaving the friction cone (HEEL_SLIDE, the heel sliding, until it stops: ``stick``).
+The controller uses its stance model there.
 
 Rolls. A flat foot whose centre of pressure reaches the tip rolls onto the tip (stance),
 one whose centre of pressure reaches the heel onto the heel (heel) when the heel alone then
 holds it (the tip not pressed back into the ground by the controller's torques of the heel
-phase); otherwise, and for a sliding flat foot, it tips (``tipped``, terminal). A flat foot at rest that the ground
+phase; a sliding flat foot onto its sliding heel); otherwise it tips (``tipped``, terminal). A flat foot at rest that the ground
 would have to pull (F_y < 0) takes the contact set that holds, tried in turn
 (:func:`_rest_contact`): the heel alone, the tip alone, flight. The controller's law uses
 the model of the phase it is in (flight or ground), so its torques change with the contact
@@ -178,9 +185,9 @@ from .impact import (
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
-FLIGHT, STANCE, FLAT, SLIDE, FLAT_SLIDE, HEEL = 0, 1, 2, 3, 4, 5
-PHASES = ("flight", "stance", "flat", "slide", "slide", "heel")
-COM_BASED = (FLIGHT, SLIDE, FLAT_SLIDE, HEEL)
+FLIGHT, STANCE, FLAT, SLIDE, FLAT_SLIDE, HEEL, HEEL_SLIDE = 0, 1, 2, 3, 4, 5, 6
+PHASES = ("flight", "stance", "flat", "slide", "slide", "heel", "heel")
+COM_BASED = (FLIGHT, SLIDE, FLAT_SLIDE, HEEL, HEEL_SLIDE)
 """The phases whose base point X is the COM (the others': the foot tip, fixed)."""
 FRICTIONLESS, STICKING = 0, 1
 
@@ -202,7 +209,8 @@ with zero speed (at lift-off, at a roll onto the tip), so a guard of exactly its
 would start at 0 with no sign: the skin gives it one, far below any tolerance of
 :mod:`jumpbot.sim.validity` (1e-9 m)."""
 LOG_WIDTH = 11  # t, kind, phase before, phase after, six numbers, the peak joint impulse
-CTX_WIDTH = 5   # after each integrator event: phase, segment, its start, flat angle, bounces
+CTX_WIDTH = 6   # after each integrator event: phase, segment, its start, flat angle, bounces,
+#                the slide's sign sigma
 
 f8, i8 = dopri.f8, dopri.i8
 f8a, f8m, i8a = dopri.f8a, dopri.f8m, dopri.i8a
@@ -272,9 +280,15 @@ def _sliding(ph):
 
 
 @nb.njit(inline="always", **_JIT)
+def _on_heel(ph):
+    """The foot on its heel alone, held or sliding."""
+    return ph == HEEL or ph == HEEL_SLIDE
+
+
+@nb.njit(inline="always", **_JIT)
 def _com_based(ph):
     """The base point X is the COM (flight, the slides, the heel), else the pinned foot tip."""
-    return ph == FLIGHT or ph == SLIDE or ph == FLAT_SLIDE or ph == HEEL
+    return ph == FLIGHT or ph == SLIDE or ph == FLAT_SLIDE or _on_heel(ph)
 
 
 @nb.njit(inline="always", **_JIT)
@@ -363,7 +377,7 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     lo = cints[I_LO]
     if ph == FLIGHT:
         terms_into(s, sd, pm[_KFLIGHT], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
-    elif not _sliding(ph) and ph != HEEL:
+    elif not _sliding(ph) and not _on_heel(ph):
         terms_into(s, sd, pm[_KSTANCE], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
     if sc[_COPMARGIN] >= 0.0 and ph == FLAT:
         _limit_cop(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, rest[o:])
@@ -380,8 +394,8 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     Fheel_x = 0.0
     if _sliding(ph):
         Fslide, tg = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == FLAT_SLIDE)
-    elif ph == HEEL:
-        Fheel_x, Fslide = _heel_accelerations(s, sd, tnet, P, sdd, rest[o:])
+    elif _on_heel(ph):
+        Fheel_x, Fslide = _heel_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == HEEL_SLIDE)
     else:
         # with the foot held (lo = 1) tg is the ground's torque on it: the theta_1 row's residual
         tg = plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd)
@@ -399,16 +413,17 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
         dy[oX + 1] = y[oX + 3]
         dy[oX + 2] = 0.0
         dy[oX + 3] = -sc[_G]
-    elif _sliding(ph) or ph == HEEL:
+    elif _sliding(ph) or _on_heel(ph):
         Fy = Fslide
-        Fx = Fheel_x if ph == HEEL else sc[_SIGMA] * sc[_MU] * Fy
+        Fx = Fheel_x if _on_heel(ph) else sc[_SIGMA] * sc[_MU] * Fy
         dy[oX] = y[oX + 2]
         dy[oX + 1] = y[oX + 3]
         dy[oX + 2] = Fx / sc[_MASS]
         dy[oX + 3] = Fy / sc[_MASS] - sc[_G]
         if ph != HEEL:
-            # the friction's power at the sliding tip:
-            # v_tip = v_cm + sum_j rho_j omega_j (sin, -cos)(theta_j + phi_j)
+            # the friction's power at the sliding point, the tip (v_tip = v_cm + sum_j
+            # rho_j omega_j (sin, -cos)(theta_j + phi_j)) or the heel (v_tip + l_1 omega_1
+            # (-sin, cos) theta_1)
             rho, phi = pv[_RHO], pv[_PHI]
             th = 0.0
             om = 0.0
@@ -417,6 +432,8 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
                 th += s[j]
                 om += sd[j]
                 vt += rho[j] * np.sin(th + phi[j]) * om
+            if ph == HEEL_SLIDE:
+                vt -= pv[_L][0] * np.sin(s[0]) * sd[0]
             p_slide = -Fx * vt
     else:
         for k in range(4):
@@ -606,7 +623,7 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
 
 
 @nb.njit(**_JIT)
-def _heel_accelerations(s, sd, tnet, P, sdd, w):
+def _heel_accelerations(s, sd, tnet, P, sdd, w, sliding):
     """The foot pivoting on its heel (link 1's far end P_2 held on the ground, the tip free):
     the flight equations about the COM (eq. 5) with the ground force F at the heel, whose
     acceleration is held at zero. The heel lies at c - sum_j rho_j u(psi_j) + l_1 u(theta_1)
@@ -615,7 +632,9 @@ def _heel_accelerations(s, sd, tnet, P, sdd, w):
     j_y,j = -rho_j cos psi_j + [j = 1] l_1 cos theta_1; m c'' = F - m g e_y; and
     c'' + (j_x, j_y) . alpha + h = 0, h = sum_j rho_j omega_j^2 u(psi_j) - l_1 omega_1^2
     u(theta_1): a 2 x 2 system in F (the Delassus matrix 1/m + j^T M^-1 j, symmetric
-    positive definite). Fills sdd, returns (F_x, F_y)."""
+    positive definite). With ``sliding`` the heel slides with Coulomb friction F_x = sigma mu
+    F_y and only its height is held: the 2 x 2 system's y row, (D_yy + sigma mu D_xy) F_y =
+    b_y (the phase HEEL_SLIDE). Fills sdd, returns (F_x, F_y)."""
     pm, pv = P.plant_mats, P.plant_vecs
     sc = pv[_SC]
     n = s.shape[0]
@@ -676,9 +695,14 @@ def _heel_accelerations(s, sd, tnet, P, sdd, w):
         dyy += jy[j] * ay[j]
         bx -= jx[j] * r[j]
         by -= jy[j] * r[j]
-    det = dxx * dyy - dxy * dxy
-    Fx = (dyy * bx - dxy * by) / det
-    Fy = (dxx * by - dxy * bx) / det
+    if sliding:
+        smu = sc[_SIGMA] * sc[_MU]
+        Fy = by / (dyy + smu * dxy)
+        Fx = smu * Fy
+    else:
+        det = dxx * dyy - dxy * dxy
+        Fx = (dyy * bx - dxy * by) / det
+        Fy = (dxx * by - dxy * bx) / det
     prev = 0.0
     for j in range(n):
         al = r[j] + Fx * ax[j] + Fy * ay[j]
@@ -739,12 +763,12 @@ def guard(t, y, g, P, f):
     _angles(y, n, ph, sc[_FLATANGLE], th, om)
     _tip(y, P, th, om, tip)
     _, oX, _ = _offsets(n, pints[_R])
-    g[0] = tip[1] + GROUND_SKIN if (ph == FLIGHT or ph == HEEL) else 1.0
+    g[0] = tip[1] + GROUND_SKIN if (ph == FLIGHT or _on_heel(ph)) else 1.0
     L = pv[_L]
     h = tip[1]
     for j in range(n):
         h += L[j] * np.sin(th[j])
-        g[1 + j] = 1.0 if ((_held(ph) or ph == HEEL) and j == 0) else h + GROUND_SKIN
+        g[1 + j] = 1.0 if ((_held(ph) or _on_heel(ph)) and j == 0) else h + GROUND_SKIN
     for k in range(n + 1, n + 6):
         g[k] = 1.0
     if _sliding(ph):
@@ -757,13 +781,15 @@ def guard(t, y, g, P, f):
             xi = aux[8 * m + n + 2] * np.cos(th[0])
             g[n + 3] = xi
             g[n + 4] = L[0] * Fy - xi
-    elif ph == HEEL:
+    elif _on_heel(ph):
         if not _memo_hit(t, y, P):
             f(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
         g[n + 1] = Fy
-        if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR]:
+        if ph == HEEL_SLIDE:   # the heel's speed along its sliding direction
+            g[n + 2] = -sc[_SIGMA] * (tip[2] - L[0] * np.sin(th[0]) * om[0])
+        elif sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR]:
             g[n + 2] = sc[_MU] * Fy - abs(Fx)
     elif ph != FLIGHT:
         if not _memo_hit(t, y, P):
@@ -1045,13 +1071,18 @@ def _foot_rows(th, P, J):
 
 
 @nb.njit(**_JIT)
-def _foot_impulse(th, om, vc, P, rows, target, lam, om_out, vc_out):
+def _foot_impulse(th, om, vc, P, rows, target, lam, om_out, vc_out, smu=np.nan):
     """The impulse on the foot's points that sets the point velocities ``rows`` (TIP_X ..
     HEEL_Y, k of them) to ``target``, the chain a free body at angles th, rates om (absolute)
     and COM velocity vc: with the free body's mass matrix blockdiag(m, m, M(theta)) (eq. 5's
     rotational one about the COM), D lam = target - J v with D = J M^-1 J^T, and
     v+ = v + M^-1 J^T lam. Fills lam (k, N s along the rows), om_out and vc_out; returns
-    the kinetic energy lost (J). Allocates: impacts are rare."""
+    the kinetic energy lost (J). With ``smu`` a number, rows[0] a tangential row and the
+    others normal ones, the foot slides through the impact: the tangential impulse is smu
+    times the normal ones' sum (Coulomb's, smu = sigma mu; on the flat foot the two points'
+    tangential impulses act along one line, the ground) and only the normal velocities are
+    set: for one point (D_yy + smu D_yx) lam_y = target_y - v_y. Allocates: impacts are
+    rare."""
     pm, pv = P.plant_mats, P.plant_vecs
     n = th.shape[0]
     k = rows.shape[0]
@@ -1090,8 +1121,26 @@ def _foot_impulse(th, om, vc, P, rows, target, lam, om_out, vc_out):
             for q in range(n + 2):
                 d += J[rows[a], q] * A[b, q]
             D[a * k + b] = d
-    cholesky_factor(D, 0, k, 0)
-    cholesky_substitute(D, 0, k, lam, 0, 1, 0)
+    if np.isfinite(smu):   # lam_0 = smu (lam_1 + ...): the normal rows' system in lam_1..
+        if k == 2:
+            lam[1] = lam[1] / (D[3] + smu * D[2])
+        else:                  # k == 3: the other point's (x, y) and the struck point's y
+            a11 = D[4] + smu * D[3]
+            a12 = D[5] + smu * D[3]
+            a21 = D[7] + smu * D[6]
+            a22 = D[8] + smu * D[6]
+            r1 = lam[1]
+            r2 = lam[2]
+            det = a11 * a22 - a12 * a21
+            lam[1] = (a22 * r1 - a12 * r2) / det
+            lam[2] = (a11 * r2 - a21 * r1) / det
+        total = 0.0
+        for a in range(1, k):
+            total += lam[a]
+        lam[0] = smu * total
+    else:
+        cholesky_factor(D, 0, k, 0)
+        cholesky_substitute(D, 0, k, lam, 0, 1, 0)
     vc_out[0] = vc[0]
     vc_out[1] = vc[1]
     for j in range(n):
@@ -1157,11 +1206,15 @@ def _two_point(t, y, P, struck, kind):
        the other point then leaves (its normal velocity after comes out >= 0: with the
        Delassus matrix positive definite, the complementarity problem has one solution).
 
-    Friction: the points in contact stick (their tangential velocity stopped); the
-    validity record checks the tangential impulse against mu times the normal ones.
-    The phase after: flat (both at rest on the ground), the struck point pivoting (stance
-    on the tip, heel on the heel) with the other rising or bouncing, or flight (the struck
-    point bounced, the other left). Logged as ``kind`` (heel_strike, tip_strike) with the
+    Friction: the points in contact stick (their tangential velocity stopped) where that
+    needs no more friction than mu; else they slide through the impact (Coulomb's impulse,
+    sigma mu times the normal ones: in 1. along the other point's sliding, or for a point
+    at rest against the friction sticking needed; in 2. against the struck point's
+    tangential velocity) and slide on after. The validity record checks the
+    tangential impulse against mu times the normal ones. The phase after: flat (both on the
+    ground, at rest or sliding: FLAT_SLIDE), the struck point pivoting (stance on the tip,
+    heel on the heel, or sliding: SLIDE, HEEL_SLIDE) with the other rising or bouncing, or
+    flight (the struck point bounced, the other left). Logged as ``kind`` (heel_strike, tip_strike) with the
     struck point's normal impulse, the loss, its normal velocity before and after, the
     other point's (x, y) impulses and the struck point's tangential impulse."""
     pv, pints = P.plant_vecs, P.plant_ints
@@ -1190,22 +1243,47 @@ def _two_point(t, y, P, struck, kind):
     ee = e if e * abs(vn) > sc[_ZENO] else 0.0
     om2 = np.empty(n)
     vc2 = np.empty(2)
-    # 1. both points held: the other point's x and y, the struck point's y (a sliding tip
-    # is stopped by the impact too: sticking, its impulse checked against the cone)
-    other_down = ph == STANCE or ph == HEEL or ph == SLIDE
+    # 1. both points held: the other point's x and y, the struck point's y (a sliding point
+    # is stopped by the impact too where that needs no more friction than mu; else it
+    # slides on through the impact: Coulomb's impulse along its sliding, kept where it
+    # loses energy and both normal impulses push)
+    other_down = ph == STANCE or ph == SLIDE or _on_heel(ph)
     if other_down:
         lam = np.empty(3)
-        loss = _foot_impulse(th, om, vc, P, np.array([ox, oy, sy]),
-                             np.array([0.0, 0.0, -ee * vn]), lam, om2, vc2)
+        rows3 = np.array([ox, oy, sy])
+        target3 = np.array([0.0, 0.0, -ee * vn])
+        loss = _foot_impulse(th, om, vc, P, rows3, target3, lam, om2, vc2)
         slow = abs(vn) <= sc[_ZENO]
+        slid = False
+        if sc[_MU] >= 0.0 and abs(lam[0]) > sc[_MU] * (lam[1] + lam[2]):
+            # a sliding point slides on (its sigma); one at rest starts to slide against
+            # the friction the sticking impulse needed (sigma its sign)
+            sig = sc[_SIGMA] if (ph == SLIDE or ph == HEEL_SLIDE) else (
+                1.0 if lam[0] > 0.0 else -1.0)
+            lam_s = np.empty(3)
+            om_s = np.empty(n)
+            vc_s = np.empty(2)
+            loss_s = _foot_impulse(th, om, vc, P, rows3, target3, lam_s, om_s, vc_s,
+                                   sig * sc[_MU])
+            if loss_s >= 0.0 and (slow or (lam_s[1] >= 0.0 and lam_s[2] >= 0.0)):
+                slid = True
+                sc[_SIGMA] = sig
+                loss = loss_s
+                lam[:] = lam_s
+                om2[:] = om_s
+                vc2[:] = vc_s
         if slow or (lam[1] >= 0.0 and lam[2] >= 0.0):
-            if ee > 0.0:   # the struck point bounces; the other stays (a slid tip, stopped)
-                stay = STANCE if ph == SLIDE else ph
+            if ee > 0.0:   # the struck point bounces; the other stays (a slid point, stopped)
+                if slid:
+                    stay = SLIDE if struck == 1 else HEEL_SLIDE
+                else:
+                    stay = STANCE if struck == 1 else HEEL
                 _apply_impact(t, y, P, stay, om2, vc2, loss)
                 _log7(P, t, kind, ph, stay, lam[2], loss, vn, -ee * vn, lam[0], lam[1], 0.0)
                 return 0
-            # both at rest on the ground: flat (theta_1 the nearest of 0 and pi)
-            _apply_impact(t, y, P, FLAT, om2, vc2, loss)
+            # both on the ground, at rest or sliding on: flat (theta_1 the nearest of 0 and pi)
+            after = FLAT_SLIDE if slid else FLAT
+            _apply_impact(t, y, P, after, om2, vc2, loss)
             flat = np.pi * np.floor(y[0] / np.pi + 0.5)
             y[0] = flat
             y[n] = 0.0
@@ -1215,19 +1293,37 @@ def _two_point(t, y, P, struck, kind):
                 # zeno_speed; taken to its limit, the foot at rest on both points (the
                 # plastic two-point map, whose split of the impulse stands for the sum of
                 # the sequence's and is not logged as an impact)
-                _log(P, t, EV_ZENO, ph, FLAT, 0.0, t, abs(vn), 0.0, 0.0, 0.0)
+                _log(P, t, EV_ZENO, ph, after, 0.0, t, abs(vn), 0.0, 0.0, 0.0)
             else:
-                _log7(P, t, kind, ph, FLAT, lam[2], loss, vn, 0.0, lam[0], lam[1], 0.0)
-            _fire(P, PE_FLAT, t, FLAT, y)
+                _log7(P, t, kind, ph, after, lam[2], loss, vn, 0.0, lam[0], lam[1], 0.0)
+            _fire(P, PE_FLAT, t, after, y)
             return 0
-    # 2. the struck point alone; the other leaves (or was in the air)
+    # 2. the struck point alone; the other leaves (or was in the air): sticking, or where
+    # that needs the ground to pull or more friction than mu, sliding (Coulomb's impulse
+    # against the point's tangential velocity before; kept where it loses energy, else the
+    # frictionless impulse), the point then sliding on (SLIDE, HEEL_SLIDE)
     lam = np.empty(2)
-    loss = _foot_impulse(th, om, vc, P, np.array([sx, sy]), np.array([0.0, -ee * vn]), lam,
-                         om2, vc2)
+    rows = np.array([sx, sy])
+    target = np.array([0.0, -ee * vn])
+    loss = _foot_impulse(th, om, vc, P, rows, target, lam, om2, vc2)
+    slides = False
+    mu = sc[_MU]
+    if mu >= 0.0 and (lam[1] < 0.0 or abs(lam[0]) > mu * lam[1]):
+        vt = J[sx, 0] * vc[0] + J[sx, 1] * vc[1]
+        for j in range(n):
+            vt += J[sx, 2 + j] * om[j]
+        sigma = -1.0 if vt > 0.0 else 1.0
+        loss = _foot_impulse(th, om, vc, P, rows, target, lam, om2, vc2, sigma * mu)
+        if not (loss >= 0.0 and lam[1] >= 0.0):
+            loss = _foot_impulse(th, om, vc, P, rows, target, lam, om2, vc2, 0.0)
+        slides = True
+        sc[_SIGMA] = sigma
     if ee > 0.0:
         after = FLIGHT
+    elif struck == 0:
+        after = SLIDE if slides else STANCE
     else:
-        after = STANCE if struck == 0 else HEEL
+        after = HEEL_SLIDE if slides else HEEL
     _apply_impact(t, y, P, after, om2, vc2, loss)
     _log7(P, t, kind, ph, after, lam[1], loss, vn, -ee * vn, 0.0, 0.0, lam[0])
     if ph == FLIGHT:   # the heel first: a touchdown of the foot, and a landing if it stays
@@ -1277,8 +1373,9 @@ def _com_from_tip(y, P, th, om):
 
 @nb.njit(f8(f8, f8a, PARAMS, _RHS), **_JIT)
 def _tip_acceleration_x(t, y, P, f):
-    """The tip's horizontal acceleration in the current (slide) phase, at rest velocity of
-    the tip: x_tip'' = x_cm'' + sum_j rho_j (sin psi_j alpha_j + cos psi_j omega_j^2)."""
+    """The sliding point's horizontal acceleration in the current (slide) phase: the tip's,
+    x_tip'' = x_cm'' + sum_j rho_j (sin psi_j alpha_j + cos psi_j omega_j^2), or in
+    HEEL_SLIDE the heel's, x_tip'' - l_1 (sin theta_1 alpha_1 + cos theta_1 omega_1^2)."""
     pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
@@ -1295,14 +1392,17 @@ def _tip_acceleration_x(t, y, P, f):
         al += aux[8 * m + j]
         psi = th + phi[j]
         a += rho[j] * (np.sin(psi) * al + np.cos(psi) * om * om)
+    if pints[_PHASE] == HEEL_SLIDE:
+        a -= pv[_L][0] * (np.sin(y[0]) * aux[8 * m] + np.cos(y[0]) * y[n] * y[n])
     return a
 
 
 @nb.njit(**_JIT)
 def _choose_sigma(t, y, P, sigma, f):
-    """The friction must oppose the sliding it causes: if the tip (at rest) would accelerate
-    along sigma mu F_y, the other direction is the consistent one (neither: Painleve's
-    paradox; the first is kept and False returned)."""
+    """The friction must oppose the sliding it causes: if the sliding point (the tip, or the
+    heel in HEEL_SLIDE; at rest) would accelerate along sigma mu F_y, the other direction is
+    the consistent one (neither: Painleve's paradox; the first is kept and False
+    returned)."""
     sc = P.plant_vecs[_SC]
     sc[_SIGMA] = sigma
     if _tip_acceleration_x(t, y, P, f) * sigma > 0.0:
@@ -1315,7 +1415,8 @@ def _choose_sigma(t, y, P, sigma, f):
 
 @nb.njit(**_JIT)
 def _enter_slide(t, y, P, sigma, Fx, Fy, f):
-    """Stance (or a touchdown that cannot stick) -> slide: the friction force sigma mu F_y."""
+    """Stance, flat, heel (or a touchdown that cannot stick) -> the slide of the point on the
+    ground (SLIDE, FLAT_SLIDE, HEEL_SLIDE): the friction force sigma mu F_y."""
     pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
     ph = pints[_PHASE]
@@ -1333,7 +1434,7 @@ def _enter_slide(t, y, P, sigma, Fx, Fy, f):
         tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
         _tip(y, P, th, om, tip)
         y[oX + 1] -= tip[1]
-    after = FLAT_SLIDE if _held(ph) else SLIDE
+    after = FLAT_SLIDE if _held(ph) else (HEEL_SLIDE if _on_heel(ph) else SLIDE)
     pints[_PHASE] = after
     _choose_sigma(t, y, P, sigma, f)
     _log(P, t, EV_SLIDE, ph, after, Fx, Fy, pv[_SC][_MU], pv[_SC][_SIGMA], 0.0, 0.0)
@@ -1341,7 +1442,9 @@ def _enter_slide(t, y, P, sigma, Fx, Fy, f):
 
 @nb.njit(**_JIT)
 def _stick(t, y, P):
-    """Slide -> stance: the sliding tip has stopped; the base point becomes the tip."""
+    """Slide -> stance (flat slide -> flat): the sliding tip has stopped; the base point
+    becomes the tip. Heel slide -> heel: the heel has stopped (the base point stays the
+    COM)."""
     pints, scr = P.plant_ints, P.scratch
     n = pints[_N]
     ny = y.shape[0]
@@ -1352,6 +1455,12 @@ def _stick(t, y, P):
     ph = pints[_PHASE]
     _angles(y, n, ph, P.plant_vecs[_SC][_FLATANGLE], th, om)
     _tip(y, P, th, om, tip)
+    if ph == HEEL_SLIDE:
+        l1 = P.plant_vecs[_L][0]
+        pints[_PHASE] = HEEL
+        _log(P, t, EV_STICK, ph, HEEL, tip[0] + l1 * np.cos(th[0]),
+             tip[2] - l1 * np.sin(th[0]) * om[0], 0.0, 0.0, 0.0, 0.0)
+        return
     y[oX] = tip[0]
     y[oX + 1] = 0.0
     y[oX + 2] = 0.0
@@ -1415,12 +1524,7 @@ def _entry_check(t, y, P, f):
         if Fy < 0.0:
             _liftoff(t, y, P)
             return 0
-        if ph == SLIDE:
-            return 0
-        if ph == HEEL:
-            if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] and abs(Fx) > sc[_MU] * Fy:
-                _log(P, t, EV_SLIP, ph, ph, Fx, Fy, sc[_MU], 0.0, 0.0, 0.0)
-                return 1
+        if ph == SLIDE or ph == HEEL_SLIDE:
             return 0
         if ph != FLAT_SLIDE and sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] \
                 and abs(Fx) > sc[_MU] * Fy:
@@ -1438,7 +1542,7 @@ def _entry_check(t, y, P, f):
                 _stick(t, y, P)   # the tip at rest slides neither way: it sticks
             continue
         if xi > pv[_L][0] * Fy:
-            if ph == FLAT and _heel_holds(t, y, P, f, xi / Fy):
+            if _heel_holds(t, y, P, f, xi / Fy):
                 continue
             _log(P, t, EV_TIPPED, ph, ph, xi / Fy, 0.0, 0.0, 0.0, 0.0, 0.0)
             return 1
@@ -1514,13 +1618,15 @@ def _rest_contact(t, y, P, f):
 
 @nb.njit(**_JIT)
 def _heel_holds(t, y, P, f, cop):
-    """Flat -> heel if the heel alone holds the foot (its force >= 0 and the tip not pressed
-    into the ground, with the controller's torques of the heel phase): the roll is made and
-    logged, True; else y and the phase are left as they were (flat), False."""
+    """Flat -> heel (flat slide -> heel slide) if the heel alone holds the foot (its force
+    >= 0 and the tip not pressed into the ground, with the controller's torques of the heel
+    phase): the roll is made and logged, True; else y and the phase are left as they were,
+    False."""
     pints, aux, scr = P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
     ny = y.shape[0]
+    before = pints[_PHASE]
     keep = y.copy()
     k = pints[_NLOG]
     _roll_to_heel(t, y, P, cop)
@@ -1528,18 +1634,18 @@ def _heel_holds(t, y, P, f, cop):
     f(t, y, scr[:ny], P)
     a_tip, _ = _foot_normal_acc(y, P)
     if aux[8 * m + n + 1] >= 0.0 and a_tip >= 0.0:
-        _log(P, t, EV_ROLL, FLAT, HEEL, cop, 0.0, 0.0, 0.0, 0.0, 0.0)
+        _log(P, t, EV_ROLL, before, pints[_PHASE], cop, 0.0, 0.0, 0.0, 0.0, 0.0)
         return True
     y[:] = keep
-    pints[_PHASE] = FLAT
+    pints[_PHASE] = before
     return False
 
 
 @nb.njit(**_JIT)
 def _roll_to_heel(t, y, P, cop):
-    """Flat -> heel: the centre of pressure reached the heel (or the tip's share of the
-    force went below zero); the foot starts to turn about its heel, the base point becomes
-    the COM."""
+    """Flat -> heel (flat slide -> heel slide, sliding on along sigma): the centre of
+    pressure reached the heel (or the tip's share of the force went below zero); the foot
+    starts to turn about its heel, the base point becomes the COM."""
     pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
     ny = y.shape[0]
@@ -1550,8 +1656,9 @@ def _roll_to_heel(t, y, P, cop):
     y[0] = pv[_SC][_FLATANGLE]
     y[n] = 0.0
     _com_from_tip(y, P, th, om)
-    pints[_PHASE] = HEEL
-    _log(P, t, EV_ROLL, ph, HEEL, cop, 0.0, 0.0, 0.0, 0.0, 0.0)
+    after = HEEL_SLIDE if ph == FLAT_SLIDE else HEEL
+    pints[_PHASE] = after
+    _log(P, t, EV_ROLL, ph, after, cop, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @nb.njit(_RESET_SIG, **_JIT)
@@ -1564,7 +1671,7 @@ def reset(t, y, i, P, f):
     _, oX, _ = _offsets(n, pints[_R])
     action = 0
     if i == 0:
-        if ph == HEEL:    # the tip comes down while the heel is on the ground
+        if _on_heel(ph):    # the tip comes down while the heel is on the ground
             action = _two_point(t, y, P, 0, EV_TIPSTRIKE)
         else:
             action = _touchdown(t, y, P, f)
@@ -1580,20 +1687,15 @@ def reset(t, y, i, P, f):
             action = 1
     elif i == n + 1:    # lift-off
         _liftoff(t, y, P)
-    elif i == n + 2:    # friction cone left (stance: slide; flat: the end) or the slide stops
+    elif i == n + 2:    # the friction cone left (the point slides on) or the slide stops
         m = n - 1
         aux = P.aux
-        if ph == HEEL:    # the heel leaves the friction cone: the end (as a flat foot's)
-            _log(P, t, EV_SLIP, ph, ph, aux[8 * m + n], aux[8 * m + n + 1], pv[_SC][_MU], 0.0,
-                 0.0, 0.0)
-            action = 1
+        if _sliding(ph) or ph == HEEL_SLIDE:
+            _stick(t, y, P)
         else:
-            if _sliding(ph):
-                _stick(t, y, P)
-            else:
-                Fx = aux[8 * m + n]
-                _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1], f)
-            action = _entry_check(t, y, P, f)
+            Fx = aux[8 * m + n]
+            _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1], f)
+        action = _entry_check(t, y, P, f)
     elif i == n + 3:    # the centre of pressure at the tip: the foot rolls onto it
         y[0] = sc[_FLATANGLE]
         y[n] = 0.0
@@ -1603,8 +1705,8 @@ def reset(t, y, i, P, f):
         if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA], f):
             _stick(t, y, P)
         action = _entry_check(t, y, P, f)
-    elif i == n + 4:    # ... at the heel: the foot rolls onto it (a sliding one tips: the end)
-        if ph == FLAT and _heel_holds(t, y, P, f, pv[_L][0]):
+    elif i == n + 4:    # ... at the heel: the foot rolls onto it (sliding on: HEEL_SLIDE)
+        if _heel_holds(t, y, P, f, pv[_L][0]):
             action = _entry_check(t, y, P, f)
         else:
             _log(P, t, EV_TIPPED, ph, ph, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -1623,6 +1725,7 @@ def reset(t, y, i, P, f):
         ctx[kev, 2] = P.switches[1]
         ctx[kev, 3] = sc[_FLATANGLE]
         ctx[kev, 4] = pints[_BOUNCES]
+        ctx[kev, 5] = sc[_SIGMA]
         pints[_NEV] = kev + 1
     P.scratch[_memo_offset(P, y.shape[0]) + 1] = 0.0   # the phase or segment may have changed
     return action
@@ -1655,6 +1758,9 @@ def _aux_series(f, T, Y, P, ctx_index, ctx):
         k = ctx_index[i]
         if k >= 0:
             restore(P, int(ctx[k, 0]), ctx[k, 1], ctx[k, 2], ctx[k, 3])
+            # sigma too: each slide's own (replayed with the last slide's, an earlier slide
+            # of the other sign recorded its friction force along its sliding)
+            P.plant_vecs[_SC][_SIGMA] = ctx[k, 5]
         f(T[i], Y[i], dy, P)
         out[i] = P.aux
     return out
@@ -1881,13 +1987,13 @@ def read_log(P: JumpParams) -> list[LogRow]:
 def contexts(P: JumpParams, n_events: int) -> np.ndarray:
     """(n_events, CTX_WIDTH): the context after each integrator event, to replay the
     samples with :func:`aux_series`; columns phase, segment, segment start (s), flat
-    angle (rad), bounces (as :func:`start_context`)."""
+    angle (rad), bounces, the slide's sign sigma (as :func:`start_context`)."""
     return P.contexts[:n_events].copy()
 
 
 def start_context(phase: int, flat_angle: float) -> tuple:
     """The context row of the run's start (no event yet)."""
-    return (float(phase), 0.0, 0.0, float(flat_angle), 0.0)
+    return (float(phase), 0.0, 0.0, float(flat_angle), 0.0, 1.0)
 
 
 def flat_angles(ctx_rows) -> tuple[np.ndarray, np.ndarray]:
