@@ -17,7 +17,8 @@ exact (``coulomb_velocity = 0``: stick and slip as events) and the output sample
 the steps' dense output (the study's default), in the study, the batch and the serial loop
 alike; the same runs with the smoothed law (tanh, 0.01 rad/s) landing a step on every
 sample, the setting before, are timed on the serial loop's samples for comparison. The
-target of the issue: 10,000 such runs in at most 120 s on this 2-core machine; RUNS is 10,000
+target: 10,000 such runs in at most 20 s on this 2-core machine (issue 25; issue 10's was
+120 s, met at about 100 s: the 20 s is not met yet, and the verdict says so); RUNS is 10,000
 with ``JUMPBOT_BENCH_STUDY_RUNS=10000`` (about 100 s here), else 200 and the time of 10,000 is
 projected from the measured rate (printed as such).
 
@@ -47,7 +48,7 @@ from jumpbot.studies.scenarios import SCENARIOS  # noqa: E402
 RUNS = int(os.environ.get("JUMPBOT_BENCH_STUDY_RUNS", "200"))
 SERIAL = 8
 CHUNK = 25
-TARGET_RUNS, TARGET_S = 10_000, 120.0
+TARGET_RUNS, TARGET_S = 10_000, 20.0
 STUDY = {
     "scenario": "track", "samples": RUNS, "seed": 0, "sampling": "random",
     "chunk_size": CHUNK, "metrics": ["rms_second_half", "peak_torque", "steps"],
