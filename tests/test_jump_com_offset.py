@@ -286,12 +286,12 @@ def test_touchdown_beyond_friction_slides(name):
 # rocks onto the heel and ends with ``slip`` at 0.61 s, where it ended ``tipped`` at
 # 0.393 s); lift-off and apex, before the landing, kept their records. The end angles
 # again when the heel could slide (HEEL_SLIDE: the heel slides at 0.61 s instead of
-# ending the run with ``slip``, and the robot falls at 0.669 s); the impact loss, all of it
-# before 0.61 s, kept its record.
+# ending the run with ``slip``, and the robot falls at 0.669 s), and again with its impact
+# loss when a struck heel was put on the ground instead of GROUND_SKIN (1e-10 m) below it.
 BEFORE = {
     "paper": (0.28317215738663715, 0.15964337896971356,
-              (-1.016883538459861, -2.935429677108914e-13, 0.5848056644326763),
-              0.030535368020505577),
+              (-1.0168876412375192, -9.09394781700712e-10, 0.5848018017596037),
+              0.030535353428087587),
     "humanoid4": (0.35884390884074274, 0.910287171390908,
                   (0.0, 2.0684344704900175, 1.4396777717180584, 1.4876794065182142),
                   6.4384419442839995),

@@ -157,7 +157,7 @@ def test_flight_rise_is_the_apex_above_the_liftoff():
 
 # ---- real runs --------------------------------------------------------------------------
 
-def test_a_real_run_that_tips_one_that_falls_and_one_that_never_lifts_off():
+def test_a_real_run_that_tips_one_that_chatters_and_one_that_never_lifts_off():
     from jumpbot.jumps import jump
     from jumpbot.options import Actuation, Ground
     from jumpbot.uncertainty import Uncertainty
@@ -167,11 +167,12 @@ def test_a_real_run_that_tips_one_that_falls_and_one_that_never_lifts_off():
     tipped = jump("paper", p, ground=Ground(mu=0.05))
     assert tipped.events[-1].kind == "tipped"
     assert landing_outcome("paper", tipped) == "tipped"
-    # heavier and bouncier: the foot rolls onto its heel, slides and the knee meets the floor
-    fell = jump("paper", p, ground=Ground(restitution=0.3, mu=0.7),
-                actuation=Actuation(uncertainty=Uncertainty(mass=1.1)))
-    assert fell.events[-1].kind == "fell"
-    assert landing_outcome("paper", fell) == "fell"
+    # heavier and bouncier: the sliding flat foot rolls onto its heel, whose ground would
+    # then pull while in flight the heel would fall into it (no contact set holds)
+    chatter = jump("paper", p, ground=Ground(restitution=0.3, mu=0.7),
+                   actuation=Actuation(uncertainty=Uncertainty(mass=1.1)))
+    assert chatter.events[-1].kind == "chatter"
+    assert landing_outcome("paper", chatter) == "chatter"
     # a run that ends in its push-off (lift-off is at 0.16 s)
     short = jump("paper", p, 0.1, require_progress=False)
     assert landing_outcome("paper", short) == "no flight"

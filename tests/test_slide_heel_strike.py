@@ -121,9 +121,8 @@ def test_a_sliding_heel_stays_on_the_ground_with_coulomb_friction(mu, e):
     l1 = robot.lengths[0]
     heel_y = tr.foot_pos[:, 1] + l1 * np.sin(th)
     heel_vx = tr.foot_vel[:, 0] - l1 * np.sin(th) * om
-    # held where its strike found it: on the ground or at the strike guard's skin below it
-    # (GROUND_SKIN, 1e-10 m), not drifting
-    assert np.max(np.abs(heel_y[on_heel])) <= 1.0001e-10 * 1.001
+    # on the ground, not where its strike's guard found it (GROUND_SKIN, 1e-10 m, below)
+    assert np.max(np.abs(heel_y[on_heel])) <= 1e-12
     Fx, Fy = tr.ground_force[:, 0], tr.ground_force[:, 1]
     sliding = on_heel & (np.abs(heel_vx) > 1e-6) & (Fy > 1e-9 * np.abs(Fy).max())
     assert sliding.sum() >= 3
@@ -136,3 +135,25 @@ def test_a_sliding_heel_stays_on_the_ground_with_coulomb_friction(mu, e):
     scale = float(np.max(np.abs(E)) + np.max(np.sum(np.abs(tr.work_servo), axis=1)))
     assert np.max(np.abs(bal)) <= 1e-6 * scale, (np.max(np.abs(bal)), scale)
     assert "friction" not in {v.kind for v in tr.validity}
+
+
+def test_no_flight_after_the_heel_sinks_it():
+    """humanoid4_actuated's designed jump (examples/programs) over 20 draws of issue 22's
+    distribution: no point goes below the ground. The heel struck at a landing was left where
+    its guard fired (GROUND_SKIN, 1e-10 m, below the ground), and a lift-off from the heel
+    went to flight even where the flight's torques drove the heel straight back down; that
+    flight started with the heel's guard at 0 and missed the heel sinking (draw 0: 34 um for
+    8 ms; 9 of 40 draws ``below_ground``). Either fix alone passes this test (the heel put on
+    the ground: the coulomb test above guards it; such a lift-off ``chatter``)."""
+    from pathlib import Path
+
+    from jumpbot.landing_rate import landing_rate
+    from jumpbot.programs import load_program
+
+    root = Path(__file__).resolve().parents[1]
+    robot = jumpbot.load_robot(root / "examples/robots/humanoid4_actuated.toml")
+    prog = load_program(root / "examples/programs/humanoid4_actuated_design.toml")
+    res = landing_rate(robot, prog, draws=20, seed=0, workers=2)
+    outcomes = list(res.table["outcome"])
+    assert not [o for o in outcomes if "below_ground" in o], outcomes
+    assert res.lands >= 1, outcomes

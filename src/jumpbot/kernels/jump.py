@@ -120,7 +120,10 @@ Heel (the foot on its heel, the tip in the air): the flight equations about the 
 the heel held on the ground by a force F (:func:`_heel_accelerations`), the base point the
 COM; it ends by lift-off (F_y = 0), by the tip striking (a two-point impact), or by the
 heel leaving the friction cone (HEEL_SLIDE, the heel sliding, until it stops: ``stick``).
-The controller uses its stance model there.
+The controller uses its stance model there; a lift-off after which its flight torques
+would drive the heel back into the ground is ``chatter`` (:func:`_leave_heel`). A struck
+point that stays on the ground (the heel, a sliding tip, a sliding flat foot) is put on it:
+its guard fired GROUND_SKIN below (:func:`_put_on_ground`).
 
 Rolls. A flat foot whose centre of pressure reaches the tip rolls onto the tip (stance),
 one whose centre of pressure reaches the heel onto the heel (heel) when the heel alone then
@@ -1167,6 +1170,27 @@ def _log7(P, t, kind, before, after, a0, a1, a2, a3, a4, a5, a6):
 
 
 @nb.njit(**_JIT)
+def _put_on_ground(y, P, heel):
+    """The base point (the COM: a phase of :func:`_com_based`) moved so that the foot's tip,
+    or with ``heel`` its heel, is at y = 0. A touchdown's or a strike's guard fires with the
+    point GROUND_SKIN below the ground; a slide or the heel phase that kept it there would
+    start the flight after its lift-off with that point's guard at 0, so a point sinking
+    again was never seen (paper: 0.1-0.5 um below in 2.8 % of the draws; humanoid4: the heel
+    34 um below for 8 ms after a lift-off from the heel)."""
+    pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
+    n = pints[_N]
+    ny = y.shape[0]
+    th = scr[3 * ny:3 * ny + n]
+    om = scr[3 * ny + n:3 * ny + 2 * n]
+    tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
+    _angles(y, n, pints[_PHASE], pv[_SC][_FLATANGLE], th, om)
+    _tip(y, P, th, om, tip)
+    h = tip[1] + (pv[_L][0] * np.sin(th[0]) if heel else 0.0)
+    _, oX, _ = _offsets(n, pints[_R])
+    y[oX + 1] -= h
+
+
+@nb.njit(**_JIT)
 def _apply_impact(t, y, P, after, om2, vc2, loss):
     """The rates after an impact (absolute om2, COM velocity vc2) put in y, in the base point
     of the phase ``after`` (the COM, or the tip at rest), and the loss booked."""
@@ -1190,6 +1214,8 @@ def _apply_impact(t, y, P, after, om2, vc2, loss):
         y[oX + 2] = 0.0
         y[oX + 3] = 0.0
     pints[_PHASE] = after
+    if after == SLIDE or _on_heel(after):   # the struck point on the ground, not below
+        _put_on_ground(y, P, _on_heel(after))
     y[oE + n] += loss              # the impact losses' slot (E's m + 1)
 
 
@@ -1288,6 +1314,8 @@ def _two_point(t, y, P, struck, kind):
             y[0] = flat
             y[n] = 0.0
             sc[_FLATANGLE] = flat
+            if after == FLAT_SLIDE:
+                _put_on_ground(y, P, False)
             if slow and not (lam[1] >= 0.0 and lam[2] >= 0.0):
                 # the rocking's end: alternate one-point impacts, each pushing, slower than
                 # zeno_speed; taken to its limit, the foot at rest on both points (the
@@ -1425,15 +1453,8 @@ def _enter_slide(t, y, P, sigma, Fx, Fy, f):
     om = scr[3 * ny + n:3 * ny + 2 * n]
     _angles(y, n, ph, pv[_SC][_FLATANGLE], th, om)
     _com_from_tip(y, P, th, om)
-    if ph == FLIGHT:
-        # the touchdown fired with the tip GROUND_SKIN below the ground: the sliding tip is
-        # put on it, as a stance's pinned tip is (else the slide keeps it below, and a
-        # flight after its lift-off starts with the touchdown's guard at 0, so a tip that
-        # sinks again is never seen: 2.8 % of paper's draws went 0.1-0.5 um below so)
-        _, oX, _ = _offsets(n, pints[_R])
-        tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
-        _tip(y, P, th, om, tip)
-        y[oX + 1] -= tip[1]
+    if ph == FLIGHT:   # a touchdown's sliding tip, put on the ground as a pinned one is
+        _put_on_ground(y, P, False)
     after = FLAT_SLIDE if _held(ph) else (HEEL_SLIDE if _on_heel(ph) else SLIDE)
     pints[_PHASE] = after
     _choose_sigma(t, y, P, sigma, f)
@@ -1522,6 +1543,8 @@ def _entry_check(t, y, P, f):
                 return 0
             continue
         if Fy < 0.0:
+            if _on_heel(ph):
+                return _leave_heel(t, y, P, f)
             _liftoff(t, y, P)
             return 0
         if ph == SLIDE or ph == HEEL_SLIDE:
@@ -1548,6 +1571,37 @@ def _entry_check(t, y, P, f):
             return 1
         return 0
     return 0
+
+
+@nb.njit(**_JIT)
+def _leave_heel(t, y, P, f):
+    """The heel phase's normal force at or below 0: flight, unless the heel then falls into
+    the ground (the controller's flight torques are not its heel phase's). Then no contact
+    set holds: the run ends with ``chatter`` (1 returned; a real foot would vibrate at the
+    ground). Lifted off regardless, the heel struck again at once: 1,000 events within 0.1
+    ms on paper's deepest squat."""
+    a_tip, a_heel = _flight_foot_acc(t, y, P, f)
+    if a_heel < 0.0:
+        _log(P, t, EV_CHATTER, P.plant_ints[_PHASE], FLIGHT, a_tip, a_heel, 0.0, 0.0, 0.0,
+             0.0)
+        return 1
+    _liftoff(t, y, P)
+    return 0
+
+
+@nb.njit(**_JIT)
+def _flight_foot_acc(t, y, P, f):
+    """(tip, heel) vertical accelerations, m/s^2, were the foot of a COM-based phase in flight
+    at the same state (the same layout: the base point is the COM); the phase is left as it
+    was."""
+    pints, scr = P.plant_ints, P.scratch
+    ny = y.shape[0]
+    before = pints[_PHASE]
+    pints[_PHASE] = FLIGHT
+    f(t, y, scr[:ny], P)
+    a_tip, a_heel = _foot_normal_acc(y, P)
+    pints[_PHASE] = before
+    return a_tip, a_heel
 
 
 @nb.njit(**_JIT)
@@ -1686,7 +1740,10 @@ def reset(t, y, i, P, f):
             _log(P, t, EV_FELL, ph, ph, i, 0.0, 0.0, 0.0, 0.0, 0.0)
             action = 1
     elif i == n + 1:    # lift-off
-        _liftoff(t, y, P)
+        if _on_heel(ph):
+            action = _leave_heel(t, y, P, f)
+        else:
+            _liftoff(t, y, P)
     elif i == n + 2:    # the friction cone left (the point slides on) or the slide stops
         m = n - 1
         aux = P.aux
