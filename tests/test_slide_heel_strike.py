@@ -157,3 +157,30 @@ def test_no_flight_after_the_heel_sinks_it():
     outcomes = list(res.table["outcome"])
     assert not [o for o in outcomes if "below_ground" in o], outcomes
     assert res.lands >= 1, outcomes
+
+
+def test_the_slip_floor_lets_the_lift_off_slide_where_the_ground_still_pushes_sideways(
+        monkeypatch):
+    """humanoid4_actuated's lift-off: its ground still pushes the foot sideways (about 9 N)
+    while F_y falls through 1 % of the weight (5.9 N), where the friction cone's guard was
+    switched off and the excess only reported (``friction``). At SLIP_FLOOR's 0.1 % the slide
+    is modelled there: over the designed jump's first 100 draws, fewer draws fail at friction
+    (3 against 6, measured) and no fewer land (92 against 90)."""
+    from pathlib import Path
+
+    import jumpbot.sim.jump as sim_jump
+    from jumpbot.landing_rate import landing_rate
+    from jumpbot.programs import load_program
+
+    root = Path(__file__).resolve().parents[1]
+    robot = jumpbot.load_robot(root / "examples/robots/humanoid4_actuated.toml")
+    prog = load_program(root / "examples/programs/humanoid4_actuated_design.toml")
+    assert sim_jump.SLIP_FLOOR == 0.001
+    runs = {}
+    for floor in (0.001, 0.01):
+        monkeypatch.setattr(sim_jump, "SLIP_FLOOR", floor)
+        runs[floor] = list(landing_rate(robot, prog, draws=100, seed=0).table["outcome"])
+    friction = {k: sum("friction" in o for o in v) for k, v in runs.items()}
+    lands = {k: v.count("lands") for k, v in runs.items()}
+    assert friction[0.001] < friction[0.01], friction
+    assert lands[0.001] >= lands[0.01], lands
