@@ -165,7 +165,7 @@ def test_the_slip_floor_lets_the_lift_off_slide_where_the_ground_still_pushes_si
     while F_y falls through 1 % of the weight (5.9 N), where the friction cone's guard was
     switched off and the excess only reported (``friction``). At SLIP_FLOOR's 0.1 % the slide
     is modelled there: over the designed jump's first 100 draws, fewer draws fail at friction
-    (3 against 6, measured) and no fewer land (92 against 90)."""
+    (0 against 8, measured) and no fewer land (92 against 85)."""
     from pathlib import Path
 
     import jumpbot.sim.jump as sim_jump
