@@ -129,12 +129,22 @@ def test_a_sliding_heel_stays_on_the_ground_with_coulomb_friction(mu, e):
     np.testing.assert_allclose(np.abs(Fx[sliding]), mu * Fy[sliding], rtol=1e-12)
     assert np.all(Fx[sliding] * heel_vx[sliding] < 0.0)
     assert tr.loss_sliding[-1] > 0.0
-    E = tr.kinetic_energy + tr.potential_energy + tr.stop_energy
-    bal = E - E[0] - (tr.work_servo.sum(axis=1) - tr.loss_friction - tr.loss_impact
-                      - tr.loss_stops - tr.loss_sliding)
+    bal = tr.energy_balance
+    E = tr.energy + tr.stop_energy
     scale = float(np.max(np.abs(E)) + np.max(np.sum(np.abs(tr.work_servo), axis=1)))
     assert np.max(np.abs(bal)) <= 1e-6 * scale, (np.max(np.abs(bal)), scale)
     assert "friction" not in {v.kind for v in tr.validity}
+
+
+def _humanoid_design():
+    """humanoid4_actuated and its designed jump program (examples/)."""
+    from pathlib import Path
+
+    from jumpbot.programs import load_program
+
+    root = Path(__file__).resolve().parents[1]
+    return (jumpbot.load_robot(root / "examples/robots/humanoid4_actuated.toml"),
+            load_program(root / "examples/programs/humanoid4_actuated_design.toml"))
 
 
 def test_no_flight_after_the_heel_sinks_it():
@@ -145,14 +155,9 @@ def test_no_flight_after_the_heel_sinks_it():
     flight started with the heel's guard at 0 and missed the heel sinking (draw 0: 34 um for
     8 ms; 9 of 40 draws ``below_ground``). Either fix alone passes this test (the heel put on
     the ground: the coulomb test above guards it; such a lift-off ``chatter``)."""
-    from pathlib import Path
-
     from jumpbot.landing_rate import landing_rate
-    from jumpbot.programs import load_program
 
-    root = Path(__file__).resolve().parents[1]
-    robot = jumpbot.load_robot(root / "examples/robots/humanoid4_actuated.toml")
-    prog = load_program(root / "examples/programs/humanoid4_actuated_design.toml")
+    robot, prog = _humanoid_design()
     res = landing_rate(robot, prog, draws=20, seed=0, workers=2)
     outcomes = list(res.table["outcome"])
     assert not [o for o in outcomes if "below_ground" in o], outcomes
@@ -166,15 +171,10 @@ def test_the_slip_floor_lets_the_lift_off_slide_where_the_ground_still_pushes_si
     switched off and the excess only reported (``friction``). At SLIP_FLOOR's 0.1 % the slide
     is modelled there: over the designed jump's first 100 draws, fewer draws fail at friction
     (0 against 8, measured) and no fewer land (92 against 85)."""
-    from pathlib import Path
-
     import jumpbot.sim.jump as sim_jump
     from jumpbot.landing_rate import landing_rate
-    from jumpbot.programs import load_program
 
-    root = Path(__file__).resolve().parents[1]
-    robot = jumpbot.load_robot(root / "examples/robots/humanoid4_actuated.toml")
-    prog = load_program(root / "examples/programs/humanoid4_actuated_design.toml")
+    robot, prog = _humanoid_design()
     assert sim_jump.SLIP_FLOOR == 0.001
     runs = {}
     for floor in (0.001, 0.01):
