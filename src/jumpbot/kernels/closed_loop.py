@@ -2,7 +2,7 @@
 
 Everything a built-in tracking run needs inside the integration loop lives here, so that
 one step costs no Python: the joint-space terms of the plant and of the controller's
-model (built on :func:`.chain.chain_terms`), the fuzzy basis, the three built-in control
+model (built on :func:`.chain.chain_terms_into`), the fuzzy basis, the three built-in control
 laws, the reference program (:mod:`.references`), friction, the servo limits and an embedded
 Dormand-Prince 5(4) integrator with events (:mod:`.dopri`). The control laws are written
 only here (:func:`control_law`); the Python controllers of :mod:`jumpbot.control` call it
@@ -41,7 +41,7 @@ from numba import types
 from . import dopri
 from . import references as refs
 from . import servo as _servo
-from .chain import chain_terms, cholesky_solve
+from .chain import chain_terms_into, cholesky_solve
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
@@ -182,14 +182,17 @@ def terms_into(s, sd, K, I, gb, lo, Mq, bq, Ms, bs, w):
     """:func:`joint_terms` with its work arrays carved from the scratch array ``w`` (at
     least workspace_size(n, 0) numbers; nothing is allocated): fills Ms (n, n), bs (n,) in
     s coordinates and Mq (m, m), bq (m,) in joint space from s, sd (n,) and the chain's
-    K, I, gb (:func:`.chain.chain_terms`); ``lo`` as in the module's docstring."""
+    K, I, gb (:func:`.chain.chain_terms_into`); ``lo`` as in the module's docstring."""
     n = s.shape[0]
     theta = w[0:n]
     omega = w[n:2 * n]
     r = w[2 * n:3 * n]
     tau0 = w[3 * n:4 * n - 1]
     M = w[4 * n:4 * n + n * n].reshape((n, n))
-    C = w[4 * n + n * n:4 * n + n * n + (n + 1) * (n + 1)].reshape((n + 1, n + 1))
+    o = 4 * n + n * n + (n + 1) * (n + 1)
+    C = w[4 * n + n * n:o].reshape((n + 1, n + 1))
+    cs = w[o:o + n]
+    sn = w[o + n:o + 2 * n]
     theta[0] = s[0]
     omega[0] = sd[0]
     for i in range(1, n):
@@ -197,7 +200,7 @@ def terms_into(s, sd, K, I, gb, lo, Mq, bq, Ms, bs, w):
         omega[i] = omega[i - 1] + sd[i]
     for i in range(n - 1):
         tau0[i] = 0.0
-    chain_terms(theta, omega, tau0, 0.0, K, I, gb, 0, M, r)
+    chain_terms_into(theta, omega, tau0, 0.0, K, I, gb, M, r, cs, sn)
     # suffix sums: (E^T M E)_ab = sum_{i>=a, j>=b} M_ij ; (E^T x)_a = sum_{i>=a} x_i
     for a in range(n + 1):
         C[a, n] = 0.0
