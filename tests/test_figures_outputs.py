@@ -177,8 +177,14 @@ def test_gif_frames_are_dense_around_the_events(jump):
     assert times.shape == (frames,) and times[0] == t0 and times[-1] == t1
     assert np.all(np.diff(times) >= 0)
     events = _action(jump)
+    gap = (t1 - t0) / (4 * frames)          # events closer than this count as one
+    shown = -np.inf
     for te in events:                       # every event has a frame at its instant
-        assert np.min(np.abs(times - te)) < 1e-12
+        if te - shown >= gap:
+            shown = te
+            assert np.min(np.abs(times - te)) < 1e-12
+        assert np.min(np.abs(times - te)) <= gap
+    assert sum(np.any(np.abs(times - te) < 1e-12) for te in events) >= 3
     # within 10 ms of an event (13 % of the run): over twice that share of the frames
     # (uniform frames: the same share)
     near = np.zeros(frames, bool)
@@ -319,3 +325,23 @@ def test_trajectory_plot_gives_the_cli_figures(jump, tmp_path):
         jump.plot(PAPER, which="phase")
     paths = jump.plot(PAPER, which="phases").save(tmp_path / "nb")
     assert [p.name for p in paths] == ["phases.png"] and paths[0].stat().st_size > 1000
+
+
+def test_a_burst_of_events_takes_one_frame_of_the_gif():
+    """A foot rocking to rest logs dozens of events within 0.1 ms (humanoid4_actuated's
+    push-off); each taking its own frame held the GIF still on one instant for a third of
+    its frames. A burst takes one frame: no more than 3 of 45 frames inside it."""
+    from types import SimpleNamespace
+
+    from jumpbot.sim.trajectory import Event
+
+    t = np.linspace(0.0, 1.5, 1501)
+    burst = [0.4957 + 2e-6 * k for k in range(40)]
+    ev = tuple(Event(te, k, "stance", "stance", {}) for te, k in
+               [(x, "roll") for x in burst] + [(0.6, "apex"), (0.8, "touchdown")])
+    traj = SimpleNamespace(t=t, events=ev, omega=np.zeros((t.size, 3)),
+                           com_vel=np.zeros((t.size, 2)), com_pos=np.ones((t.size, 2)))
+    times = jp.gif_frame_times(traj, 45)
+    assert np.sum((times >= burst[0]) & (times <= burst[-1])) <= 3
+    for te in (burst[0], 0.6, 0.8):
+        assert np.min(np.abs(times - te)) < 1e-12

@@ -3,6 +3,8 @@ generalise, and the friction law they impose."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,8 @@ from jumpbot.options import Actuation, Ground
 from jumpbot.references import StepReference
 from jumpbot.sim.jump import kernel_parameters
 from jumpbot.state import s_to_theta
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "robots"
 
 
 def _evaluate(robot, phase, y_s, mu, sigma, servo=False, tip=(0.0, 0.0), tip_vel=(0.0, 0.0)):
@@ -146,3 +150,60 @@ def test_a_sliding_heel_matches_pinocchio(name, sigma, seed):
     pin.centerOfMass(model, data, q, v, a)
     np.testing.assert_allclose(dy[2 * n + 2:2 * n + 4], data.acom[0][:2], rtol=1e-8,
                                atol=1e-8 * robot.gravity)
+
+
+def _heel_acc(robot, theta, omega, tip, tip_vel, tau):
+    """Pinocchio: the floating chain (the tip its root) in flight under the joint torques
+    tau: (accelerations a, the heel's vertical acceleration, the COM's acceleration)."""
+    import pinocchio as pin
+
+    from tests.reference.pinocchio_model import build_model, to_pinocchio
+
+    model, data = build_model(robot)
+    q, v = to_pinocchio(theta, omega, tip, tip_vel)
+    a = pin.aba(model, data, q, v, np.r_[0.0, 0.0, 0.0, tau])
+    pin.forwardKinematics(model, data, q, v, a)
+    heel = pin.getClassicalAcceleration(model, data, 4, pin.LOCAL_WORLD_ALIGNED).linear[1]
+    pin.centerOfMass(model, data, q, v, a)
+    return a, heel, data.acom[0][:2].copy()
+
+
+@pytest.mark.parametrize("name", ["humanoid4", str(EXAMPLES / "humanoid4_actuated.toml")])
+def test_a_grazing_heel_blends_the_two_laws_to_stay_on_the_ground(name):
+    """GRAZE: the ground law lifts the heel off, the flight law drives it back down. The
+    kernel's torque must be the convex blend lam tau_ground + (1 - lam) tau_flight of the
+    two laws' torques (the kernel's HEEL and FLIGHT evaluations at the same state) with
+    lam = a_f / (a_f - a_g), a_g > 0 > a_f the heel's vertical accelerations in flight
+    under each law's torques, all three from Pinocchio's aba; under the blend Pinocchio's
+    heel does not accelerate vertically, the accelerations are the kernel's, and the ground
+    exerts nothing (the COM falls freely). Checked on every heel state of a random search
+    where the laws disagree so (at least five per robot; on paper's heel states both laws
+    let the heel fall, so paper has none)."""
+    robot = jumpbot.load_robot(name)
+    n = robot.n
+    found = 0
+    for seed in range(60):
+        s, sd, tip, tip_vel = _heel_state(robot, seed, 1.0)
+        tip_vel = tip_vel + np.array([0.1, 0.0])          # the heel at rest
+        theta, omega = s_to_theta(s), s_to_theta(sd)
+        _, _, _, tau_g = _evaluate(robot, K.HEEL, np.r_[s, sd], 0.7, 1.0, tip=tip,
+                                   tip_vel=tip_vel)
+        _, _, _, tau_f = _evaluate(robot, K.FLIGHT, np.r_[s, sd], 0.7, 1.0, tip=tip,
+                                   tip_vel=tip_vel)
+        _, a_g, _ = _heel_acc(robot, theta, omega, tip, tip_vel, tau_g)
+        _, a_f, _ = _heel_acc(robot, theta, omega, tip, tip_vel, tau_f)
+        if not (a_g > 1e-3 and a_f < -1e-3):
+            continue
+        found += 1
+        sdd, force, dy, tau = _evaluate(robot, K.GRAZE, np.r_[s, sd], 0.7, 1.0, tip=tip,
+                                        tip_vel=tip_vel)
+        lam = a_f / (a_f - a_g)
+        np.testing.assert_allclose(tau, lam * tau_g + (1 - lam) * tau_f, rtol=1e-9,
+                                   atol=1e-9 * np.abs(tau_g).max())
+        a, heel, acom = _heel_acc(robot, theta, omega, tip, tip_vel, tau)
+        assert abs(heel) < 1e-8 * (abs(a_g) + abs(a_f))
+        np.testing.assert_allclose(sdd, a[2:], rtol=1e-8, atol=1e-8 * (1 + np.abs(a).max()))
+        assert np.all(force == 0.0)
+        np.testing.assert_allclose(dy[2 * n + 2:2 * n + 4], [0.0, -robot.gravity], atol=1e-12)
+        np.testing.assert_allclose(acom, [0.0, -robot.gravity], atol=1e-8 * robot.gravity)
+    assert found >= 5

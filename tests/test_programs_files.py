@@ -44,7 +44,7 @@ EXAMPLES = {"paper_default.toml": "paper",
 DESIGNED = {"paper_design.toml": dict(crouch=0.8, extend=0.85, Kp=900.0, Kv=60.0, land_time=0.3,
                                       cop_margin=0.02, land_stiffness=0.25, lean=0.3,
                                       heel_down=0.02),
-            "humanoid4_actuated_design.toml": dict(crouch=0.9, extend=1.0, Kp=900.0, Kv=60.0,
+            "humanoid4_actuated_design.toml": dict(crouch=0.32, extend=0.85, Kp=900.0, Kv=60.0,
                                                    land_time=0.3, cop_margin=0.02,
                                                    land_stiffness=0.25, lean=0.3,
                                                    heel_down=None)}

@@ -154,7 +154,7 @@ def test_no_flight_after_the_heel_sinks_it():
     went to flight even where the flight's torques drove the heel straight back down; that
     flight started with the heel's guard at 0 and missed the heel sinking (draw 0: 34 um for
     8 ms; 9 of 40 draws ``below_ground``). Either fix alone passes this test (the heel put on
-    the ground: the coulomb test above guards it; such a lift-off ``chatter``)."""
+    the ground: the coulomb test above guards it; such a lift-off grazes: the test below)."""
     from jumpbot.landing_rate import landing_rate
 
     robot, prog = _humanoid_design()
@@ -184,3 +184,56 @@ def test_the_slip_floor_lets_the_lift_off_slide_where_the_ground_still_pushes_si
     lands = {k: v.count("lands") for k, v in runs.items()}
     assert friction[0.001] < friction[0.01], friction
     assert lands[0.001] >= lands[0.01], lands
+
+
+def test_a_grazing_heel_stays_on_the_ground_with_no_force_and_the_energy_balance_closes():
+    """humanoid4_actuated's designed jump, draws of issue 22's distribution: where a lift-off
+    from the heel would be driven straight back down by the flight law (it ended ``chatter``),
+    the heel grazes (``graze``): on every sample until the grazing ends (lift-off, the heel
+    pressed on again: ``graze_end``, or a tip strike) the heel is on the ground to 1e-9 m,
+    the ground exerts nothing, the heel's two accelerations straddle zero (the ground law
+    lifting, the flight law lowering it), and the run's energy balance closes; no run ends
+    ``chatter`` from the heel. Draws are run until three have grazed (measured: draws 4, 10 and 20; 20 of the
+    first 200 graze)."""
+    from jumpbot.errors import InputError
+    from jumpbot.jumps import jump
+    from jumpbot.kinematics import joint_positions
+    from jumpbot.landing_rate import draws, start_posture
+    from jumpbot.options import Actuation
+    from jumpbot.state import FlatState
+
+    robot, prog = _humanoid_design()
+    q0 = start_posture(robot, prog)
+    grazed = 0
+    for d in draws(robot, n=200, seed=0):
+        if grazed == 3:
+            break
+        try:
+            tr = jump(robot, program=prog, ground=d.ground,
+                      actuation=Actuation(uncertainty=d.uncertainty), duration=1.5,
+                      start=FlatState(q0 + np.asarray(d.start_offset), np.zeros(robot.n - 1),
+                                      0.0))
+        except InputError:   # a draw that never lifts off ("no flight" in landing_rate)
+            continue
+        ev = tr.events
+        assert not (ev[-1].kind == "chatter" and ev[-1].phase_before == "heel")
+        starts = [k for k, e in enumerate(ev) if e.kind == "graze"]
+        if not starts:
+            continue
+        grazed += 1
+        heel_y = joint_positions(robot, tr.theta, tr.foot_pos)[:, 1, 1]
+        for k in starts:
+            t0 = ev[k].t
+            t1 = next((e.t for e in ev[k + 1:] if e.kind != "program"), tr.t[-1])
+            assert ev[k].data["heel_acceleration_ground_law"] > 0.0
+            assert ev[k].data["heel_acceleration_flight_law"] < 0.0
+            inside = (tr.t > t0) & (tr.t < t1)
+            assert np.all(tr.phase[inside] == "heel")
+            assert np.max(np.abs(heel_y[inside]), initial=0.0) < 1e-9
+            assert np.all(tr.ground_force[inside] == 0.0)
+        bal = tr.energy_balance
+        E = tr.energy + tr.stop_energy
+        scale = float(np.max(np.abs(E)) + np.max(np.sum(np.abs(tr.work_servo), axis=1)))
+        assert np.max(np.abs(bal)) <= 1e-6 * scale, (np.max(np.abs(bal)), scale)
+        assert not {"below_ground", "pulling_ground"} & {v.kind for v in tr.validity}
+    assert grazed >= 3

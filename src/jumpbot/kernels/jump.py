@@ -1,7 +1,7 @@
 """A whole jump as one hybrid system of the event-locating integrator (:mod:`.dopri`).
 
 Phases (``FLIGHT``, ``STANCE``, ``FLAT``, ``SLIDE``, ``FLAT_SLIDE``, ``HEEL``,
-``HEEL_SLIDE``) share one state vector and one right-hand side;
+``HEEL_SLIDE``, ``GRAZE``) share one state vector and one right-hand side;
 the phase lives in the parameters and the resets switch it. Everything inside the loop is
 compiled: the contact dynamics of each phase (:func:`.chain.chain_terms`), the built-in
 control laws (:func:`.closed_loop.control_law`, the one definition) on the controller's
@@ -50,7 +50,11 @@ index  value                               phases     event
 1..n   height of the end of link j         all        j = 1 in stance, slide or flight: heel
                                                       strike (two-point); otherwise ``fell``
                                                       (terminal)
-n+1    normal force F_y                    contact    lift-off (-> flight)
+n+1    normal force F_y                    contact    lift-off (-> flight; from the heel, see
+                                                      Heel)
+n+1    a_g: the heel's vertical accel-     graze      ``graze_end``: the heel pressed on again
+       eration under the ground law                   (-> heel, or heel slide if it moves)
+n+2    -a_f: ... under the flight law      graze      lift-off (-> flight)
 n+2    mu F_y - |F_x| (while F_y >=     stance,    ``slide``: the point on the ground slides
        the slip floor)                     flat, heel on (-> slide, flat slide, heel slide),
                                                       with mu given
@@ -120,10 +124,26 @@ Heel (the foot on its heel, the tip in the air): the flight equations about the 
 the heel held on the ground by a force F (:func:`_heel_accelerations`), the base point the
 COM; it ends by lift-off (F_y = 0), by the tip striking (a two-point impact), or by the
 heel leaving the friction cone (HEEL_SLIDE, the heel sliding, until it stops: ``stick``).
-The controller uses its stance model there; a lift-off after which its flight torques
-would drive the heel back into the ground is ``chatter`` (:func:`_leave_heel`). A struck
+The controller uses its stance model there. A lift-off (F_y falling through 0) after which
+the controller's flight torques would drive the heel straight back into the ground has no
+consistent contact set with each set's own law (:func:`_leave_heel`): a heel at rest then
+slides where that holds with the ground law's torques (F_y >= 0, its friction against the
+sliding it causes); otherwise the heel grazes (GRAZE, below); only where neither holds does
+the run end with ``chatter``. A struck
 point that stays on the ground (the heel, a sliding tip, a sliding flat foot) is put on it:
 its guard fired GROUND_SKIN below (:func:`_put_on_ground`).
+
+Graze (the heel at the ground with no force: the ground law lifts it, the flight law drives
+it down): the rigid limit of a foot whose controller switches its law at the contact, the
+convex combination of the two vector fields on the switching surface (Filippov). The
+torques are the blend lam tau_ground + (1 - lam) tau_flight that holds the heel's vertical
+acceleration at 0, lam = a_f / (a_f - a_g) with a_g > 0 > a_f the heel's vertical
+accelerations in flight under each law's delivered torques (:func:`_graze`); the flight
+equations (the COM falls freely: no ground force, so no friction either), the heel free to
+move along the ground. It ends when either law agrees with a contact set: a_f reaching 0
+(lift-off, flight) or a_g reaching 0 (``graze_end``: the heel pressed on again, at rest or
+sliding), or by the tip striking (a two-point impact, the heel at rest or sliding). Its
+samples are labelled ``heel``.
 
 Rolls. A flat foot whose centre of pressure reaches the tip rolls onto the tip (stance),
 one whose centre of pressure reaches the heel onto the heel (heel) when the heel alone then
@@ -188,19 +208,19 @@ from .impact import (
 
 _JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
-FLIGHT, STANCE, FLAT, SLIDE, FLAT_SLIDE, HEEL, HEEL_SLIDE = 0, 1, 2, 3, 4, 5, 6
-PHASES = ("flight", "stance", "flat", "slide", "slide", "heel", "heel")
-COM_BASED = (FLIGHT, SLIDE, FLAT_SLIDE, HEEL, HEEL_SLIDE)
+FLIGHT, STANCE, FLAT, SLIDE, FLAT_SLIDE, HEEL, HEEL_SLIDE, GRAZE = 0, 1, 2, 3, 4, 5, 6, 7
+PHASES = ("flight", "stance", "flat", "slide", "slide", "heel", "heel", "heel")
+COM_BASED = (FLIGHT, SLIDE, FLAT_SLIDE, HEEL, HEEL_SLIDE, GRAZE)
 """The phases whose base point X is the COM (the others': the foot tip, fixed)."""
 FRICTIONLESS, STICKING = 0, 1
 
 # event kinds of the log
 (EV_TOUCHDOWN, EV_BOUNCE, EV_ZENO, EV_LIFTOFF, EV_HEEL, EV_ROLL, EV_APEX, EV_FELL, EV_TIPPED,
  EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED, EV_STICK, EV_SLIDE, EV_TIPSTRIKE,
- EV_CHATTER) = range(17)
+ EV_CHATTER, EV_GRAZE, EV_GRAZE_END) = range(19)
 EVENT_KINDS = ("touchdown", "bounce", "zeno", "liftoff", "heel_strike", "roll", "apex", "fell",
                "tipped", "slip", "program", "friction_fallback", "impact_failed", "stick",
-               "slide", "tip_strike", "chatter")
+               "slide", "tip_strike", "chatter", "graze", "graze_end")
 # the rows of the foot's point velocities (_foot_rows)
 TIP_X, TIP_Y, HEEL_X, HEEL_Y = 0, 1, 2, 3
 # the program's events (kernels/references.py EVENTS), as plain ints for the compiled code
@@ -267,8 +287,9 @@ def n_state(n, R):
 
 def aux_size(n):
     """tau_cmd, tau, rho_hat, a_c, q_d, qd_d, qdd_d, tau_stop (m each), sdd (n), F (2),
-    tau_ground, stop energy."""
-    return 8 * (n - 1) + n + 4
+    tau_ground, stop energy, and while the heel grazes (GRAZE) the heel's vertical
+    acceleration under the ground law's and under the flight law's torques."""
+    return 8 * (n - 1) + n + 6
 
 
 @nb.njit(inline="always", **_JIT)
@@ -291,7 +312,7 @@ def _on_heel(ph):
 @nb.njit(inline="always", **_JIT)
 def _com_based(ph):
     """The base point X is the COM (flight, the slides, the heel), else the pinned foot tip."""
-    return ph == FLIGHT or ph == SLIDE or ph == FLAT_SLIDE or _on_heel(ph)
+    return ph == FLIGHT or ph == SLIDE or ph == FLAT_SLIDE or _on_heel(ph) or ph == GRAZE
 
 
 @nb.njit(inline="always", **_JIT)
@@ -380,7 +401,7 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     lo = cints[I_LO]
     if ph == FLIGHT:
         terms_into(s, sd, pm[_KFLIGHT], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, rest[o:])
-    elif not _sliding(ph) and not _on_heel(ph):
+    elif not _sliding(ph) and not _on_heel(ph) and ph != GRAZE:
         terms_into(s, sd, pm[_KSTANCE], pv[_I], pv[_GB], lo, Mq, bq, Ms, bs, rest[o:])
     if sc[_COPMARGIN] >= 0.0 and ph == FLAT:
         _limit_cop(s, sd, tau_cmd, bq, bs, Mq, Ms, pv, rest[o:])
@@ -395,7 +416,14 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     p_slide = 0.0
     tg = 0.0
     Fheel_x = 0.0
-    if _sliding(ph):
+    a_ground = 0.0
+    a_flight = 0.0
+    if ph == GRAZE:
+        a_ground, a_flight = _graze(t, s, sd, W, qr, vr, ar, ff, hff, P, tau_cmd, tau, tnet,
+                                    dW, rho_hat, a_c, sdd, rest)
+        for i in range(m):
+            dy[oE + i] = tau[i] * sd[1 + i]      # the servo's power, of the blended torque
+    elif _sliding(ph):
         Fslide, tg = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == FLAT_SLIDE)
     elif _on_heel(ph):
         Fheel_x, Fslide = _heel_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == HEEL_SLIDE)
@@ -411,7 +439,7 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     # ---- the base point and the ground force ----
     Fx = 0.0
     Fy = 0.0
-    if ph == FLIGHT:
+    if ph == FLIGHT or ph == GRAZE:
         dy[oX] = y[oX + 2]
         dy[oX + 1] = y[oX + 3]
         dy[oX + 2] = 0.0
@@ -461,6 +489,8 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     aux[8 * m + n + 1] = Fy
     aux[8 * m + n + 2] = tg
     aux[8 * m + n + 3] = e_stop
+    aux[8 * m + n + 4] = a_ground
+    aux[8 * m + n + 5] = a_flight
     _memo_store(t, y, P)
 
 
@@ -714,6 +744,91 @@ def _heel_accelerations(s, sd, tnet, P, sdd, w, sliding):
     return Fx, Fy
 
 
+@nb.njit(inline="always", **_JIT)
+def _heel_acc_free(s, sd, sdd, pv):
+    """The heel's vertical acceleration, m/s^2, with no ground force (the COM falling
+    freely) and the chain's accelerations sdd (n,) in s coordinates: the heel at
+    c - sum_j rho_j u(psi_j) + l_1 u(theta_1) (see _RHO)."""
+    rho, phi = pv[_RHO], pv[_PHI]
+    a = -pv[_SC][_G]
+    th = 0.0
+    om = 0.0
+    al = 0.0
+    for j in range(s.shape[0]):
+        th += s[j]
+        om += sd[j]
+        al += sdd[j]
+        psi = th + phi[j]
+        a -= rho[j] * (np.cos(psi) * al - np.sin(psi) * om * om)
+    return a + pv[_L][0] * (np.cos(s[0]) * sdd[0] - np.sin(s[0]) * sd[0] * sd[0])
+
+
+@nb.njit(**_JIT)
+def _graze(t, s, sd, W, qr, vr, ar, ff, hff, P, tau_cmd, tau, tnet, dW, rho_hat, a_c, sdd,
+           w):
+    """The heel grazing the ground (GRAZE): the controller's ground law (its outputs in
+    tau_cmd, tau, tnet, dW, rho_hat, a_c on entry) lifts the heel off, its flight law drives
+    it back down, so neither contact set holds with its own law's torques. The rigid limit
+    of a foot switching its law at the ground (Filippov's convex combination of the two
+    vector fields on the switching surface): the heel stays at the ground with no force
+    (no friction either), the torques the blend lam tau_ground + (1 - lam) tau_flight that
+    holds its vertical acceleration at zero, lam = a_f / (a_f - a_g) with a_g > 0 > a_f the
+    heel's vertical acceleration in flight under each law's delivered torques. The
+    accelerations are affine in the torques, so the blend's are the same blend of the two
+    flight accelerations. Fills the blended outputs and sdd; returns (a_g, a_f). ``w``:
+    scratch."""
+    cmf, cvf, cints = P.ctrl_mats_flight, P.ctrl_vecs_flight, P.ctrl_ints
+    pm, pv, pints = P.plant_mats, P.plant_vecs, P.plant_ints
+    n = s.shape[0]
+    m = n - 1
+    Rr = pints[_R]
+    sc = pv[_SC]
+    o = 0
+    tcf, o = take(w, o, m)
+    tauf, o = take(w, o, m)
+    tnetf, o = take(w, o, m)
+    tstopf, o = take(w, o, m)
+    rhf, o = take(w, o, m)
+    acf, o = take(w, o, m)
+    sddf, o = take(w, o, n)
+    dWf, o = take(w, o, m * Rr)
+    dWf = dWf.reshape((m, Rr))
+    bq, o = take(w, o, m)
+    bs, o = take(w, o, n)
+    Mq, o = take(w, o, m * m)
+    Mq = Mq.reshape((m, m))
+    Ms, o = take(w, o, n * n)
+    Ms = Ms.reshape((n, n))
+    control_law(s, sd, W, qr, vr, ar, ff, hff, cmf, cvf, cints, w[o:], tcf, dWf, rhf, acf)
+    joint_torques(s, sd, tcf, pints[_SERVO], pv[_STALL], pv[_W0], pv[_VISC], pv[_COUL],
+                  sc[_EPS], pints[_STOPS], pv[_LOWER], pv[_UPPER], pv[_KSTOP], pv[_CSTOP],
+                  tauf, tstopf, tnetf)
+    terms_into(s, sd, pm[_KFLIGHT], pv[_I], pv[_ZEROS], 0, Mq, bq, Ms, bs, w[o:])
+    plant_accelerations(0, tnet, bq, bs, Mq, Ms, sdd)     # the ground law's; Ms factored
+    sddf[0] = -bs[0]
+    for i in range(m):
+        sddf[i + 1] = tnetf[i] - bs[i + 1]
+    cholesky_substitute(Ms.reshape(n * n), 0, n, sddf, 0, 1, 0)
+    a_g = _heel_acc_free(s, sd, sdd, pv)
+    a_f = _heel_acc_free(s, sd, sddf, pv)
+    if a_g > a_f:
+        lam = min(1.0, max(0.0, a_f / (a_f - a_g)))
+    else:
+        lam = 0.0 if a_f >= 0.0 else 1.0
+    mu_ = 1.0 - lam
+    for i in range(n):
+        sdd[i] = lam * sdd[i] + mu_ * sddf[i]
+    for i in range(m):
+        tau_cmd[i] = lam * tau_cmd[i] + mu_ * tcf[i]
+        tau[i] = lam * tau[i] + mu_ * tauf[i]
+        tnet[i] = lam * tnet[i] + mu_ * tnetf[i]
+        rho_hat[i] = lam * rho_hat[i] + mu_ * rhf[i]
+        a_c[i] = lam * a_c[i] + mu_ * acf[i]
+        for j in range(Rr):
+            dW[i, j] = lam * dW[i, j] + mu_ * dWf[i, j]
+    return a_g, a_f
+
+
 evaluate = rhs = nb.njit(_SIG, **_JIT)(evaluate)
 """The system's right-hand side (kernels/dopri.py): :func:`evaluate` itself."""
 
@@ -766,15 +881,21 @@ def guard(t, y, g, P, f):
     _angles(y, n, ph, sc[_FLATANGLE], th, om)
     _tip(y, P, th, om, tip)
     _, oX, _ = _offsets(n, pints[_R])
-    g[0] = tip[1] + GROUND_SKIN if (ph == FLIGHT or _on_heel(ph)) else 1.0
+    heel = _on_heel(ph) or ph == GRAZE
+    g[0] = tip[1] + GROUND_SKIN if (ph == FLIGHT or heel) else 1.0
     L = pv[_L]
     h = tip[1]
     for j in range(n):
         h += L[j] * np.sin(th[j])
-        g[1 + j] = 1.0 if ((_held(ph) or _on_heel(ph)) and j == 0) else h + GROUND_SKIN
+        g[1 + j] = 1.0 if ((_held(ph) or heel) and j == 0) else h + GROUND_SKIN
     for k in range(n + 1, n + 6):
         g[k] = 1.0
-    if _sliding(ph):
+    if ph == GRAZE:
+        if not _memo_hit(t, y, P):
+            f(t, y, scr[:ny], P)
+        g[n + 1] = aux[8 * m + n + 4]      # the ground law no longer lifts the heel
+        g[n + 2] = -aux[8 * m + n + 5]     # the flight law no longer drives it down
+    elif _sliding(ph):
         if not _memo_hit(t, y, P):
             f(t, y, scr[:ny], P)
         Fy = aux[8 * m + n + 1]
@@ -1177,6 +1298,16 @@ def _put_on_ground(y, P, heel):
     start the flight after its lift-off with that point's guard at 0, so a point sinking
     again was never seen (paper: 0.1-0.5 um below in 2.8 % of the draws; humanoid4: the heel
     34 um below for 8 ms after a lift-off from the heel)."""
+    th, _, tip = _foot_state(y, P)
+    h = tip[1] + (P.plant_vecs[_L][0] * np.sin(th[0]) if heel else 0.0)
+    _, oX, _ = _offsets(P.plant_ints[_N], P.plant_ints[_R])
+    y[oX + 1] -= h
+
+
+@nb.njit(**_JIT)
+def _foot_state(y, P):
+    """(theta, omega (n,), the tip's (x, y, vx, vy)) of the state y in the current phase,
+    views into P's scratch."""
     pv, pints, scr = P.plant_vecs, P.plant_ints, P.scratch
     n = pints[_N]
     ny = y.shape[0]
@@ -1185,9 +1316,7 @@ def _put_on_ground(y, P, heel):
     tip = scr[3 * ny + 2 * n:3 * ny + 2 * n + 4]
     _angles(y, n, pints[_PHASE], pv[_SC][_FLATANGLE], th, om)
     _tip(y, P, th, om, tip)
-    h = tip[1] + (pv[_L][0] * np.sin(th[0]) if heel else 0.0)
-    _, oX, _ = _offsets(n, pints[_R])
-    y[oX + 1] -= h
+    return th, om, tip
 
 
 @nb.njit(**_JIT)
@@ -1530,7 +1659,7 @@ def _entry_check(t, y, P, f):
     ny = y.shape[0]
     for _ in range(3):
         ph = pints[_PHASE]
-        if ph == FLIGHT:
+        if ph == FLIGHT or ph == GRAZE:
             return 0
         f(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
@@ -1574,6 +1703,27 @@ def _entry_check(t, y, P, f):
 
 
 @nb.njit(**_JIT)
+def _heel_vx(y, P):
+    """The heel's horizontal velocity, m/s, in a COM-based phase."""
+    th, om, tip = _foot_state(y, P)
+    return tip[2] - P.plant_vecs[_L][0] * np.sin(th[0]) * om[0]
+
+
+@nb.njit(**_JIT)
+def _graze_to_heel(y, P):
+    """A grazing heel (no force, free along the ground) taken back onto the ground: at rest
+    on it (HEEL), or sliding on with friction against its motion (HEEL_SLIDE, sigma =
+    -sign of its velocity) where it moves faster than GROUND_SKIN m/s; put on the ground."""
+    vx = _heel_vx(y, P)
+    if abs(vx) > GROUND_SKIN:
+        P.plant_vecs[_SC][_SIGMA] = -1.0 if vx > 0.0 else 1.0
+        P.plant_ints[_PHASE] = HEEL_SLIDE
+    else:
+        P.plant_ints[_PHASE] = HEEL
+    _put_on_ground(y, P, True)
+
+
+@nb.njit(**_JIT)
 def _leave_heel(t, y, P, f):
     """The heel phase's normal force at or below 0: flight, unless the heel then falls into
     the ground (the controller's flight torques are not its heel phase's). Then no contact
@@ -1581,12 +1731,38 @@ def _leave_heel(t, y, P, f):
     ground). Lifted off regardless, the heel struck again at once: 1,000 events within 0.1
     ms on paper's deepest squat."""
     a_tip, a_heel = _flight_foot_acc(t, y, P, f)
-    if a_heel < 0.0:
-        _log(P, t, EV_CHATTER, P.plant_ints[_PHASE], FLIGHT, a_tip, a_heel, 0.0, 0.0, 0.0,
-             0.0)
-        return 1
-    _liftoff(t, y, P)
-    return 0
+    if a_heel >= 0.0:
+        _liftoff(t, y, P)
+        return 0
+    pints, aux, sc = P.plant_ints, P.aux, P.plant_vecs[_SC]
+    n = pints[_N]
+    m = n - 1
+    before = pints[_PHASE]
+    sigma = sc[_SIGMA]
+    scr = P.scratch[:y.shape[0]]
+    if before == HEEL and sc[_MU] >= 0.0:
+        # the heel at rest, held, pulled: it may slide instead, with the ground law's own
+        # torques (its normal force >= 0, its friction against the sliding it causes)
+        for sg in (1.0, -1.0):
+            pints[_PHASE] = HEEL_SLIDE
+            sc[_SIGMA] = sg
+            f(t, y, scr, P)
+            Fy = aux[8 * m + n + 1]
+            if Fy >= 0.0 and _tip_acceleration_x(t, y, P, f) * sg <= 0.0:
+                _log(P, t, EV_SLIDE, before, HEEL_SLIDE, sg * sc[_MU] * Fy, Fy, sc[_MU], sg,
+                     0.0, 0.0)
+                return 0
+    pints[_PHASE] = GRAZE
+    f(t, y, scr, P)
+    a_g = aux[8 * m + n + 4]
+    a_f = aux[8 * m + n + 5]
+    if a_g > 0.0 and a_f < 0.0:
+        _log(P, t, EV_GRAZE, before, GRAZE, a_g, a_f, 0.0, 0.0, 0.0, 0.0)
+        return 0
+    pints[_PHASE] = before
+    sc[_SIGMA] = sigma
+    _log(P, t, EV_CHATTER, before, FLIGHT, a_tip, a_heel, 0.0, 0.0, 0.0, 0.0)
+    return 1
 
 
 @nb.njit(**_JIT)
@@ -1725,6 +1901,9 @@ def reset(t, y, i, P, f):
     _, oX, _ = _offsets(n, pints[_R])
     action = 0
     if i == 0:
+        if ph == GRAZE:     # the heel on the ground, at rest or sliding along it
+            _graze_to_heel(y, P)
+            ph = pints[_PHASE]
         if _on_heel(ph):    # the tip comes down while the heel is on the ground
             action = _two_point(t, y, P, 0, EV_TIPSTRIKE)
         else:
@@ -1740,10 +1919,17 @@ def reset(t, y, i, P, f):
             _log(P, t, EV_FELL, ph, ph, i, 0.0, 0.0, 0.0, 0.0, 0.0)
             action = 1
     elif i == n + 1:    # lift-off
-        if _on_heel(ph):
+        if ph == GRAZE:     # ... the ground law no longer lifts the heel: it presses on it
+            _graze_to_heel(y, P)
+            _log(P, t, EV_GRAZE_END, GRAZE, pints[_PHASE], _heel_vx(y, P), 0.0, 0.0, 0.0, 0.0,
+                 0.0)
+            action = _entry_check(t, y, P, f)
+        elif _on_heel(ph):
             action = _leave_heel(t, y, P, f)
         else:
             _liftoff(t, y, P)
+    elif i == n + 2 and ph == GRAZE:   # the flight law no longer drives the heel down
+        _liftoff(t, y, P)
     elif i == n + 2:    # the friction cone left (the point slides on) or the slide stops
         m = n - 1
         aux = P.aux
@@ -1970,7 +2156,7 @@ def pack(*, model: ChainArrays, plant: PlantArrays, stages: StageArrays, hybrid,
                       int(plant.stops), 0, 0, R, 0, 0, int(bool(plant.com_offset))],
                      dtype=np.int64)
     Rf, Ri = program
-    ws = np.zeros(_cl.workspace_size(n, R) + 16 * n + 16)
+    ws = np.zeros(_cl.workspace_size(n, R) + 16 * n + 2 * n * R + 16)
     aux = np.zeros(aux_size(n))
     log = np.zeros((3 * max_events + 8, LOG_WIDTH))
     ctx = np.zeros((max_events + 1, CTX_WIDTH))
@@ -2017,6 +2203,8 @@ AuxSeries = namedtuple("AuxSeries", [
     "ground_force",    # (N, 2) N: the ground's force on the chain (0 in flight)
     "ground_torque",   # (N,) N m: the ground's torque on the flat foot about its tip
     "stop_energy",     # (N,) J: the stops' spring energy
+    "graze_heel_acc",  # (N, 2) m/s^2: while the heel grazes (GRAZE), its vertical
+    #                    acceleration under the ground law's and the flight law's torques
 ])
 """What :func:`evaluate` computes besides the rates, at each sample (:func:`aux_series`)."""
 
@@ -2026,7 +2214,8 @@ def read_aux(aux, n: int) -> AuxSeries:
     m = n - 1
     cols = [aux[:, k * m:(k + 1) * m] for k in range(8)]
     return AuxSeries(*cols, aux[:, 8 * m:8 * m + n], aux[:, 8 * m + n:8 * m + n + 2],
-                     aux[:, 8 * m + n + 2], aux[:, 8 * m + n + 3])
+                     aux[:, 8 * m + n + 2], aux[:, 8 * m + n + 3],
+                     aux[:, 8 * m + n + 4:8 * m + n + 6])
 
 
 LogRow = namedtuple("LogRow", ["t", "kind", "phase_before", "phase_after", "numbers"])

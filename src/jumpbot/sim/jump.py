@@ -439,7 +439,9 @@ EVENT_DATA = {"touchdown": ("impulse_x", "impulse_y", "energy_lost", "foot_vy_be
               "program": ("stage", "event_code"),
               "friction_fallback": ("required_friction", "mu", "impulse_x", "impulse_y"),
               "impact_failed": ("status", "foot_vy"),
-              "chatter": ("tip_vertical_acceleration", "heel_vertical_acceleration")}
+              "chatter": ("tip_vertical_acceleration", "heel_vertical_acceleration"),
+              "graze": ("heel_acceleration_ground_law", "heel_acceleration_flight_law"),
+              "graze_end": ("heel_vx",)}
 """The names of each event kind's logged numbers (its :attr:`Event.data` keys)."""
 
 

@@ -80,8 +80,10 @@ def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) ->
     Fn = traj.ground_force[:, 1]
     # the sample at a lift-off's instant: the normal force is zero there by definition, to
     # the event's precision (its root lies up to 1e-12 s past the crossing, and where the
-    # torque jumps, as a plan's does at lift-off, F_n falls by 1e8 N/s there)
-    lift = np.array([e.t for e in getattr(traj, "events", ()) if e.kind == "liftoff"])
+    # torque jumps, as a plan's does at lift-off, F_n falls by 1e8 N/s there); a heel that
+    # starts to graze the ground (``graze``) leaves its contact at such an instant too
+    lift = np.array([e.t for e in getattr(traj, "events", ()) if e.kind in ("liftoff",
+                                                                              "graze")])
     at_lift = np.isin(t, lift) if lift.size else np.zeros(t.size, dtype=bool)
     contact = contact & ~at_lift
     pull = contact & (Fn < -tol)

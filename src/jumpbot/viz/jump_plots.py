@@ -788,7 +788,8 @@ def gif_frame_times(traj: Trajectory, frames: int) -> np.ndarray:
     :data:`GIF_EVENT_WIDTH` around each event but the program's own stage switches (the
     lift-off, apex, touchdown, heel strike: flight and landing in slow motion). Then the
     frame nearest each distinct event time moves onto it, so that every event (while
-    there are frames to spare) is shown at its exact instant.
+    there are frames to spare) is shown at its exact instant; events less than a quarter
+    of the mean frame step after the last one shown count as one (the first of them).
 
     Parameters
     ----------
@@ -825,10 +826,17 @@ def gif_frame_times(traj: Trajectory, frames: int) -> np.ndarray:
                                            * np.diff(grid))])
     times = np.interp(np.linspace(0.0, cum[-1], frames), cum, grid)
     times[0], times[-1] = t0, t1
-    # each distinct event onto its nearest frame (the first and last frames stay put)
+    # each distinct event onto its nearest frame (the first and last frames stay put); a
+    # burst of events (a foot rocking to rest: dozens within 0.1 ms) takes one frame, its
+    # first event's, so that the burst does not hold the picture still
     free = np.ones(frames, dtype=bool)
     free[[0, -1]] = False
+    gap = span / (4.0 * frames)
+    shown = -np.inf
     for te in events:
+        if te - shown < gap:
+            continue
+        shown = te
         cand = np.flatnonzero(free)
         if cand.size == 0:
             break
