@@ -167,10 +167,12 @@ def test_a_real_run_that_tips_one_that_chatters_and_one_that_never_lifts_off():
     tipped = jump("paper", p, ground=Ground(mu=0.05))
     assert tipped.events[-1].kind == "tipped"
     assert landing_outcome("paper", tipped) == "tipped"
-    # heavier and bouncier: the sliding flat foot rolls onto its heel, whose ground would
-    # then pull while in flight the heel would fall into it (no contact set holds)
+    # lighter and bouncier: the sliding flat foot rolls onto its sliding heel, whose ground
+    # would then pull while in flight the heel would fall into it (no contact set holds;
+    # a sliding heel does not graze). With the masses x 1.1 the heel comes to rest first,
+    # grazes and the robot falls.
     chatter = jump("paper", p, ground=Ground(restitution=0.3, mu=0.7),
-                   actuation=Actuation(uncertainty=Uncertainty(mass=1.1)))
+                   actuation=Actuation(uncertainty=Uncertainty(mass=0.9)))
     assert chatter.events[-1].kind == "chatter"
     assert landing_outcome("paper", chatter) == "chatter"
     # a run that ends in its push-off (lift-off is at 0.16 s)
