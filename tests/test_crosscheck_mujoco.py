@@ -374,6 +374,20 @@ def test_the_designed_heel_first_jump_agrees_in_mujoco():
     assert rel(c, "energy_end") < 1e-3
 
 
+def test_the_humanoids_designed_jump_agrees_in_mujoco():
+    """humanoid4_actuated's designed jump (examples/programs/humanoid4_actuated_design.toml,
+    the 95 % jump) replayed in MuJoCo at the default 2 ms contact: both stand; lift-off,
+    touchdown and flight time within 1 %, the push-off's peak force within 1 %, the
+    energy at the end within 0.1 % (recorded: +0.03, +0.28, +0.90, -0.52, -0.00 %)."""
+    c = cc.mujoco(ROOT / "examples" / "robots" / "humanoid4_actuated.toml",
+                  ROOT / "examples" / "programs" / "humanoid4_actuated_design.toml")
+    assert (c.row("outcome").jumpbot, c.row("outcome").mujoco) == ("stands", "stands")
+    assert not c.landing_differs
+    for key in ("liftoff_time", "touchdown_time", "flight_time", "peak_pushoff_force"):
+        assert rel(c, key) < 0.01, key
+    assert rel(c, "energy_end") < 1e-3
+
+
 def test_a_drawn_plant_is_replayed_on_its_own_model_with_the_nominal_law(tmp_path):
     """An uncertainty (issue 22's draws): MuJoCo's model is the drawn robot (its masses
     and inertias, the payload on the top link), the law keeps the nominal model, and
