@@ -229,8 +229,11 @@ class PlanSolver:
     max_iter : int >= 1
         Ipopt's iteration cap (default 3000).
     tol : float > 0
-        Ipopt's convergence tolerance (default 1e-8; acceptable at 1e-6, the constraints
-        held to 1e-9).
+        Ipopt's convergence tolerance (default 1e-8, the constraints held to 1e-9;
+        acceptable at 1e-5 over 15 iterations with the constraints held to 1e-8:
+        humanoid4_actuated's height plan reaches its optimum
+        in 290 iterations and then sits at a round-off floor, its dual infeasibility
+        2.6e-6, for 327 more before it meets 1e-8).
     progress : bool or int >= 0
         True: a line per Ipopt iteration on stderr; an int k: every k-th; False or 0: none.
     warm : Plan or None
@@ -601,7 +604,7 @@ def build(robot: Robot, target: Target, solver: PlanSolver = PlanSolver(),
         _phase_dynamics(c, p, b)
         _interval_rows(nlp, c, p, b, totals)
         for j in range(b["K"]):
-            _servo_rows(nlp, b["U"][:, j], b["SD"][1:, j], c.stall, c.w0, p)
+            _servo_rows(nlp, b["U"][:, j], b["SD"][1:, j], c.stall, c.w0, p, at_point=True)
         blocks[p] = b
         totals.rough += _roughness(c, p, b)
         _ground_rows(nlp, c, p, b)
@@ -971,19 +974,30 @@ def _contact_rows(nlp, F, tg, p, phi, rolling, mu, mg, force_margin, e, l1, wher
                f"centre of pressure inside the foot (heel side){where}")
 
 
-def _servo_rows(nlp, u, w, stall, w0, p):
-    """tau <= stall, -tau <= stall (bounds do that at the points), the torque-speed line
-    while driving and |omega| <= w0, for one point (u, w of m joints)."""
+def _servo_rows(nlp, u, w, stall, w0, p, at_point=False):
+    """The servo envelope at one point (u, w of m joints): the box |tau| <= stall, the
+    torque-speed line -stall <= tau + stall omega / w0 <= stall (driving: tau <= stall
+    (1 - omega / w0) for omega >= 0, and its mirror) and |omega| <= w0. Each is one
+    two-sided row, which Ipopt handles with one slack (two one-sided rows cost two rows of
+    the KKT system). At a collocation point (``at_point``: u and w are variables) the box
+    and the speed are the variables' bounds (:func:`_phase_variables`), so only the line
+    is a row; between the points (u, w interpolants) all three are."""
     for i in range(u.shape[0]):
         if not math.isfinite(stall[i]):
             continue
         S, W = float(stall[i]), float(w0[i])
-        nlp.le((u[i] - S) / S, f"{p} servo box")
-        nlp.le((-u[i] - S) / S, f"{p} servo box")
+        if not at_point:
+            nlp.con(u[i] / S, -1.0, 1.0, f"{p} servo box")
         if math.isfinite(W):
-            nlp.le((u[i] - S * (1 - w[i] / W)) / S, f"{p} servo torque-speed line")
-            nlp.le((-u[i] - S * (1 + w[i] / W)) / S, f"{p} servo torque-speed line")
-            nlp.con(w[i] / W, -1.0, 1.0, f"{p} servo no-load speed")
+            nlp.con((u[i] + S * w[i] / W) / S, -1.0, 1.0, f"{p} servo torque-speed line")
+            if not at_point:
+                nlp.con(w[i] / W, -1.0, 1.0, f"{p} servo no-load speed")
+
+
+ACCEPTABLE_TOL = 1e-5
+"""Ipopt's acceptable tolerance (:class:`PlanSolver`'s ``tol``): a solve whose error stays
+below it, its constraints held to 1e-8, for 15 iterations ends
+"Solved_To_Acceptable_Level"."""
 
 
 class _Progress(ca.Callback):
@@ -1038,7 +1052,8 @@ def solve(prob: Problem, solver: PlanSolver = PlanSolver(), *, x0=None, lam_x0=N
     n_variables, n_constraints)."""
     progress = solver.progress
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.max_iter": int(solver.max_iter),
-            "ipopt.tol": solver.tol, "ipopt.acceptable_tol": 1e-6,
+            "ipopt.tol": solver.tol, "ipopt.acceptable_tol": ACCEPTABLE_TOL,
+            "ipopt.acceptable_constr_viol_tol": 1e-8,
             "ipopt.mu_strategy": "adaptive", "ipopt.constr_viol_tol": 1e-9, "ipopt.sb": "yes"}
     cb = None
     if progress:
