@@ -288,6 +288,23 @@ def _clip(text: str, size: int = 40) -> str:
 # the trajectory
 # --------------------------------------------------------------------------------------
 
+def _arrow_column(pa, a: np.ndarray):
+    """One column as an Arrow array (float64, bool or UTF-8 strings), built from its
+    buffers: ``pa.array`` imports pandas on every call (its pandas shim checks each
+    object for a pandas type), about 0.2 s of a ``jumpbot jump``, for nothing here."""
+    if a.dtype == np.bool_:
+        bits = np.packbits(a, bitorder="little")
+        return pa.Array.from_buffers(pa.bool_(), len(a), [None, pa.py_buffer(bits)])
+    if a.dtype.kind in "USO":
+        data = [str(v).encode("utf-8") for v in a]
+        offsets = np.zeros(len(data) + 1, dtype=np.int32)
+        np.cumsum([len(b) for b in data], out=offsets[1:])
+        return pa.Array.from_buffers(pa.string(), len(data),
+                                     [None, pa.py_buffer(offsets), pa.py_buffer(b"".join(data))])
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    return pa.Array.from_buffers(pa.float64(), len(a), [None, pa.py_buffer(a)])
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class Trajectory:
     """One simulation run, as plain NumPy arrays (N samples, n links, m = n - 1 joints, R rules).
@@ -709,7 +726,7 @@ class Trajectory:
 
         path = Path(path)
         cols = self._columns()
-        table = pa.table({k: pa.array(v) for k, v in cols.items()})
+        table = pa.table({k: _arrow_column(pa, v) for k, v in cols.items()})
         meta = {
             "format": "jumpbot.Trajectory", "version": _FORMAT_VERSION,
             "n": self.n_links, "m": self.n_joints,

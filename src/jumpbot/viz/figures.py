@@ -9,7 +9,7 @@ notebook as any other; ``fig.canvas.get_renderer()`` is the Agg renderer.
 
 from __future__ import annotations
 
-__all__ = ["Figures", "new_figure", "subplots", "colormap"]
+__all__ = ["Figures", "new_figure", "subplots", "colormap", "png_bytes"]
 
 
 def new_figure(figsize=None, dpi=None, layout=None):
@@ -31,6 +31,34 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, dpi=None,
     """
     fig = new_figure(figsize, dpi, "constrained" if constrained_layout else layout)
     return fig, fig.subplots(nrows, ncols, **kwargs)
+
+
+def png_bytes(fig, dpi: int = 110) -> bytes:
+    """``fig`` as PNG bytes at ``dpi``, drawn once.
+
+    ``savefig`` draws a figure that has a layout engine (constrained layout) twice: once
+    to settle the layout, once for the pixels, each draw running the layout again. Here
+    the engine runs once at the final dpi and is detached for the one draw that makes the
+    pixels, then put back (with the figure's dpi), so the figure is unchanged for its
+    caller. The pixels are the same as ``savefig``'s (``tests/test_figures_png.py``); the
+    six figures of ``jumpbot jump`` render in about two thirds of the time.
+    """
+    import io
+
+    engine = fig.get_layout_engine()
+    old_dpi = fig.get_dpi()
+    buf = io.BytesIO()
+    try:
+        fig.set_dpi(dpi)
+        if engine is not None:
+            engine.execute(fig)
+            fig.set_layout_engine(None)
+        fig.savefig(buf, format="png", dpi=dpi)
+    finally:
+        if engine is not None:
+            fig.set_layout_engine(engine)
+        fig.set_dpi(old_dpi)
+    return buf.getvalue()
 
 
 def colormap(name: str):
@@ -78,7 +106,6 @@ class Figures(dict):
 
         Returns the paths, in order.
         """
-        import io
         from pathlib import Path
 
         from ..errors import InputError
@@ -89,12 +116,8 @@ class Figures(dict):
             folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise InputError(f"cannot write {folder}: {exc.strerror or exc}") from exc
-        out = []
-        for name, fig in self.items():
-            buf = io.BytesIO()
-            fig.savefig(buf, format="png", dpi=dpi)
-            out.append(atomic_write_bytes(folder / name, buf.getvalue()))
-        return out
+        return [atomic_write_bytes(folder / name, png_bytes(fig, dpi))
+                for name, fig in self.items()]
 
 
 def select(available: dict, which, what: str) -> list[str]:

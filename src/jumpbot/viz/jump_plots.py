@@ -27,7 +27,6 @@ robot with another number of links, is refused with a one-line
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -1126,9 +1125,7 @@ def figures(traj: Trajectory, robot: Robot | None = None, which=None) -> _figure
 def _png(fig) -> bytes:
     """The figure as PNG bytes; the figure is closed."""
     try:
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=_DPI)
-        return buf.getvalue()
+        return _figure.png_bytes(fig, _DPI)
     finally:
         _pyplot().close(fig)
 

@@ -5,7 +5,6 @@ They read a :class:`jumpbot.planning.Plan` (and a replayed Trajectory) only; no 
 
 from __future__ import annotations
 
-import io
 
 import numpy as np
 
@@ -144,9 +143,7 @@ def figures(pl, traj=None, which=None) -> _figure.Figures:
 
 def _png(fig) -> bytes:
     try:
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=100)
-        return buf.getvalue()
+        return _figure.png_bytes(fig, 100)
     finally:
         _plt().close(fig)
 

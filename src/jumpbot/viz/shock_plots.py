@@ -8,13 +8,13 @@ returns the text of ``summary.md``. Nothing here computes an impact.
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
 
 from ..outputs import OutputFolder
 from ..shock import StudyResult
+from .figures import png_bytes
 from .stamp import provenance, stamp_figure
 
 __all__ = ["write_study", "posture_figure", "touchdown_figure", "restitution_figure",
@@ -48,10 +48,9 @@ def _spans_decades(*arrays) -> bool:
 
 
 def _png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    data = png_bytes(fig, 110)
     _pyplot().close(fig)
-    return buf.getvalue()
+    return data
 
 
 def write_study(result: StudyResult, out=None, *, folder: OutputFolder | None = None,

@@ -8,7 +8,6 @@ whole, with its manifest).
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
@@ -60,10 +59,9 @@ def metric_label(name: str) -> str:
 
 def png_bytes(fig) -> bytes:
     """A matplotlib figure as PNG bytes (110 dpi); the figure is closed."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    data = _figure.png_bytes(fig, 110)
     _plt().close(fig)
-    return buf.getvalue()
+    return data
 
 
 

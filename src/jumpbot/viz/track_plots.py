@@ -26,6 +26,7 @@ from ..errors import InputError
 from ..model import Robot
 from ..sim.trajectory import Trajectory
 from . import jump_plots
+from .figures import png_bytes
 from .stamp import stamp_figure
 
 __all__ = ["tracking_errors", "adaptation", "figures_for", "write_figures"]
@@ -138,8 +139,7 @@ def write_figures(traj: Trajectory, robot: Robot, folder) -> list:
     for name, make in figures_for(traj).items():
         fig = make(traj, robot)
         try:
-            paths.append(folder.write(name, lambda tmp, fig=fig: fig.savefig(
-                tmp, format="png", dpi=_DPI)))
+            paths.append(folder.write_bytes(name, png_bytes(fig, _DPI)))
         finally:
             plt.close(fig)
     return paths
