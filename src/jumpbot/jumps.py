@@ -77,11 +77,12 @@ def jump(robot: Robot | str = "paper", program: JumpProgram | str | Path | None 
     -------
     Trajectory
         With ``events`` (touchdown, bounce, zeno, liftoff, heel_strike, tip_strike, roll,
-        apex, fell, tipped, slip, chatter, slide, stick, graze, graze_end, program,
-        friction_fallback), the
+        apex, fell, tipped, slip, chatter, painleve, slide, stick, graze, graze_end,
+        program, friction_fallback), the
         energy bookkeeping fields, ``status``, ``validity`` (the violations found) and
         ``summary`` (a :class:`~jumpbot.sim.trajectory.JumpSummary`). A run that ends in
-        ``fell``, ``tipped``, ``slip`` or ``chatter`` is a result: ``status`` names it.
+        ``fell``, ``tipped``, ``slip``, ``chatter`` or ``painleve`` is a result:
+        ``status`` names it.
 
     Raises
     ------

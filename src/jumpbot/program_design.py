@@ -24,7 +24,7 @@ from .robot_files import load_robot
 from .programs import JumpProgram, Stage
 from .quantities import angular_momentum_com
 from .references import CaptureReference, Switch, TabulatedReference
-from .sim.jump import simulate_jump
+from .sim.jump import TERMINAL_EVENTS, simulate_jump
 from .state import s_to_theta
 
 __all__ = ["default_program", "lands", "stand_posture", "MAX_DESIGN_LINKS", "com_line", "com_height_reference",
@@ -276,17 +276,14 @@ SQUAT_DEPTHS = (1.0, 0.6, 0.4, 0.25)
 """The default program's squats, as fractions of its ``crouch``, deepest first."""
 
 
-TERMINAL_EVENTS = ("fell", "tipped", "slip", "impact_failed", "chatter")
-"""The events that end a jump before its duration (the run's last event when it ends)."""
-
-
 def landing_failure(robot: Robot, traj) -> str | None:
     """Why the motion of a jump's Trajectory ``traj`` is not a landing, or None when it is.
 
     A landing: the run reaches its duration after a real flight (a lift-off, then a
     touchdown), with the foot flat on the ground and the COM above the foot (between its
     tip and its heel, along the foot) at the end. The reasons, first that applies: the
-    terminal event (``fell``, ``tipped``, ``slip``, ``impact_failed``, ``chatter``) or the
+    terminal event (``fell``, ``tipped``, ``slip``, ``impact_failed``, ``chatter``,
+    ``painleve``) or the
     run's status, ``no flight`` (no lift-off), ``no touchdown`` (still in flight: no touchdown
     of the tip, nor a heel strike from flight, after the lift-off), ``not flat at the end``,
     ``COM off the foot``. Reads ``traj.status``, ``events``, ``phase`` and the last sample's

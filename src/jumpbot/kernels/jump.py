@@ -62,6 +62,8 @@ n+2    -sigma v_x of the sliding point     the        ``stick``: the point stops
                                            slides     flat, heel)
 n+3    tau_ground cos(theta_1) (= xi F_y)  flat       the centre of pressure at the tip: the
                                                       foot rolls onto its tip (-> stance)
+n+3    D: the sliding point's normal       slide,     Painleve's paradox: lift-off, or
+       coefficient (aux)                   heel slide ``painleve`` (terminal)
 n+4    l_1 F_y - tau_ground cos(theta_1)   flat       ... at the heel: the foot rolls onto its
                                                       heel (-> heel, a sliding flat foot ->
                                                       heel slide; else ``tipped``, terminal)
@@ -145,6 +147,17 @@ move along the ground. It ends when either law agrees with a contact set: a_f re
 sliding), or by the tip striking (a two-point impact, the heel at rest or sliding). Its
 samples are labelled ``heel``.
 
+Painleve. A point sliding alone (the tip in SLIDE, the heel in HEEL_SLIDE) has the vertical
+acceleration D F_y + a_free, D = A_nn + sigma mu A_nt of the inverse mass matrix seen at the
+point (the normal force's own effect, friction included). D <= 0 (Painleve's paradox: high
+friction and a chain leaning onto the sliding point) makes the slide's normal force feed
+itself; it is checked when a slide starts (:func:`_entry_check`) and guarded while it lasts
+(guard n+3). There the point lifts off if it would (a_free > 0, and for the tip the flight
+torques do not drive it straight back); otherwise no rigid contact force exists and the run
+ends with ``painleve`` (:func:`_painleve`). Without the check the slide went on in the
+force's unstable branch until the integrator's step collapsed. The flat foot's slide (two
+rows) is not checked.
+
 Rolls. A flat foot whose centre of pressure reaches the tip rolls onto the tip (stance),
 one whose centre of pressure reaches the heel onto the heel (heel) when the heel alone then
 holds it (the tip not pressed back into the ground by the controller's torques of the heel
@@ -217,10 +230,10 @@ FRICTIONLESS, STICKING = 0, 1
 # event kinds of the log
 (EV_TOUCHDOWN, EV_BOUNCE, EV_ZENO, EV_LIFTOFF, EV_HEEL, EV_ROLL, EV_APEX, EV_FELL, EV_TIPPED,
  EV_SLIP, EV_PROGRAM, EV_FALLBACK, EV_FAILED, EV_STICK, EV_SLIDE, EV_TIPSTRIKE,
- EV_CHATTER, EV_GRAZE, EV_GRAZE_END) = range(19)
+ EV_CHATTER, EV_GRAZE, EV_GRAZE_END, EV_PAINLEVE) = range(20)
 EVENT_KINDS = ("touchdown", "bounce", "zeno", "liftoff", "heel_strike", "roll", "apex", "fell",
                "tipped", "slip", "program", "friction_fallback", "impact_failed", "stick",
-               "slide", "tip_strike", "chatter", "graze", "graze_end")
+               "slide", "tip_strike", "chatter", "graze", "graze_end", "painleve")
 # the rows of the foot's point velocities (_foot_rows)
 TIP_X, TIP_Y, HEEL_X, HEEL_Y = 0, 1, 2, 3
 # the program's events (kernels/references.py EVENTS), as plain ints for the compiled code
@@ -287,9 +300,12 @@ def n_state(n, R):
 
 def aux_size(n):
     """tau_cmd, tau, rho_hat, a_c, q_d, qd_d, qdd_d, tau_stop (m each), sdd (n), F (2),
-    tau_ground, stop energy, and while the heel grazes (GRAZE) the heel's vertical
-    acceleration under the ground law's and under the flight law's torques."""
-    return 8 * (n - 1) + n + 6
+    tau_ground, stop energy, while the heel grazes (GRAZE) the heel's vertical
+    acceleration under the ground law's and under the flight law's torques, and while the
+    tip or the heel slides alone (SLIDE, HEEL_SLIDE) the sliding point's normal
+    coefficient D (its vertical acceleration is D F_y + a_free; 1/kg) and a_free (m/s^2,
+    with no ground force); 0 in the other phases."""
+    return 8 * (n - 1) + n + 8
 
 
 @nb.njit(inline="always", **_JIT)
@@ -418,15 +434,25 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     Fheel_x = 0.0
     a_ground = 0.0
     a_flight = 0.0
+    d_normal = 0.0
+    a_free = 0.0
     if ph == GRAZE:
         a_ground, a_flight = _graze(t, s, sd, W, qr, vr, ar, ff, hff, P, tau_cmd, tau, tnet,
                                     dW, rho_hat, a_c, sdd, rest)
         for i in range(m):
             dy[oE + i] = tau[i] * sd[1 + i]      # the servo's power, of the blended torque
     elif _sliding(ph):
-        Fslide, tg = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == FLAT_SLIDE)
+        Fslide, tg, d_normal, a_free = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:],
+                                                            ph == FLAT_SLIDE)
+        if ph == FLAT_SLIDE:   # the held foot's 2 x 2 system has no such scalar
+            d_normal = 0.0
+            a_free = 0.0
     elif _on_heel(ph):
-        Fheel_x, Fslide = _heel_accelerations(s, sd, tnet, P, sdd, rest[o:], ph == HEEL_SLIDE)
+        Fheel_x, Fslide, d_normal, a_free = _heel_accelerations(s, sd, tnet, P, sdd, rest[o:],
+                                                                ph == HEEL_SLIDE)
+        if ph == HEEL:
+            d_normal = 0.0
+            a_free = 0.0
     else:
         # with the foot held (lo = 1) tg is the ground's torque on it: the theta_1 row's residual
         tg = plant_accelerations(lo, tnet, bq, bs, Mq, Ms, sdd)
@@ -491,6 +517,8 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     aux[8 * m + n + 3] = e_stop
     aux[8 * m + n + 4] = a_ground
     aux[8 * m + n + 5] = a_flight
+    aux[8 * m + n + 6] = d_normal
+    aux[8 * m + n + 7] = a_free
     _memo_store(t, y, P)
 
 
@@ -591,7 +619,10 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     _RHO): M alpha = r + F_y q, q_j = rho_j (sigma mu sin psi_j - cos psi_j) (the tip's
     generalized force); m c_y'' = F_y - m g; the tip's height c_y - sum_j rho_j sin psi_j
     has zero second derivative. With ``held`` (the flat foot sliding) the ground's couple
-    tau_g on link 1 holds alpha_1 = 0 too. Fills sdd, returns (F_y, tau_g)."""
+    tau_g on link 1 holds alpha_1 = 0 too. Fills sdd, returns (F_y, tau_g, D, a_free): the
+    tip's vertical acceleration is D F_y + a_free (D = A_nn + sigma mu A_nt of the inverse
+    mass matrix at the tip; a_free with no ground force), which the slide holds at 0.
+    D <= 0 is Painleve's paradox (see :func:`_painleve`)."""
     pm, pv = P.plant_mats, P.plant_vecs
     sc = pv[_SC]
     n = s.shape[0]
@@ -652,7 +683,7 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
             al = 0.0
         sdd[j] = al - prev
         prev = al
-    return Fy, tg
+    return Fy, tg, den, -rhs0
 
 
 @nb.njit(**_JIT)
@@ -667,7 +698,9 @@ def _heel_accelerations(s, sd, tnet, P, sdd, w, sliding):
     u(theta_1): a 2 x 2 system in F (the Delassus matrix 1/m + j^T M^-1 j, symmetric
     positive definite). With ``sliding`` the heel slides with Coulomb friction F_x = sigma mu
     F_y and only its height is held: the 2 x 2 system's y row, (D_yy + sigma mu D_xy) F_y =
-    b_y (the phase HEEL_SLIDE). Fills sdd, returns (F_x, F_y)."""
+    b_y (the phase HEEL_SLIDE). Fills sdd, returns (F_x, F_y, D, a_free): the heel's
+    vertical acceleration is D F_y + a_free (D = D_yy + sigma mu D_xy sliding, D_yy held;
+    a_free = -b_y, with no ground force)."""
     pm, pv = P.plant_mats, P.plant_vecs
     sc = pv[_SC]
     n = s.shape[0]
@@ -730,9 +763,11 @@ def _heel_accelerations(s, sd, tnet, P, sdd, w, sliding):
         by -= jy[j] * r[j]
     if sliding:
         smu = sc[_SIGMA] * sc[_MU]
-        Fy = by / (dyy + smu * dxy)
+        dn = dyy + smu * dxy
+        Fy = by / dn
         Fx = smu * Fy
     else:
+        dn = dyy
         det = dxx * dyy - dxy * dxy
         Fx = (dyy * bx - dxy * by) / det
         Fy = (dxx * by - dxy * bx) / det
@@ -741,7 +776,7 @@ def _heel_accelerations(s, sd, tnet, P, sdd, w, sliding):
         al = r[j] + Fx * ax[j] + Fy * ay[j]
         sdd[j] = al - prev
         prev = al
-    return Fx, Fy
+    return Fx, Fy, dn, -by
 
 
 @nb.njit(inline="always", **_JIT)
@@ -901,6 +936,8 @@ def guard(t, y, g, P, f):
         Fy = aux[8 * m + n + 1]
         g[n + 1] = Fy
         g[n + 2] = -sc[_SIGMA] * tip[2]      # the tip's speed along its sliding direction
+        if ph == SLIDE:
+            g[n + 3] = aux[8 * m + n + 6]    # the slide's normal coefficient (Painleve)
         if ph == FLAT_SLIDE and Fy >= sc[_SLIPFLOOR]:
             xi = aux[8 * m + n + 2] * np.cos(th[0])
             g[n + 3] = xi
@@ -913,6 +950,7 @@ def guard(t, y, g, P, f):
         g[n + 1] = Fy
         if ph == HEEL_SLIDE:   # the heel's speed along its sliding direction
             g[n + 2] = -sc[_SIGMA] * (tip[2] - L[0] * np.sin(th[0]) * om[0])
+            g[n + 3] = aux[8 * m + n + 6]    # the slide's normal coefficient (Painleve)
         elif sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR]:
             g[n + 2] = sc[_MU] * Fy - abs(Fx)
     elif ph != FLIGHT:
@@ -1647,23 +1685,66 @@ def _liftoff(t, y, P):
 
 
 @nb.njit(**_JIT)
+def _painleve(t, y, P, f):
+    """A slide of the tip or the heel alone (SLIDE, HEEL_SLIDE) whose normal coefficient D
+    (aux; the sliding point's vertical acceleration is D F_y + a_free) is <= 0: Painleve's
+    paradox. Then a_free > 0 has two solutions, the point leaving the ground and a contact
+    force feeding itself (F_y = -a_free / D grows as it accelerates the point into the
+    ground); the first is taken: the point lifts off (from the heel as
+    :func:`_leave_heel` does; from the tip only when the flight torques do not drive it
+    straight back). a_free <= 0 has no solution without an impulsive force (a tangential
+    impact, outside this model): the run ends with ``painleve`` (1 returned). For a
+    uniform rod on its end D = (1 + 3 cos^2 theta - 3 sigma mu sin theta cos theta) / m,
+    which needs mu > 4/3."""
+    pints, aux, sc = P.plant_ints, P.aux, P.plant_vecs[_SC]
+    n = pints[_N]
+    m = n - 1
+    ph = pints[_PHASE]
+    f(t, y, P.scratch[:y.shape[0]], P)
+    d_normal = aux[8 * m + n + 6]
+    a_free = aux[8 * m + n + 7]
+    if a_free > 0.0:
+        if ph == HEEL_SLIDE:
+            return _leave_heel(t, y, P, f)
+        a_tip, _ = _flight_foot_acc(t, y, P, f)
+        if a_tip >= 0.0:
+            _liftoff(t, y, P)
+            return 0
+    _log(P, t, EV_PAINLEVE, ph, ph, d_normal, a_free, sc[_SIGMA], sc[_MU], 0.0, 0.0)
+    return 1
+
+
+@nb.njit(**_JIT)
 def _entry_check(t, y, P, f):
     """A contact phase just entered (touchdown, heel strike, roll) may already be impossible:
     a ground that would pull lifts off at once, a force outside the friction cone slips,
-    a centre of pressure off the flat foot rolls onto the tip or tips over. Returns the
-    reset's action."""
+    a centre of pressure off the flat foot rolls onto the tip or tips over, a slide in
+    Painleve's paradox lifts off or ends the run. Returns the reset's action."""
+    return _entry_check_from(t, y, P, f, False)
+
+
+@nb.njit(**_JIT)
+def _entry_check_from(t, y, P, f, pressing):
+    """:func:`_entry_check`; with ``pressing`` (the heel just back from grazing, where the
+    ground law's heel acceleration crossed zero downwards) the heel's normal force, zero
+    to rounding there and positive just after, is not read for a lift-off on the first
+    pass."""
     pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
     sc = pv[_SC]
     ny = y.shape[0]
-    for _ in range(3):
+    for k in range(3):
         ph = pints[_PHASE]
         if ph == FLIGHT or ph == GRAZE:
             return 0
         f(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
+        if (ph == SLIDE or ph == HEEL_SLIDE) and aux[8 * m + n + 6] <= 0.0:
+            return _painleve(t, y, P, f)
+        if pressing and k == 0 and _on_heel(ph) and Fy < 0.0:
+            Fy = 0.0
         if Fy < 0.0 and ph == FLAT:
             k = _rest_contact(t, y, P, f)
             if k < 0:
@@ -1748,7 +1829,8 @@ def _leave_heel(t, y, P, f):
             sc[_SIGMA] = sg
             f(t, y, scr, P)
             Fy = aux[8 * m + n + 1]
-            if Fy >= 0.0 and _tip_acceleration_x(t, y, P, f) * sg <= 0.0:
+            if Fy >= 0.0 and aux[8 * m + n + 6] > 0.0 \
+                    and _tip_acceleration_x(t, y, P, f) * sg <= 0.0:
                 _log(P, t, EV_SLIDE, before, HEEL_SLIDE, sg * sc[_MU] * Fy, Fy, sc[_MU], sg,
                      0.0, 0.0)
                 return 0
@@ -1923,7 +2005,7 @@ def reset(t, y, i, P, f):
             _graze_to_heel(y, P)
             _log(P, t, EV_GRAZE_END, GRAZE, pints[_PHASE], _heel_vx(y, P), 0.0, 0.0, 0.0, 0.0,
                  0.0)
-            action = _entry_check(t, y, P, f)
+            action = _entry_check_from(t, y, P, f, True)
         elif _on_heel(ph):
             action = _leave_heel(t, y, P, f)
         else:
@@ -1939,6 +2021,8 @@ def reset(t, y, i, P, f):
             Fx = aux[8 * m + n]
             _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1], f)
         action = _entry_check(t, y, P, f)
+    elif i == n + 3 and (ph == SLIDE or ph == HEEL_SLIDE):
+        action = _painleve(t, y, P, f)
     elif i == n + 3:    # the centre of pressure at the tip: the foot rolls onto it
         y[0] = sc[_FLATANGLE]
         y[n] = 0.0
@@ -2205,6 +2289,9 @@ AuxSeries = namedtuple("AuxSeries", [
     "stop_energy",     # (N,) J: the stops' spring energy
     "graze_heel_acc",  # (N, 2) m/s^2: while the heel grazes (GRAZE), its vertical
     #                    acceleration under the ground law's and the flight law's torques
+    "slide_normal",    # (N, 2): while the tip or the heel slides alone (SLIDE,
+    #                    HEEL_SLIDE), the sliding point's normal coefficient D (1/kg) and
+    #                    its vertical acceleration with no ground force a_free (m/s^2)
 ])
 """What :func:`evaluate` computes besides the rates, at each sample (:func:`aux_series`)."""
 
@@ -2215,7 +2302,7 @@ def read_aux(aux, n: int) -> AuxSeries:
     cols = [aux[:, k * m:(k + 1) * m] for k in range(8)]
     return AuxSeries(*cols, aux[:, 8 * m:8 * m + n], aux[:, 8 * m + n:8 * m + n + 2],
                      aux[:, 8 * m + n + 2], aux[:, 8 * m + n + 3],
-                     aux[:, 8 * m + n + 4:8 * m + n + 6])
+                     aux[:, 8 * m + n + 4:8 * m + n + 6], aux[:, 8 * m + n + 6:8 * m + n + 8])
 
 
 LogRow = namedtuple("LogRow", ["t", "kind", "phase_before", "phase_after", "numbers"])

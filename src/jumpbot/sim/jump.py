@@ -56,7 +56,10 @@ OUTPUT_RATE = 1000
 """Samples per second of a jump's default output grid (its events last milliseconds)."""
 
 _LAW_CODES = {"pd": _cl.PD, "computed_torque": _cl.COMPUTED_TORQUE, "hybrid": _cl.HYBRID}
-_TERMINAL = ("fell", "tipped", "slip", "impact_failed", "chatter")
+RESULT_EVENTS = ("fell", "tipped", "slip", "chatter", "painleve")
+"""The events that end a jump as a result of its physics (a motion that cannot go on)."""
+TERMINAL_EVENTS = RESULT_EVENTS + ("impact_failed",)
+"""The events that end a jump before its duration (the run's last event when it ends)."""
 
 
 def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.5, *,
@@ -90,7 +93,8 @@ def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.
     -------
     Trajectory
         With ``events``, the energy bookkeeping fields, ``status`` (``"duration reached"``,
-        or how it ended: ``fell``, ``tipped``, ``slip`` and ``chatter`` are results),
+        or how it ended: ``fell``, ``tipped``, ``slip``, ``chatter`` and ``painleve``
+        are results),
         ``validity`` (the violations found) and ``summary`` (:func:`jump_summary`).
 
     Raises
@@ -142,7 +146,7 @@ def simulate_jump(robot: Robot | str, program: JumpProgram, duration: float = 1.
             "uncertainty": unc.describe(), "program": program.name,
             "stages": [st.name for st in program.stages]}
     log = _k.read_log(P)
-    ended = next((r.kind for r in log if r.kind in _TERMINAL), None)
+    ended = next((r.kind for r in log if r.kind in TERMINAL_EVENTS), None)
     if status == dopri.TERMINAL and ended:
         run_status = f"ended: {ended} at t = {t_last:.6g} s"
     elif status == dopri.OK:
@@ -441,7 +445,8 @@ EVENT_DATA = {"touchdown": ("impulse_x", "impulse_y", "energy_lost", "foot_vy_be
               "impact_failed": ("status", "foot_vy"),
               "chatter": ("tip_vertical_acceleration", "heel_vertical_acceleration"),
               "graze": ("heel_acceleration_ground_law", "heel_acceleration_flight_law"),
-              "graze_end": ("heel_vx",)}
+              "graze_end": ("heel_vx",),
+              "painleve": ("normal_coefficient", "free_normal_acceleration", "sigma", "mu")}
 """The names of each event kind's logged numbers (its :attr:`Event.data` keys)."""
 
 
@@ -516,6 +521,4 @@ def jump_summary(traj: Trajectory) -> JumpSummary:
         peak_ground_force=float(np.max(np.abs(traj.ground_force[:, 1]))),
         peak_joint_impulse=(max(joint) if joint else None) if land else 0.0,
         bounces=sum(1 for e in ev if e.kind == "bounce"), end=str(traj.phase[-1]),
-        final_event=next((e.kind for e in reversed(ev) if e.kind in ("fell", "tipped", "slip",
-                                                                      "chatter")),
-                         None))
+        final_event=next((e.kind for e in reversed(ev) if e.kind in RESULT_EVENTS), None))
