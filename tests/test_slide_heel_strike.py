@@ -237,3 +237,38 @@ def test_a_grazing_heel_stays_on_the_ground_with_no_force_and_the_energy_balance
         assert np.max(np.abs(bal)) <= 1e-6 * scale, (np.max(np.abs(bal)), scale)
         assert not {"below_ground", "pulling_ground"} & {v.kind for v in tr.validity}
     assert grazed >= 3
+
+
+def test_the_heel_back_from_grazing_stays_though_its_force_is_zero_to_rounding():
+    """At ``graze_end`` the ground law's heel acceleration has just crossed zero downwards:
+    the heel's normal force is zero to rounding at that instant and positive after it. With
+    rtol = atol = 1e-9 the event lands just before the crossing in these humanoid draws
+    (seed 0; measured: F_y -3e-11 .. -3e-10 N on 5 of 19 graze_ends in 200 draws), where
+    reading that force's sign would lift the heel off again at once (or end ``chatter``):
+    the heel stays, and the run goes on to its tip strike or stick."""
+    from jumpbot.jumps import jump
+    from jumpbot.landing_rate import draws, start_posture
+    from jumpbot.options import Actuation, Solver
+    from jumpbot.state import FlatState
+
+    robot, prog = _humanoid_design()
+    q0 = start_posture(robot, prog)
+    plant = draws(robot, n=106, seed=0)
+    knife_edges = 0
+    for i in (4, 71, 82, 105):
+        d = plant[i]
+        tr = jump(robot, program=prog, ground=d.ground,
+                  actuation=Actuation(uncertainty=d.uncertainty), duration=1.5,
+                  start=FlatState(q0 + np.asarray(d.start_offset), np.zeros(robot.n - 1), 0.0),
+                  solver=Solver(rtol=1e-9, atol=1e-9))
+        ev = [e for e in tr.events if e.kind != "program"]
+        for k, e in enumerate(ev):
+            if e.kind != "graze_end":
+                continue
+            after = np.flatnonzero(tr.t == e.t)[-1]
+            knife_edges += tr.ground_force[after, 1] < 0.0
+            assert e.phase_after == "heel" and tr.phase[after] == "heel", (i, e)
+            nxt = ev[k + 1]
+            assert nxt.t > e.t and nxt.kind in ("tip_strike", "stick"), (i, nxt)
+        assert tr.status == "duration reached", (i, tr.status)
+    assert knife_edges >= 3
