@@ -38,7 +38,8 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = {"paper_default.toml": "paper",
             "humanoid4_actuated_default.toml": "examples/robots/humanoid4_actuated.toml",
             "paper_design.toml": "paper",
-            "humanoid4_actuated_design.toml": "examples/robots/humanoid4_actuated.toml"}
+            "humanoid4_actuated_design.toml": "examples/robots/humanoid4_actuated.toml",
+            "humanoid4_actuated_highest.toml": "examples/robots/humanoid4_actuated.toml"}
 """Each example program and the robot it is for."""
 
 DESIGNED = {"paper_design.toml": dict(crouch=0.8, extend=0.85, Kp=900.0, Kv=60.0, land_time=0.3,
@@ -47,7 +48,11 @@ DESIGNED = {"paper_design.toml": dict(crouch=0.8, extend=0.85, Kp=900.0, Kv=60.0
             "humanoid4_actuated_design.toml": dict(crouch=0.32, extend=0.85, Kp=900.0, Kv=60.0,
                                                    land_time=0.3, cop_margin=0.02,
                                                    land_stiffness=0.25, lean=0.3,
-                                                   heel_down=None)}
+                                                   heel_down=None),
+            "humanoid4_actuated_highest.toml": dict(crouch=0.9, extend=0.85, Kp=900.0, Kv=60.0,
+                                                    land_time=0.3, cop_margin=0.02,
+                                                    land_stiffness=0.25, lean=0.3,
+                                                    heel_down=None)}
 """The example programs `jumpbot design --jump` chose, with the candidate it chose (its
 header line says so): the file must be what :func:`jumpbot.jump_design.candidate_program`
 builds from it."""
