@@ -43,8 +43,8 @@ demo: $(VENV)/.installed
 	@$(MAKE) --no-print-directory precompile
 	@echo "==> jumpbot jump: the paper robot's designed jump (lands in 97 % of wrong models, docs/jump_design.md) into $(OUT)/jump (open viewer.html)"
 	$(BIN)/jumpbot jump --robot paper --program examples/programs/paper_design.toml --out $(OUT)/jump
-	@echo "==> jumpbot jump: humanoid4_actuated's designed jump (lands in 95 % of wrong models) into $(OUT)/jump_humanoid4"
-	$(BIN)/jumpbot jump --robot examples/robots/humanoid4_actuated.toml --program examples/programs/humanoid4_actuated_design.toml --out $(OUT)/jump_humanoid4
+	@echo "==> jumpbot jump: humanoid4_actuated's highest jump landing in 95 % of wrong models (80 mm) into $(OUT)/jump_humanoid4"
+	$(BIN)/jumpbot jump --robot examples/robots/humanoid4_actuated.toml --program examples/programs/humanoid4_actuated_highest.toml --out $(OUT)/jump_humanoid4
 	@echo "==> jumpbot flight: one flight of the paper robot into $(OUT)/flight"
 	$(BIN)/jumpbot flight --robot paper --out $(OUT)/flight
 	@echo "==> jumpbot paper: the paper's four tracking cases into $(OUT)/paper"
