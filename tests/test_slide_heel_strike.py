@@ -272,3 +272,34 @@ def test_the_heel_back_from_grazing_stays_though_its_force_is_zero_to_rounding()
             assert nxt.t > e.t and nxt.kind in ("tip_strike", "stick"), (i, nxt)
         assert tr.status == "duration reached", (i, tr.status)
     assert knife_edges >= 3
+
+
+def test_the_validity_record_exempts_the_graze_end_instant_as_a_lift_offs():
+    """At ``graze_end`` the heel's normal force is zero to the event's precision (the ground
+    law's heel acceleration crossed zero): draw 714 of seed 1 takes the heel up again at
+    F_y = -3.3e-9 N there, which the validity record counted as a pulling ground and a
+    friction excess (the draw did not land). Other samples are still checked: a pulling
+    ground one sample later is reported."""
+    import dataclasses
+
+    from jumpbot.jumps import jump
+    from jumpbot.landing_rate import draws, start_posture
+    from jumpbot.options import Actuation
+    from jumpbot.sim import validity
+    from jumpbot.state import FlatState
+
+    robot, prog = _humanoid_design()
+    d = draws(robot, n=715, seed=1)[714]
+    tr = jump(robot, program=prog, ground=d.ground,
+              actuation=Actuation(uncertainty=d.uncertainty), duration=1.5,
+              start=FlatState(start_posture(robot, prog) + np.asarray(d.start_offset),
+                              np.zeros(robot.n - 1), 0.0))
+    (end,) = [e.t for e in tr.events if e.kind == "graze_end"]
+    at = np.flatnonzero(tr.t == end)[-1]
+    assert tr.phase[at] == "heel" and -1e-8 < tr.ground_force[at, 1] < -1e-9
+    kinds = {v.kind for v in validity.check(robot, tr, mu=d.ground.mu)}
+    assert not {"pulling_ground", "friction"} & kinds
+    force = tr.ground_force.copy()
+    force[at + 1] = force[at]                      # the same force a sample later: reported
+    moved = dataclasses.replace(tr, ground_force=force)
+    assert "pulling_ground" in {v.kind for v in validity.check(robot, moved, mu=d.ground.mu)}

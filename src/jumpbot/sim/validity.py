@@ -81,9 +81,12 @@ def check(robot, traj: Trajectory, mu: float | None = None, tol: float = TOL) ->
     # the sample at a lift-off's instant: the normal force is zero there by definition, to
     # the event's precision (its root lies up to 1e-12 s past the crossing, and where the
     # torque jumps, as a plan's does at lift-off, F_n falls by 1e8 N/s there); a heel that
-    # starts to graze the ground (``graze``) leaves its contact at such an instant too
+    # starts to graze the ground (``graze``) leaves its contact at such an instant too, and
+    # one that stops grazing (``graze_end``: the ground law's heel acceleration crossed
+    # zero) takes it up again with F_n zero to the event's precision (-3e-9 N measured)
     lift = np.array([e.t for e in getattr(traj, "events", ()) if e.kind in ("liftoff",
-                                                                              "graze")])
+                                                                              "graze",
+                                                                              "graze_end")])
     at_lift = np.isin(t, lift) if lift.size else np.zeros(t.size, dtype=bool)
     contact = contact & ~at_lift
     pull = contact & (Fn < -tol)
