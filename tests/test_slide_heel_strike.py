@@ -167,10 +167,11 @@ def test_no_flight_after_the_heel_sinks_it():
 def test_the_slip_floor_lets_the_lift_off_slide_where_the_ground_still_pushes_sideways(
         monkeypatch):
     """humanoid4_actuated's lift-off: its ground still pushes the foot sideways (about 9 N)
-    while F_y falls through 1 % of the weight (5.9 N), where the friction cone's guard was
-    switched off and the excess only reported (``friction``). At SLIP_FLOOR's 0.1 % the slide
-    is modelled there: over the designed jump's first 100 draws, fewer draws fail at friction
-    (0 against 8, measured) and no fewer land (92 against 85)."""
+    while F_y falls through 1 % of the weight (5.9 N). With the friction cone's guard armed
+    by F_y alone, a 1 % floor switched it off there and the excess was only reported
+    (``friction`` in 8 of the designed jump's first 100 draws, against 0 at 0.1 %). Armed
+    by F_y or |F_x| above the floor, the slide is modelled at either floor: no draw fails at
+    friction, and no fewer land at SLIP_FLOOR's 0.1 %."""
     import jumpbot.sim.jump as sim_jump
     from jumpbot.landing_rate import landing_rate
 
@@ -182,7 +183,7 @@ def test_the_slip_floor_lets_the_lift_off_slide_where_the_ground_still_pushes_si
         runs[floor] = list(landing_rate(robot, prog, draws=100, seed=0).table["outcome"])
     friction = {k: sum("friction" in o for o in v) for k, v in runs.items()}
     lands = {k: v.count("lands") for k, v in runs.items()}
-    assert friction[0.001] < friction[0.01], friction
+    assert friction == {0.001: 0, 0.01: 0}, friction
     assert lands[0.001] >= lands[0.01], lands
 
 
@@ -303,3 +304,32 @@ def test_the_validity_record_exempts_the_graze_end_instant_as_a_lift_offs():
     force[at + 1] = force[at]                      # the same force a sample later: reported
     moved = dataclasses.replace(tr, ground_force=force)
     assert "pulling_ground" in {v.kind for v in validity.check(robot, moved, mu=d.ground.mu)}
+
+
+def test_a_sideways_force_on_a_normal_force_below_the_slip_floor_slides():
+    """The slip floor leaves the friction cone unchecked where a contact opens, both forces
+    going to zero. Draw 285 of seed 1: after a tip strike the heel alone holds the foot with
+    F_y = 0.71 N, under the floor (0.1 % of the drawn plant's weight, 0.74 N), and F_x =
+    -64 N, about 150 times mu F_y. That is no opening contact: the heel slides at once (it
+    stuck, and the validity record found 63.5 N beyond the cone for 5 us), and the run
+    lands with no friction violation."""
+    from jumpbot.jumps import SLIP_FLOOR, jump
+    from jumpbot.landing_rate import draws, start_posture
+    from jumpbot.options import Actuation
+    from jumpbot.state import FlatState
+
+    robot, prog = _humanoid_design()
+    d = draws(robot, n=286, seed=1)[285]
+    tr = jump(robot, program=prog, ground=d.ground,
+              actuation=Actuation(uncertainty=d.uncertainty), duration=1.5,
+              start=FlatState(start_posture(robot, prog) + np.asarray(d.start_offset),
+                              np.zeros(robot.n - 1), 0.0))
+    plant = d.uncertainty.apply(robot)
+    floor = SLIP_FLOOR * plant.total_mass * plant.gravity
+    slides = [e for e in tr.events if e.kind == "slide" and e.phase_before == "heel"
+              and e.data["normal"] < floor < abs(e.data["tangential"])]
+    assert slides, "no slide on a sideways force above the floor"
+    strike = [e.t for e in tr.events if e.kind == "tip_strike"]
+    assert any(s.t in strike for s in slides)        # at the tip strike's instant
+    assert "friction" not in {v.kind for v in tr.validity}
+    assert tr.status == "duration reached"

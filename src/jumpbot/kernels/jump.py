@@ -89,11 +89,13 @@ friction coefficient to slide with, and touchdowns at that instant would repeat 
 
 Slip. Just before a contact opens both forces go to zero and their ratio is free, so the
 friction cone is left in almost every lift-off; this slip lasts an instant and moves the foot
-by nothing measurable. The slip guard is armed only while F_y is at least the *slip floor*
-(``sc[_SLIPFLOOR]``, a small fraction of the weight); below it the contact is taken as
-opening. :mod:`jumpbot.sim.validity` still reports every sample outside the cone. The
-centre-of-pressure guards are armed above the floor too (tau_ground and F_y vanish together
-at a flat lift-off, and their ratio is then free).
+by nothing measurable. The slip guard is armed only while F_y or |F_x| is at least the
+*slip floor* (``sc[_SLIPFLOOR]``, a small fraction of the weight); below it the contact is
+taken as opening. A sideways force above the floor on a normal force below it is not an
+opening contact but one far outside its cone (64 N on 0.7 N measured on a humanoid heel
+after a tip strike): it slides. :mod:`jumpbot.sim.validity` still reports every sample
+outside the cone. The centre-of-pressure guards are armed above the floor too (tau_ground
+and F_y vanish together at a flat lift-off, and their ratio is then free).
 
 Slide (from stance when the friction cone is left, or a touchdown that cannot stick): the
 tip slides along the ground with Coulomb friction F_x = sigma mu F_y, sigma the sign of the
@@ -901,6 +903,13 @@ def _tip(y, P, th, om, out):
             out[3] -= rho[j] * c * om[j]
 
 
+@nb.njit(inline="always", **_JIT)
+def _cone_armed(Fx, Fy, sc):
+    """Whether the friction cone is checked: F_y or |F_x| at least the slip floor (both
+    below it, the contact is opening and their ratio free)."""
+    return Fy >= sc[_SLIPFLOOR] or abs(Fx) >= sc[_SLIPFLOOR]
+
+
 @nb.njit(_GUARD_SIG, **_JIT)
 def guard(t, y, g, P, f):
     """The guards of the module's table."""
@@ -951,7 +960,7 @@ def guard(t, y, g, P, f):
         if ph == HEEL_SLIDE:   # the heel's speed along its sliding direction
             g[n + 2] = -sc[_SIGMA] * (tip[2] - L[0] * np.sin(th[0]) * om[0])
             g[n + 3] = aux[8 * m + n + 6]    # the slide's normal coefficient (Painleve)
-        elif sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR]:
+        elif sc[_MU] >= 0.0 and _cone_armed(Fx, Fy, sc):
             g[n + 2] = sc[_MU] * Fy - abs(Fx)
     elif ph != FLIGHT:
         if not _memo_hit(t, y, P):
@@ -959,7 +968,7 @@ def guard(t, y, g, P, f):
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
         g[n + 1] = Fy
-        if sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR]:
+        if sc[_MU] >= 0.0 and _cone_armed(Fx, Fy, sc):
             g[n + 2] = sc[_MU] * Fy - abs(Fx)
         if ph == FLAT and Fy >= sc[_SLIPFLOOR]:   # tau_ground and F_y vanish together
             xi = aux[8 * m + n + 2] * np.cos(th[0])
@@ -1759,7 +1768,7 @@ def _entry_check_from(t, y, P, f, pressing):
             return 0
         if ph == SLIDE or ph == HEEL_SLIDE:
             return 0
-        if ph != FLAT_SLIDE and sc[_MU] >= 0.0 and Fy >= sc[_SLIPFLOOR] \
+        if ph != FLAT_SLIDE and sc[_MU] >= 0.0 and _cone_armed(Fx, Fy, sc) \
                 and abs(Fx) > sc[_MU] * Fy:
             _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, Fy, f)
             continue

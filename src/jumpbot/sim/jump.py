@@ -44,14 +44,13 @@ __all__ = ["simulate_jump", "jump_summary", "kernel_parameters", "START_PHASES",
 
 START_PHASES = ("flat", "stance")
 SLIP_FLOOR = 0.001
-"""Fraction of the weight below which a contact's normal force counts as opening: the
-friction cone's guard (a slide, or a terminal ``slip`` where no slide is modelled) is armed
-only above it (see :mod:`jumpbot.kernels.jump`); the validity check reports friction beyond
-mu at every sample. (At 1 % of the weight humanoid4_actuated's designed jump left the cone
-below the floor at its lift-off in 23 of 300 draws of issue 22's distribution, its ground
-still pushing the foot sideways by about 9 N while F_y fell through 5.9 N; at 0.1 % the
-slide is modelled there and 7 draws leave it, paper's designed jump over 1,000 draws
-unchanged.)"""
+"""Fraction of the weight below which a contact's forces count as opening: the friction
+cone's guard (a slide, or a terminal ``slip`` where no slide is modelled) is armed while
+F_y or |F_x| is above it (see :mod:`jumpbot.kernels.jump`); the validity check reports
+friction beyond mu at every sample. (Armed by F_y alone at 1 % of the weight,
+humanoid4_actuated's designed jump left the cone below the floor at its lift-off in 23 of
+300 draws of issue 22's distribution, its ground still pushing the foot sideways by about
+9 N while F_y fell through 5.9 N.)"""
 OUTPUT_RATE = 1000
 """Samples per second of a jump's default output grid (its events last milliseconds)."""
 
