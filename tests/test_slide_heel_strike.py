@@ -147,6 +147,23 @@ def _humanoid_design():
             load_program(root / "examples/programs/humanoid4_actuated_design.toml"))
 
 
+def _humanoid_draw(k, seed, solver=None):
+    """(robot, draw, trajectory): humanoid4_actuated's designed jump on draw ``k`` of
+    ``seed`` (issue 22's distribution), 1.5 s from its start posture."""
+    from jumpbot.jumps import jump
+    from jumpbot.landing_rate import draws, start_posture
+    from jumpbot.options import Actuation
+    from jumpbot.state import FlatState
+
+    robot, prog = _humanoid_design()
+    d = draws(robot, n=k + 1, seed=seed)[k]
+    tr = jump(robot, program=prog, ground=d.ground,
+              actuation=Actuation(uncertainty=d.uncertainty), duration=1.5,
+              start=FlatState(start_posture(robot, prog) + np.asarray(d.start_offset),
+                              np.zeros(robot.n - 1), 0.0), solver=solver)
+    return robot, d, tr
+
+
 def test_no_flight_after_the_heel_sinks_it():
     """humanoid4_actuated's designed jump (examples/programs) over 20 draws of issue 22's
     distribution: no point goes below the ground. The heel struck at a landing was left where
@@ -247,21 +264,11 @@ def test_the_heel_back_from_grazing_stays_though_its_force_is_zero_to_rounding()
     (seed 0; measured: F_y -3e-11 .. -3e-10 N on 5 of 19 graze_ends in 200 draws), where
     reading that force's sign would lift the heel off again at once (or end ``chatter``):
     the heel stays, and the run goes on to its tip strike or stick."""
-    from jumpbot.jumps import jump
-    from jumpbot.landing_rate import draws, start_posture
-    from jumpbot.options import Actuation, Solver
-    from jumpbot.state import FlatState
+    from jumpbot.options import Solver
 
-    robot, prog = _humanoid_design()
-    q0 = start_posture(robot, prog)
-    plant = draws(robot, n=106, seed=0)
     knife_edges = 0
     for i in (4, 71, 82, 105):
-        d = plant[i]
-        tr = jump(robot, program=prog, ground=d.ground,
-                  actuation=Actuation(uncertainty=d.uncertainty), duration=1.5,
-                  start=FlatState(q0 + np.asarray(d.start_offset), np.zeros(robot.n - 1), 0.0),
-                  solver=Solver(rtol=1e-9, atol=1e-9))
+        _, _, tr = _humanoid_draw(i, seed=0, solver=Solver(rtol=1e-9, atol=1e-9))
         ev = [e for e in tr.events if e.kind != "program"]
         for k, e in enumerate(ev):
             if e.kind != "graze_end":
@@ -283,18 +290,9 @@ def test_the_validity_record_exempts_the_graze_end_instant_as_a_lift_offs():
     ground one sample later is reported."""
     import dataclasses
 
-    from jumpbot.jumps import jump
-    from jumpbot.landing_rate import draws, start_posture
-    from jumpbot.options import Actuation
     from jumpbot.sim import validity
-    from jumpbot.state import FlatState
 
-    robot, prog = _humanoid_design()
-    d = draws(robot, n=715, seed=1)[714]
-    tr = jump(robot, program=prog, ground=d.ground,
-              actuation=Actuation(uncertainty=d.uncertainty), duration=1.5,
-              start=FlatState(start_posture(robot, prog) + np.asarray(d.start_offset),
-                              np.zeros(robot.n - 1), 0.0))
+    robot, d, tr = _humanoid_draw(714, seed=1)
     (end,) = [e.t for e in tr.events if e.kind == "graze_end"]
     at = np.flatnonzero(tr.t == end)[-1]
     assert tr.phase[at] == "heel" and -1e-8 < tr.ground_force[at, 1] < -1e-9
@@ -313,17 +311,9 @@ def test_a_sideways_force_on_a_normal_force_below_the_slip_floor_slides():
     -64 N, about 150 times mu F_y. That is no opening contact: the heel slides at once (it
     stuck, and the validity record found 63.5 N beyond the cone for 5 us), and the run
     lands with no friction violation."""
-    from jumpbot.jumps import SLIP_FLOOR, jump
-    from jumpbot.landing_rate import draws, start_posture
-    from jumpbot.options import Actuation
-    from jumpbot.state import FlatState
+    from jumpbot.jumps import SLIP_FLOOR
 
-    robot, prog = _humanoid_design()
-    d = draws(robot, n=286, seed=1)[285]
-    tr = jump(robot, program=prog, ground=d.ground,
-              actuation=Actuation(uncertainty=d.uncertainty), duration=1.5,
-              start=FlatState(start_posture(robot, prog) + np.asarray(d.start_offset),
-                              np.zeros(robot.n - 1), 0.0))
+    robot, d, tr = _humanoid_draw(285, seed=1)
     plant = d.uncertainty.apply(robot)
     floor = SLIP_FLOOR * plant.total_mass * plant.gravity
     slides = [e for e in tr.events if e.kind == "slide" and e.phase_before == "heel"
