@@ -283,9 +283,9 @@ def landing_failure(robot: Robot, traj) -> str | None:
     touchdown), with the foot flat on the ground and the COM above the foot (between its
     tip and its heel, along the foot) at the end. The reasons, first that applies: the
     terminal event (``fell``, ``tipped``, ``slip``, ``impact_failed``, ``chatter``,
-    ``painleve``) or the
-    run's status, ``no flight`` (no lift-off), ``no touchdown`` (still in flight: no touchdown
-    of the tip, nor a heel strike from flight, after the lift-off), ``not flat at the end``,
+    ``painleve``) or the run's status, ``no flight`` (no lift-off), ``no touchdown`` (still
+    in flight: no touchdown of the tip, nor a heel strike from flight, after the lift-off),
+    ``not flat at the end``,
     ``COM off the foot``. Reads ``traj.status``, ``events``, ``phase`` and the last sample's
     COM, foot and foot angle; the physical validity is :func:`jumpbot.landing_rate.
     landing_outcome`'s to check.

@@ -5,7 +5,6 @@ They read a :class:`jumpbot.planning.Plan` (and a replayed Trajectory) only; no 
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from ..kinematics import joint_positions
