@@ -148,7 +148,8 @@ def test_a_hop_without_a_rise_is_not_chosen(monkeypatch):
     kw = dict(target=0.95, draws=10, search_draws=10, validate=1, grid=grid)
     d = design_jump("paper", **kw)
     assert not d.reached and d.candidate.crouch == 0.32       # the best rate that rises
-    assert list(d.frontier["validated"]) == [False, False, False, True]
+    # validate=1 and it misses the target: one more (the next rate), and no further
+    assert list(d.frontier["validated"]) == [False, False, False, True, True]
     assert design_jump("paper", min_rise=0.0, **kw).candidate.crouch == 0.2
     lines = []
     d = design_jump("paper", min_rise=0.05, log=lines.append, **kw)
@@ -217,3 +218,47 @@ def test_a_jump_that_fails_on_its_own_model_is_not_chosen_while_one_lands(monkey
     d = design_jump("paper", draws=10, search_draws=10, validate=1, grid=_made_up(
         monkeypatch, made))
     assert d.candidate.crouch == 0.2
+
+
+def test_a_screening_that_cannot_tell_it_from_the_target_is_validated():
+    """94 of 100 screening draws (interval 87.5-97.2 %) may be a 95 % jump: it is validated
+    ahead of a lower jump that screened at 97; 90 of 100 (82.6-94.5 %) is not."""
+    def r(k, n=100):
+        return _rate(k / n, n)
+
+    screenings = [(r(97), 0.0667), (r(94), 0.080), (r(90), 0.090), (r(99), 0.010),
+                  (r(94), float("nan"))]
+    assert jd.screening_order(screenings, 0.95) == [1, 0, 3, 4, 2]
+    # at a target of 0.98 only 97 and 99 of 100 may reach it
+    assert jd.screening_order(screenings, 0.98) == [0, 3, 1, 4, 2]
+
+
+def _screened_and_validated(monkeypatch, made):
+    """Like _made_up, with ``made[crouch] = (screening rate, validated rate, rise m)``: the
+    screening's 100 draws and the validation's 1,000 give the two rates."""
+    monkeypatch.setattr(jd, "_nominal", lambda robot, program, duration: (
+        None, made[program.crouch][2], 0.16, "lands"))
+    monkeypatch.setattr(jd, "candidate_program", lambda robot, c: type(
+        "P", (), {"crouch": c.crouch})())
+    monkeypatch.setattr(jd, "landing_rate", lambda robot, program, distribution, n, *a, **k:
+                        _rate(made[program.crouch][0 if n == 100 else 1], n))
+    return SearchGrid(crouch=tuple(made), extend=(1.0,), gains=((400.0, 40.0),),
+                      land_time=(0.6,), cop_margin=(0.02,), land_stiffness=(1.0,),
+                      lean=(0.5,), heel_down=(None,))
+
+
+def test_the_tallest_jump_that_may_reach_is_validated_first(monkeypatch):
+    """humanoid4_actuated's second design run, made up: the 80 mm jump screened at 94 of 100
+    and validates at 95.5 % of 1,000; the 66.7 mm one screened at 97."""
+    made = {0.9: (0.94, 0.955, 0.080), 0.32: (0.97, 0.973, 0.0667), 0.64: (0.90, 0.99, 0.060)}
+    kw = dict(draws=1000, search_draws=100, validate=1)
+    d = design_jump("paper", grid=_screened_and_validated(monkeypatch, made), **kw)
+    assert d.reached and d.candidate.crouch == 0.9 and d.frontier["validated"].sum() == 1
+    # it misses at 1,000: the next that may reach is validated and chosen
+    made[0.9] = (0.94, 0.93, 0.080)
+    d = design_jump("paper", grid=_screened_and_validated(monkeypatch, made), **kw)
+    assert d.reached and d.candidate.crouch == 0.32 and d.frontier["validated"].sum() == 2
+    # both miss: validate more once, no further; the answer is the best rate, not reached
+    made[0.32] = (0.97, 0.94, 0.0667)
+    d = design_jump("paper", grid=_screened_and_validated(monkeypatch, made), **kw)
+    assert not d.reached and d.candidate.crouch == 0.32 and d.frontier["validated"].sum() == 2

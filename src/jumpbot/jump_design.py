@@ -9,9 +9,11 @@ landing's stiffness, where the push-off keeps the COM along the foot (``lean``) 
 flight turns the foot for the touchdown (``heel_down``). Each candidate
 is screened on ``search_draws`` draws of the distribution (seed ``seed``); among those that
 rise at least ``min_rise`` and land on the nominal plant (all of them when none does), the
-best few
-(by the screening: those that reach the target first, highest nominal rise first, then the
-highest rates) are validated on ``draws`` fresh draws (seed ``seed + 1``). The chosen jump
+best ``validate`` (:func:`screening_order`: those whose screening may reach the target,
+the upper end of its 95 % interval at least the target, highest nominal rise first; then
+the highest rates) are validated on ``draws`` fresh draws (seed ``seed + 1``); while none
+of them reaches the target, the next in that order are validated one at a time, at most
+``validate`` more. The chosen jump
 is the validated one with the highest nominal flight rise whose validated landing rate is
 at least ``target``; when none reaches it, the validated one with the highest rate, and the
 answer says so.
@@ -42,7 +44,8 @@ from .robot_files import load_robot
 
 __all__ = ["JumpCandidate", "SearchGrid", "JumpDesign", "candidate_program", "design_jump",
            "compare_controllers", "check_target", "check_actuated", "FRONTIER_COLUMNS",
-           "controller_programs", "write_design", "frontier_figure", "DESIGN_FILES", "MIN_RISE"]
+           "controller_programs", "write_design", "frontier_figure", "DESIGN_FILES", "MIN_RISE",
+           "screening_order"]
 
 
 def _number(x) -> bool:
@@ -281,6 +284,23 @@ def _row(i, c, nominal, r: LandingRate, validated):
             "validated": validated}
 
 
+def screening_order(screenings, target: float) -> list[int]:
+    """The order in which screened candidates are validated: indices into ``screenings``,
+    a list of (:class:`jumpbot.landing_rate.LandingRate`, nominal rise in m).
+
+    A screening *may reach* the target when the upper end of its 95 % interval does (a
+    screening of 100 draws cannot tell 94 % from 95 %: 94 of 100 has the interval
+    87.5-97.2 %). Those that may reach come first, the highest nominal rise first (a NaN
+    rise last); then the others, the highest screening rate first, then the rise."""
+    def key(k):
+        r, rise = screenings[k]
+        rise = rise if np.isfinite(rise) else -1.0
+        may = r.interval[1] >= target
+        return (may, rise if may else r.rate, rise)
+
+    return sorted(range(len(screenings)), key=key, reverse=True)
+
+
 def design_jump(robot: Robot | str, distribution: PlantDistribution | None = None, *,
                 target: float = 0.95, draws: int = 1000, search_draws: int = 100,
                 validate: int = 3, seed: int = 0, workers: int = 2, duration: float = 1.5,
@@ -298,7 +318,7 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
     target : float in (0, 1]
     draws, search_draws, validate : int (>= 1)
         Fresh draws per validated candidate, draws per screened candidate, how many
-        candidates are validated.
+        candidates are validated (up to twice as many while none reaches the target).
     seed : int
         The screening's draws use ``seed``, the validation's ``seed + 1``.
     workers : int
@@ -349,11 +369,6 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
     if not screened:
         raise InputError(f"robot {robot.name!r}: no candidate program could be built")
 
-    def rank(s):
-        i, c, program, nominal, r = s
-        rise = nominal[1] if np.isfinite(nominal[1]) else -1.0
-        return (r.rate >= target, rise if r.rate >= target else r.rate, rise)
-
     tall = [s for s in screened if np.isfinite(s[3][1]) and s[3][1] >= min_rise]
     if not tall:
         say(f"no candidate rises {1e3 * min_rise:g} mm on the nominal plant: all are eligible")
@@ -364,9 +379,16 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
     landing = [s for s in tall if s[3][3] == "lands"]
     if not landing:
         say("no eligible candidate lands on the nominal plant: all are ranked")
-    best = sorted(landing or tall, key=rank, reverse=True)[:validate]
+    ranked = screening_order([(s[4], s[3][1]) for s in landing or tall], target)
+    order = [(landing or tall)[k] for k in ranked]
     checked = []
-    for i, c, program, nominal, _r in best:
+    for i, c, program, nominal, _r in order:
+        # the best `validate`; then, while none of them reaches the target, one more at a
+        # time, at most `validate` more (the screening may have let through taller jumps
+        # that miss it; a lower one that reaches it is then next in line)
+        if len(checked) >= validate and (any(s[4].rate >= target for s in checked)
+                                         or len(checked) >= 2 * validate):
+            break
         v = landing_rate(robot, program, distribution, draws, seed + 1, workers, duration,
                          plant_draws=fresh)
         rows.append(_row(i, c, nominal, v, True))

@@ -40,7 +40,9 @@ def register(sub) -> None:
     p.add_argument("--search-draws", type=int, default=100, metavar="N",
                    help="--jump: draws each candidate is screened on (default 100)")
     p.add_argument("--best", type=int, default=3, metavar="N",
-                   help="--jump: how many screened candidates are validated (default 3)")
+                   help="--jump: how many screened candidates are validated, those whose "
+                   "screening may reach the target (its interval) tallest first; up to twice "
+                   "as many while none reaches it (default 3)")
     p.add_argument("--min-rise", type=finite_float, default=None, metavar="M",
                    help="--jump: the least nominal flight rise of a jump validated and chosen, "
                    "m (default 0.001: a hop with no apex is not a jump)")
