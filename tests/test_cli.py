@@ -368,13 +368,46 @@ def test_the_notice_says_when_a_kernel_compiles_and_when_it_is_done(monkeypatch)
         probe(1.0)              # compiles: two lines
         probe(2.0)              # compiled already: nothing
         assert len(probe.signatures) == 1
-        probe(np.ones(2))       # a new signature of a module already named: no word
+        probe(np.ones(2))       # a new signature, quicker than QUIET_S: no word
         assert len(probe.signatures) == 2
+        monkeypatch.setattr(compile_notice, "QUIET_S", 0.0)
+        probe(np.ones((2, 2)))  # one that runs past QUIET_S (0): its own two lines
+        assert len(probe.signatures) == 3
     lines = stream.getvalue().splitlines()
     assert all(line.startswith(compile_notice.PREFIX) for line in lines), lines
-    assert len(lines) == 2, lines
+    assert len(lines) == 4, lines
     assert "the _probe kernels (jumpbot/kernels/_probe.py" in lines[0]
     assert lines[1].startswith(f"{compile_notice.PREFIX} done: _probe in ")
+    assert lines[2].startswith(f"{compile_notice.PREFIX} more of the _probe kernels (")
+    assert lines[3].startswith(f"{compile_notice.PREFIX} done: _probe in ")
+
+
+def test_a_long_later_compile_is_announced_from_the_timer(monkeypatch):
+    """A compile of a module already named that runs past QUIET_S is announced while it
+    runs (the timer thread), and one that ends first says nothing."""
+    import io
+    import threading
+
+    from jumpbot import compile_notice
+
+    stream = io.StringIO()
+    notice = compile_notice._Notice(stream)
+    notice.announced.add("_probe")
+    namespace = {"__name__": "jumpbot.kernels._probe"}
+    exec("def slow(x):\n    return x\n", namespace)
+    ev = type("E", (), {"data": {"dispatcher": type("D", (), {"py_func": staticmethod(
+        namespace["slow"])})()}})()
+    monkeypatch.setattr(compile_notice, "QUIET_S", 0.05)
+    notice.on_start(ev)
+    threading.Event().wait(0.5)    # past QUIET_S: announced by now
+    assert "more of the _probe kernels (slow: " in stream.getvalue()
+    notice.on_end(ev)
+    assert stream.getvalue().splitlines()[-1].startswith(f"{compile_notice.PREFIX} done")
+    monkeypatch.setattr(compile_notice, "QUIET_S", 30.0)
+    before = stream.getvalue()
+    notice.on_start(ev)
+    notice.on_end(ev)             # ended first: no word, and the timer is cancelled
+    assert stream.getvalue() == before and notice.timer is None
 
 
 def test_the_notice_ignores_other_packages_numba_functions(monkeypatch):

@@ -5,7 +5,8 @@ The kernels are compiled on their first call and kept in numba's disk cache
 test`` run this module right after installing, so the compile happens once, at install,
 announced kernel module by kernel module (:mod:`jumpbot.compile_notice`), and not inside
 the first jump or the test suite. It makes one small call of each compiled path: whole
-jumps (one robot with a flat foot and one whose push-off slides), flights, impacts (one
+jumps (one robot with a flat foot and one whose push-off slides; under the hybrid law and
+under PD with a feed-forward table), flights, impacts (one
 state and a batch, both maps), forward dynamics in every phase, tracking with every
 built-in controller and plant, and a tracking batch. With the cache warm it takes a few
 seconds and prints nothing but its last line.
@@ -24,9 +25,15 @@ __all__ = ["STEPS", "main"]
 
 def _jumps():
     import jumpbot
+    from jumpbot.jump_design import controller_programs
 
     for name in ("paper", "humanoid4"):
         jumpbot.jump(name, duration=0.4, require_progress=False)
+    # the hybrid law and PD with a feed-forward torque table (``design --jump``'s comparison)
+    robot = jumpbot.load_robot("paper")
+    for law in ("hybrid", "pd"):
+        program = controller_programs(robot, jumpbot.default_program(robot))[law]
+        jumpbot.jump(robot, program, duration=0.4, require_progress=False)
 
 
 def _flight():
