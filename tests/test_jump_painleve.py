@@ -162,3 +162,107 @@ def test_a_slide_in_painleves_paradox_ends_the_run_with_painleve():
 
     assert "painleve" in TERMINAL_EVENTS
     assert landing_failure(robot, traj) == "painleve"
+
+
+def _flat_slide(robot, seed, sigma, mu):
+    """A flat foot sliding (FLAT_SLIDE: theta_1 = 0 held, the tip at the origin moving
+    against sigma): (P, y, s, sd)."""
+    n = robot.n
+    rng = np.random.default_rng(seed)
+    q = J.stand_posture(robot, rng.uniform(0.1, 0.5)) + rng.normal(0.0, 0.2, n - 1)
+    s = np.r_[0.0, q]
+    sd = np.r_[0.0, rng.normal(0.0, 1.0, n - 1)]
+    prog = J.JumpProgram((J.Stage(StepReference(tuple(s[1:]))),))
+    P = kernel_parameters(robot, prog, K.FLAT_SLIDE, s, ground=Ground(mu=mu),
+                          actuation=Actuation(servo=False, joint_stops=False))
+    theta, omega = s_to_theta(s), s_to_theta(sd)
+    tip_vel = np.array([-sigma * 0.1, 0.0])
+    y = K.initial_state(P, s, sd, com_position(robot, theta),
+                        com_velocity(robot, theta, omega) + tip_vel)
+    K.set_slide_sign(P, sigma)
+    return P, y, s, sd
+
+
+@pytest.mark.parametrize("name", ["paper", "humanoid4"])
+@pytest.mark.parametrize("sigma", [1.0, -1.0])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_flat_slides_normal_coefficient_matches_pinocchio(name, sigma, seed):
+    """The flat foot sliding, held flat by the ground's couple tau_g on link 1: with G =
+    M^-1 of Pinocchio's floating chain (x, y the tip's, rz_0 = theta_1), D = G_yy +
+    sigma mu G_yx - G_yr (G_ry + sigma mu G_rx) / G_rr and a_free = a_y - G_yr a_r / G_rr
+    (aba, no ground force): the tip's vertical acceleration per unit F_y with the couple
+    that keeps alpha_1 = 0, and without any ground force but that couple. The two-point
+    contact matrix of the tip and the heel (their normal accelerations per unit normal
+    force at each, friction included) has a determinant of D's sign; the guard n+5 is D."""
+    import pinocchio as pin
+
+    from tests.reference.pinocchio_model import build_model, to_pinocchio
+
+    robot = jumpbot.load_robot(name)
+    mu, n = 0.9, robot.n
+    P, y, s, sd = _flat_slide(robot, seed, sigma, mu)
+    K.evaluate(0.0, y, np.zeros_like(y), P)
+    aux = K.read_aux(P.aux[None, :], n)
+    d, a_free = aux.slide_normal[0]
+    model, data = build_model(robot)
+    theta, omega = s_to_theta(s), s_to_theta(sd)
+    q, v = to_pinocchio(theta, omega, np.zeros(2), np.array([-sigma * 0.1, 0.0]))
+    M = pin.crba(model, data, q)
+    G = np.linalg.inv(np.triu(M) + np.triu(M, 1).T)
+    a = pin.aba(model, data, q, v, np.r_[0.0, 0.0, 0.0, aux.tau[0]])
+    smu = sigma * mu
+    d_ref = G[1, 1] + smu * G[1, 0] - G[1, 2] * (G[2, 1] + smu * G[2, 0]) / G[2, 2]
+    assert d == pytest.approx(d_ref, rel=1e-9)
+    assert a_free == pytest.approx(a[1] - G[1, 2] * a[2] / G[2, 2], rel=1e-9,
+                                   abs=1e-9 * robot.gravity)
+    assert aux.ground_force[0, 1] == pytest.approx(-a_free / d, rel=1e-9)
+    # the tip (x, y) and the heel (at l_1 along the foot): a unit normal force at either,
+    # with its friction, as generalized forces
+    l1 = robot.lengths[0]
+    f_tip = np.zeros(model.nv)
+    f_tip[:2] = smu, 1.0
+    f_heel = f_tip.copy()
+    f_heel[2] = l1 * (np.cos(theta[0]) - smu * np.sin(theta[0]))
+    rows = np.zeros((2, model.nv))
+    rows[0, 1] = 1.0                                    # the tip's height
+    rows[1, 1], rows[1, 2] = 1.0, l1 * np.cos(theta[0])  # the heel's
+    A = rows @ G @ np.c_[f_tip, f_heel]
+    assert np.linalg.det(A) == pytest.approx(
+        l1 ** 2 * np.cos(theta[0]) * (np.cos(theta[0]) - smu * np.sin(theta[0]))
+        * G[2, 2] * d, rel=1e-8)
+    g = np.zeros(K.n_guards(P))
+    K.guard(0.0, y, g, P, K.rhs)
+    assert g[n + 5] == d
+
+
+def _flat_paradox(robot):
+    """A flat slide of ``robot`` with D <= 0 (mu 3: a chain leaning onto its sliding
+    foot), searched over postures: (P, y, D, a_free)."""
+    for seed in range(400):
+        for sigma in (1.0, -1.0):
+            P, y, s, sd = _flat_slide(robot, seed, sigma, 3.0)
+            K.evaluate(0.0, y, np.zeros_like(y), P)
+            d, a_free = K.read_aux(P.aux[None, :], robot.n).slide_normal[0]
+            if d < 0.0:
+                return P, y, d, a_free
+    raise AssertionError("no flat slide in Painleve's paradox found")
+
+
+@pytest.mark.parametrize("name", ["paper", "humanoid4"])
+def test_a_flat_slide_in_painleves_paradox_lifts_off_or_ends_painleve(name):
+    """The guard n+5 crossing in a flat slide goes to the same rule as a slide alone:
+    lift-off where a_free > 0 and the flight torques lift the tip and the heel; otherwise
+    ``painleve``, terminal, with D and a_free logged (the paradox found has a_free < 0 on
+    both robots: the terminal branch)."""
+    robot = jumpbot.load_robot(name)
+    P, y, d, a_free = _flat_paradox(robot)
+    n = robot.n
+    action = K.reset(0.0, y, n + 5, P, K.rhs)
+    rows = K.read_log(P)
+    kinds = [r.kind for r in rows]
+    if "painleve" in kinds:
+        assert action == 1
+        row = rows[kinds.index("painleve")]
+        assert row.numbers[0] == pytest.approx(d) and row.numbers[1] == pytest.approx(a_free)
+    else:
+        assert a_free > 0.0 and "liftoff" in kinds and action == 0

@@ -67,6 +67,7 @@ n+3    D: the sliding point's normal       slide,     Painleve's paradox: lift-o
 n+4    l_1 F_y - tau_ground cos(theta_1)   flat       ... at the heel: the foot rolls onto its
                                                       heel (-> heel, a sliding flat foot ->
                                                       heel slide; else ``tipped``, terminal)
+n+5    D of the foot held flat (aux)       flat slide Painleve's paradox, as n+3
 n+5    COM vertical velocity               flight     apex
 n+6..  the reference program's triggers    all        the next segment starts
 =====  ==================================  =========  =========================================
@@ -157,8 +158,10 @@ itself; it is checked when a slide starts (:func:`_entry_check`) and guarded whi
 (guard n+3). There the point lifts off if it would (a_free > 0, and for the tip the flight
 torques do not drive it straight back); otherwise no rigid contact force exists and the run
 ends with ``painleve`` (:func:`_painleve`). Without the check the slide went on in the
-force's unstable branch until the integrator's step collapsed. The flat foot's slide (two
-rows) is not checked.
+force's unstable branch until the integrator's step collapsed. The flat foot's slide has
+the same scalar with the couple that holds the foot flat (D F_y + a_free, the foot's
+vertical acceleration; its two-point contact matrix's determinant has D's sign), guarded
+by n+5; it lifts off only when the flight torques would lift both the tip and the heel.
 
 Rolls. A flat foot whose centre of pressure reaches the tip rolls onto the tip (stance),
 one whose centre of pressure reaches the heel onto the heel (heel) when the heel alone then
@@ -446,9 +449,6 @@ def evaluate(t, y, dy, P):  # compiled below, once the functions it calls are de
     elif _sliding(ph):
         Fslide, tg, d_normal, a_free = _slide_accelerations(s, sd, tnet, P, sdd, rest[o:],
                                                             ph == FLAT_SLIDE)
-        if ph == FLAT_SLIDE:   # the held foot's 2 x 2 system has no such scalar
-            d_normal = 0.0
-            a_free = 0.0
     elif _on_heel(ph):
         Fheel_x, Fslide, d_normal, a_free = _heel_accelerations(s, sd, tnet, P, sdd, rest[o:],
                                                                 ph == HEEL_SLIDE)
@@ -624,7 +624,12 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     tau_g on link 1 holds alpha_1 = 0 too. Fills sdd, returns (F_y, tau_g, D, a_free): the
     tip's vertical acceleration is D F_y + a_free (D = A_nn + sigma mu A_nt of the inverse
     mass matrix at the tip; a_free with no ground force), which the slide holds at 0.
-    D <= 0 is Painleve's paradox (see :func:`_painleve`)."""
+    With ``held``, D and a_free are those of the foot held flat by tau_g (its value for
+    each F_y: tau_g = -(a0_1 + F_y aq_1) / ae_1): D = den + bce aq_1 / ae_1 and a_free =
+    bce a0_1 / ae_1 - rhs0, so F_y = -a_free / D again; the two-point contact matrix of the
+    tip and the heel has the determinant l_1^2 cos theta_1 (cos theta_1 - sigma mu
+    sin theta_1) ae_1 D, so D <= 0 is the flat slide's paradox. D <= 0 is Painleve's
+    paradox (see :func:`_painleve`)."""
     pm, pv = P.plant_mats, P.plant_vecs
     sc = pv[_SC]
     n = s.shape[0]
@@ -672,10 +677,14 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
         den -= rho[j] * c[j] * q[j]
         bce += rho[j] * c[j] * ae[j]
     tg = 0.0
+    d_normal = den
+    a_free = -rhs0
     if held:  # [aq_1 ae_1; den -bce] (F_y, tau_g) = (-a0_1, rhs0)
         det = -q[0] * bce - ae[0] * den
         Fy = (r[0] * bce - ae[0] * rhs0) / det
         tg = (q[0] * rhs0 + den * r[0]) / det
+        d_normal = den + bce * q[0] / ae[0]    # = -det / ae_1
+        a_free = bce * r[0] / ae[0] - rhs0
     else:
         Fy = rhs0 / den
     prev = 0.0
@@ -685,7 +694,7 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
             al = 0.0
         sdd[j] = al - prev
         prev = al
-    return Fy, tg, den, -rhs0
+    return Fy, tg, d_normal, a_free
 
 
 @nb.njit(**_JIT)
@@ -947,6 +956,8 @@ def guard(t, y, g, P, f):
         g[n + 2] = -sc[_SIGMA] * tip[2]      # the tip's speed along its sliding direction
         if ph == SLIDE:
             g[n + 3] = aux[8 * m + n + 6]    # the slide's normal coefficient (Painleve)
+        if ph == FLAT_SLIDE:
+            g[n + 5] = aux[8 * m + n + 6]    # the held foot's normal coefficient (Painleve)
         if ph == FLAT_SLIDE and Fy >= sc[_SLIPFLOOR]:
             xi = aux[8 * m + n + 2] * np.cos(th[0])
             g[n + 3] = xi
@@ -1695,13 +1706,15 @@ def _liftoff(t, y, P):
 
 @nb.njit(**_JIT)
 def _painleve(t, y, P, f):
-    """A slide of the tip or the heel alone (SLIDE, HEEL_SLIDE) whose normal coefficient D
+    """A slide of the tip or the heel alone (SLIDE, HEEL_SLIDE), or of the flat foot
+    (FLAT_SLIDE: D and a_free of the foot held flat), whose normal coefficient D
     (aux; the sliding point's vertical acceleration is D F_y + a_free) is <= 0: Painleve's
     paradox. Then a_free > 0 has two solutions, the point leaving the ground and a contact
     force feeding itself (F_y = -a_free / D grows as it accelerates the point into the
     ground); the first is taken: the point lifts off (from the heel as
-    :func:`_leave_heel` does; from the tip only when the flight torques do not drive it
-    straight back). a_free <= 0 has no solution without an impulsive force (a tangential
+    :func:`_leave_heel` does; from the tip, or the flat foot, only when the flight torques
+    drive neither the tip nor, for the flat foot, the heel straight back). a_free <= 0 has
+    no solution without an impulsive force (a tangential
     impact, outside this model): the run ends with ``painleve`` (1 returned). For a
     uniform rod on its end D = (1 + 3 cos^2 theta - 3 sigma mu sin theta cos theta) / m,
     which needs mu > 4/3."""
@@ -1715,8 +1728,8 @@ def _painleve(t, y, P, f):
     if a_free > 0.0:
         if ph == HEEL_SLIDE:
             return _leave_heel(t, y, P, f)
-        a_tip, _ = _flight_foot_acc(t, y, P, f)
-        if a_tip >= 0.0:
+        a_tip, a_heel = _flight_foot_acc(t, y, P, f)
+        if a_tip >= 0.0 and (ph != FLAT_SLIDE or a_heel >= 0.0):
             _liftoff(t, y, P)
             return 0
     _log(P, t, EV_PAINLEVE, ph, ph, d_normal, a_free, sc[_SIGMA], sc[_MU], 0.0, 0.0)
@@ -1724,20 +1737,14 @@ def _painleve(t, y, P, f):
 
 
 @nb.njit(**_JIT)
-def _entry_check(t, y, P, f):
+def _entry_check(t, y, P, f, pressing):
     """A contact phase just entered (touchdown, heel strike, roll) may already be impossible:
     a ground that would pull lifts off at once, a force outside the friction cone slips,
     a centre of pressure off the flat foot rolls onto the tip or tips over, a slide in
-    Painleve's paradox lifts off or ends the run. Returns the reset's action."""
-    return _entry_check_from(t, y, P, f, False)
-
-
-@nb.njit(**_JIT)
-def _entry_check_from(t, y, P, f, pressing):
-    """:func:`_entry_check`; with ``pressing`` (the heel just back from grazing, where the
-    ground law's heel acceleration crossed zero downwards) the heel's normal force, zero
-    to rounding there and positive just after, is not read for a lift-off on the first
-    pass."""
+    Painleve's paradox lifts off or ends the run. Returns the reset's action. With
+    ``pressing`` (the heel just back from grazing, where the ground law's heel acceleration
+    crossed zero downwards) the heel's normal force, zero to rounding there and positive
+    just after, is not read for a lift-off on the first pass."""
     pv, pints, aux, scr = P.plant_vecs, P.plant_ints, P.aux, P.scratch
     n = pints[_N]
     m = n - 1
@@ -1750,7 +1757,7 @@ def _entry_check_from(t, y, P, f, pressing):
         f(t, y, scr[:ny], P)
         Fx = aux[8 * m + n]
         Fy = aux[8 * m + n + 1]
-        if (ph == SLIDE or ph == HEEL_SLIDE) and aux[8 * m + n + 6] <= 0.0:
+        if (_sliding(ph) or ph == HEEL_SLIDE) and aux[8 * m + n + 6] <= 0.0:
             return _painleve(t, y, P, f)
         if pressing and k == 0 and _on_heel(ph) and Fy < 0.0:
             Fy = 0.0
@@ -1991,6 +1998,11 @@ def reset(t, y, i, P, f):
     sc = pv[_SC]
     _, oX, _ = _offsets(n, pints[_R])
     action = 0
+    # the contact just entered is checked once, below (one call site: numba links each
+    # callee's code into its caller, and LLVM compiles every inlined copy; with a call per
+    # branch this kernel took minutes to compile)
+    check = False
+    pressing = False
     if i == 0:
         if ph == GRAZE:     # the heel on the ground, at rest or sliding along it
             _graze_to_heel(y, P)
@@ -1999,13 +2011,11 @@ def reset(t, y, i, P, f):
             action = _two_point(t, y, P, 0, EV_TIPSTRIKE)
         else:
             action = _touchdown(t, y, P, f)
-        if action == 0:
-            action = _entry_check(t, y, P, f)
+        check = action == 0
     elif i <= n:
         if i == 1 and (ph == STANCE or ph == FLIGHT or ph == SLIDE):
             action = _heel_strike(t, y, P)
-            if action == 0:
-                action = _entry_check(t, y, P, f)
+            check = action == 0
         else:
             _log(P, t, EV_FELL, ph, ph, i, 0.0, 0.0, 0.0, 0.0, 0.0)
             action = 1
@@ -2014,7 +2024,8 @@ def reset(t, y, i, P, f):
             _graze_to_heel(y, P)
             _log(P, t, EV_GRAZE_END, GRAZE, pints[_PHASE], _heel_vx(y, P), 0.0, 0.0, 0.0, 0.0,
                  0.0)
-            action = _entry_check_from(t, y, P, f, True)
+            check = True
+            pressing = True
         elif _on_heel(ph):
             action = _leave_heel(t, y, P, f)
         else:
@@ -2029,8 +2040,9 @@ def reset(t, y, i, P, f):
         else:
             Fx = aux[8 * m + n]
             _enter_slide(t, y, P, 1.0 if Fx > 0.0 else -1.0, Fx, aux[8 * m + n + 1], f)
-        action = _entry_check(t, y, P, f)
-    elif i == n + 3 and (ph == SLIDE or ph == HEEL_SLIDE):
+        check = True
+    elif (i == n + 3 and (ph == SLIDE or ph == HEEL_SLIDE)) or (i == n + 5 and
+                                                               ph == FLAT_SLIDE):
         action = _painleve(t, y, P, f)
     elif i == n + 3:    # the centre of pressure at the tip: the foot rolls onto it
         y[0] = sc[_FLATANGLE]
@@ -2040,10 +2052,10 @@ def reset(t, y, i, P, f):
         _log(P, t, EV_ROLL, ph, after, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         if after == SLIDE and not _choose_sigma(t, y, P, sc[_SIGMA], f):
             _stick(t, y, P)
-        action = _entry_check(t, y, P, f)
+        check = True
     elif i == n + 4:    # ... at the heel: the foot rolls onto it (sliding on: HEEL_SLIDE)
         if _heel_holds(t, y, P, f, pv[_L][0]):
-            action = _entry_check(t, y, P, f)
+            check = True
         else:
             _log(P, t, EV_TIPPED, ph, ph, pv[_L][0], 0.0, 0.0, 0.0, 0.0, 0.0)
             action = 1
@@ -2054,6 +2066,8 @@ def reset(t, y, i, P, f):
         k = i - (n + 6) + 1
         _enter_segment(P, k, t, y)
         _log(P, t, EV_PROGRAM, ph, ph, k, -1.0, 0.0, 0.0, 0.0, 0.0)
+    if check:
+        action = _entry_check(t, y, P, f, pressing)
     kev = pints[_NEV]
     if kev < ctx.shape[0]:
         ctx[kev, 0] = pints[_PHASE]
@@ -2300,7 +2314,8 @@ AuxSeries = namedtuple("AuxSeries", [
     #                    acceleration under the ground law's and the flight law's torques
     "slide_normal",    # (N, 2): while the tip or the heel slides alone (SLIDE,
     #                    HEEL_SLIDE), the sliding point's normal coefficient D (1/kg) and
-    #                    its vertical acceleration with no ground force a_free (m/s^2)
+    #                    its vertical acceleration with no ground force a_free (m/s^2);
+    #                    the flat foot's (FLAT_SLIDE), with the couple holding it flat
 ])
 """What :func:`evaluate` computes besides the rates, at each sample (:func:`aux_series`)."""
 
