@@ -28,11 +28,12 @@ PREFIX = "jumpbot: compiling"
 """Every line of the notice starts with this (tests filter stderr by it)."""
 
 TYPICAL_S = {
-    "chain": 15, "impact": 5, "closed_loop": 25, "references": 3, "dopri": 20,
-    "flight": 3, "jump": 75, "servo": 1,
+    "chain": 13, "impact": 34, "closed_loop": 29, "references": 3, "dopri": 17,
+    "flight": 1, "jump": 176, "servo": 1,
 }
-"""CPU seconds a cold compile of each kernel module took for ``make demo`` (measured with
-numba's compile events on a quiet 2-core machine: 162 s in all)."""
+"""CPU seconds a cold compile of each kernel module took in all (its first compile and the
+later ones) for ``python -m jumpbot.precompile``, which ``make demo`` and ``make test`` run
+(measured with numba's compile events on a quiet 2-core machine: 270 s in all)."""
 
 
 QUIET_S = 2.0
