@@ -20,7 +20,9 @@ sample, the setting before, are timed on the serial loop's samples for compariso
 target: 10,000 such runs in at most 20 s on this 2-core machine (issue 25; issue 10's was
 120 s, met at about 100 s: the 20 s is not met yet, and the verdict says so); RUNS is 10,000
 with ``JUMPBOT_BENCH_STUDY_RUNS=10000`` (about 100 s here), else 200 and the time of 10,000 is
-projected from the measured rate (printed as such).
+projected (printed as such): the study's fixed part (its wall time less its runs at the
+median chunk's rate, two at a time: the cluster's start-up, the first chunks loading
+numba's cache, scheduling, files) once, and 10,000 runs at that rate.
 
 Run alone as ``python bench/bench_study.py``; ``bench/run.py`` runs it with the rest.
 """
@@ -103,9 +105,16 @@ def main() -> int:
         t0 = time.perf_counter()
         res = run_study(study, Path(tmp) / "study", workers=2, source_text=SOURCE)
         t_study = time.perf_counter() - t0
-    per_study = t_study / RUNS
-    projected = per_study * TARGET_RUNS
     measured = RUNS >= TARGET_RUNS
+    # the projection keeps the fixed part once: the runs at the median chunk's rate, two at
+    # a time, scale with their number; the rest of the study's wall time (the cluster's
+    # start-up, the first chunk on each worker loading numba's cache, scheduling, files)
+    # does not
+    chunk_wall = res.results.groupby("chunk")["chunk_wall_time_s"].first().to_numpy()
+    rate = float(np.median(chunk_wall)) / CHUNK / 2
+    fixed = max(t_study - RUNS * rate, 0.0)
+    projected = t_study if measured else fixed + TARGET_RUNS * rate
+    per_study = projected / TARGET_RUNS
     ok = same and projected <= TARGET_S and res.failed == 0
 
     print(f"   {'path':<52} {'runs':>6} {'wall s':>9} {'s per run':>10} {'vs loop':>8}")
@@ -116,14 +125,16 @@ def main() -> int:
     print(f"   {'track_batch, 2 threads (same runs, equal to 1e-9: ' + str(same) + ')':<52} "
           f"{SERIAL:6d} {t_batch * SERIAL:9.2f} {t_batch:10.4f} {t_serial / t_batch:8.2f}")
     print(f"   {'run_study, LocalCluster 2 workers, chunks of %d' % CHUNK:<52} {RUNS:6d} "
-          f"{t_study:9.2f} {per_study:10.4f} {t_serial / per_study:8.2f}")
-    chunk_t = res.results.groupby("chunk")["chunk_wall_time_s"].first().to_numpy() / CHUNK
+          f"{t_study:9.2f} {t_study / RUNS:10.4f} {t_serial * RUNS / t_study:8.2f}")
+    chunk_t = chunk_wall / CHUNK
     print(f"   mean accepted steps per 20 s run: {steps:.0f} (smoothed friction, steps on the "
           f"grid: {smooth_steps:.0f}); failed samples: {res.failed}; "
           f"inside the workers {np.median(chunk_t):.4f} s per run (median chunk; first "
           f"chunks {chunk_t[0]:.4f}, {chunk_t[1] if chunk_t.size > 1 else float('nan'):.4f}),"
           f" the rest is the cluster's start-up and the machine's other load")
-    what = "measured" if measured else f"projected from {RUNS} runs"
+    what = ("measured" if measured else
+            f"projected from {RUNS} runs: {fixed:.1f} s of start-up, cache loads and files "
+            f"once, then {1e3 * rate:.1f} ms a run, the median chunk's on 2 workers")
     print(f"   {TARGET_RUNS:,} runs: {projected:.0f} s ({what}); target <= {TARGET_S:g} s "
           f"{verdict(projected <= TARGET_S)}; speed-up of the study over the serial loop "
           f"{t_serial / per_study:.2f}x {verdict(t_serial / per_study > 1.0)}")
