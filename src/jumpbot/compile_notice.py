@@ -59,9 +59,13 @@ class _Notice(event.Listener):
         self.lock = threading.Lock()
         self.timer: threading.Timer | None = None
 
+    @staticmethod
+    def _function(ev):
+        """The Python function being compiled (None if the event has none)."""
+        return getattr((ev.data or {}).get("dispatcher"), "py_func", None)
+
     def _module(self, ev) -> str | None:
-        dispatcher = (ev.data or {}).get("dispatcher")
-        name = getattr(getattr(dispatcher, "py_func", None), "__module__", "") or ""
+        name = getattr(self._function(ev), "__module__", "") or ""
         if not name.startswith("jumpbot.kernels."):
             return None
         return name.rsplit(".", 1)[1]
@@ -83,9 +87,7 @@ class _Notice(event.Listener):
             self._say(f"{PREFIX} the {module} kernels (jumpbot/kernels/{module}.py; first "
                       f"use only, cached on disk afterwards{about})...")
         elif outermost:
-            function = getattr(getattr((ev.data or {}).get("dispatcher"), "py_func", None),
-                               "__name__", "?")
-            self._later(module, function)
+            self._later(module, getattr(self._function(ev), "__name__", "?"))
 
     def _later(self, module: str, function: str) -> None:
         def say():

@@ -379,8 +379,8 @@ def design_jump(robot: Robot | str, distribution: PlantDistribution | None = Non
     landing = [s for s in tall if s[3][3] == "lands"]
     if not landing:
         say("no eligible candidate lands on the nominal plant: all are ranked")
-    ranked = screening_order([(s[4], s[3][1]) for s in landing or tall], target)
-    order = [(landing or tall)[k] for k in ranked]
+    pool = landing or tall
+    order = [pool[k] for k in screening_order([(s[4], s[3][1]) for s in pool], target)]
     checked = []
     for i, c, program, nominal, _r in order:
         # the best `validate`; then, while none of them reaches the target, one more at a

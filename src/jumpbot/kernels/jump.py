@@ -628,8 +628,7 @@ def _slide_accelerations(s, sd, tnet, P, sdd, w, held):
     each F_y: tau_g = -(a0_1 + F_y aq_1) / ae_1): D = den + bce aq_1 / ae_1 and a_free =
     bce a0_1 / ae_1 - rhs0, so F_y = -a_free / D again; the two-point contact matrix of the
     tip and the heel has the determinant l_1^2 cos theta_1 (cos theta_1 - sigma mu
-    sin theta_1) ae_1 D, so D <= 0 is the flat slide's paradox. D <= 0 is Painleve's
-    paradox (see :func:`_painleve`)."""
+    sin theta_1) ae_1 D. D <= 0 is Painleve's paradox (see :func:`_painleve`)."""
     pm, pv = P.plant_mats, P.plant_vecs
     sc = pv[_SC]
     n = s.shape[0]
@@ -958,10 +957,10 @@ def guard(t, y, g, P, f):
             g[n + 3] = aux[8 * m + n + 6]    # the slide's normal coefficient (Painleve)
         if ph == FLAT_SLIDE:
             g[n + 5] = aux[8 * m + n + 6]    # the held foot's normal coefficient (Painleve)
-        if ph == FLAT_SLIDE and Fy >= sc[_SLIPFLOOR]:
-            xi = aux[8 * m + n + 2] * np.cos(th[0])
-            g[n + 3] = xi
-            g[n + 4] = L[0] * Fy - xi
+            if Fy >= sc[_SLIPFLOOR]:
+                xi = aux[8 * m + n + 2] * np.cos(th[0])
+                g[n + 3] = xi
+                g[n + 4] = L[0] * Fy - xi
     elif _on_heel(ph):
         if not _memo_hit(t, y, P):
             f(t, y, scr[:ny], P)
@@ -1714,9 +1713,8 @@ def _painleve(t, y, P, f):
     ground); the first is taken: the point lifts off (from the heel as
     :func:`_leave_heel` does; from the tip, or the flat foot, only when the flight torques
     drive neither the tip nor, for the flat foot, the heel straight back). a_free <= 0 has
-    no solution without an impulsive force (a tangential
-    impact, outside this model): the run ends with ``painleve`` (1 returned). For a
-    uniform rod on its end D = (1 + 3 cos^2 theta - 3 sigma mu sin theta cos theta) / m,
+    no solution without an impulsive force (a tangential impact, outside this model): the
+    run ends with ``painleve`` (1 returned). For a uniform rod on its end D = (1 + 3 cos^2 theta - 3 sigma mu sin theta cos theta) / m,
     which needs mu > 4/3."""
     pints, aux, sc = P.plant_ints, P.aux, P.plant_vecs[_SC]
     n = pints[_N]
